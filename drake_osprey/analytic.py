@@ -1,0 +1,93 @@
+"""The analytic optimal controller of eq. (9) with eq. (19), as a Drake LeafSystem.
+
+u* = -D (w + R^-1 e) with w of eq. (8) computed from the true model (A, B, f, Lemma 1's
+S D U of CB) and the full state. Eq. (8) has u on both sides through D (U - I) u; with
+u = u* it is solved exactly, since U - I is strictly upper triangular (see
+:func:`drake_osprey.equations.analytic_controller`). This is the reference the robust
+controller converges to (Theorem 2); it can also drive the plant.
+
+Ports: inputs ``state`` (x, n), ``reference_state`` (x_m, n), ``reference_command``
+(u_m, m), ``disturbance`` (d, n); outputs ``w`` (m) and ``optimal_control`` (u*, m).
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import AnalyticMatrices, analytic_controller
+from drake_osprey.scenario import AircraftModel, ReferenceModelParameters, Weights
+
+__all__ = ["AnalyticOptimalController", "AnalyticOptimalController_"]
+
+
+@TemplateSystem.define("AnalyticOptimalController_")
+def AnalyticOptimalController_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (8), (9), (19): the full-knowledge optimal controller."""
+
+        def _construct(self, model: AircraftModel, reference: ReferenceModelParameters,
+                       weights: Weights, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            model.validate("model")
+            n, m = model.n, model.m
+            reference.validate(n, m, "reference_model")
+            weights.validate(m, "weights")
+            self._args = (model, reference, weights)
+            self._model = model
+            self._a = AnalyticMatrices.from_parameters(model, reference, weights)
+            self._x = self.DeclareVectorInputPort("state", n)
+            self._x_m = self.DeclareVectorInputPort("reference_state", n)
+            self._u_m = self.DeclareVectorInputPort("reference_command", m)
+            self._d = self.DeclareVectorInputPort("disturbance", n)
+            depends = {self.all_input_ports_ticket()}
+            self._w = self.DeclareVectorOutputPort("w", m, self._calc_w, depends)
+            self._u_star = self.DeclareVectorOutputPort(
+                "optimal_control", m, self._calc_u_star, depends
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def matrices(self) -> AnalyticMatrices:
+            return self._a
+
+        def get_state_input_port(self):
+            return self._x
+
+        def get_reference_state_input_port(self):
+            return self._x_m
+
+        def get_reference_command_input_port(self):
+            return self._u_m
+
+        def get_disturbance_input_port(self):
+            return self._d
+
+        def get_w_output_port(self):
+            return self._w
+
+        def get_optimal_control_output_port(self):
+            return self._u_star
+
+        def _evaluate(self, context):
+            return analytic_controller(
+                self._a,
+                self._model,
+                self._x.Eval(context),
+                self._x_m.Eval(context),
+                self._u_m.Eval(context),
+                self._d.Eval(context),
+            )
+
+        def _calc_w(self, context, output):
+            output.SetFromVector(self._evaluate(context)[0])
+
+        def _calc_u_star(self, context, output):
+            output.SetFromVector(self._evaluate(context)[1])
+
+    return Impl
+
+
+AnalyticOptimalController = AnalyticOptimalController_[None]

@@ -1,0 +1,108 @@
+"""drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
+
+Subcommands:
+  simulate   run the paper scenario, write Figures 1-6, trajectory.csv, summary.json
+  diagram    write the closed loop's Graphviz source (and SVG when `dot` is installed)
+
+Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+
+__all__ = ["main"]
+
+
+def _add_simulate(sub) -> None:
+    from drake_osprey import simulation
+
+    p = sub.add_parser(
+        "simulate",
+        help="run the paper scenario and write figures, CSV and summary",
+        description=simulation.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--backend", choices=("cpp", "python"), default="cpp",
+                   help="cpp: block equations evaluated in Drake's C++ (default); "
+                        "python: the Python LeafSystems")
+    p.add_argument("--sign", choices=("boundary_layer", "exact"), default=None,
+                   help="Sgn of eq. (24): boundary layer tanh(e/eps) (default) or exact")
+    p.add_argument("--controller", choices=("robust_optimal", "robust", "analytic"),
+                   default=None, help="controller driving the plant (default robust_optimal)")
+    p.add_argument("--final-time", type=float, default=None, help="final time, s (default 20)")
+    p.add_argument("--accuracy", type=float, default=None,
+                   help="integrator accuracy (default: the scenario's, 1e-5)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.set_defaults(run=_run_simulate)
+
+
+def _scenario_from_args(args):
+    from drake_osprey.scenario import paper_scenario
+
+    scenario = paper_scenario()
+    controller = scenario.controller
+    if args.sign is not None:
+        controller = dataclasses.replace(controller, sign=args.sign)
+    if args.controller is not None:
+        controller = dataclasses.replace(controller, kind=args.controller)
+    scenario = scenario.replace(controller=controller)
+    if args.final_time is not None:
+        scenario = scenario.replace(final_time=args.final_time)
+    if args.accuracy is not None:
+        scenario = scenario.with_simulator(accuracy=args.accuracy)
+    return scenario.validate()
+
+
+def _run_simulate(args) -> int:
+    from drake_osprey.outputs import format_summary, write_run
+    from drake_osprey.simulation import SimulationError, simulate
+
+    scenario = _scenario_from_args(args)
+    try:
+        result = simulate(scenario, backend=args.backend)
+        code = 0
+    except SimulationError as err:
+        print(f"error: {err}", file=sys.stderr)
+        result, code = err.result, 1
+    summary = write_run(result, args.out, figures=not args.no_figures)
+    print(format_summary(summary))
+    print(f"wrote {args.out}/")
+    return code
+
+
+def _add_diagram(sub) -> None:
+    from drake_osprey import diagrams
+
+    p = sub.add_parser("diagram", help="write the closed loop's Graphviz source and SVG",
+                       description=diagrams.__doc__,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default="diagrams", help="output folder (default: diagrams)")
+    p.set_defaults(run=lambda args: diagrams.main(args.out))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drake-osprey", description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_simulate(sub)
+    _add_diagram(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except ValueError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""The robust optimal controller of eq. (23)-(25) as a Drake LeafSystem.
+
+u = -D w_hat - D R^-1 e,  w_hat = K [e - e(0) + Lambda int e] + beta int Sgn(e),
+with e = y - y_m. It needs only D (Lemma 1), R, K, beta and Lambda; never A, B, f or x.
+The ``robust`` variant drops -D R^-1 e (the baseline of Table 4). Sgn is the exact signum
+of eq. (24) or a boundary layer tanh(e / eps) (``ControllerParameters.sign``).
+
+Ports: inputs ``output`` (y, m) and ``reference_output`` (y_m, m); outputs ``control``
+(u, m), ``w_hat`` (m) and ``tracking_error`` (e, m).
+Continuous state: [int e, int Sgn(e), e(0)] (3m); e(0) has zero derivative and is captured
+from the inputs by an initialization event, so ``Simulator.Initialize()`` sets it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
+from drake_osprey.scenario import ControllerParameters, Weights
+
+__all__ = ["RobustOptimalController", "RobustOptimalController_"]
+
+
+@TemplateSystem.define("RobustOptimalController_")
+def RobustOptimalController_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""
+
+        def _construct(self, D, controller: ControllerParameters, weights: Weights,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            D = np.array(D, dtype=float)
+            m = D.shape[0]
+            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
+                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
+            controller.validate(m, "controller")
+            weights.validate(m, "weights")
+            self._args = (D, controller, weights)
+            self._c = ControllerMatrices.from_parameters(D, controller, weights)
+            self._m = m
+            self._y = self.DeclareVectorInputPort("output", m)
+            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            self.DeclareContinuousState(3 * m)
+            depends = {self.all_input_ports_ticket(), self.xc_ticket()}
+            self._u = self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
+            self._w_hat = self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
+            self._e = self.DeclareVectorOutputPort(
+                "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
+            )
+            self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def matrices(self) -> ControllerMatrices:
+            return self._c
+
+        def get_output_input_port(self):
+            return self._y
+
+        def get_reference_output_input_port(self):
+            return self._y_m
+
+        def get_control_output_port(self):
+            return self._u
+
+        def get_w_hat_output_port(self):
+            return self._w_hat
+
+        def get_tracking_error_output_port(self):
+            return self._e
+
+        def _capture_initial_error(self, context, state):
+            """e(0) = y(0) - y_m(0) for eq. (24)."""
+            xc = context.get_continuous_state_vector().CopyToVector()
+            e0 = self._y.Eval(context) - self._y_m.Eval(context)
+            m = self._m
+            xc[2 * m :] = e0
+            state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
+            return EventStatus.Succeeded()
+
+        def _evaluate(self, context):
+            xc = context.get_continuous_state_vector().CopyToVector()
+            m = self._m
+            return robust_controller(
+                self._c,
+                self._y.Eval(context),
+                self._y_m.Eval(context),
+                xc[:m],
+                xc[m : 2 * m],
+                xc[2 * m :],
+            )
+
+        def _calc_u(self, context, output):
+            output.SetFromVector(self._evaluate(context)[0])
+
+        def _calc_w_hat(self, context, output):
+            output.SetFromVector(self._evaluate(context)[1])
+
+        def _calc_e(self, context, output):
+            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            _, _, _, de, dsgn = self._evaluate(context)
+            zero = [0.0 * v for v in de]
+            derivatives.get_mutable_vector().SetFromVector(
+                as_vector(list(de) + list(dsgn) + zero)
+            )
+
+    return Impl
+
+
+RobustOptimalController = RobustOptimalController_[None]

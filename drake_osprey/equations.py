@@ -1,0 +1,243 @@
+"""The paper's equations as plain functions, generic over the scalar type.
+
+Each function works on floats, ``AutoDiffXd`` and ``symbolic.Expression`` (numpy object
+arrays), so the LeafSystems call them in their calc methods and the C++ fast path
+(:mod:`drake_osprey.compiled`) evaluates the very same functions on symbolic variables.
+Branches use :func:`where`, which becomes ``if_then_else`` for expressions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.symbolic import Expression, Formula, if_then_else, logical_and
+
+from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.scenario import (
+    AircraftModel,
+    ControllerParameters,
+    GustParameters,
+    ReferenceModelParameters,
+    ReferenceSchedule,
+    Weights,
+)
+
+# ---------------------------------------------------------------- scalar helpers
+
+
+def where(cond, a, b):
+    """``a if cond else b`` for bools, ``if_then_else`` for symbolic formulas."""
+    if isinstance(cond, Formula):
+        return if_then_else(cond, Expression(a) if not isinstance(a, Expression) else a,
+                            Expression(b) if not isinstance(b, Expression) else b)
+    return a if bool(cond) else b
+
+
+def both(c1, c2):
+    """Logical and of two conditions (bools or symbolic formulas)."""
+    if isinstance(c1, Formula) or isinstance(c2, Formula):
+        return logical_and(Formula(c1) if isinstance(c1, bool) else c1,
+                           Formula(c2) if isinstance(c2, bool) else c2)
+    return bool(c1) and bool(c2)
+
+
+def in_window(t, start: float, end: float):
+    """start <= t < end, with infinite bounds dropped."""
+    lower = True if start == -math.inf else (t >= start)
+    upper = True if end == math.inf else (t < end)
+    return both(lower, upper)
+
+
+def sgn(v, mode: str, width: float):
+    """Sgn of eq. (24): ``exact`` signum (Sgn(0) = 0) or ``boundary_layer`` tanh(v / width)."""
+    if mode == "boundary_layer":
+        return np.tanh(v / width)
+    if isinstance(v, Expression):
+        return if_then_else(v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0),
+                                                                Expression(0.0)))
+    zero = 0.0 * v  # keeps the scalar type (AutoDiffXd) of v
+    return zero + (1.0 if v > 0 else (-1.0 if v < 0 else 0.0))
+
+
+def as_vector(values) -> np.ndarray:
+    """An array of the values' scalar type (object arrays for non-double scalars)."""
+    values = list(values)
+    if all(isinstance(v, (float, int, np.floating)) for v in values):
+        return np.array(values, dtype=float)
+    return np.array(values, dtype=object)
+
+
+# ---------------------------------------------------------------- plant, eq. (1), (50)
+
+
+def state_disturbance(model: AircraftModel, x) -> np.ndarray:
+    """f1(x) of eq. (50): the sum of the model's coefficient * sin(x[state_index]) terms."""
+    f = [0.0 * x[0] for _ in range(model.n)]
+    for term in model.disturbance_terms:
+        f[term.row] = f[term.row] + term.coefficient * np.sin(x[term.state_index])
+    return as_vector(f)
+
+
+def plant_derivatives(A, B, model: AircraftModel, x, u, d) -> np.ndarray:
+    """Eq. (1): xdot = A x + f1(x) + B u + d, with d the time-dependent part (the gust)."""
+    return as_vector(A @ x + state_disturbance(model, x) + B @ u + d)
+
+
+# ---------------------------------------------------------------- gust, eq. (51)
+
+
+def gust_is_active(gust: GustParameters, t, distance):
+    """True while the gust integrates: t >= t1 and d_g < 2H."""
+    return both(t >= gust.onset_time, distance < 2.0 * gust.gust_length)
+
+
+def gust_distance_rate(gust: GustParameters, t, distance, velocity):
+    """d(d_g)/dt: v (or V0 + v) while the gust is active, else 0 (eq. 51, d_g = int v dt)."""
+    rate = velocity + gust.entry_velocity if gust.distance_rate == "airspeed" else velocity
+    return where(gust_is_active(gust, t, distance), rate, 0.0 * velocity)
+
+
+def gust_onset_guard(gust: GustParameters, t):
+    """Witness guard of the gust onset: crosses zero at t = t1."""
+    return t - gust.onset_time
+
+
+def gust_end_guard(gust: GustParameters, distance):
+    """Witness guard of the gust end: crosses zero at d_g = 2H."""
+    return distance - 2.0 * gust.gust_length
+
+
+def gust_profile(gust: GustParameters, t, distance):
+    """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1."""
+    H = gust.gust_length
+    value = gust.design_gust_velocity / (2.0 * gust.entry_velocity) * (
+        1.0 - np.cos(np.pi * distance / H)
+    )
+    inside = both(t >= gust.onset_time, both(distance >= 0.0, distance <= 2.0 * H))
+    return where(inside, value, 0.0 * distance)
+
+
+def gust_disturbance(gust: GustParameters, t, distance) -> np.ndarray:
+    """g of eq. (51) as an n-vector: gust_profile times the direction vector."""
+    if not gust.enabled:
+        return as_vector([0.0 * distance for _ in gust.direction])
+    scale = gust_profile(gust, t, distance)
+    return as_vector([c * scale for c in gust.direction])
+
+
+# ---------------------------------------------------------------- reference, eq. (3), (53)
+
+
+def reference_command(schedule: ReferenceSchedule, t) -> np.ndarray:
+    """u_m(t) of eq. (53): per channel, the sum of its active segments."""
+    out = []
+    for channel in schedule.channels:
+        total = 0.0 * t
+        for seg in channel:
+            value = seg.offset + seg.amplitude * np.sin(seg.frequency * t + seg.phase)
+            total = total + where(in_window(t, seg.start, seg.end), value, 0.0 * t)
+        out.append(total)
+    return as_vector(out)
+
+
+def reference_model_derivatives(A_m, B_m, x_m, u_m) -> np.ndarray:
+    """Eq. (3): xdot_m = A_m x_m + B_m u_m."""
+    return as_vector(A_m @ x_m + B_m @ u_m)
+
+
+# ---------------------------------------------------------------- controller, eq. (23)-(25)
+
+
+@dataclass(frozen=True)
+class ControllerMatrices:
+    """What the robust controller may know: D (Lemma 1), R^-1, K, beta, Lambda. Not A, B, f."""
+
+    D: np.ndarray
+    R_inv: np.ndarray
+    K: np.ndarray
+    beta: np.ndarray
+    Lambda: np.ndarray
+    sign: str
+    width: float
+    include_optimal_term: bool
+
+    @staticmethod
+    def from_parameters(D, controller: ControllerParameters, weights: Weights):
+        return ControllerMatrices(
+            D=np.array(D, dtype=float),
+            R_inv=np.linalg.inv(weights.R_matrix),
+            K=np.array(controller.K, dtype=float),
+            beta=np.array(controller.beta, dtype=float),
+            Lambda=np.array(controller.Lambda, dtype=float),
+            sign=controller.sign,
+            width=controller.boundary_layer_width,
+            include_optimal_term=controller.kind != "robust",
+        )
+
+
+def robust_controller(c: ControllerMatrices, y, y_m, integral_e, integral_sgn, e0):
+    """Eq. (23)-(24). Returns (u, w_hat, e, d/dt integral_e, d/dt integral_sgn).
+
+    w_hat = K [e - e(0) + Lambda int e] + beta int Sgn(e);  u = -D w_hat - D R^-1 e.
+    """
+    e = as_vector(y - y_m)
+    w_hat = as_vector(c.K @ (e - e0 + c.Lambda @ integral_e) + c.beta @ integral_sgn)
+    u = -c.D @ w_hat
+    if c.include_optimal_term:
+        u = u - c.D @ (c.R_inv @ e)
+    sgn_e = as_vector([sgn(ei, c.sign, c.width) for ei in e])
+    return as_vector(u), w_hat, e, e, sgn_e
+
+
+# ---------------------------------------------------------------- analytic, eq. (8), (9), (19)
+
+
+@dataclass(frozen=True)
+class AnalyticMatrices:
+    """Constant matrices of eq. (8) from the true model and Lemma 1's CB = S D U."""
+
+    MCA: np.ndarray
+    MC: np.ndarray
+    MCA_m: np.ndarray
+    MCB_m: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    R_inv: np.ndarray
+    N_solve: np.ndarray  # (I + D (U - I) D)^-1
+    N: np.ndarray  # D (U - I) D, strictly upper triangular
+
+    @staticmethod
+    def from_parameters(model: AircraftModel, reference: ReferenceModelParameters,
+                        weights: Weights):
+        C = model.C_matrix
+        S, D, U = sdu_factorize(C @ model.B_matrix)
+        M = np.linalg.inv(S)
+        m = model.m
+        N = D @ (U - np.eye(m)) @ D
+        return AnalyticMatrices(
+            MCA=M @ C @ model.A_matrix,
+            MC=M @ C,
+            MCA_m=M @ C @ reference.A_m_matrix,
+            MCB_m=M @ C @ reference.B_m_matrix,
+            C=C,
+            D=D,
+            R_inv=np.linalg.inv(weights.R_matrix),
+            N_solve=np.linalg.inv(np.eye(m) + N),
+            N=N,
+        )
+
+
+def analytic_controller(a: AnalyticMatrices, model: AircraftModel, x, x_m, u_m, d):
+    """Eq. (8) solved for w with u = u* of eq. (9), (19). Returns (w, u*).
+
+    w = w0 + D (U - I) u, u = -D (w + R^-1 e), w0 = M C (A x + f - A_m x_m - B_m u_m),
+    so (I + N) w = w0 - N R^-1 e with N = D (U - I) D strictly upper triangular.
+    """
+    f = state_disturbance(model, x) + d
+    e = a.C @ x - a.C @ x_m
+    w0 = a.MCA @ x + a.MC @ f - a.MCA_m @ x_m - a.MCB_m @ u_m
+    w = a.N_solve @ (w0 - a.N @ (a.R_inv @ e))
+    u_star = -a.D @ (w + a.R_inv @ e)
+    return as_vector(w), as_vector(u_star)

@@ -1,0 +1,100 @@
+"""The discrete 1-cos gust of eq. (51) as a Drake LeafSystem with witness functions.
+
+The gust starts at the onset time t1 and integrates the distance penetrated,
+d_g = int_{t1} v dt (or the airspeed V0 + v, see ``GustParameters.distance_rate``), while
+d_g < 2H; it outputs g = U_ds / (2 V0) [1 - cos(pi d_g / H)] times the direction vector
+on 0 <= d_g <= 2H and zero otherwise. Witness functions at the onset (t = t1) and at the
+end (d_g = 2H) make the integrator end a step exactly at both switches.
+
+Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g (m).
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey._events import marker_event, time_as_float
+from drake_osprey.equations import (
+    as_vector,
+    gust_distance_rate,
+    gust_disturbance,
+    gust_end_guard,
+    gust_onset_guard,
+)
+from drake_osprey.scenario import GustParameters
+
+__all__ = ["DiscreteGust", "DiscreteGust_"]
+
+
+@TemplateSystem.define("DiscreteGust_")
+def DiscreteGust_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (51): the 1-cos discrete gust, with witnesses at onset and end."""
+
+        def _construct(self, gust: GustParameters, n: int, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            gust.validate(n, "gust")
+            self._gust = gust
+            self._n = n
+            self._velocity = self.DeclareVectorInputPort("velocity", 1)
+            self.DeclareContinuousState(1)
+            self._output = self.DeclareVectorOutputPort(
+                "disturbance", n, self._calc_disturbance, {self.time_ticket(), self.xc_ticket()}
+            )
+            direction = WitnessFunctionDirection.kNegativeThenNonNegative
+            self._onset_witness = self.MakeWitnessFunction(
+                "gust onset (t = t1)", direction, self._onset_guard, marker_event()
+            )
+            self._end_witness = self.MakeWitnessFunction(
+                "gust end (d_g = 2H)", direction, self._end_guard, marker_event()
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._gust, other._n, converter=converter)
+
+        @property
+        def parameters(self) -> GustParameters:
+            return self._gust
+
+        def get_velocity_input_port(self):
+            return self._velocity
+
+        def get_disturbance_output_port(self):
+            return self._output
+
+        def _distance(self, context):
+            return context.get_continuous_state_vector().GetAtIndex(0)
+
+        def _onset_guard(self, context):
+            return gust_onset_guard(self._gust, context.get_time())
+
+        def _end_guard(self, context):
+            return gust_end_guard(self._gust, self._distance(context))
+
+        def DoGetWitnessFunctions(self, context):
+            if not self._gust.enabled:
+                return []
+            witnesses = []
+            if time_as_float(context) < self._gust.onset_time:
+                witnesses.append(self._onset_witness)
+            witnesses.append(self._end_witness)
+            return witnesses
+
+        def _calc_disturbance(self, context, output):
+            g = gust_disturbance(self._gust, context.get_time(), self._distance(context))
+            output.SetFromVector(g)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if not self._gust.enabled:
+                rate = 0.0 * self._distance(context)
+            else:
+                v = self._velocity.Eval(context)[0]
+                rate = gust_distance_rate(self._gust, context.get_time(),
+                                          self._distance(context), v)
+            derivatives.get_mutable_vector().SetFromVector(as_vector([rate]))
+
+    return Impl
+
+
+DiscreteGust = DiscreteGust_[None]

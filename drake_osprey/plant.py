@@ -1,0 +1,90 @@
+"""The aircraft plant of eq. (1)-(2) as a Drake LeafSystem.
+
+xdot = A x + f1(x) + B u + d,  y = C x, where f1 is the state-dependent disturbance of
+eq. (50) and d the time-dependent one (the gust of eq. 51, fed to the ``disturbance``
+input). Any n > m aircraft model (:class:`~drake_osprey.scenario.AircraftModel`) plugs in.
+
+Ports: inputs ``control`` (u, m) and ``disturbance`` (d, n); outputs ``output`` (y = C x, m)
+and ``state`` (x, n).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector, plant_derivatives
+from drake_osprey.scenario import AircraftModel
+
+__all__ = ["AircraftPlant", "AircraftPlant_"]
+
+
+@TemplateSystem.define("AircraftPlant_")
+def AircraftPlant_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (1)-(2): the linear aircraft model plus additive disturbances."""
+
+        def _construct(self, model: AircraftModel, initial_state=None, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            model.validate("model")
+            self._model = model
+            n, m = model.n, model.m
+            self._A = model.A_matrix
+            self._B = model.B_matrix
+            self._C = model.C_matrix
+            x0 = np.zeros(n) if initial_state is None else np.asarray(initial_state, float)
+            if x0.shape != (n,):
+                raise ValueError(f"initial_state: must have {n} entries, got shape {x0.shape}")
+            self._initial_state = x0
+            self._control = self.DeclareVectorInputPort("control", m)
+            self._disturbance = self.DeclareVectorInputPort("disturbance", n)
+            index = self.DeclareContinuousState(n)
+            self._output = self.DeclareVectorOutputPort(
+                "output", m, self._calc_output, {self.xc_ticket()}
+            )
+            self._state = self.DeclareStateOutputPort("state", index)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._model, other._initial_state, converter=converter)
+
+        @property
+        def model(self) -> AircraftModel:
+            return self._model
+
+        def get_control_input_port(self):
+            return self._control
+
+        def get_disturbance_input_port(self):
+            return self._disturbance
+
+        def get_output_port_y(self):
+            """y = C x (the measured output)."""
+            return self._output
+
+        def get_state_output_port(self):
+            return self._state
+
+        def SetDefaultState(self, context, state):
+            state.get_mutable_continuous_state().SetFromVector(self._initial_state)
+
+        def set_initial_state(self, context, x0):
+            """Sets x in ``context`` (this system's context)."""
+            context.SetContinuousState(np.asarray(x0, dtype=float))
+
+        def _calc_output(self, context, output):
+            x = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(as_vector(self._C @ x))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            u = self._control.Eval(context)
+            d = self._disturbance.Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(
+                plant_derivatives(self._A, self._B, self._model, x, u, d)
+            )
+
+    return Impl
+
+
+AircraftPlant = AircraftPlant_[None]

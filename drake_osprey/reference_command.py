@@ -1,0 +1,71 @@
+"""The reference input u_m(t) of eq. (53) as a general piecewise schedule.
+
+Each channel is a sum of segments offset + amplitude sin(frequency t + phase) on
+start <= t < end (:class:`~drake_osprey.scenario.ReferenceSchedule`). A witness function
+at every switching time makes the integrator end a step there, so no step straddles a jump.
+
+Ports: output ``reference_command`` (u_m, m). Stateless.
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey._events import marker_event, pending_after, time_as_float
+from drake_osprey.equations import reference_command
+from drake_osprey.scenario import ReferenceSchedule
+
+__all__ = ["ReferenceCommand", "ReferenceCommand_"]
+
+
+@TemplateSystem.define("ReferenceCommand_")
+def ReferenceCommand_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (53): piecewise u_m(t), with one witness per switching time."""
+
+        def _construct(self, schedule: ReferenceSchedule, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            m = len(schedule.channels)
+            schedule.validate(m, "reference_command")
+            self._schedule = schedule
+            self._times = schedule.switching_times()
+            self._output = self.DeclareVectorOutputPort(
+                "reference_command", m, self._calc, {self.time_ticket()}
+            )
+            direction = WitnessFunctionDirection.kNegativeThenNonNegative
+            self._witnesses = [
+                self.MakeWitnessFunction(
+                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event()
+                )
+                for t in self._times
+            ]
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._schedule, converter=converter)
+
+        @property
+        def schedule(self) -> ReferenceSchedule:
+            return self._schedule
+
+        @property
+        def switching_times(self) -> tuple[float, ...]:
+            return self._times
+
+        def get_reference_command_output_port(self):
+            return self._output
+
+        @staticmethod
+        def _guard(t_switch):
+            return lambda context: context.get_time() - t_switch
+
+        def DoGetWitnessFunctions(self, context):
+            return pending_after(self._times, self._witnesses, time_as_float(context))
+
+        def _calc(self, context, output):
+            output.SetFromVector(reference_command(self._schedule, context.get_time()))
+
+    return Impl
+
+
+ReferenceCommand = ReferenceCommand_[None]

@@ -1,0 +1,75 @@
+"""The reference model of eq. (3)-(4) as a Drake LeafSystem.
+
+xdot_m = A_m x_m + B_m u_m, y_m = C x_m, with A_m Hurwitz (checked at construction).
+
+Ports: input ``reference_command`` (u_m, m); outputs ``reference_output`` (y_m, m) and
+``reference_state`` (x_m, n).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector, reference_model_derivatives
+from drake_osprey.scenario import ReferenceModelParameters, check_hurwitz
+
+__all__ = ["ReferenceModel", "ReferenceModel_"]
+
+
+@TemplateSystem.define("ReferenceModel_")
+def ReferenceModel_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (3)-(4): the stable linear model the aircraft output must follow."""
+
+        def _construct(self, parameters: ReferenceModelParameters, C, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            C = np.array(C, dtype=float)
+            if C.ndim != 2:
+                raise ValueError(f"C: must be an m x n matrix, got shape {C.shape}")
+            m, n = C.shape
+            parameters.validate(n, m, "reference_model")
+            check_hurwitz(parameters.A_m_matrix, "reference_model.A_m")
+            self._parameters = parameters
+            self._A_m = parameters.A_m_matrix
+            self._B_m = parameters.B_m_matrix
+            self._C = C
+            self._x0 = parameters.initial_state_vector(n)
+            self._command = self.DeclareVectorInputPort("reference_command", m)
+            index = self.DeclareContinuousState(n)
+            self._output = self.DeclareVectorOutputPort(
+                "reference_output", m, self._calc_output, {self.xc_ticket()}
+            )
+            self._state = self.DeclareStateOutputPort("reference_state", index)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._parameters, other._C, converter=converter)
+
+        def get_reference_command_input_port(self):
+            return self._command
+
+        def get_reference_output_port(self):
+            return self._output
+
+        def get_reference_state_output_port(self):
+            return self._state
+
+        def SetDefaultState(self, context, state):
+            state.get_mutable_continuous_state().SetFromVector(self._x0)
+
+        def _calc_output(self, context, output):
+            x_m = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(as_vector(self._C @ x_m))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x_m = context.get_continuous_state_vector().CopyToVector()
+            u_m = self._command.Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(
+                reference_model_derivatives(self._A_m, self._B_m, x_m, u_m)
+            )
+
+    return Impl
+
+
+ReferenceModel = ReferenceModel_[None]
