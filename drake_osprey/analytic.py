@@ -26,8 +26,13 @@ def AnalyticOptimalController_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (8), (9), (19): the full-knowledge optimal controller."""
 
-        def _construct(self, model: AircraftModel, reference: ReferenceModelParameters,
-                       weights: Weights, converter=None):
+        def _construct(
+            self,
+            model: AircraftModel,
+            reference: ReferenceModelParameters,
+            weights: Weights,
+            converter=None,
+        ):
             LeafSystem_[T].__init__(self, converter=converter)
             model.validate("model")
             n, m = model.n, model.m

@@ -26,16 +26,32 @@ def _add_simulate(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="out", help="output folder (default: out)")
-    p.add_argument("--backend", choices=("cpp", "python"), default="cpp",
-                   help="cpp: block equations evaluated in Drake's C++ (default); "
-                        "python: the Python LeafSystems")
-    p.add_argument("--sign", choices=("boundary_layer", "exact"), default=None,
-                   help="Sgn of eq. (24): boundary layer tanh(e/eps) (default) or exact")
-    p.add_argument("--controller", choices=("robust_optimal", "robust", "analytic"),
-                   default=None, help="controller driving the plant (default robust_optimal)")
+    p.add_argument(
+        "--backend",
+        choices=("cpp", "python"),
+        default="cpp",
+        help="cpp: block equations evaluated in Drake's C++ (default); "
+        "python: the Python LeafSystems",
+    )
+    p.add_argument(
+        "--sign",
+        choices=("boundary_layer", "exact"),
+        default=None,
+        help="Sgn of eq. (24): boundary layer tanh(e/eps) (default) or exact",
+    )
+    p.add_argument(
+        "--controller",
+        choices=("robust_optimal", "robust", "analytic"),
+        default=None,
+        help="controller driving the plant (default robust_optimal)",
+    )
     p.add_argument("--final-time", type=float, default=None, help="final time, s (default 20)")
-    p.add_argument("--accuracy", type=float, default=None,
-                   help="integrator accuracy (default: the scenario's, 1e-5)")
+    p.add_argument(
+        "--accuracy",
+        type=float,
+        default=None,
+        help="integrator accuracy (default: the scenario's, 1e-5)",
+    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(run=_run_simulate)
 
@@ -77,17 +93,22 @@ def _run_simulate(args) -> int:
 def _add_diagram(sub) -> None:
     from drake_osprey import diagrams
 
-    p = sub.add_parser("diagram", help="write the closed loop's Graphviz source and SVG",
-                       description=diagrams.__doc__,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "diagram",
+        help="write the closed loop's Graphviz source and SVG",
+        description=diagrams.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--out", default="diagrams", help="output folder (default: diagrams)")
     p.set_defaults(run=lambda args: diagrams.main(args.out))
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="drake-osprey", description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter)
+        prog="drake-osprey",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     _add_simulate(sub)
     _add_diagram(sub)

@@ -75,8 +75,11 @@ class ClosedLoop:
     @property
     def applied_control(self):
         """The system whose ``control``-type output drives the plant."""
-        return self.analytic_controller if self.scenario.controller.kind == "analytic" \
+        return (
+            self.analytic_controller
+            if self.scenario.controller.kind == "analytic"
             else self.controller
+        )
 
     def port(self, name: str):
         """The output port behind an exported name of :data:`EXPORTED_PORTS`."""
@@ -105,8 +108,9 @@ def _set_state(system, root_context, value) -> None:
     system.GetMyMutableContextFromRoot(root_context).SetContinuousState(value)
 
 
-def add_closed_loop(builder: DiagramBuilder, scenario: Scenario, *, backend: str = "cpp",
-                    prefix: str = "") -> ClosedLoop:
+def add_closed_loop(
+    builder: DiagramBuilder, scenario: Scenario, *, backend: str = "cpp", prefix: str = ""
+) -> ClosedLoop:
     """Adds the closed loop of eq. (1)-(4), (23)-(24), (51)-(53) to ``builder``.
 
     Wiring: reference command -> reference model; plant output y and reference output
@@ -118,20 +122,24 @@ def add_closed_loop(builder: DiagramBuilder, scenario: Scenario, *, backend: str
         raise ValueError(f"backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
     scenario.validate()
     model = scenario.model
-    n, m = model.n, model.m
+    n = model.n
     S, D, U = sdu_factorize(model.C_matrix @ model.B_matrix)
-    name = (lambda s: f"{prefix}{s}")
+
+    def name(base: str) -> str:
+        return f"{prefix}{base}"
 
     if backend == "cpp":
         plant = compiled_plant(model, name("plant"))
         reference_model = compiled_reference_model(
-            scenario.reference_model, model.C_matrix, name("reference_model"))
-        controller = compiled_controller(D, scenario.controller, scenario.weights,
-                                         name("controller"))
+            scenario.reference_model, model.C_matrix, name("reference_model")
+        )
+        controller = compiled_controller(
+            D, scenario.controller, scenario.weights, name("controller")
+        )
         analytic = compiled_analytic_controller(
-            model, scenario.reference_model, scenario.weights, name("analytic_controller"))
-        command = compiled_reference_command(scenario.reference_command,
-                                             name("reference_command"))
+            model, scenario.reference_model, scenario.weights, name("analytic_controller")
+        )
+        command = compiled_reference_command(scenario.reference_command, name("reference_command"))
         gust = compiled_gust(scenario.gust, n, name("gust"))
     else:
         plant = AircraftPlant(model, scenario.initial_state_vector)
@@ -152,22 +160,41 @@ def add_closed_loop(builder: DiagramBuilder, scenario: Scenario, *, backend: str
     velocity = builder.AddNamedSystem(name("velocity_selector"), MatrixGain(selector))
 
     connect = builder.Connect
-    connect(reference_command.GetOutputPort("reference_command"),
-            reference_model.GetInputPort("reference_command"))
+    connect(
+        reference_command.GetOutputPort("reference_command"),
+        reference_model.GetInputPort("reference_command"),
+    )
     connect(plant.GetOutputPort("output"), controller.GetInputPort("output"))
-    connect(reference_model.GetOutputPort("reference_output"),
-            controller.GetInputPort("reference_output"))
+    connect(
+        reference_model.GetOutputPort("reference_output"),
+        controller.GetInputPort("reference_output"),
+    )
     connect(plant.GetOutputPort("state"), velocity.get_input_port())
     connect(velocity.get_output_port(), gust.GetInputPort("velocity"))
     connect(gust.GetOutputPort("disturbance"), plant.GetInputPort("disturbance"))
     connect(plant.GetOutputPort("state"), analytic.GetInputPort("state"))
-    connect(reference_model.GetOutputPort("reference_state"),
-            analytic.GetInputPort("reference_state"))
-    connect(reference_command.GetOutputPort("reference_command"),
-            analytic.GetInputPort("reference_command"))
+    connect(
+        reference_model.GetOutputPort("reference_state"), analytic.GetInputPort("reference_state")
+    )
+    connect(
+        reference_command.GetOutputPort("reference_command"),
+        analytic.GetInputPort("reference_command"),
+    )
     connect(gust.GetOutputPort("disturbance"), analytic.GetInputPort("disturbance"))
-    loop = ClosedLoop(scenario, backend, plant, gust, velocity, reference_command,
-                      reference_model, controller, analytic, S, D, U)
+    loop = ClosedLoop(
+        scenario,
+        backend,
+        plant,
+        gust,
+        velocity,
+        reference_command,
+        reference_model,
+        controller,
+        analytic,
+        S,
+        D,
+        U,
+    )
     connect(loop.port("control"), plant.GetInputPort("control"))
     return loop
 

@@ -118,8 +118,13 @@ def compiled_plant(model: AircraftModel, name: str = "plant"):
     d = MakeVectorVariable(n, "d")
     xdot = plant_derivatives(model.A_matrix, model.B_matrix, model, x, u, d)
     y = as_vector(model.C_matrix @ x)
-    return _wrap(name, [("control", u), ("disturbance", d)],
-                 [("output", y), ("state", x)], state=x, dynamics=xdot)[0]
+    return _wrap(
+        name,
+        [("control", u), ("disturbance", d)],
+        [("output", y), ("state", x)],
+        state=x,
+        dynamics=xdot,
+    )[0]
 
 
 def compiled_reference_model(reference: ReferenceModelParameters, C, name="reference_model"):
@@ -129,20 +134,24 @@ def compiled_reference_model(reference: ReferenceModelParameters, C, name="refer
     x_m = MakeVectorVariable(n, "x_m")
     u_m = MakeVectorVariable(m, "u_m")
     xdot = reference_model_derivatives(reference.A_m_matrix, reference.B_m_matrix, x_m, u_m)
-    return _wrap(name, [("reference_command", u_m)],
-                 [("reference_output", as_vector(C @ x_m)), ("reference_state", x_m)],
-                 state=x_m, dynamics=xdot)[0]
+    return _wrap(
+        name,
+        [("reference_command", u_m)],
+        [("reference_output", as_vector(C @ x_m)), ("reference_state", x_m)],
+        state=x_m,
+        dynamics=xdot,
+    )[0]
 
 
 def compiled_reference_command(schedule: ReferenceSchedule, name: str = "reference_command"):
     """Eq. (53) in C++ (output ``reference_command``) plus its switching-time witnesses."""
     t = Variable("t")
-    law, _ = _wrap(f"{name}_law", [], [("reference_command", reference_command(schedule, t))],
-                   time=t)
+    law, _ = _wrap(
+        f"{name}_law", [], [("reference_command", reference_command(schedule, t))], time=t
+    )
     builder = DiagramBuilder()
     law = builder.AddNamedSystem(f"{name}_law", law)
-    builder.AddNamedSystem(f"{name}_witnesses",
-                           SwitchingTimeWitnesses(schedule.switching_times()))
+    builder.AddNamedSystem(f"{name}_witnesses", SwitchingTimeWitnesses(schedule.switching_times()))
     builder.ExportOutput(law.GetOutputPort("reference_command"), "reference_command")
     diagram = builder.Build()
     diagram.set_name(name)
@@ -155,9 +164,14 @@ def compiled_gust(gust: GustParameters, n: int, name: str = "gust"):
     d_g = MakeVectorVariable(1, "d_g")
     v = MakeVectorVariable(1, "v")
     rate = gust_distance_rate(gust, t, d_g[0], v[0]) if gust.enabled else 0.0 * v[0]
-    law, _ = _wrap(f"{name}_law", [("velocity", v)],
-                   [("disturbance", gust_disturbance(gust, t, d_g[0])), ("distance", d_g)],
-                   state=d_g, dynamics=np.array([rate], dtype=object), time=t)
+    law, _ = _wrap(
+        f"{name}_law",
+        [("velocity", v)],
+        [("disturbance", gust_disturbance(gust, t, d_g[0])), ("distance", d_g)],
+        state=d_g,
+        dynamics=np.array([rate], dtype=object),
+        time=t,
+    )
     builder = DiagramBuilder()
     law = builder.AddNamedSystem(f"{name}_law", law)
     witnesses = builder.AddNamedSystem(f"{name}_witnesses", GustWitnesses(gust))
@@ -169,8 +183,9 @@ def compiled_gust(gust: GustParameters, n: int, name: str = "gust"):
     return diagram
 
 
-def compiled_controller(D, controller: ControllerParameters, weights: Weights,
-                        name: str = "controller"):
+def compiled_controller(
+    D, controller: ControllerParameters, weights: Weights, name: str = "controller"
+):
     """Eq. (23)-(24) in C++ plus an :class:`InitialErrorLatch` for e(0).
 
     Ports as the Python controller: ``output``, ``reference_output`` -> ``control``,
@@ -205,8 +220,12 @@ def compiled_controller(D, controller: ControllerParameters, weights: Weights,
     return diagram
 
 
-def compiled_analytic_controller(model: AircraftModel, reference: ReferenceModelParameters,
-                                 weights: Weights, name: str = "analytic_controller"):
+def compiled_analytic_controller(
+    model: AircraftModel,
+    reference: ReferenceModelParameters,
+    weights: Weights,
+    name: str = "analytic_controller",
+):
     """Eq. (8), (9), (19) in C++: ``state``, ``reference_state``, ``reference_command``,
     ``disturbance`` -> ``w``, ``optimal_control``."""
     n, m = model.n, model.m
@@ -255,7 +274,6 @@ def InitialErrorLatch_(T):
 InitialErrorLatch = InitialErrorLatch_[None]
 
 
-
 @TemplateSystem.define("SwitchingTimeWitnesses_")
 def SwitchingTimeWitnesses_(T):
     class Impl(LeafSystem_[T]):
@@ -299,11 +317,17 @@ def GustWitnesses_(T):
             self._distance = self.DeclareVectorInputPort("distance", 1)
             direction = WitnessFunctionDirection.kNegativeThenNonNegative
             self._onset = self.MakeWitnessFunction(
-                "gust onset (t = t1)", direction,
-                lambda c: gust_onset_guard(gust, c.get_time()), marker_event())
+                "gust onset (t = t1)",
+                direction,
+                lambda c: gust_onset_guard(gust, c.get_time()),
+                marker_event(),
+            )
             self._end = self.MakeWitnessFunction(
-                "gust end (d_g = 2H)", direction,
-                lambda c: gust_end_guard(gust, self._distance.Eval(c)[0]), marker_event())
+                "gust end (d_g = 2H)",
+                direction,
+                lambda c: gust_end_guard(gust, self._distance.Eval(c)[0]),
+                marker_event(),
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._gust, converter=converter)

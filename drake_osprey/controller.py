@@ -28,8 +28,9 @@ def RobustOptimalController_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""
 
-        def _construct(self, D, controller: ControllerParameters, weights: Weights,
-                       converter=None):
+        def _construct(
+            self, D, controller: ControllerParameters, weights: Weights, converter=None
+        ):
             LeafSystem_[T].__init__(self, converter=converter)
             D = np.array(D, dtype=float)
             m = D.shape[0]
@@ -106,9 +107,7 @@ def RobustOptimalController_(T):
         def DoCalcTimeDerivatives(self, context, derivatives):
             _, _, _, de, dsgn = self._evaluate(context)
             zero = [0.0 * v for v in de]
-            derivatives.get_mutable_vector().SetFromVector(
-                as_vector(list(de) + list(dsgn) + zero)
-            )
+            derivatives.get_mutable_vector().SetFromVector(as_vector(list(de) + list(dsgn) + zero))
 
     return Impl
 

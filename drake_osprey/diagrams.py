@@ -50,8 +50,10 @@ def main(out_dir: str = "diagrams") -> int:
     print(f"wrote {dot_path}")
     dot = shutil.which("dot")
     if dot is None:
-        print("graphviz `dot` is not installed (apt-get install graphviz): "
-              "SVG not rendered", file=sys.stderr)
+        print(
+            "graphviz `dot` is not installed (apt-get install graphviz): SVG not rendered",
+            file=sys.stderr,
+        )
         return 0
     svg_path = out / "closed_loop.svg"
     subprocess.run([dot, "-Tsvg", str(dot_path), "-o", str(svg_path)], check=True)

@@ -30,16 +30,21 @@ from drake_osprey.scenario import (
 def where(cond, a, b):
     """``a if cond else b`` for bools, ``if_then_else`` for symbolic formulas."""
     if isinstance(cond, Formula):
-        return if_then_else(cond, Expression(a) if not isinstance(a, Expression) else a,
-                            Expression(b) if not isinstance(b, Expression) else b)
+        return if_then_else(
+            cond,
+            Expression(a) if not isinstance(a, Expression) else a,
+            Expression(b) if not isinstance(b, Expression) else b,
+        )
     return a if bool(cond) else b
 
 
 def both(c1, c2):
     """Logical and of two conditions (bools or symbolic formulas)."""
     if isinstance(c1, Formula) or isinstance(c2, Formula):
-        return logical_and(Formula(c1) if isinstance(c1, bool) else c1,
-                           Formula(c2) if isinstance(c2, bool) else c2)
+        return logical_and(
+            Formula(c1) if isinstance(c1, bool) else c1,
+            Formula(c2) if isinstance(c2, bool) else c2,
+        )
     return bool(c1) and bool(c2)
 
 
@@ -55,8 +60,9 @@ def sgn(v, mode: str, width: float):
     if mode == "boundary_layer":
         return np.tanh(v / width)
     if isinstance(v, Expression):
-        return if_then_else(v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0),
-                                                                Expression(0.0)))
+        return if_then_else(
+            v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0), Expression(0.0))
+        )
     zero = 0.0 * v  # keeps the scalar type (AutoDiffXd) of v
     return zero + (1.0 if v > 0 else (-1.0 if v < 0 else 0.0))
 
@@ -112,8 +118,10 @@ def gust_end_guard(gust: GustParameters, distance):
 def gust_profile(gust: GustParameters, t, distance):
     """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1."""
     H = gust.gust_length
-    value = gust.design_gust_velocity / (2.0 * gust.entry_velocity) * (
-        1.0 - np.cos(np.pi * distance / H)
+    value = (
+        gust.design_gust_velocity
+        / (2.0 * gust.entry_velocity)
+        * (1.0 - np.cos(np.pi * distance / H))
     )
     inside = both(t >= gust.onset_time, both(distance >= 0.0, distance <= 2.0 * H))
     return where(inside, value, 0.0 * distance)
@@ -209,8 +217,9 @@ class AnalyticMatrices:
     N: np.ndarray  # D (U - I) D, strictly upper triangular
 
     @staticmethod
-    def from_parameters(model: AircraftModel, reference: ReferenceModelParameters,
-                        weights: Weights):
+    def from_parameters(
+        model: AircraftModel, reference: ReferenceModelParameters, weights: Weights
+    ):
         C = model.C_matrix
         S, D, U = sdu_factorize(C @ model.B_matrix)
         M = np.linalg.inv(S)

@@ -90,8 +90,9 @@ def DiscreteGust_(T):
                 rate = 0.0 * self._distance(context)
             else:
                 v = self._velocity.Eval(context)[0]
-                rate = gust_distance_rate(self._gust, context.get_time(),
-                                          self._distance(context), v)
+                rate = gust_distance_rate(
+                    self._gust, context.get_time(), self._distance(context), v
+                )
             derivatives.get_mutable_vector().SetFromVector(as_vector([rate]))
 
     return Impl

@@ -42,8 +42,7 @@ def trajectory_columns(result) -> tuple[list[str], np.ndarray]:
     header += [f"u_{n}" for n in inputs] + [f"w_hat_{n}" for n in outputs]
     header += [f"w_{n}" for n in outputs] + [f"u_star_{n}" for n in inputs]
     data = np.column_stack(
-        [result.t, result.y, result.y_m, result.e, result.u, result.w_hat, result.w,
-         result.u_star]
+        [result.t, result.y, result.y_m, result.e, result.u, result.w_hat, result.w, result.u_star]
     )
     return header, data
 
@@ -81,8 +80,10 @@ def format_summary(summary: dict) -> str:
     width = max(len(n) for n in names + ["output"])
     lines = [f"{'output':<{width}}  {'RMS error':>12}  {'max steady-state error':>22}"]
     for n in names:
-        lines.append(f"{n:<{width}}  {summary['rms_error'][n]:>12.6g}  "
-                     f"{summary['max_steady_state_error'][n]:>22.3e}")
+        lines.append(
+            f"{n:<{width}}  {summary['rms_error'][n]:>12.6g}  "
+            f"{summary['max_steady_state_error'][n]:>22.3e}"
+        )
     integ = summary["integrator"]
     lines += [
         f"J ({summary['J_input']}, eq. 11-12 over [0, {summary['final_time']:g}] s): "

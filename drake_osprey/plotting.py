@@ -7,8 +7,13 @@ from __future__ import annotations
 
 from matplotlib.figure import Figure
 
-__all__ = ["PAPER_FIGURES", "plot_output", "plot_tracking_error", "plot_control_input",
-           "paper_figures"]
+__all__ = [
+    "PAPER_FIGURES",
+    "plot_output",
+    "plot_tracking_error",
+    "plot_control_input",
+    "paper_figures",
+]
 
 #: file name -> output plotted (Figures 1-4 of the paper), in the paper's order
 PAPER_FIGURES = {

@@ -405,8 +405,15 @@ def default_simulator_config() -> SimulatorConfig:
 
 def copy_simulator_config(config: SimulatorConfig) -> SimulatorConfig:
     """A field-by-field copy of a (mutable) SimulatorConfig."""
-    fields = ("integration_scheme", "max_step_size", "accuracy", "use_error_control",
-              "start_time", "target_realtime_rate", "publish_every_time_step")
+    fields = (
+        "integration_scheme",
+        "max_step_size",
+        "accuracy",
+        "use_error_control",
+        "start_time",
+        "target_realtime_rate",
+        "publish_every_time_step",
+    )
     return SimulatorConfig(**{name: getattr(config, name) for name in fields})
 
 
@@ -451,8 +458,9 @@ class Scenario:
         if not (math.isfinite(sim.max_step_size) and sim.max_step_size > 0):
             raise ValueError(f"simulator.max_step_size: must be positive, got {sim.max_step_size}")
         if sim.start_time != 0.0:
-            raise ValueError(f"simulator.start_time: must be 0 (eq. 24 integrates from 0), "
-                             f"got {sim.start_time}")
+            raise ValueError(
+                f"simulator.start_time: must be 0 (eq. 24 integrates from 0), got {sim.start_time}"
+            )
         if not (self.divergence_bound > 0):
             raise ValueError(f"divergence_bound: must be positive, got {self.divergence_bound}")
         # Lemma 1 needs non-vanishing leading principal minors of CB.

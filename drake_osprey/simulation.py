@@ -159,14 +159,18 @@ def _state_blocks(loop: ClosedLoop):
     model = loop.scenario.model
     m = model.m
     controller_names = (
-        [f"int_e[{i}]" for i in range(m)] + [f"int_sgn_e[{i}]" for i in range(m)]
+        [f"int_e[{i}]" for i in range(m)]
+        + [f"int_sgn_e[{i}]" for i in range(m)]
         + [f"e0[{i}]" for i in range(m)]
     )
     return [
         ("plant state", loop.plant, model.state_label),
         ("reference model state", loop.reference_model, lambda i: f"x_m[{i}]"),
-        ("controller state", loop.controller,
-         lambda i: controller_names[i] if i < len(controller_names) else f"z[{i}]"),
+        (
+            "controller state",
+            loop.controller,
+            lambda i: controller_names[i] if i < len(controller_names) else f"z[{i}]",
+        ),
         ("gust distance", loop.gust, lambda i: "d_g"),
     ]
 
@@ -184,8 +188,9 @@ def _find_bad_signal(loop: ClosedLoop, root_context, bound: float):
     return None
 
 
-def simulate(scenario: Scenario | None = None, *, backend: str = "cpp",
-             final_time: float | None = None) -> SimulationResult:
+def simulate(
+    scenario: Scenario | None = None, *, backend: str = "cpp", final_time: float | None = None
+) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
 
     Raises ValueError for a bad scenario before anything is built, and
@@ -229,8 +234,10 @@ def simulate(scenario: Scenario | None = None, *, backend: str = "cpp",
     except RuntimeError as err:
         now = context.get_time()
         if failure:
-            message = (f"simulation diverged at t = {failure['time']:.6g} s: "
-                       f"{failure['signal']} = {failure['value']}")
+            message = (
+                f"simulation diverged at t = {failure['time']:.6g} s: "
+                f"{failure['signal']} = {failure['value']}"
+            )
             failure_signal = failure["signal"]
             failure_time = failure["time"]
         else:

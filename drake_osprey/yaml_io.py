@@ -64,9 +64,7 @@ def from_data(schema, data, path: str = ""):
         unknown = sorted(set(data) - set(names))
         if unknown:
             where = f"{path}." if path else ""
-            raise ValueError(
-                f"{where}{unknown[0]}: unknown key (known keys: {', '.join(names)})"
-            )
+            raise ValueError(f"{where}{unknown[0]}: unknown key (known keys: {', '.join(names)})")
         kwargs = {}
         for name in names:
             if name in data:
