@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from pydrake.systems.framework import EventStatus, PublishEvent
+from pydrake.systems.framework import EventStatus, PublishEvent_
 
 
 def _no_op(context, event=None):
     return EventStatus.DidNothing()
 
 
-def marker_event() -> PublishEvent:
-    """A publish event that does nothing: attached to a witness so the simulator isolates
-    the crossing and ends an integration step there."""
-    return PublishEvent(_no_op)
+def marker_event(T=float):
+    """A publish event (of scalar type T) that does nothing: attached to a witness so the
+    simulator isolates the crossing and ends an integration step there."""
+    return PublishEvent_[T](_no_op)
 
 
 def time_as_float(context) -> float:

@@ -18,6 +18,8 @@ Per derivative evaluation of the compiled closed loop no Python code runs at all
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from pydrake.symbolic import MakeVectorVariable, Variable
 from pydrake.systems.framework import DiagramBuilder, LeafSystem_, WitnessFunctionDirection
@@ -62,6 +64,19 @@ __all__ = [
     "compiled_controller",
     "compiled_analytic_controller",
 ]
+
+
+def _symbolic(function):
+    """Builds expressions with numpy's invalid-value check off: numpy's object-array loops
+    report floating-point flags left set by Drake's C++ (NaN placeholders), which are
+    meaningless for symbolic arithmetic."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with np.errstate(invalid="ignore"):
+            return function(*args, **kwargs)
+
+    return wrapper
 
 
 def _wrap(name, inputs, outputs, state=(), dynamics=(), time=None):
@@ -110,6 +125,7 @@ def _wrap(name, inputs, outputs, state=(), dynamics=(), time=None):
     return diagram, svs
 
 
+@_symbolic
 def compiled_plant(model: AircraftModel, name: str = "plant"):
     """Eq. (1)-(2) in C++: ports ``control``, ``disturbance`` -> ``output``, ``state``."""
     n, m = model.n, model.m
@@ -127,6 +143,7 @@ def compiled_plant(model: AircraftModel, name: str = "plant"):
     )[0]
 
 
+@_symbolic
 def compiled_reference_model(reference: ReferenceModelParameters, C, name="reference_model"):
     """Eq. (3)-(4) in C++: ``reference_command`` -> ``reference_output``, ``reference_state``."""
     C = np.asarray(C, dtype=float)
@@ -143,6 +160,7 @@ def compiled_reference_model(reference: ReferenceModelParameters, C, name="refer
     )[0]
 
 
+@_symbolic
 def compiled_reference_command(schedule: ReferenceSchedule, name: str = "reference_command"):
     """Eq. (53) in C++ (output ``reference_command``) plus its switching-time witnesses."""
     t = Variable("t")
@@ -158,6 +176,7 @@ def compiled_reference_command(schedule: ReferenceSchedule, name: str = "referen
     return diagram
 
 
+@_symbolic
 def compiled_gust(gust: GustParameters, n: int, name: str = "gust"):
     """Eq. (51) in C++ (``velocity`` -> ``disturbance``) plus :class:`GustWitnesses`."""
     t = Variable("t")
@@ -183,6 +202,7 @@ def compiled_gust(gust: GustParameters, n: int, name: str = "gust"):
     return diagram
 
 
+@_symbolic
 def compiled_controller(
     D, controller: ControllerParameters, weights: Weights, name: str = "controller"
 ):
@@ -220,6 +240,7 @@ def compiled_controller(
     return diagram
 
 
+@_symbolic
 def compiled_analytic_controller(
     model: AircraftModel,
     reference: ReferenceModelParameters,
@@ -285,7 +306,7 @@ def SwitchingTimeWitnesses_(T):
             direction = WitnessFunctionDirection.kNegativeThenNonNegative
             self._witnesses = [
                 self.MakeWitnessFunction(
-                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event()
+                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event(T)
                 )
                 for t in self._times
             ]
@@ -320,13 +341,13 @@ def GustWitnesses_(T):
                 "gust onset (t = t1)",
                 direction,
                 lambda c: gust_onset_guard(gust, c.get_time()),
-                marker_event(),
+                marker_event(T),
             )
             self._end = self.MakeWitnessFunction(
                 "gust end (d_g = 2H)",
                 direction,
                 lambda c: gust_end_guard(gust, self._distance.Eval(c)[0]),
-                marker_event(),
+                marker_event(T),
             )
 
         def _construct_copy(self, other, converter=None):

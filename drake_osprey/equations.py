@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.math import cos, sin, tanh
 from pydrake.symbolic import Expression, Formula, if_then_else, logical_and
 
 from drake_osprey.lemma1 import sdu_factorize
@@ -58,7 +59,7 @@ def in_window(t, start: float, end: float):
 def sgn(v, mode: str, width: float):
     """Sgn of eq. (24): ``exact`` signum (Sgn(0) = 0) or ``boundary_layer`` tanh(v / width)."""
     if mode == "boundary_layer":
-        return np.tanh(v / width)
+        return tanh(v / width)
     if isinstance(v, Expression):
         return if_then_else(
             v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0), Expression(0.0))
@@ -82,7 +83,7 @@ def state_disturbance(model: AircraftModel, x) -> np.ndarray:
     """f1(x) of eq. (50): the sum of the model's coefficient * sin(x[state_index]) terms."""
     f = [0.0 * x[0] for _ in range(model.n)]
     for term in model.disturbance_terms:
-        f[term.row] = f[term.row] + term.coefficient * np.sin(x[term.state_index])
+        f[term.row] = f[term.row] + term.coefficient * sin(x[term.state_index])
     return as_vector(f)
 
 
@@ -119,9 +120,7 @@ def gust_profile(gust: GustParameters, t, distance):
     """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1."""
     H = gust.gust_length
     value = (
-        gust.design_gust_velocity
-        / (2.0 * gust.entry_velocity)
-        * (1.0 - np.cos(np.pi * distance / H))
+        gust.design_gust_velocity / (2.0 * gust.entry_velocity) * (1.0 - cos(np.pi * distance / H))
     )
     inside = both(t >= gust.onset_time, both(distance >= 0.0, distance <= 2.0 * H))
     return where(inside, value, 0.0 * distance)
@@ -144,7 +143,7 @@ def reference_command(schedule: ReferenceSchedule, t) -> np.ndarray:
     for channel in schedule.channels:
         total = 0.0 * t
         for seg in channel:
-            value = seg.offset + seg.amplitude * np.sin(seg.frequency * t + seg.phase)
+            value = seg.offset + seg.amplitude * sin(seg.frequency * t + seg.phase)
             total = total + where(in_window(t, seg.start, seg.end), value, 0.0 * t)
         out.append(total)
     return as_vector(out)

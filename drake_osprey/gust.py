@@ -44,10 +44,10 @@ def DiscreteGust_(T):
             )
             direction = WitnessFunctionDirection.kNegativeThenNonNegative
             self._onset_witness = self.MakeWitnessFunction(
-                "gust onset (t = t1)", direction, self._onset_guard, marker_event()
+                "gust onset (t = t1)", direction, self._onset_guard, marker_event(T)
             )
             self._end_witness = self.MakeWitnessFunction(
-                "gust end (d_g = 2H)", direction, self._end_guard, marker_event()
+                "gust end (d_g = 2H)", direction, self._end_guard, marker_event(T)
             )
 
         def _construct_copy(self, other, converter=None):

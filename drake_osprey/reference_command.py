@@ -36,7 +36,7 @@ def ReferenceCommand_(T):
             direction = WitnessFunctionDirection.kNegativeThenNonNegative
             self._witnesses = [
                 self.MakeWitnessFunction(
-                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event()
+                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event(T)
                 )
                 for t in self._times
             ]
