@@ -356,9 +356,13 @@ def GustWitnesses_(T):
         def DoGetWitnessFunctions(self, context):
             if not self._gust.enabled:
                 return []
+            witnesses = []
             if time_as_float(context) < self._gust.onset_time:
-                return [self._onset, self._end]
-            return [self._end]
+                witnesses.append(self._onset)
+            # once d_g has reached 2H the gust is over for good (its rate is then zero)
+            if self._distance.Eval(context)[0] < 2.0 * self._gust.gust_length:
+                witnesses.append(self._end)
+            return witnesses
 
     return Impl
 

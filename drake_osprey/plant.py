@@ -11,7 +11,7 @@ and ``state`` (x, n).
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, plant_derivatives
@@ -39,7 +39,9 @@ def AircraftPlant_(T):
             self._initial_state = x0
             self._control = self.DeclareVectorInputPort("control", m)
             self._disturbance = self.DeclareVectorInputPort("disturbance", n)
-            index = self.DeclareContinuousState(n)
+            # the model value is the default state (a Python SetDefaultState override is
+            # not called by Drake)
+            index = self.DeclareContinuousState(BasicVector_[T](self._initial_state))
             self._output = self.DeclareVectorOutputPort(
                 "output", m, self._calc_output, {self.xc_ticket()}
             )
@@ -64,9 +66,6 @@ def AircraftPlant_(T):
 
         def get_state_output_port(self):
             return self._state
-
-        def SetDefaultState(self, context, state):
-            state.get_mutable_continuous_state().SetFromVector(self._initial_state)
 
         def set_initial_state(self, context, x0):
             """Sets x in ``context`` (this system's context)."""

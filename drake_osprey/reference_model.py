@@ -9,7 +9,7 @@ Ports: input ``reference_command`` (u_m, m); outputs ``reference_output`` (y_m, 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, reference_model_derivatives
@@ -37,7 +37,9 @@ def ReferenceModel_(T):
             self._C = C
             self._x0 = parameters.initial_state_vector(n)
             self._command = self.DeclareVectorInputPort("reference_command", m)
-            index = self.DeclareContinuousState(n)
+            # the model value is the default state (a Python SetDefaultState override is
+            # not called by Drake)
+            index = self.DeclareContinuousState(BasicVector_[T](self._x0))
             self._output = self.DeclareVectorOutputPort(
                 "reference_output", m, self._calc_output, {self.xc_ticket()}
             )
@@ -54,9 +56,6 @@ def ReferenceModel_(T):
 
         def get_reference_state_output_port(self):
             return self._state
-
-        def SetDefaultState(self, context, state):
-            state.get_mutable_continuous_state().SetFromVector(self._x0)
 
         def _calc_output(self, context, output):
             x_m = context.get_continuous_state_vector().CopyToVector()

@@ -393,9 +393,9 @@ class MetricsParameters:
 
 
 def default_simulator_config() -> SimulatorConfig:
-    """Error-controlled RK3; accuracy chosen so a tenfold tighter run changes RMS < 0.1%."""
+    """Error-controlled RK5; accuracy chosen so a tenfold tighter run changes RMS < 0.1%."""
     return SimulatorConfig(
-        integration_scheme="runge_kutta3",
+        integration_scheme="runge_kutta5",
         accuracy=1e-5,
         max_step_size=0.1,
         use_error_control=True,

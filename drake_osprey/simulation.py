@@ -18,7 +18,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from drake_osprey.closed_loop import ClosedLoop, add_closed_loop
+from drake_osprey.closed_loop import add_closed_loop
+from drake_osprey.fused import fuse_closed_loop
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
@@ -27,7 +28,9 @@ from drake_osprey.metrics import (
 )
 from drake_osprey.scenario import Scenario, paper_scenario
 
-__all__ = ["SIGNALS", "SimulationError", "SimulationResult", "simulate"]
+BACKENDS = ("fused", "cpp", "python")
+
+__all__ = ["BACKENDS", "SIGNALS", "SimulationError", "SimulationResult", "simulate"]
 
 #: result attribute -> exported closed-loop port
 SIGNALS = {
@@ -154,44 +157,77 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-def _state_blocks(loop: ClosedLoop):
-    """(label, system, name-of-entry function) for every block with continuous state."""
-    model = loop.scenario.model
+def _entry_names(scenario: Scenario) -> dict:
+    """Block -> function naming entry i of its continuous state (for failure messages)."""
+    model = scenario.model
     m = model.m
-    controller_names = (
+    controller = (
         [f"int_e[{i}]" for i in range(m)]
         + [f"int_sgn_e[{i}]" for i in range(m)]
         + [f"e0[{i}]" for i in range(m)]
     )
-    return [
-        ("plant state", loop.plant, model.state_label),
-        ("reference model state", loop.reference_model, lambda i: f"x_m[{i}]"),
-        (
-            "controller state",
-            loop.controller,
-            lambda i: controller_names[i] if i < len(controller_names) else f"z[{i}]",
-        ),
-        ("gust distance", loop.gust, lambda i: "d_g"),
-    ]
+    return {
+        "plant": ("plant state", model.state_label),
+        "reference_model": ("reference model state", lambda i: f"x_m[{i}]"),
+        "controller": ("controller state", lambda i: controller[i]),
+        "gust": ("gust distance", lambda i: "d_g"),
+    }
 
 
-def _find_bad_signal(loop: ClosedLoop, root_context, bound: float):
-    """Names the first non-finite or too-large state entry, or returns None."""
-    for label, system, entry in _state_blocks(loop):
-        values = system.GetMyContextFromRoot(root_context).get_continuous_state_vector()
-        values = values.CopyToVector()
-        for i, value in enumerate(values):
-            if not math.isfinite(value):
-                return f"{label} {entry(i)!r}", f"{value}"
-            if abs(value) > bound:
-                return f"{label} {entry(i)!r}", f"{value:.6g} (|.| > divergence_bound {bound:g})"
+def _find_bad_signal(blocks, root_context, bound: float, names=None):
+    """Names the first non-finite or too-large state entry, or returns None.
+
+    ``blocks``: list of (block name, function root_context -> that block's state vector).
+    """
+    for block, state_of in blocks:
+        for i, value in enumerate(state_of(root_context)):
+            if math.isfinite(value) and abs(value) <= bound:
+                continue
+            label, entry = names[block] if names else (block, str)
+            text = (
+                f"{value}"
+                if not math.isfinite(value)
+                else (f"{value:.6g} (|.| > divergence_bound {bound:g})")
+            )
+            return f"{label} {entry(i)!r}", text
     return None
+
+
+def _block_states(scenario, loop=None, fused=None):
+    """(block, root_context -> state vector) for the monitor's failure message."""
+    if fused is not None:
+
+        def cut(block):
+            sl = fused.state_slices[block]
+            return lambda root: (
+                fused.system.GetMyContextFromRoot(root)
+                .get_continuous_state_vector()
+                .CopyToVector()[sl]
+            )
+
+        return [
+            (block, cut(block)) for block in ("plant", "reference_model", "controller", "gust")
+        ]
+
+    def own(system):
+        return lambda root: (
+            system.GetMyContextFromRoot(root).get_continuous_state_vector().CopyToVector()
+        )
+
+    return [
+        (block, own(getattr(loop, block)))
+        for block in ("plant", "reference_model", "controller", "gust")
+    ]
 
 
 def simulate(
     scenario: Scenario | None = None, *, backend: str = "cpp", final_time: float | None = None
 ) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
+
+    ``backend``: "fused" (default: the whole loop's symbolic form as one C++ system,
+    :mod:`drake_osprey.fused`), "cpp" (each block in C++, :mod:`drake_osprey.compiled`) or
+    "python" (the Python LeafSystems). All three integrate the same equations.
 
     Raises ValueError for a bad scenario before anything is built, and
     :class:`SimulationError` (with the partial result) for a run that diverges or whose
@@ -202,9 +238,17 @@ def simulate(
         scenario = scenario.replace(final_time=final_time)
     scenario.validate()
 
+    if backend not in BACKENDS:
+        raise ValueError(f"backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
     builder = DiagramBuilder()
-    loop = add_closed_loop(builder, scenario, backend=backend)
-    loggers = {key: LogVectorOutput(loop.port(port), builder) for key, port in SIGNALS.items()}
+    if backend == "fused":
+        loop = fuse_closed_loop(scenario, builder)
+        signals_logger = LogVectorOutput(loop.diagram.GetOutputPort("signals"), builder)
+        blocks = _block_states(scenario, fused=loop)
+    else:
+        loop = add_closed_loop(builder, scenario, backend=backend)
+        loggers = {key: LogVectorOutput(loop.port(port), builder) for key, port in SIGNALS.items()}
+        blocks = _block_states(scenario, loop=loop)
     diagram = builder.Build()
     diagram.set_name("osprey_closed_loop")
 
@@ -217,11 +261,14 @@ def simulate(
     bound = scenario.divergence_bound
     failure: dict = {}
 
+    names = _entry_names(scenario)
+    state = context.get_continuous_state_vector()
+
     def monitor(root_context):
-        x = root_context.get_continuous_state_vector().CopyToVector()
-        if np.all(np.isfinite(x)) and np.max(np.abs(x)) <= bound:
+        # One numpy reduction per step: NaN fails the comparison, so it is caught too.
+        if np.max(np.abs(state.CopyToVector())) <= bound:
             return EventStatus.Succeeded()
-        signal, value = _find_bad_signal(loop, root_context, bound) or ("state", "?")
+        signal, value = _find_bad_signal(blocks, root_context, bound, names) or ("state", "?")
         failure.update(time=root_context.get_time(), signal=signal, value=value)
         return EventStatus.Failed(diagram, f"{signal} = {value}")
 
@@ -245,9 +292,15 @@ def simulate(
             failure_signal, failure_time = "integrator", now
     wall = time.perf_counter() - start
     integrator = simulator.get_integrator()
-    logs = {key: logger.FindLog(context) for key, logger in loggers.items()}
-    t = logs["x"].sample_times().copy()
-    data = {key: log.data().T.copy() for key, log in logs.items()}
+    if backend == "fused":
+        log = signals_logger.FindLog(context)
+        t = log.sample_times().copy()
+        by_port = loop.split(log.data().T.copy())
+        data = {key: by_port[port] for key, port in SIGNALS.items()}
+    else:
+        logs = {key: logger.FindLog(context) for key, logger in loggers.items()}
+        t = logs["x"].sample_times().copy()
+        data = {key: log.data().T.copy() for key, log in logs.items()}
     result = SimulationResult(
         scenario=scenario,
         backend=backend,

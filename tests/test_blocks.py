@@ -296,3 +296,14 @@ def test_scalar_conversion(paper, make):
         symbolic.get_input_port(i).FixValue(context, np.zeros(symbolic.get_input_port(i).size()))
     for i in range(symbolic.num_output_ports()):
         symbolic.get_output_port(i).Eval(context)
+
+
+def test_default_states(paper):
+    from drake_osprey.reference_model import ReferenceModel
+
+    plant = AircraftPlant(paper.model, paper.initial_state_vector)
+    state = plant.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
+    np.testing.assert_array_equal(state, [1, 0, 0.2, 0, 0, 0.2, 0.2, 0])
+    reference = ReferenceModel(paper.reference_model, paper.model.C_matrix)
+    state = reference.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
+    np.testing.assert_array_equal(state, np.zeros(8))

@@ -114,7 +114,8 @@ metrics:
   steady_state_window: 5.0      # assumption: last 5 s
   J_input: u_bar                # eq. (12) as written
 simulator:
-  integration_scheme: runge_kutta3
+  # error-controlled RK5: fewest steps on the chattering exact signum (see README, Speed)
+  integration_scheme: runge_kutta5
   accuracy: 1.0e-5
   max_step_size: 0.1
   use_error_control: true
