@@ -53,7 +53,24 @@ def _add_simulate(sub) -> None:
         help="integrator accuracy (default: the scenario's, 1e-5)",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_html_flag(p)
     p.set_defaults(run=_run_simulate)
+
+
+def _add_html_flag(p) -> None:
+    p.add_argument(
+        "--html",
+        default=None,
+        metavar="FILE",
+        help="also write a self-contained 3D replay page (Meshcat recording) to FILE",
+    )
+
+
+def _write_html(args, result) -> None:
+    if getattr(args, "html", None) and result is not None:
+        from drake_osprey.replay import write_replay_html
+
+        print(f"wrote {write_replay_html(result, args.html)}")
 
 
 def _scenario_from_args(args):
@@ -87,6 +104,7 @@ def _run_simulate(args) -> int:
     summary = write_run(result, args.out, figures=not args.no_figures)
     print(format_summary(summary))
     print(f"wrote {args.out}/")
+    _write_html(args, result)
     return code
 
 
