@@ -55,7 +55,10 @@ def _simulate(builder, final_time, accuracy=1e-10, initial_states=()):
 
 def _synthetic_controller(m: int):
     rng = np.random.default_rng(m)
-    diag = lambda v: tuple(tuple(float(v[i]) if i == j else 0.0 for j in range(m)) for i in range(m))  # noqa: E731
+
+    def diag(v):
+        return tuple(tuple(float(v[i]) if i == j else 0.0 for j in range(m)) for i in range(m))
+
     controller = ControllerParameters(
         K=diag(rng.uniform(1, 5, m)),
         beta=diag(rng.uniform(0.5, 2, m)),
