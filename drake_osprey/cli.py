@@ -3,6 +3,7 @@
 Subcommands:
   simulate   run the paper scenario, write Figures 1-6, trajectory.csv, summary.json
   diagram    write the closed loop's Graphviz source (and SVG when `dot` is installed)
+  bench      benchmark against python-control and SciPy (needs the `bench` extra)
 
 Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
 """
@@ -103,6 +104,21 @@ def _add_diagram(sub) -> None:
     p.set_defaults(run=lambda args: diagrams.main(args.out))
 
 
+def _add_bench(sub) -> None:
+    from drake_osprey import bench
+
+    p = sub.add_parser(
+        "bench",
+        help="benchmark against python-control and SciPy (pip install -e '.[bench]')",
+        description=bench.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    bench.runner.add_arguments(p)
+    p.set_defaults(
+        run=lambda args: bench.runner.run(args, " ".join(["drake-osprey"] + sys.argv[1:]))
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-osprey",
@@ -112,6 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     _add_simulate(sub)
     _add_diagram(sub)
+    _add_bench(sub)
     return parser
 
 
