@@ -91,6 +91,11 @@ class Summary:
         return statistics.median(r.sim_wall_s for r in self.runs)
 
     @property
+    def min_wall_s(self) -> float:
+        """Best of the repetitions (the least disturbed by other load on the machine)."""
+        return min(r.wall_s for r in self.runs)
+
+    @property
     def evaluations(self) -> int:
         return self.first.evaluations
 
@@ -129,6 +134,10 @@ class BenchmarkReport:
     def scaling_costs(self) -> dict[float, float]:
         """Final time -> median simulation wall time per simulated second."""
         return {T: s.sim_wall_s / T for T, s in self.scaling.items()}
+
+    def scaling_evaluation_rates(self) -> dict[float, float]:
+        """Final time -> RHS evaluations per simulated second (load-independent)."""
+        return {T: s.evaluations / T for T, s in self.scaling.items()}
 
     def scaling_flat(self) -> bool:
         costs = list(self.scaling_costs().values())
@@ -272,7 +281,8 @@ def format_report(report: BenchmarkReport) -> str:
     outputs = list(ours.first.rms)
     lines = []
     head = (
-        ["contender", "median wall (s)", "median sim (s)", "RHS evals", "us/eval", "ratio"]
+        ["contender", "median wall (s)", "min wall (s)", "median sim (s)", "RHS evals"]
+        + ["us/eval", "ratio"]
         + [f"RMS {k}" for k in outputs]
         + ["max RMS diff", "agree"]
     )
@@ -283,6 +293,7 @@ def format_report(report: BenchmarkReport) -> str:
         row = [
             name,
             f"{s.wall_s:.3f}",
+            f"{s.min_wall_s:.3f}",
             f"{s.sim_wall_s:.3f}",
             f"{s.evaluations}",
             f"{s.us_per_evaluation:.1f}",
@@ -297,7 +308,8 @@ def format_report(report: BenchmarkReport) -> str:
         "contenders, medians. 'wall' includes building the system, 'sim' is the simulation "
         "only (ours: `SimulationResult.wall_time_s`; the others: the solver call, including "
         "python-control's output evaluation on the grid). 'ratio' = median wall / ours "
-        "(default) median wall. 'agree': every output's RMS error within "
+        "(default) median wall; 'us/eval' = median sim / RHS evals. 'agree': every output's "
+        "RMS error within "
         f"{100 * AGREEMENT_RTOL:g}% of ours (default)."
     )
     pc = report.summaries.get(PYTHON_CONTROL)
@@ -312,16 +324,24 @@ def format_report(report: BenchmarkReport) -> str:
     lines.append("Cost per simulated second (ours, default settings):")
     lines.append("")
     lines.append(
-        "| final time (s) | median sim (s) | RHS evals | sim s per simulated s | vs first |"
+        "| final time (s) | median sim (s) | sim s per simulated s | vs first "
+        "| RHS evals | evals per simulated s | vs first |"
     )
-    lines.append("|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|")
     costs = report.scaling_costs()
     first = next(iter(costs.values()))
+    evals = report.scaling_evaluation_rates()
+    first_evals = next(iter(evals.values()))
     for T, s in report.scaling.items():
         lines.append(
-            f"| {T:g} | {s.sim_wall_s:.3f} | {s.evaluations} | {costs[T]:.4f} | "
-            f"{costs[T] / first:.2f} |"
+            f"| {T:g} | {s.sim_wall_s:.3f} | {costs[T]:.4f} | {costs[T] / first:.2f} "
+            f"| {s.evaluations} | {evals[T]:.0f} | {evals[T] / first_evals:.2f} |"
         )
+    lines.append("")
+    lines.append(
+        "RHS evaluations per simulated second do not depend on the machine's load: a "
+        "noise-free proxy for the wall-time cost."
+    )
     lines.append("")
     lines.append("Targets:")
     lines.append("")
@@ -359,6 +379,13 @@ def _targets(report: BenchmarkReport) -> list[str]:
             f"cost per simulated second over final times {times} s: largest change "
             f"{100 * spread:.0f}% from the first, target within {100 * FLATNESS_RTOL:g}%: "
             f"{'met' if report.scaling_flat() else 'NOT met'}"
+        )
+        rates = list(report.scaling_evaluation_rates().values())
+        spread = max(abs(r / rates[0] - 1) for r in rates)
+        out.append(
+            f"RHS evaluations per simulated second over the same final times: largest change "
+            f"{100 * spread:.0f}% from the first (within {100 * FLATNESS_RTOL:g}%: "
+            f"{'yes' if spread <= FLATNESS_RTOL else 'no'})"
         )
     study = report.study
     if study is None:
