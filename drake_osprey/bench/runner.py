@@ -361,7 +361,8 @@ def _targets(report: BenchmarkReport) -> list[str]:
         diff = max(report.agreement(PYTHON_CONTROL).values())
         out.append(
             f"default vs python-control: {speedup:.1f}x faster by wall time "
-            f"({sim_speedup:.1f}x simulation only), target >= 10x: "
+            f"({sim_speedup:.1f}x simulation only, {pc.min_wall_s / ours.min_wall_s:.1f}x "
+            "best-of-repetitions wall), target >= 10x: "
             f"{'met' if speedup >= 10 else 'NOT met'}; RMS differs by at most {_pct(diff)} "
             f"(target 0.1%: {'met' if diff <= 1e-3 else 'NOT met'})"
         )
