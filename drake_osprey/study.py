@@ -1,0 +1,398 @@
+"""A study runner: many scenario variations, in parallel, saved as they finish, resumable.
+
+:func:`run_study` takes a list of :class:`Variation` (a name and a
+:class:`~drake_osprey.scenario.Scenario`) and runs each through
+:func:`~drake_osprey.simulation.simulate` on a ``concurrent.futures.Executor``:
+
+- by default a process pool over the machine's cores (``max_workers=1`` runs in this
+  process, no pool); any Executor a user passes works the same, for instance the one a
+  Dask client gives (``distributed.Client(...).get_executor()``), so a study moves to a
+  cluster unchanged;
+- workers receive plain text (the scenario as YAML, which round-trips floats exactly;
+  Drake's ``SimulatorConfig`` does not pickle) and return a small summary dict, never
+  Drake objects;
+- the result of run ``i`` depends only on its variation: randomness must be drawn when
+  the variations are built, from ``(seed, run index)`` (see :func:`run_rng`), never in a
+  worker, so the numbers do not depend on the number of workers or the completion order;
+- with ``out_dir``, every finished run is written at once, atomically, to
+  ``out_dir/<name>.json``; a run that fails (diverges, raises) is recorded with its error
+  and the others are kept; calling :func:`run_study` again on the same folder skips every
+  run whose file holds a successful result for the same variation hash (resume);
+- a progress bar on stderr for batches of several runs, only when stderr is a terminal.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import hashlib
+import json
+import multiprocessing
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from drake_osprey.outputs import atomic_write
+from drake_osprey.scenario import Scenario
+
+__all__ = [
+    "FORMAT_VERSION",
+    "Variation",
+    "RunRecord",
+    "StudyResult",
+    "default_metrics",
+    "run_rng",
+    "run_variation",
+    "run_study",
+    "variation_hash",
+    "ProgressBar",
+]
+
+#: bumped when the content of a run record changes, so old records are not reused
+FORMAT_VERSION = 1
+
+_OK = "ok"
+_FAILED = "failed"
+
+
+def run_rng(seed: int, index: int) -> np.random.Generator:
+    """The random generator of run ``index`` of a study seeded with ``seed``.
+
+    Seeded with the pair, so run ``i`` draws the same numbers whatever the other runs,
+    the number of workers or the order in which runs are built.
+    """
+    return np.random.default_rng([int(seed), int(index)])
+
+
+@dataclass(frozen=True)
+class Variation:
+    """One run of a study: a unique ``name`` (the record's file name) and its scenario.
+
+    ``labels`` are free (key, value) pairs copied into the record (e.g. ("Q", "10")).
+    """
+
+    name: str
+    scenario: Scenario
+    backend: str = "cpp"
+    labels: tuple[tuple[str, str], ...] = ()
+
+
+def default_metrics(result) -> dict:
+    """The summary a worker sends back: ``SimulationResult.summary()`` plus both J's."""
+    summary = result.summary()
+    summary["J_u_bar"] = result.performance_index("u_bar")
+    summary["J_u"] = result.performance_index("u")
+    return summary
+
+
+def _function_name(function: Callable) -> str:
+    return f"{function.__module__}.{function.__qualname__}"
+
+
+def variation_hash(variation: Variation, metrics: Callable = default_metrics) -> str:
+    """SHA-256 of everything that decides a run's record: scenario, backend, metrics."""
+    text = "\n".join(
+        [
+            f"format {FORMAT_VERSION}",
+            f"backend {variation.backend}",
+            f"metrics {_function_name(metrics)}",
+            variation.scenario.to_yaml(),
+        ]
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What a study keeps of one run (also the content of ``<name>.json``).
+
+    ``status`` is "ok" or "failed"; a failed run has ``error`` (the message) and, when the
+    simulation got that far, the metrics of its partial result.
+    """
+
+    name: str
+    hash: str
+    status: str
+    metrics: dict = field(default_factory=dict)
+    error: str | None = None
+    labels: dict = field(default_factory=dict)
+    wall_time_s: float = 0.0
+    resumed: bool = False  # True when read back from a previous study, not re-run
+
+    @property
+    def ok(self) -> bool:
+        return self.status == _OK
+
+    def to_json(self) -> dict:
+        data = dataclasses.asdict(self)
+        data.pop("resumed")
+        data["format"] = FORMAT_VERSION
+        return data
+
+    @classmethod
+    def from_json(cls, data: dict) -> RunRecord:
+        data = dict(data)
+        data.pop("format", None)
+        return cls(**data, resumed=True)
+
+
+def run_variation(payload: dict) -> dict:
+    """Worker entry point: runs one variation given as plain data, returns a record dict.
+
+    ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
+    metrics function. Never raises for a failing run: the error goes into the record.
+    """
+    from drake_osprey.scenario import load_scenario
+    from drake_osprey.simulation import SimulationError, simulate
+
+    start = time.perf_counter()
+    record = {
+        "name": payload["name"],
+        "hash": payload["hash"],
+        "labels": dict(payload["labels"]),
+        "metrics": {},
+        "error": None,
+    }
+    metrics = payload["metrics"]
+    try:
+        scenario = load_scenario(data=payload["scenario_yaml"])
+        try:
+            result = simulate(scenario, backend=payload["backend"])
+        except SimulationError as err:
+            record["status"] = _FAILED
+            record["error"] = f"SimulationError: {err}"
+            if err.result is not None and len(err.result.t) > 1:
+                try:
+                    record["metrics"] = _plain(metrics(err.result))
+                except Exception:  # partial metrics are a bonus, never a second failure
+                    pass
+        else:
+            record["metrics"] = _plain(metrics(result))
+            record["status"] = _OK
+    except Exception as err:  # a failing run is recorded, never lost
+        record["status"] = _FAILED
+        record["error"] = f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=8)}"
+    record["wall_time_s"] = time.perf_counter() - start
+    return record
+
+
+def _plain(value):
+    """Numpy scalars/arrays to JSON-friendly Python values."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+class ProgressBar:
+    """A one-line progress bar on ``stream`` (stderr); silent unless it is a terminal."""
+
+    def __init__(self, total: int, label: str = "runs", stream=None, enabled: bool | None = None):
+        self.total = total
+        self.label = label
+        self.stream = sys.stderr if stream is None else stream
+        if enabled is None:
+            isatty = getattr(self.stream, "isatty", None)
+            enabled = bool(isatty and isatty()) and total > 1
+        self.enabled = enabled
+        self.done = 0
+        self.failed = 0
+        self.start = time.perf_counter()
+
+    def update(self, ok: bool = True) -> None:
+        self.done += 1
+        self.failed += 0 if ok else 1
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * self.done / max(self.total, 1))
+        elapsed = time.perf_counter() - self.start
+        failed = f", {self.failed} failed" if self.failed else ""
+        self.stream.write(
+            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
+            f"{self.done}/{self.total}{failed} {elapsed:6.1f} s"
+        )
+        if self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+@dataclass
+class StudyResult:
+    """The records of a study, in the order of its variations."""
+
+    records: list[RunRecord]
+    wall_time_s: float
+    workers: int
+
+    @property
+    def ok(self) -> list[RunRecord]:
+        return [r for r in self.records if r.ok]
+
+    @property
+    def failed(self) -> list[RunRecord]:
+        return [r for r in self.records if not r.ok]
+
+    @property
+    def resumed(self) -> list[RunRecord]:
+        return [r for r in self.records if r.resumed]
+
+    def __getitem__(self, name: str) -> RunRecord:
+        for record in self.records:
+            if record.name == name:
+                return record
+        raise KeyError(name)
+
+
+def _check_variations(variations: Sequence[Variation]) -> None:
+    """Validates every variation before any run starts (ValueError naming it)."""
+    seen = set()
+    for i, variation in enumerate(variations):
+        where = f"variations[{i}]"
+        if not isinstance(variation, Variation):
+            raise ValueError(f"{where}: must be a Variation, got {type(variation).__name__}")
+        name = variation.name
+        if not name or any(c in name for c in '/\\:*?"<>|') or name.startswith("."):
+            raise ValueError(
+                f"{where}.name: must be a non-empty file name without path characters, "
+                f"got {name!r}"
+            )
+        if name in seen:
+            raise ValueError(f"{where}.name: duplicate name {name!r}")
+        seen.add(name)
+        if variation.backend not in ("cpp", "python"):
+            raise ValueError(
+                f"{where}.backend: must be 'cpp' or 'python', got {variation.backend!r}"
+            )
+        try:
+            variation.scenario.validate()
+        except ValueError as err:
+            raise ValueError(f"{where}.scenario ({name!r}): {err}") from None
+
+
+def _load_record(path: Path, digest: str) -> RunRecord | None:
+    """The successful record saved at ``path`` for hash ``digest``, else None."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        record = RunRecord.from_json(data)
+    except (OSError, ValueError, TypeError):
+        return None
+    if data.get("format") != FORMAT_VERSION or record.hash != digest or not record.ok:
+        return None
+    return record
+
+
+def _save(out: Path | None, record: RunRecord) -> None:
+    if out is None:
+        return
+    text = json.dumps(record.to_json(), indent=2, allow_nan=True) + "\n"
+    atomic_write(out / f"{record.name}.json", lambda f: f.write(text.encode()))
+
+
+def default_executor(max_workers: int | None = None) -> concurrent.futures.Executor:
+    """A process pool over ``max_workers`` (default: all cores) fresh processes.
+
+    Workers start with "forkserver" (or "spawn" where unavailable) rather than "fork",
+    which is unsafe once the parent holds threads (a Dask client, a GUI).
+    """
+    methods = multiprocessing.get_all_start_methods()
+    method = "forkserver" if "forkserver" in methods else "spawn"
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=max_workers or os.cpu_count() or 1,
+        mp_context=multiprocessing.get_context(method),
+    )
+
+
+def run_study(
+    variations: Sequence[Variation],
+    out_dir: str | os.PathLike | None = None,
+    *,
+    executor: concurrent.futures.Executor | None = None,
+    max_workers: int | None = None,
+    metrics: Callable = default_metrics,
+    resume: bool = True,
+    progress: bool | None = None,
+    label: str = "runs",
+) -> StudyResult:
+    """Runs ``variations`` and returns their records (in the order given).
+
+    ``executor``: any ``concurrent.futures.Executor`` (left open; the caller owns it).
+    Without one, ``max_workers=1`` runs in this process and anything else uses
+    :func:`default_executor` (closed at the end). ``metrics``: a picklable module-level
+    function ``SimulationResult -> dict`` run in the worker. ``out_dir``: the study folder,
+    one ``<name>.json`` per run; with ``resume`` the successful records found there for the
+    same variation hash are reused instead of re-run. ``progress``: None shows the bar only
+    when stderr is a terminal.
+    """
+    _check_variations(variations)
+    out = Path(out_dir) if out_dir is not None else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    records: dict[str, RunRecord] = {}
+    todo: list[dict] = []
+    for variation in variations:
+        digest = variation_hash(variation, metrics)
+        if resume and out is not None:
+            previous = _load_record(out / f"{variation.name}.json", digest)
+            if previous is not None:
+                records[variation.name] = previous
+                continue
+        todo.append(
+            {
+                "name": variation.name,
+                "hash": digest,
+                "backend": variation.backend,
+                "labels": tuple(variation.labels),
+                "scenario_yaml": variation.scenario.to_yaml(),
+                "metrics": metrics,
+            }
+        )
+    bar = ProgressBar(len(todo), label=label, enabled=progress)
+
+    def finish(record_data: dict) -> None:
+        record = RunRecord(**record_data)
+        records[record.name] = record
+        _save(out, record)
+        bar.update(record.ok)
+
+    own_executor = None
+    workers = 1
+    if todo and executor is None and max_workers != 1:
+        own_executor = executor = default_executor(max_workers)
+    try:
+        if executor is None:
+            for payload in todo:
+                finish(run_variation(payload))
+        else:
+            workers = getattr(executor, "_max_workers", None) or max_workers or 0
+            futures = {executor.submit(run_variation, payload): payload for payload in todo}
+            for future in concurrent.futures.as_completed(futures):
+                payload = futures[future]
+                try:
+                    record_data = future.result()
+                except Exception as err:  # the worker itself died (killed, out of memory)
+                    record_data = {
+                        "name": payload["name"],
+                        "hash": payload["hash"],
+                        "labels": dict(payload["labels"]),
+                        "status": _FAILED,
+                        "error": f"worker failure: {type(err).__name__}: {err}",
+                    }
+                finish(record_data)
+    finally:
+        if own_executor is not None:
+            own_executor.shutdown(wait=True, cancel_futures=True)
+    ordered = [records[v.name] for v in variations]
+    return StudyResult(records=ordered, wall_time_s=time.perf_counter() - start, workers=workers)
