@@ -92,7 +92,10 @@ def default_metrics(result) -> dict:
 
 
 def _function_name(function: Callable) -> str:
-    return f"{function.__module__}.{function.__qualname__}"
+    """Module, name and optional ``version`` attribute of a metrics function (hashed)."""
+    version = getattr(function, "version", None)
+    suffix = f" version {version}" if version is not None else ""
+    return f"{function.__module__}.{function.__qualname__}{suffix}"
 
 
 def variation_hash(variation: Variation, metrics: Callable = default_metrics) -> str:
@@ -330,10 +333,11 @@ def run_study(
     ``executor``: any ``concurrent.futures.Executor`` (left open; the caller owns it).
     Without one, ``max_workers=1`` runs in this process and anything else uses
     :func:`default_executor` (closed at the end). ``metrics``: a picklable module-level
-    function ``SimulationResult -> dict`` run in the worker. ``out_dir``: the study folder,
-    one ``<name>.json`` per run; with ``resume`` the successful records found there for the
-    same variation hash are reused instead of re-run. ``progress``: None shows the bar only
-    when stderr is a terminal.
+    function ``SimulationResult -> dict`` run in the worker (its name and ``version``
+    attribute, not its code, enter the hash: bump ``version`` when it changes).
+    ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
+    successful records found there for the same variation hash are reused instead of
+    re-run. ``progress``: None shows the bar only when stderr is a terminal.
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
