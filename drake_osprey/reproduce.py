@@ -153,7 +153,14 @@ class ReproductionParameters:
 
 def load_parameters(filename: str | None = None, *, data: str | None = None):
     """ReproductionParameters from a YAML file or string (missing keys keep defaults)."""
-    return load_yaml(ReproductionParameters, filename=filename, data=data)
+    if (filename is None) == (data is None):
+        raise ValueError("load_parameters: give exactly one of filename= or data=")
+    if filename is not None:
+        try:
+            data = Path(filename).read_text(encoding="utf-8")
+        except OSError as err:
+            raise ValueError(f"--params: cannot read {filename}: {err.strerror}") from None
+    return load_yaml(ReproductionParameters, data=data)
 
 
 # --------------------------------------------------------------------------------------
@@ -249,6 +256,11 @@ def _qr_name(q: float, r: float) -> str:
 
 
 def _base_scenario(scenario: Scenario, params: ReproductionParameters) -> Scenario:
+    """The scenario every run starts from: final time, accuracy and the steady-state
+    window of the parameters applied."""
+    window = params.monte_carlo.steady_state_window
+    metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
+    scenario = scenario.replace(metrics=metrics)
     if params.final_time is not None:
         scenario = scenario.replace(final_time=params.final_time)
     if params.accuracy is not None:
@@ -263,11 +275,10 @@ def build_variations(
     base = _base_scenario(scenario, params)
     m = base.model.m
     mc = params.monte_carlo
-    metrics = dataclasses.replace(base.metrics, steady_state_window=mc.steady_state_window)
     variations = [
         Variation(
             name=f"monte_carlo_{i}",
-            scenario=base.replace(initial_state=x, metrics=metrics),
+            scenario=base.replace(initial_state=x),
             backend=params.backend,
             labels=(("table", "1-2"), ("run", str(i))),
         )
@@ -899,7 +910,7 @@ def reproduce(
     if figure_text:
         i = lines.index("<!-- paper run -->")
         lines[i : i + 1] = ["```", figure_text, "```"]
-    else:
+    elif "<!-- paper run -->" in lines:
         lines.remove("<!-- paper run -->")
     wall = time.perf_counter() - start
     lines += [
