@@ -1024,7 +1024,11 @@ def write_docs_copy(out_dir: str | os.PathLike, target: str | os.PathLike) -> Pa
                 shutil.copy2(path, assets / folder / path.name)
     prefix = assets.name
     text = re.sub(r"\]\((paper_run|tables)/", lambda m: f"]({prefix}/{m.group(1)}/", text)
-    text = text.replace("\n## Study\n", "\n## Study\n\n(Copy of `report.md`.)\n", 1)
+    note = (
+        "(This is a copy of `report.md` written by `drake-osprey reproduce --docs-copy`; "
+        "the per-run records in `runs/` are not copied.)"
+    )
+    text = text.replace("\n## Study\n", f"\n## Study\n\n{note}\n", 1)
     _write_text(target, text)
     return target
 
