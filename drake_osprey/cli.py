@@ -137,6 +137,7 @@ def _add_bench(sub) -> None:
         run=lambda args: bench.runner.run(args, " ".join(["drake-osprey"] + sys.argv[1:]))
     )
 
+
 def _add_reproduce(sub) -> None:
     from drake_osprey import reproduce
 
