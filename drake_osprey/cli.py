@@ -30,10 +30,10 @@ def _add_simulate(sub) -> None:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument(
         "--backend",
-        choices=("cpp", "python"),
-        default="cpp",
-        help="cpp: block equations evaluated in Drake's C++ (default); "
-        "python: the Python LeafSystems",
+        choices=("fused", "cpp", "python"),
+        default="fused",
+        help="fused: the closed loop's symbolic form as one C++ system (default); "
+        "cpp: each block in C++; python: the Python LeafSystems",
     )
     p.add_argument(
         "--sign",

@@ -35,6 +35,7 @@ import numpy as np
 
 from drake_osprey.metrics import performance_index
 from drake_osprey.scenario import Scenario, Weights, paper_scenario
+from drake_osprey.simulation import BACKENDS
 from drake_osprey.study import RunRecord, Variation, default_metrics, run_rng, run_study
 from drake_osprey.yaml_io import dump_yaml, load_yaml
 
@@ -124,7 +125,7 @@ class ReproductionParameters:
     monte_carlo: MonteCarloParameters = field(default_factory=MonteCarloParameters)
     accuracy: float | None = None
     final_time: float | None = None
-    backend: str = "cpp"
+    backend: str = "fused"
     window_starts: tuple[float, ...] = (2.0, 6.0, 10.0, 15.0)
     tracking_tolerance: float = 1e-3
 
@@ -135,8 +136,10 @@ class ReproductionParameters:
             math.isfinite(self.final_time) and self.final_time > 0
         ):
             raise ValueError(f"final_time: must be positive and finite, got {self.final_time}")
-        if self.backend not in ("cpp", "python"):
-            raise ValueError(f"backend: must be 'cpp' or 'python', got {self.backend!r}")
+        if self.backend not in BACKENDS:
+            raise ValueError(
+                f"backend: must be one of {', '.join(BACKENDS)}, got {self.backend!r}"
+            )
         final_time = self.final_time or scenario.final_time
         for i, start in enumerate(self.window_starts):
             if not (float(start).is_integer() and 0 <= start < final_time):

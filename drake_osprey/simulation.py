@@ -221,7 +221,7 @@ def _block_states(scenario, loop=None, fused=None):
 
 
 def simulate(
-    scenario: Scenario | None = None, *, backend: str = "cpp", final_time: float | None = None
+    scenario: Scenario | None = None, *, backend: str = "fused", final_time: float | None = None
 ) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
 

@@ -40,6 +40,7 @@ import numpy as np
 
 from drake_osprey.outputs import atomic_write
 from drake_osprey.scenario import Scenario
+from drake_osprey.simulation import BACKENDS
 
 __all__ = [
     "FORMAT_VERSION",
@@ -79,7 +80,7 @@ class Variation:
 
     name: str
     scenario: Scenario
-    backend: str = "cpp"
+    backend: str = "fused"
     labels: tuple[tuple[str, str], ...] = ()
 
 
@@ -274,9 +275,9 @@ def _check_variations(variations: Sequence[Variation]) -> None:
         if name in seen:
             raise ValueError(f"{where}.name: duplicate name {name!r}")
         seen.add(name)
-        if variation.backend not in ("cpp", "python"):
+        if variation.backend not in BACKENDS:
             raise ValueError(
-                f"{where}.backend: must be 'cpp' or 'python', got {variation.backend!r}"
+                f"{where}.backend: must be one of {', '.join(BACKENDS)}, got {variation.backend!r}"
             )
         try:
             variation.scenario.validate()
@@ -311,9 +312,14 @@ def default_executor(max_workers: int | None = None) -> concurrent.futures.Execu
     """
     methods = multiprocessing.get_all_start_methods()
     method = "forkserver" if "forkserver" in methods else "spawn"
+    context = multiprocessing.get_context(method)
+    if method == "forkserver":
+        # the fork server imports pydrake and the simulation once; workers fork from it
+        # with everything loaded instead of paying the import each (about 1 s here)
+        context.set_forkserver_preload(["drake_osprey.study"])
     return concurrent.futures.ProcessPoolExecutor(
         max_workers=max_workers or os.cpu_count() or 1,
-        mp_context=multiprocessing.get_context(method),
+        mp_context=context,
     )
 
 

@@ -176,12 +176,3 @@ def test_bad_repeats_is_rejected_before_running():
     assert cli_main(["bench", "--repeats", "0"]) == 2
     with pytest.raises(ValueError, match="repeats"):
         runner.run_benchmark(0)
-
-
-def test_study_guard_without_runner(monkeypatch, scenario):
-    import sys
-
-    monkeypatch.setitem(sys.modules, "drake_osprey.study", None)  # import raises ImportError
-    result = runner.study_scaling(scenario)
-    assert result["available"] is False
-    assert "study runner not available" in result["reason"]

@@ -63,13 +63,31 @@ def test_exact_and_boundary_layer_agree(paper, paper_result):
         assert exact.rms_error()[name] == pytest.approx(value, rel=1e-2), name
 
 
-def test_python_and_cpp_backends_agree(paper, paper_result):
-    python = simulate(paper, backend="python")
+@pytest.mark.parametrize("backend", ["cpp", "python"])
+def test_backends_agree(paper, paper_result, backend):
+    # paper_result uses the default "fused" backend; all three integrate the same equations.
+    assert paper_result.backend == "fused"
+    other = simulate(paper, backend=backend)
     for name, value in paper_result.rms_error().items():
-        assert python.rms_error()[name] == pytest.approx(value, rel=1e-4), name
-    assert np.interp(15.0, python.t, python.u[:, 1]) == pytest.approx(
-        np.interp(15.0, paper_result.t, paper_result.u[:, 1]), rel=1e-4
-    )
+        assert other.rms_error()[name] == pytest.approx(value, rel=1e-4), name
+
+    # u, w and w_hat carry the integrator's ripple on the fast K loop (about 1% on the
+    # roll channel at the default accuracy, depending on the step sequence), so they are
+    # compared as time averages over [12, 18] s, where the ripple averages out.
+    grid = np.linspace(12.0, 18.0, 6001)
+
+    def window_mean(result, values):
+        return np.mean([np.interp(grid, result.t, v) for v in values.T], axis=1)
+
+    # (the ripple is not exactly zero-mean: 1e-3 on the roll-channel aileron)
+    for signal, rtol in (("x", 1e-4), ("u", 2e-3), ("w", 2e-3), ("w_hat", 2e-3)):
+        np.testing.assert_allclose(
+            window_mean(other, getattr(other, signal)),
+            window_mean(paper_result, getattr(paper_result, signal)),
+            rtol=rtol,
+            atol=1e-6,
+            err_msg=signal,
+        )
 
 
 def test_accuracy_is_converged(paper, paper_result):

@@ -203,25 +203,24 @@ def run_benchmark(
 
 
 def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
-    """Target: 2 workers at least 1.7 times faster than 1 worker on 20 runs.
+    """Target: 2 workers at least 1.7 times faster than 1 worker on ``runs`` runs.
 
-    Guarded: ``drake_osprey.study`` is written on another branch. The API used here is a
-    guess, ``run_study(variations, executor=None, max_workers=N)`` with a list of
-    scenarios as the variations; adapt this one function when the runner lands.
+    Each count runs the same ``runs`` variations (the paper scenario with different
+    seeds) through :func:`drake_osprey.study.run_study`, without a study folder; the wall
+    time includes starting the worker processes.
     """
-    try:
-        from drake_osprey.study import run_study
-    except ImportError as err:
-        return {"available": False, "reason": f"study runner not available ({err})"}
-    variations = [scenario.replace(seed=i) for i in range(runs)]
+    from drake_osprey.study import Variation, run_study
+
+    variations = [
+        Variation(name=f"run_{i:02d}", scenario=scenario.replace(seed=i)) for i in range(runs)
+    ]
     walls = {}
-    try:
-        for count in workers:
-            start = time.perf_counter()
-            run_study(variations, executor=None, max_workers=count)
-            walls[count] = time.perf_counter() - start
-    except Exception as err:  # the API is a guess: report, do not lose the benchmark
-        return {"available": False, "reason": f"study runner call failed: {err!r}"}
+    for count in workers:
+        start = time.perf_counter()
+        result = run_study(variations, max_workers=count, progress=False)
+        walls[count] = time.perf_counter() - start
+        if result.failed:
+            return {"available": False, "reason": f"{len(result.failed)} runs failed"}
     speedup = walls[workers[0]] / walls[workers[-1]]
     return {
         "available": True,
