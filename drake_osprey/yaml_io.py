@@ -11,13 +11,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import types
 import typing
 
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
-__all__ = ["from_data", "load_yaml", "dump_yaml", "short_repr"]
+__all__ = [
+    "apply_overrides",
+    "dump_yaml",
+    "from_data",
+    "load_yaml",
+    "parse_override",
+    "short_repr",
+]
 
 
 def short_repr(value, limit: int = 60) -> str:
@@ -61,7 +69,7 @@ def from_data(schema, data, path: str = ""):
             raise ValueError(f"{label}: must be a mapping, got {short_repr(data)}")
         hints = typing.get_type_hints(schema)
         names = [f.name for f in dataclasses.fields(schema) if f.init]
-        unknown = sorted(set(data) - set(names))
+        unknown = sorted(map(str, set(data) - set(names)))
         if unknown:
             where = f"{path}." if path else ""
             raise ValueError(f"{where}{unknown[0]}: unknown key (known keys: {', '.join(names)})")
@@ -88,7 +96,7 @@ def from_data(schema, data, path: str = ""):
         if not isinstance(data, dict):
             raise ValueError(f"{label}: must be a mapping, got {short_repr(data)}")
         known = [k for k in dir(SimulatorConfig()) if not k.startswith("_")]
-        unknown = sorted(set(data) - set(known))
+        unknown = sorted(map(str, set(data) - set(known)))
         if unknown:
             raise ValueError(f"{path}.{unknown[0]}: unknown key (known keys: {', '.join(known)})")
         config = SimulatorConfig()
@@ -130,8 +138,95 @@ def load_yaml(schema, *, filename: str | None = None, data: str | None = None, p
     """Loads ``schema`` from a YAML file or string, strictly (see module docstring)."""
     if (filename is None) == (data is None):
         raise ValueError("load_yaml: give exactly one of filename= or data=")
-    parsed = yaml_load_data(filename=filename) if filename else yaml_load_data(data=data)
-    return from_data(schema, parsed, path)
+    return from_data(schema, parse_yaml(filename=filename, data=data), path)
+
+
+def parse_yaml(*, filename: str | None = None, data: str | None = None):
+    """``yaml_load_data`` with a one-line ValueError for a missing file or bad YAML."""
+    import os
+
+    if filename is not None and not os.path.isfile(filename):
+        raise ValueError(f"{filename}: no such scenario file")
+    try:
+        return yaml_load_data(filename=filename) if filename else yaml_load_data(data=data)
+    except RuntimeError as err:
+        where = filename if filename else "<yaml text>"
+        detail = " ".join(str(err).split())
+        raise ValueError(f"{where}: not valid YAML ({short_repr(detail, 120)})") from None
+
+
+_INDEX = re.compile(r"^([^\[\]]*)((?:\[\d+\])*)$")
+
+
+def _path_tokens(dotted: str) -> list:
+    """``a.b[2][0].c`` or ``a.b.2.0.c`` -> ["a", "b", 2, 0, "c"]."""
+    tokens: list = []
+    for part in dotted.split("."):
+        match = _INDEX.match(part)
+        if not part or match is None or (not match.group(1) and not match.group(2)):
+            raise ValueError(f"{dotted}: not a dotted path (use e.g. controller.beta[0][0])")
+        name, indices = match.groups()
+        if name:
+            tokens.append(int(name) if name.isdigit() else name)
+        tokens += [int(i) for i in re.findall(r"\d+", indices)]
+    return tokens
+
+
+def _format_path(tokens) -> str:
+    text = ""
+    for token in tokens:
+        text += f"[{token}]" if isinstance(token, int) else (f".{token}" if text else token)
+    return text
+
+
+def parse_override(text: str) -> tuple[str, object]:
+    """``"dotted.path=VALUE"`` -> (path, value); VALUE is parsed as YAML (a scalar or a
+    flow list/mapping: ``exact``, ``30``, ``.nan``, ``[1, 2]``)."""
+    if "=" not in text:
+        raise ValueError(f"--set {text}: must look like dotted.path=VALUE")
+    path, _, raw = text.partition("=")
+    path = path.strip()
+    _path_tokens(path)
+    if "\n" in raw:
+        raise ValueError(f"--set {path}: VALUE must be on one line")
+    try:
+        value = yaml_load_data(data=f"value: {raw}")["value"]
+    except RuntimeError:
+        raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from None
+    return path, value
+
+
+def apply_overrides(data: dict, overrides) -> dict:
+    """Applies ``(dotted path, value)`` pairs (or ``"path=VALUE"`` strings) to parsed YAML
+    ``data`` in order, returning a new structure. A path through a missing key creates it
+    (the strict conversion then reports it as an unknown key); list indices must exist."""
+    import copy
+
+    data = copy.deepcopy(data)
+    for item in overrides:
+        path, value = parse_override(item) if isinstance(item, str) else item
+        tokens = _path_tokens(path)
+        node = data
+        for depth, token in enumerate(tokens):
+            last = depth == len(tokens) - 1
+            here = _format_path(tokens[: depth + 1])
+            if isinstance(token, int):
+                if not isinstance(node, list):
+                    raise ValueError(f"{here}: {_format_path(tokens[:depth])} is not a list")
+                if not 0 <= token < len(node):
+                    raise ValueError(
+                        f"{here}: index out of range (the list has {len(node)} entries)"
+                    )
+            elif not isinstance(node, dict):
+                where = _format_path(tokens[:depth]) or "<root>"
+                raise ValueError(f"{here}: {where} is not a mapping")
+            if last:
+                node[token] = value
+            else:
+                if isinstance(node, dict) and node.get(token) is None:
+                    node[token] = {}
+                node = node[token]
+    return data
 
 
 def _plain(value):
