@@ -7,6 +7,7 @@ interrupted run never leaves a half-written file that looks complete.
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -27,6 +28,9 @@ def atomic_write(path: Path, write) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual file mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -55,8 +59,27 @@ def write_csv(path: Path, header, data) -> None:
     atomic_write(path, write)
 
 
+def _finite_or_none(value, nonfinite=lambda v: None):
+    """Strict JSON: NaN and infinities (a diverged run's metrics) become null, or what
+    ``nonfinite`` makes of them."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v, nonfinite) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v, nonfinite) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return nonfinite(value)
+    return value
+
+
+def _yaml_special(value: float) -> str:
+    """inf -> ".inf" (as YAML writes it; the strict loader reads it back as a number)."""
+    return ".nan" if math.isnan(value) else (".inf" if value > 0 else "-.inf")
+
+
 def write_json(path: Path, payload) -> None:
-    atomic_write(path, lambda f: f.write((json.dumps(payload, indent=2) + "\n").encode()))
+    """Writes ``payload`` as strict JSON (non-finite numbers as null), atomically."""
+    text = json.dumps(_finite_or_none(payload), indent=2, allow_nan=False) + "\n"
+    atomic_write(path, lambda f: f.write(text.encode()))
 
 
 def write_run(result, out_dir, *, figures: bool = True) -> dict:
@@ -64,7 +87,11 @@ def write_run(result, out_dir, *, figures: bool = True) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
-    summary["scenario"] = yaml_load_data(data=result.scenario.to_yaml())
+    # The effective scenario, loadable with yaml_io.from_data(Scenario, summary["scenario"])
+    # (infinite segment ends are written ".inf", as in YAML).
+    summary["scenario"] = _finite_or_none(
+        yaml_load_data(data=result.scenario.to_yaml()), _yaml_special
+    )
     header, data = trajectory_columns(result)
     write_csv(out / "trajectory.csv", header, data)
     if figures:
@@ -74,21 +101,25 @@ def write_run(result, out_dir, *, figures: bool = True) -> dict:
     return summary
 
 
+def _fmt(value, spec: str) -> str:
+    return "n/a" if value is None else format(value, spec)
+
+
 def format_summary(summary: dict) -> str:
-    """The summary as a small text table."""
+    """The summary as a small text table (n/a for metrics a failed run could not give)."""
     names = list(summary["rms_error"])
     width = max(len(n) for n in names + ["output"])
     lines = [f"{'output':<{width}}  {'RMS error':>12}  {'max steady-state error':>22}"]
     for n in names:
         lines.append(
-            f"{n:<{width}}  {summary['rms_error'][n]:>12.6g}  "
-            f"{summary['max_steady_state_error'][n]:>22.3e}"
+            f"{n:<{width}}  {_fmt(summary['rms_error'][n], '>12.6g')}  "
+            f"{_fmt(summary['max_steady_state_error'][n], '>22.3e')}"
         )
     integ = summary["integrator"]
     lines += [
         f"J ({summary['J_input']}, eq. 11-12 over [0, {summary['final_time']:g}] s): "
-        f"{summary['J']:.6g}   J with u: {summary['J_with_u']:.6g}",
-        f"mean squared error: {summary['mean_squared_error']:.6g}",
+        f"{_fmt(summary['J'], '.6g')}   J with u: {_fmt(summary['J_with_u'], '.6g')}",
+        f"mean squared error: {_fmt(summary['mean_squared_error'], '.6g')}",
         f"integrator: {integ['scheme']}, accuracy {integ['accuracy']:g}, "
         f"{summary['steps']} steps, {summary['derivative_evaluations']} derivative evaluations",
         f"simulation wall time: {summary['wall_time_s']:.3f} s ({summary['backend']} backend)",

@@ -10,6 +10,7 @@ A monitor stops a run whose state turns NaN/inf or exceeds ``divergence_bound``.
 from __future__ import annotations
 
 import math
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -25,7 +26,7 @@ from drake_osprey.metrics import (
     performance_index,
     rms_error,
 )
-from drake_osprey.scenario import Scenario, paper_scenario
+from drake_osprey.scenario import Scenario, paper_scenario, validation_bypassed
 
 __all__ = ["SIGNALS", "SimulationError", "SimulationResult", "simulate"]
 
@@ -89,22 +90,36 @@ class SimulationResult:
         model = self.scenario.model
         return tuple(model.input_label(i) for i in range(model.m))
 
-    def rms_error(self) -> dict[str, float]:
-        """Per output: RMS of e over the run (time integral, see metrics)."""
+    @property
+    def has_duration(self) -> bool:
+        """At least two samples spanning a positive time (a run stopped at t = 0 has not)."""
+        return self.t.size >= 2 and float(self.t[-1] - self.t[0]) > 0
+
+    def rms_error(self) -> dict[str, float | None]:
+        """Per output: RMS of e over the run (time integral, see metrics); None for a run
+        that stopped before any time passed."""
+        if not self.has_duration:
+            return dict.fromkeys(self.output_names)
         return dict(zip(self.output_names, map(float, rms_error(self.t, self.e))))
 
-    def max_steady_state_error(self, window: float | None = None) -> dict[str, float]:
+    def max_steady_state_error(self, window: float | None = None) -> dict[str, float | None]:
         """Per output: max |e| over the last ``window`` s (default: the scenario's)."""
         window = self.scenario.metrics.steady_state_window if window is None else window
+        if self.t.size == 0:
+            return dict.fromkeys(self.output_names)
         values = max_steady_state_error(self.t, self.e, window)
         return dict(zip(self.output_names, map(float, values)))
 
-    def mean_squared_error(self) -> float:
+    def mean_squared_error(self) -> float | None:
+        if not self.has_duration:
+            return None
         return mean_squared_error(self.t, self.e)
 
-    def performance_index(self, J_input: str | None = None) -> float:
+    def performance_index(self, J_input: str | None = None) -> float | None:
         """Eq. (11)-(12) over the run with u_bar = -R^-1 e (eq. 19) or the applied u."""
         J_input = self.scenario.metrics.J_input if J_input is None else J_input
+        if self.t.size == 0:
+            return None
         weights = self.scenario.weights
         R = weights.R_matrix
         if J_input == "u_bar":
@@ -121,6 +136,8 @@ class SimulationResult:
         return {
             "failed": self.failed,
             "failure": self.failure,
+            "failure_time": self.extras.get("failure_time"),
+            "failure_signal": self.extras.get("failure_signal"),
             "backend": self.backend,
             "controller": self.scenario.controller.kind,
             "sign": self.scenario.controller.sign,
@@ -131,13 +148,14 @@ class SimulationResult:
             "J": self.performance_index(),
             "J_input": self.scenario.metrics.J_input,
             "J_with_u": self.performance_index("u"),
-            "final_time": float(self.t[-1]),
+            "final_time": float(self.t[-1]) if self.t.size else 0.0,
             "wall_time_s": self.wall_time_s,
             "integrator": {
                 "scheme": sim.integration_scheme,
                 "accuracy": sim.accuracy,
                 "max_step_size": sim.max_step_size,
                 "use_error_control": sim.use_error_control,
+                "minimum_step_size": self.scenario.minimum_step_size,
             },
             "steps": self.steps,
             "derivative_evaluations": self.derivative_evaluations,
@@ -175,6 +193,37 @@ def _state_blocks(loop: ClosedLoop):
     ]
 
 
+def _state_entry_names(diagram, loop: ClosedLoop) -> list[str]:
+    """A name for every entry of the root context's continuous state vector.
+
+    The root vector concatenates the subsystems' states in the order they were added.
+    """
+    labels = {id(system): (label, entry) for label, system, entry in _state_blocks(loop)}
+    names: list[str] = []
+    for system in diagram.GetSystems():
+        size = system.num_continuous_states()
+        label, entry = labels.get(id(system), (system.get_name(), lambda i: f"[{i}]"))
+        names += [f"{label} {entry(i)!r}" for i in range(size)]
+    return names
+
+
+def _integrator_culprit(diagram, loop: ClosedLoop, root_context) -> str:
+    """The state entry changing fastest relative to its size (|xdot_i| / max(1, |x_i|)) at
+    the failing time: the one that drives the step size down. Drake's Python bindings do
+    not expose the integrator's error estimate."""
+    try:
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        xdot = diagram.EvalTimeDerivatives(root_context).CopyToVector()
+    except RuntimeError:
+        return "integrator"
+    names = _state_entry_names(diagram, loop)
+    rate = np.abs(xdot) / np.maximum(1.0, np.abs(x))
+    if rate.size != len(names) or rate.size == 0:
+        return "integrator"
+    rate = np.where(np.isfinite(rate), rate, np.inf)
+    return names[int(np.argmax(rate))]
+
+
 def _find_bad_signal(loop: ClosedLoop, root_context, bound: float):
     """Names the first non-finite or too-large state entry, or returns None."""
     for label, system, entry in _state_blocks(loop):
@@ -189,28 +238,38 @@ def _find_bad_signal(loop: ClosedLoop, root_context, bound: float):
 
 
 def simulate(
-    scenario: Scenario | None = None, *, backend: str = "cpp", final_time: float | None = None
+    scenario: Scenario | None = None,
+    *,
+    backend: str = "cpp",
+    final_time: float | None = None,
+    validate: bool = True,
 ) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
 
     Raises ValueError for a bad scenario before anything is built, and
     :class:`SimulationError` (with the partial result) for a run that diverges or whose
-    integrator fails.
+    integrator fails. ``validate=False`` skips every scenario check, in this function and
+    in the blocks (:func:`~drake_osprey.scenario.validation_bypassed`): only for tests that
+    inject a failure the checks would stop (an unstable A_m, a negative gain, a maximum
+    step below the minimum); a malformed scenario then fails in unspecified ways.
     """
     scenario = paper_scenario() if scenario is None else scenario
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
-    scenario.validate()
-
-    builder = DiagramBuilder()
-    loop = add_closed_loop(builder, scenario, backend=backend)
-    loggers = {key: LogVectorOutput(loop.port(port), builder) for key, port in SIGNALS.items()}
-    diagram = builder.Build()
-    diagram.set_name("osprey_closed_loop")
+    if validate:
+        scenario.validate()
+        diagram, loop, loggers = _build(scenario, backend)
+    else:
+        with validation_bypassed():
+            diagram, loop, loggers = _build(scenario, backend)
 
     simulator = Simulator(diagram)
     config = scenario.simulator
     ApplySimulatorConfig(config, simulator)
+    if scenario.minimum_step_size > 0:
+        integrator = simulator.get_mutable_integrator()
+        integrator.set_requested_minimum_step_size(scenario.minimum_step_size)
+        integrator.set_throw_on_minimum_step_size_violation(True)
     context = simulator.get_mutable_context()
     context.SetAccuracy(config.accuracy)  # witness isolation needs the context accuracy
     loop.set_initial_conditions(context)
@@ -241,8 +300,20 @@ def simulate(
             failure_signal = failure["signal"]
             failure_time = failure["time"]
         else:
-            message = f"integrator failed at t = {now:.6g} s: {err}"
-            failure_signal, failure_time = "integrator", now
+            detail = " ".join(str(err).split())
+            if "maximum step size is less than the minimum" in detail:
+                failure_signal = "simulator.max_step_size"
+            else:
+                failure_signal = _integrator_culprit(diagram, loop, context)
+            floor = re.search(r"smaller than minimum allowed \(([^)]*)\)", detail)
+            if floor:
+                detail = (
+                    f"error control wants a step below the minimum step size {floor.group(1)} s"
+                    " (minimum_step_size): the run is going unstable or is too stiff for "
+                    f"{config.integration_scheme}"
+                )
+            message = f"integrator failed at t = {now:.6g} s in {failure_signal}: {detail}"
+            failure_time = now
     wall = time.perf_counter() - start
     integrator = simulator.get_integrator()
     logs = {key: logger.FindLog(context) for key, logger in loggers.items()}
@@ -259,5 +330,16 @@ def simulate(
         **data,
     )
     if message is not None:
+        result.extras.update(failure_time=failure_time, failure_signal=failure_signal)
         raise SimulationError(message, failure_time, failure_signal, result)
     return result
+
+
+def _build(scenario: Scenario, backend: str):
+    """The closed loop with a logger (at the integrator's steps) on every signal."""
+    builder = DiagramBuilder()
+    loop = add_closed_loop(builder, scenario, backend=backend)
+    loggers = {key: LogVectorOutput(loop.port(port), builder) for key, port in SIGNALS.items()}
+    diagram = builder.Build()
+    diagram.set_name("osprey_closed_loop")
+    return diagram, loop, loggers

@@ -15,6 +15,7 @@ import re
 import types
 import typing
 
+import yaml
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
@@ -32,7 +33,9 @@ def short_repr(value, limit: int = 60) -> str:
     """A one-line rendering of ``value``, cut to ``limit`` characters."""
     text = repr(value) if not isinstance(value, str) else repr(value)
     text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 5] + ", ...]"
+    if len(text) <= limit:
+        return text
+    return text[: limit - 5] + (", ...]" if text.startswith("[") else " ...")
 
 
 def _float(value, path: str) -> float:
@@ -147,9 +150,15 @@ def parse_yaml(*, filename: str | None = None, data: str | None = None):
 
     if filename is not None and not os.path.isfile(filename):
         raise ValueError(f"{filename}: no such scenario file")
+    if filename is not None:
+        try:
+            with open(filename, encoding="utf-8") as f:
+                data = f.read()
+        except (OSError, UnicodeDecodeError) as err:
+            raise ValueError(f"{filename}: cannot read the scenario file ({err})") from None
     try:
-        return yaml_load_data(filename=filename) if filename else yaml_load_data(data=data)
-    except RuntimeError as err:
+        return yaml_load_data(data=data)
+    except (RuntimeError, yaml.YAMLError) as err:
         where = filename if filename else "<yaml text>"
         detail = " ".join(str(err).split())
         raise ValueError(f"{where}: not valid YAML ({short_repr(detail, 120)})") from None
@@ -191,7 +200,7 @@ def parse_override(text: str) -> tuple[str, object]:
         raise ValueError(f"--set {path}: VALUE must be on one line")
     try:
         value = yaml_load_data(data=f"value: {raw}")["value"]
-    except RuntimeError:
+    except (RuntimeError, yaml.YAMLError):
         raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from None
     return path, value
 
