@@ -179,8 +179,10 @@ def _array(rows, path: str, shape=None) -> np.ndarray:
                 f"{path}: must have shape {want}, got shape "
                 f"{'x'.join(map(str, value.shape)) or 'scalar'}: {short_repr(_given(rows))}"
             )
-    if not np.all(np.isfinite(value)):
-        raise ValueError(f"{path}: must be finite, got {short_repr(_given(rows))}")
+    bad = np.argwhere(~np.isfinite(value))
+    if bad.size:
+        index = "".join(f"[{i}]" for i in bad[0])
+        raise ValueError(f"{path}{index}: must be finite, got {value[tuple(bad[0])]}")
     return value
 
 

@@ -35,7 +35,11 @@ def short_repr(value, limit: int = 60) -> str:
     text = " ".join(text.split())
     if len(text) <= limit:
         return text
-    return text[: limit - 5] + (", ...]" if text.startswith("[") else " ...")
+    if text.startswith("["):
+        cut = text.rfind(", ", 0, limit - 5)
+        head = text[:cut] if cut > 0 else text[: limit - 5]
+        return head + ", ...]"
+    return text[: limit - 4] + " ..."
 
 
 def _float(value, path: str) -> float:
@@ -160,6 +164,12 @@ def parse_yaml(*, filename: str | None = None, data: str | None = None):
         return yaml_load_data(data=data)
     except (RuntimeError, yaml.YAMLError) as err:
         where = filename if filename else "<yaml text>"
+        mark = getattr(err, "problem_mark", None)
+        if getattr(err, "problem", None) and mark is not None:
+            raise ValueError(
+                f"{where}: not valid YAML: {err.problem} (line {mark.line + 1}, "
+                f"column {mark.column + 1})"
+            ) from None
         detail = " ".join(str(err).split())
         raise ValueError(f"{where}: not valid YAML ({short_repr(detail, 120)})") from None
 
