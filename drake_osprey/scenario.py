@@ -101,7 +101,7 @@ def _number(value, path: str, *, low=None, low_open=False, what="a number") -> f
 
 
 def _positive(value, path: str) -> float:
-    return _number(value, path, low=0.0, low_open=True, what="a positive finite number")
+    return _number(value, path, low=0.0, low_open=True, what="positive and finite")
 
 
 def _integer(value, path: str, low: int, high: int | None = None) -> int:

@@ -33,7 +33,7 @@
   message: "controller.kind: must be one of robust_optimal, robust, analytic, got 'pid'"
 - name: boundary layer negative
   set: ["controller.boundary_layer_width=-0.001"]
-  message: "controller.boundary_layer_width: must be a positive finite number, got -0.001"
+  message: "controller.boundary_layer_width: must be positive and finite, got -0.001"
 - name: unknown controller key
   set: ["controller.gain=3"]
   message: "controller.gain: unknown key (known keys: K, beta, Lambda, kind, sign, boundary_layer_width)"
@@ -85,7 +85,7 @@
   message: "gust.velocity_index: must be an integer in [0, 8), got -1"
 - name: gust length zero
   set: ["gust.gust_length=0"]
-  message: "gust.gust_length: must be a positive finite number, got 0.0"
+  message: "gust.gust_length: must be positive and finite, got 0.0"
 - name: gust direction too short
   set: ["gust.direction=[1, 2, 3]"]
   message: "gust.direction: must have shape 8, got shape 3: [1.0, 2.0, 3.0]"
@@ -121,7 +121,7 @@
   message: "simulator.integration_scheme: must be one of bogacki_shampine3, explicit_euler, implicit_euler, radau1, radau3, runge_kutta2, runge_kutta3, runge_kutta5, semi_explicit_euler, velocity_implicit_euler, got 'rk45'"
 - name: accuracy negative
   set: ["simulator.accuracy=-1e-5"]
-  message: "simulator.accuracy: must be a positive finite number, got -1e-05"
+  message: "simulator.accuracy: must be positive and finite, got -1e-05"
 - name: max step a bool
   set: ["simulator.max_step_size=false"]
   message: "simulator.max_step_size: must be a number, got False"
@@ -136,7 +136,7 @@
   message: "minimum_step_size: must not exceed simulator.max_step_size = 0.1, got 0.5"
 - name: divergence bound negative
   set: ["divergence_bound=-1"]
-  message: "divergence_bound: must be a positive finite number, got -1.0"
+  message: "divergence_bound: must be positive and finite, got -1.0"
 - name: seed fractional
   set: ["seed=1.5"]
   message: "seed: must be an integer, got 1.5"

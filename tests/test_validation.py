@@ -144,7 +144,7 @@ def _direct_cases(p):
         (p.replace(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
         (
             p.replace(divergence_bound=float("inf")),
-            "divergence_bound: must be a positive finite number, got inf",
+            "divergence_bound: must be positive and finite, got inf",
         ),
     ]
 
