@@ -10,6 +10,7 @@ A monitor stops a run whose state turns NaN/inf or exceeds ``divergence_bound``.
 from __future__ import annotations
 
 import math
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -26,11 +27,13 @@ from drake_osprey.metrics import (
     performance_index,
     rms_error,
 )
-from drake_osprey.scenario import Scenario, paper_scenario
-
-BACKENDS = ("fused", "cpp", "python")
+from drake_osprey.scenario import Scenario, paper_scenario, validation_bypassed
 
 __all__ = ["BACKENDS", "SIGNALS", "SimulationError", "SimulationResult", "simulate"]
+
+#: "fused": the whole closed loop's symbolic form as one C++ system (drake_osprey.fused);
+#: "cpp": each block in C++ (drake_osprey.compiled); "python": the Python LeafSystems.
+BACKENDS = ("fused", "cpp", "python")
 
 #: result attribute -> exported closed-loop port
 SIGNALS = {
@@ -92,22 +95,36 @@ class SimulationResult:
         model = self.scenario.model
         return tuple(model.input_label(i) for i in range(model.m))
 
-    def rms_error(self) -> dict[str, float]:
-        """Per output: RMS of e over the run (time integral, see metrics)."""
+    @property
+    def has_duration(self) -> bool:
+        """At least two samples spanning a positive time (a run stopped at t = 0 has not)."""
+        return self.t.size >= 2 and float(self.t[-1] - self.t[0]) > 0
+
+    def rms_error(self) -> dict[str, float | None]:
+        """Per output: RMS of e over the run (time integral, see metrics); None for a run
+        that stopped before any time passed."""
+        if not self.has_duration:
+            return dict.fromkeys(self.output_names)
         return dict(zip(self.output_names, map(float, rms_error(self.t, self.e))))
 
-    def max_steady_state_error(self, window: float | None = None) -> dict[str, float]:
+    def max_steady_state_error(self, window: float | None = None) -> dict[str, float | None]:
         """Per output: max |e| over the last ``window`` s (default: the scenario's)."""
         window = self.scenario.metrics.steady_state_window if window is None else window
+        if self.t.size == 0:
+            return dict.fromkeys(self.output_names)
         values = max_steady_state_error(self.t, self.e, window)
         return dict(zip(self.output_names, map(float, values)))
 
-    def mean_squared_error(self) -> float:
+    def mean_squared_error(self) -> float | None:
+        if not self.has_duration:
+            return None
         return mean_squared_error(self.t, self.e)
 
-    def performance_index(self, J_input: str | None = None) -> float:
+    def performance_index(self, J_input: str | None = None) -> float | None:
         """Eq. (11)-(12) over the run with u_bar = -R^-1 e (eq. 19) or the applied u."""
         J_input = self.scenario.metrics.J_input if J_input is None else J_input
+        if self.t.size == 0:
+            return None
         weights = self.scenario.weights
         R = weights.R_matrix
         if J_input == "u_bar":
@@ -124,6 +141,8 @@ class SimulationResult:
         return {
             "failed": self.failed,
             "failure": self.failure,
+            "failure_time": self.extras.get("failure_time"),
+            "failure_signal": self.extras.get("failure_signal"),
             "backend": self.backend,
             "controller": self.scenario.controller.kind,
             "sign": self.scenario.controller.sign,
@@ -134,13 +153,14 @@ class SimulationResult:
             "J": self.performance_index(),
             "J_input": self.scenario.metrics.J_input,
             "J_with_u": self.performance_index("u"),
-            "final_time": float(self.t[-1]),
+            "final_time": float(self.t[-1]) if self.t.size else 0.0,
             "wall_time_s": self.wall_time_s,
             "integrator": {
                 "scheme": sim.integration_scheme,
                 "accuracy": sim.accuracy,
                 "max_step_size": sim.max_step_size,
                 "use_error_control": sim.use_error_control,
+                "minimum_step_size": self.scenario.minimum_step_size,
             },
             "steps": self.steps,
             "derivative_evaluations": self.derivative_evaluations,
@@ -157,8 +177,8 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-def _entry_names(scenario: Scenario) -> dict:
-    """Block -> function naming entry i of its continuous state (for failure messages)."""
+def _block_entry_names(scenario: Scenario) -> dict:
+    """Block name -> (label, function naming entry i of the block's continuous state)."""
     model = scenario.model
     m = model.m
     controller = (
@@ -174,101 +194,106 @@ def _entry_names(scenario: Scenario) -> dict:
     }
 
 
-def _find_bad_signal(blocks, root_context, bound: float, names=None):
-    """Names the first non-finite or too-large state entry, or returns None.
+def _state_entry_names(diagram, scenario: Scenario, loop) -> list[str]:
+    """A name for every entry of the root context's continuous state vector.
 
-    ``blocks``: list of (block name, function root_context -> that block's state vector).
+    Fused backend: the fused system's state slices. Otherwise the root vector concatenates
+    the subsystems' states in the order they were added.
     """
-    for block, state_of in blocks:
-        for i, value in enumerate(state_of(root_context)):
-            if math.isfinite(value) and abs(value) <= bound:
-                continue
-            label, entry = names[block] if names else (block, str)
-            text = (
-                f"{value}"
-                if not math.isfinite(value)
-                else (f"{value:.6g} (|.| > divergence_bound {bound:g})")
-            )
-            return f"{label} {entry(i)!r}", text
+    blocks = _block_entry_names(scenario)
+    if hasattr(loop, "state_slices"):  # FusedClosedLoop
+        names = [""] * diagram.CreateDefaultContext().num_continuous_states()
+        for block, cut in loop.state_slices.items():
+            label, entry = blocks[block]
+            for k, index in enumerate(range(cut.start, cut.stop)):
+                names[index] = f"{label} {entry(k)!r}"
+        return [name or f"state [{i}]" for i, name in enumerate(names)]
+    by_id = {id(getattr(loop, block)): value for block, value in blocks.items()}
+    names: list[str] = []
+    for system in diagram.GetSystems():
+        size = system.num_continuous_states()
+        label, entry = by_id.get(id(system), (system.get_name(), lambda i: f"[{i}]"))
+        names += [f"{label} {entry(i)!r}" for i in range(size)]
+    return names
+
+
+def _integrator_culprit(diagram, names, root_context) -> str:
+    """The state entry changing fastest relative to its size (|xdot_i| / max(1, |x_i|)) at
+    the failing time: the one that drives the step size down. Drake's Python bindings do
+    not expose the integrator's error estimate."""
+    try:
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        xdot = diagram.EvalTimeDerivatives(root_context).CopyToVector()
+    except RuntimeError:
+        return "integrator"
+    rate = np.abs(xdot) / np.maximum(1.0, np.abs(x))
+    if rate.size != len(names) or rate.size == 0:
+        return "integrator"
+    rate = np.where(np.isfinite(rate), rate, np.inf)
+    return names[int(np.argmax(rate))]
+
+
+def _find_bad_signal(names, x, bound: float):
+    """Names the first non-finite or too-large entry of the state vector ``x``, or None."""
+    for name, value in zip(names, x):
+        if not math.isfinite(value):
+            return name, f"{value}"
+        if abs(value) > bound:
+            return name, f"{value:.6g} (|.| > divergence_bound {bound:g})"
     return None
 
 
-def _block_states(scenario, loop=None, fused=None):
-    """(block, root_context -> state vector) for the monitor's failure message."""
-    if fused is not None:
-
-        def cut(block):
-            sl = fused.state_slices[block]
-            return lambda root: (
-                fused.system.GetMyContextFromRoot(root)
-                .get_continuous_state_vector()
-                .CopyToVector()[sl]
-            )
-
-        return [
-            (block, cut(block)) for block in ("plant", "reference_model", "controller", "gust")
-        ]
-
-    def own(system):
-        return lambda root: (
-            system.GetMyContextFromRoot(root).get_continuous_state_vector().CopyToVector()
-        )
-
-    return [
-        (block, own(getattr(loop, block)))
-        for block in ("plant", "reference_model", "controller", "gust")
-    ]
-
-
 def simulate(
-    scenario: Scenario | None = None, *, backend: str = "fused", final_time: float | None = None
+    scenario: Scenario | None = None,
+    *,
+    backend: str = "fused",
+    final_time: float | None = None,
+    validate: bool = True,
 ) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
 
-    ``backend``: "fused" (default: the whole loop's symbolic form as one C++ system,
-    :mod:`drake_osprey.fused`), "cpp" (each block in C++, :mod:`drake_osprey.compiled`) or
-    "python" (the Python LeafSystems). All three integrate the same equations.
+    ``backend``: "fused" (default), "cpp" or "python" (:data:`BACKENDS`); all three
+    integrate the same equations.
 
     Raises ValueError for a bad scenario before anything is built, and
     :class:`SimulationError` (with the partial result) for a run that diverges or whose
-    integrator fails.
+    integrator fails. ``validate=False`` skips every scenario check, in this function and
+    in the blocks (:func:`~drake_osprey.scenario.validation_bypassed`): only for tests that
+    inject a failure the checks would stop (an unstable A_m, a negative gain, a maximum
+    step below the minimum); a malformed scenario then fails in unspecified ways.
     """
     scenario = paper_scenario() if scenario is None else scenario
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
-    scenario.validate()
-
     if backend not in BACKENDS:
         raise ValueError(f"backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    builder = DiagramBuilder()
-    if backend == "fused":
-        loop = fuse_closed_loop(scenario, builder)
-        signals_logger = LogVectorOutput(loop.diagram.GetOutputPort("signals"), builder)
-        blocks = _block_states(scenario, fused=loop)
+    if validate:
+        scenario.validate()
+        diagram, loop, collect = _build(scenario, backend)
     else:
-        loop = add_closed_loop(builder, scenario, backend=backend)
-        loggers = {key: LogVectorOutput(loop.port(port), builder) for key, port in SIGNALS.items()}
-        blocks = _block_states(scenario, loop=loop)
-    diagram = builder.Build()
-    diagram.set_name("osprey_closed_loop")
+        with validation_bypassed():
+            diagram, loop, collect = _build(scenario, backend)
+    names = _state_entry_names(diagram, scenario, loop)
 
     simulator = Simulator(diagram)
     config = scenario.simulator
     ApplySimulatorConfig(config, simulator)
+    if scenario.minimum_step_size > 0:
+        integrator = simulator.get_mutable_integrator()
+        integrator.set_requested_minimum_step_size(scenario.minimum_step_size)
+        integrator.set_throw_on_minimum_step_size_violation(True)
     context = simulator.get_mutable_context()
     context.SetAccuracy(config.accuracy)  # witness isolation needs the context accuracy
     loop.set_initial_conditions(context)
     bound = scenario.divergence_bound
     failure: dict = {}
 
-    names = _entry_names(scenario)
-    state = context.get_continuous_state_vector()
-
     def monitor(root_context):
-        # One numpy reduction per step: NaN fails the comparison, so it is caught too.
-        if np.max(np.abs(state.CopyToVector())) <= bound:
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        # one numpy reduction per step; NaN fails the comparison, so it is caught too
+        if np.max(np.abs(x), initial=0.0) <= bound:
             return EventStatus.Succeeded()
-        signal, value = _find_bad_signal(blocks, root_context, bound, names) or ("state", "?")
+        signal, value = _find_bad_signal(names, x, bound) or ("state", "?")
         failure.update(time=root_context.get_time(), signal=signal, value=value)
         return EventStatus.Failed(diagram, f"{signal} = {value}")
 
@@ -288,19 +313,23 @@ def simulate(
             failure_signal = failure["signal"]
             failure_time = failure["time"]
         else:
-            message = f"integrator failed at t = {now:.6g} s: {err}"
-            failure_signal, failure_time = "integrator", now
+            detail = " ".join(str(err).split())
+            if "maximum step size is less than the minimum" in detail:
+                failure_signal = "simulator.max_step_size"
+            else:
+                failure_signal = _integrator_culprit(diagram, names, context)
+            floor = re.search(r"smaller than minimum allowed \(([^)]*)\)", detail)
+            if floor:
+                detail = (
+                    f"error control wants a step below the minimum step size {floor.group(1)} s"
+                    " (minimum_step_size): the run is going unstable or is too stiff for "
+                    f"{config.integration_scheme}"
+                )
+            message = f"integrator failed at t = {now:.6g} s in {failure_signal}: {detail}"
+            failure_time = now
     wall = time.perf_counter() - start
     integrator = simulator.get_integrator()
-    if backend == "fused":
-        log = signals_logger.FindLog(context)
-        t = log.sample_times().copy()
-        by_port = loop.split(log.data().T.copy())
-        data = {key: by_port[port] for key, port in SIGNALS.items()}
-    else:
-        logs = {key: logger.FindLog(context) for key, logger in loggers.items()}
-        t = logs["x"].sample_times().copy()
-        data = {key: log.data().T.copy() for key, log in logs.items()}
+    t, data = collect(context)
     result = SimulationResult(
         scenario=scenario,
         backend=backend,
@@ -312,5 +341,35 @@ def simulate(
         **data,
     )
     if message is not None:
+        result.extras.update(failure_time=failure_time, failure_signal=failure_signal)
         raise SimulationError(message, failure_time, failure_signal, result)
     return result
+
+
+def _build(scenario: Scenario, backend: str):
+    """The closed loop with loggers at the integrator's steps (a periodic logger would force
+    extra steps). Returns (diagram, loop handles, collect), where ``collect(context)``
+    gives (t, {signal: time-major array}) after the run."""
+    builder = DiagramBuilder()
+    if backend == "fused":
+        loop = fuse_closed_loop(scenario, builder)
+        # one logger on the stacked signals: one output evaluation per step
+        logger = LogVectorOutput(loop.diagram.GetOutputPort("signals"), builder)
+
+        def collect(context):
+            log = logger.FindLog(context)
+            by_port = loop.split(log.data().T.copy())
+            return log.sample_times().copy(), {k: by_port[p] for k, p in SIGNALS.items()}
+
+    else:
+        loop = add_closed_loop(builder, scenario, backend=backend)
+        loggers = {k: LogVectorOutput(loop.port(p), builder) for k, p in SIGNALS.items()}
+
+        def collect(context):
+            logs = {key: logger.FindLog(context) for key, logger in loggers.items()}
+            t = logs["x"].sample_times().copy()
+            return t, {key: log.data().T.copy() for key, log in logs.items()}
+
+    diagram = builder.Build()
+    diagram.set_name("osprey_closed_loop")
+    return diagram, loop, collect

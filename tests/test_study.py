@@ -27,6 +27,22 @@ def _short():
     )
 
 
+def _diverging():
+    """Passes every check but blows up: an unstable velocity mode (A[0, 0] = +5 1/s) with
+    gains too weak to hold it; the monitor stops it at |x| > divergence_bound."""
+    import dataclasses
+
+    base = _short()
+    A = np.array(base.model.A)
+    A[0, 0] = 5.0
+    weak = tuple(map(tuple, 1e-6 * np.eye(4)))
+    return base.replace(
+        model=dataclasses.replace(base.model, A=tuple(map(tuple, A))),
+        controller=dataclasses.replace(base.controller, K=weak, beta=weak),
+        divergence_bound=1e2,
+    )
+
+
 def _variations(count=3, seed=7):
     """Runs from x(0) perturbed with run_rng(seed, i), as a Monte Carlo study would."""
     base = _short()
@@ -55,7 +71,7 @@ def metrics_that_raise(result):
 
 def test_failing_variations_are_recorded_and_the_others_kept(tmp_path):
     good = _variations(2)
-    diverging = Variation("diverges", _short().replace(divergence_bound=1e-3))
+    diverging = Variation("diverges", _diverging())
     raising = Variation("raises", _short().replace(seed=13))
     study = run_study(
         [good[0], diverging, raising, good[1]],
@@ -113,7 +129,7 @@ def test_same_seed_same_numbers_with_one_or_two_worker_processes():
 
 def test_runs_on_a_dask_local_cluster():
     distributed = pytest.importorskip("distributed")
-    variations = _variations(2) + [Variation("diverges", _short().replace(divergence_bound=1e-3))]
+    variations = _variations(2) + [Variation("diverges", _diverging())]
     serial = run_study(variations, max_workers=1)
     with (
         distributed.LocalCluster(
