@@ -30,6 +30,7 @@ import json
 import multiprocessing
 import os
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -305,17 +306,22 @@ def _save(out: Path | None, record: RunRecord) -> None:
 
 
 def default_executor(max_workers: int | None = None) -> concurrent.futures.Executor:
-    """A process pool over ``max_workers`` (default: all cores) fresh processes.
+    """A process pool over ``max_workers`` (default: all cores) processes.
 
-    Workers start with "forkserver" (or "spawn" where unavailable) rather than "fork",
-    which is unsafe once the parent holds threads (a Dask client, a GUI).
+    While this process runs only its main thread, workers are forked: they start at once
+    with pydrake and the simulation already imported. Otherwise (a Dask client, a GUI,
+    any thread: forking then is unsafe) they come from a "forkserver" that imports them
+    once ("spawn" where neither exists).
     """
     methods = multiprocessing.get_all_start_methods()
-    method = "forkserver" if "forkserver" in methods else "spawn"
+    if "fork" in methods and threading.active_count() == 1:
+        method = "fork"
+    elif "forkserver" in methods:
+        method = "forkserver"
+    else:
+        method = "spawn"
     context = multiprocessing.get_context(method)
     if method == "forkserver":
-        # the fork server imports pydrake and the simulation once; workers fork from it
-        # with everything loaded instead of paying the import each (about 1 s here)
         context.set_forkserver_preload(["drake_osprey.study"])
     return concurrent.futures.ProcessPoolExecutor(
         max_workers=max_workers or os.cpu_count() or 1,
