@@ -41,7 +41,8 @@ def _records(full, prefix):
 
 def test_every_run_succeeds(full):
     assert not full.study.failed
-    assert len(full.study.records) == 5 + 6 + 1  # Monte Carlo, 6 (Q, R) pairs, robust
+    # Monte Carlo, 6 (Q, R) pairs, the exact-signum run, robust
+    assert len(full.study.records) == 5 + 6 + 1 + 1
 
 
 def test_every_monte_carlo_run_tracks(full):
@@ -135,7 +136,7 @@ def test_cli_resumes_the_finished_study(full, capsys):
     out = capsys.readouterr().out
     assert code == 0
     assert "wall time:" in out and "every_run_tracks: yes" in out
-    assert "12 reused from a previous run" in full.report.read_text()
+    assert "13 reused from a previous run" in full.report.read_text()
 
 
 def test_tables_identical_with_one_and_two_workers(tmp_path):
@@ -191,3 +192,13 @@ def test_cli_bad_parameters_exit_2(tmp_path, capsys):
     code = main(["reproduce", "--out", str(tmp_path / "out"), "--params", str(bad)])
     assert code == 2
     assert "monte_carlo.runs" in capsys.readouterr().err
+
+
+def test_exact_sign_run_agrees_with_boundary_layer(full):
+    """The paper's exact signum and the boundary layer give the same RMS errors (1%)."""
+    [exact] = [r for r in full.study.records if r.name == "exact_sign"]
+    [paper] = [r for r in full.study.records if r.name == "weights_Q1_R1"]
+    assert exact.ok and paper.ok
+    for name, value in paper.metrics["rms_error"].items():
+        assert exact.metrics["rms_error"][name] == pytest.approx(value, rel=1e-2), name
+    assert "exact signum (controller.sign = exact" in full.report.read_text()
