@@ -26,7 +26,14 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem_, WitnessFuncti
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import marker_event, pending_after, time_as_float
+from drake_osprey._events import (
+    as_float,
+    make_switch_witnesses,
+    marker_event,
+    pending_after,
+    pending_gust_witnesses,
+    time_as_float,
+)
 from drake_osprey.equations import (
     AnalyticMatrices,
     ControllerMatrices,
@@ -303,20 +310,10 @@ def SwitchingTimeWitnesses_(T):
         def _construct(self, times, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             self._times = tuple(sorted(float(t) for t in times))
-            direction = WitnessFunctionDirection.kNegativeThenNonNegative
-            self._witnesses = [
-                self.MakeWitnessFunction(
-                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event(T)
-                )
-                for t in self._times
-            ]
+            self._witnesses = make_switch_witnesses(self, self._times, T)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._times, converter=converter)
-
-        @staticmethod
-        def _guard(t_switch):
-            return lambda context: context.get_time() - t_switch
 
         def DoGetWitnessFunctions(self, context):
             return pending_after(self._times, self._witnesses, time_as_float(context))
@@ -356,13 +353,10 @@ def GustWitnesses_(T):
         def DoGetWitnessFunctions(self, context):
             if not self._gust.enabled:
                 return []
-            witnesses = []
-            if time_as_float(context) < self._gust.onset_time:
-                witnesses.append(self._onset)
-            # once d_g has reached 2H the gust is over for good (its rate is then zero)
-            if self._distance.Eval(context)[0] < 2.0 * self._gust.gust_length:
-                witnesses.append(self._end)
-            return witnesses
+            distance = as_float(self._distance.Eval(context)[0])
+            return pending_gust_witnesses(
+                self._gust, time_as_float(context), distance, self._onset, self._end
+            )
 
     return Impl
 

@@ -14,7 +14,12 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import marker_event, time_as_float
+from drake_osprey._events import (
+    as_float,
+    marker_event,
+    pending_gust_witnesses,
+    time_as_float,
+)
 from drake_osprey.equations import (
     as_vector,
     gust_distance_rate,
@@ -73,13 +78,13 @@ def DiscreteGust_(T):
             return gust_end_guard(self._gust, self._distance(context))
 
         def DoGetWitnessFunctions(self, context):
-            if not self._gust.enabled:
-                return []
-            witnesses = []
-            if time_as_float(context) < self._gust.onset_time:
-                witnesses.append(self._onset_witness)
-            witnesses.append(self._end_witness)
-            return witnesses
+            return pending_gust_witnesses(
+                self._gust,
+                time_as_float(context),
+                as_float(self._distance(context)),
+                self._onset_witness,
+                self._end_witness,
+            )
 
         def _calc_disturbance(self, context, output):
             g = gust_disturbance(self._gust, context.get_time(), self._distance(context))

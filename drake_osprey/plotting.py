@@ -44,32 +44,30 @@ def plot_output(result, name: str) -> Figure:
     return fig
 
 
-def plot_tracking_error(result) -> Figure:
-    """The output tracking error e(t) = y - y_m, as in Figure 5."""
+def _plot_columns(result, values, names, symbol: str, title: str) -> Figure:
+    """One line per column of ``values`` against time, labelled ``symbol (name)``."""
     fig = Figure(figsize=(6.4, 3.6), layout="constrained")
     ax = fig.add_subplot()
-    for i, name in enumerate(result.output_names):
-        ax.plot(result.t, result.e[:, i], label=f"e ({_label(name)})")
+    for i, name in enumerate(names):
+        ax.plot(result.t, values[:, i], label=f"{symbol} ({_label(name)})")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("e")
-    ax.set_title("The output tracking error e(t)")
+    ax.set_ylabel(symbol)
+    ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")
     return fig
+
+
+def plot_tracking_error(result) -> Figure:
+    """The output tracking error e(t) = y - y_m, as in Figure 5."""
+    return _plot_columns(
+        result, result.e, result.output_names, "e", "The output tracking error e(t)"
+    )
 
 
 def plot_control_input(result) -> Figure:
     """The control input u(t), as in Figure 6."""
-    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
-    ax = fig.add_subplot()
-    for i, name in enumerate(result.input_names):
-        ax.plot(result.t, result.u[:, i], label=f"u ({_label(name)})")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("u")
-    ax.set_title("The control input u(t)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best")
-    return fig
+    return _plot_columns(result, result.u, result.input_names, "u", "The control input u(t)")
 
 
 def paper_figures(result) -> dict[str, Figure]:

@@ -9,10 +9,10 @@ Ports: output ``reference_command`` (u_m, m). Stateless.
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import marker_event, pending_after, time_as_float
+from drake_osprey._events import make_switch_witnesses, pending_after, time_as_float
 from drake_osprey.equations import reference_command
 from drake_osprey.scenario import ReferenceSchedule
 
@@ -33,13 +33,7 @@ def ReferenceCommand_(T):
             self._output = self.DeclareVectorOutputPort(
                 "reference_command", m, self._calc, {self.time_ticket()}
             )
-            direction = WitnessFunctionDirection.kNegativeThenNonNegative
-            self._witnesses = [
-                self.MakeWitnessFunction(
-                    f"u_m switch at t = {t:g} s", direction, self._guard(t), marker_event(T)
-                )
-                for t in self._times
-            ]
+            self._witnesses = make_switch_witnesses(self, self._times, T)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._schedule, converter=converter)
@@ -54,10 +48,6 @@ def ReferenceCommand_(T):
 
         def get_reference_command_output_port(self):
             return self._output
-
-        @staticmethod
-        def _guard(t_switch):
-            return lambda context: context.get_time() - t_switch
 
         def DoGetWitnessFunctions(self, context):
             return pending_after(self._times, self._witnesses, time_as_float(context))
