@@ -486,6 +486,9 @@ class ControllerParameters:
     ``kind``: "robust_optimal" (eq. 23), "robust" (eq. 23 without the -D R^-1 e term, the
     baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
     ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
+    K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
+    (:func:`K_from_eq25`); the paper's own K of eq. (54) does not have that form (its last
+    entry, 1 + k_g = 300.1, exceeds the first, 1 + k_g + k_d,1 = 300, so k_d,1 < 0).
     """
 
     K: Matrix
@@ -505,6 +508,19 @@ class ControllerParameters:
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
         return self
+
+
+def K_from_eq25(k_g: float, k_d) -> Matrix:
+    """Eq. (25): K = I + k_g I + diag(k_d,1, ..., k_d,m-1, 0), with positive gains."""
+    k_d = [float(v) for v in k_d]
+    if not (math.isfinite(k_g) and k_g > 0):
+        raise ValueError(f"k_g: must be positive, got {k_g}")
+    for i, v in enumerate(k_d):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"k_d[{i}]: must be positive, got {v}")
+    diagonal = [1.0 + k_g + v for v in k_d] + [1.0 + k_g]
+    m = len(diagonal)
+    return tuple(tuple(diagonal[i] if i == j else 0.0 for j in range(m)) for i in range(m))
 
 
 @dataclass(frozen=True)

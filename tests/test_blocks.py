@@ -307,3 +307,12 @@ def test_default_states(paper):
     reference = ReferenceModel(paper.reference_model, paper.model.C_matrix)
     state = reference.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
     np.testing.assert_array_equal(state, np.zeros(8))
+
+
+def test_K_from_eq25():
+    from drake_osprey.scenario import K_from_eq25
+
+    K = np.array(K_from_eq25(299.0, [0.5, 2.0, 3.0]))
+    np.testing.assert_array_equal(K, np.diag([300.5, 302.0, 303.0, 300.0]))
+    with pytest.raises(ValueError, match=r"k_d\[1\]: must be positive"):
+        K_from_eq25(299.0, [0.5, -2.0, 3.0])
