@@ -5,9 +5,11 @@ handles, so another Drake project can wire it into its own diagram;
 :func:`build_closed_loop` builds it as a Diagram with exported ports.
 
 Two backends with identical ports and equations: ``"python"`` uses the Python LeafSystems
-(scalar-convertible, for Linearize and symbolic introspection); ``"cpp"`` (the default for
-simulation) evaluates every block's equations in Drake's C++ (:mod:`drake_osprey.compiled`),
+(scalar-convertible, for Linearize and symbolic introspection); ``"cpp"`` (the default
+here) evaluates every block's equations in Drake's C++ (:mod:`drake_osprey.compiled`),
 keeping the witness functions in small Python blocks that run only per integrator step.
+:func:`drake_osprey.fused.fuse_closed_loop` goes one step further for simulation (the
+default of :func:`drake_osprey.simulation.simulate`): the whole loop as one C++ system.
 """
 
 from __future__ import annotations
