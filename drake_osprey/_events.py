@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import bisect
+
 from pydrake.systems.framework import EventStatus, PublishEvent_, WitnessFunctionDirection
 
 
@@ -61,6 +63,4 @@ def pending_after(times, witnesses, t: float):
     guard evaluations. (Offering just the next one is not enough: Drake 1.51 then missed
     the isolation of later switches.)
     """
-    import bisect
-
     return witnesses[bisect.bisect_right(times, t) :]

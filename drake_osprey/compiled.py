@@ -90,7 +90,7 @@ def _wrap(name, inputs, outputs, state=(), dynamics=(), time=None):
     """A Diagram around one SymbolicVectorSystem with named, split input/output ports.
 
     ``inputs``: list of (port name, variable vector); ``outputs``: list of (port name,
-    expression vector). Returns (diagram, symbolic_vector_system).
+    expression vector). Returns the diagram.
     """
     if len(state) == 0:
         # Drake 1.51 aborts in SymbolicVectorSystem::DoCalcTimeDerivatives for a system
@@ -129,7 +129,7 @@ def _wrap(name, inputs, outputs, state=(), dynamics=(), time=None):
             builder.ExportOutput(demux.get_output_port(i), port)
     diagram = builder.Build()
     diagram.set_name(name)
-    return diagram, svs
+    return diagram
 
 
 @_symbolic
@@ -147,7 +147,7 @@ def compiled_plant(model: AircraftModel, name: str = "plant"):
         [("output", y), ("state", x)],
         state=x,
         dynamics=xdot,
-    )[0]
+    )
 
 
 @_symbolic
@@ -164,16 +164,14 @@ def compiled_reference_model(reference: ReferenceModelParameters, C, name="refer
         [("reference_output", as_vector(C @ x_m)), ("reference_state", x_m)],
         state=x_m,
         dynamics=xdot,
-    )[0]
+    )
 
 
 @_symbolic
 def compiled_reference_command(schedule: ReferenceSchedule, name: str = "reference_command"):
     """Eq. (53) in C++ (output ``reference_command``) plus its switching-time witnesses."""
     t = Variable("t")
-    law, _ = _wrap(
-        f"{name}_law", [], [("reference_command", reference_command(schedule, t))], time=t
-    )
+    law = _wrap(f"{name}_law", [], [("reference_command", reference_command(schedule, t))], time=t)
     builder = DiagramBuilder()
     law = builder.AddNamedSystem(f"{name}_law", law)
     builder.AddNamedSystem(f"{name}_witnesses", SwitchingTimeWitnesses(schedule.switching_times()))
@@ -189,8 +187,8 @@ def compiled_gust(gust: GustParameters, n: int, name: str = "gust"):
     t = Variable("t")
     d_g = MakeVectorVariable(1, "d_g")
     v = MakeVectorVariable(1, "v")
-    rate = gust_distance_rate(gust, t, d_g[0], v[0]) if gust.enabled else 0.0 * v[0]
-    law, _ = _wrap(
+    rate = gust_distance_rate(gust, t, d_g[0], v[0])
+    law = _wrap(
         f"{name}_law",
         [("velocity", v)],
         [("disturbance", gust_disturbance(gust, t, d_g[0])), ("distance", d_g)],
@@ -226,7 +224,7 @@ def compiled_controller(
     z_e = MakeVectorVariable(m, "int_e")
     z_s = MakeVectorVariable(m, "int_sgn_e")
     u, w_hat, e, de, dsgn = robust_controller(c, y, y_m, z_e, z_s, e0)
-    law, _ = _wrap(
+    law = _wrap(
         f"{name}_law",
         [("output", y), ("reference_output", y_m), ("initial_error", e0)],
         [("control", u), ("w_hat", w_hat), ("tracking_error", e)],
@@ -263,7 +261,7 @@ def compiled_analytic_controller(
     u_m = MakeVectorVariable(m, "u_m")
     d = MakeVectorVariable(n, "d")
     w, u_star = analytic_controller(a, model, x, x_m, u_m, d)
-    diagram, _ = _wrap(
+    diagram = _wrap(
         name,
         [("state", x), ("reference_state", x_m), ("reference_command", u_m), ("disturbance", d)],
         [("w", w), ("optimal_control", u_star)],

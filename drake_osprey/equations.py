@@ -101,7 +101,10 @@ def gust_is_active(gust: GustParameters, t, distance):
 
 
 def gust_distance_rate(gust: GustParameters, t, distance, velocity):
-    """d(d_g)/dt: v (or V0 + v) while the gust is active, else 0 (eq. 51, d_g = int v dt)."""
+    """d(d_g)/dt: v (or V0 + v) while the gust is active, else 0 (eq. 51, d_g = int v dt);
+    always 0 for a disabled gust."""
+    if not gust.enabled:
+        return 0.0 * velocity
     rate = velocity + gust.entry_velocity if gust.distance_rate == "airspeed" else velocity
     return where(gust_is_active(gust, t, distance), rate, 0.0 * velocity)
 

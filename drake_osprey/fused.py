@@ -120,14 +120,11 @@ def fuse_closed_loop(
     stacked.append(Expression(z[distance_index]))  # gust distance for its witnesses
     # new state indices after dropping e(0)
     new_index = np.cumsum(keep) - 1
+    # (a block keeps a prefix of its entries: only the controller's e(0) tail is dropped)
     state_slices = {
-        block: slice(int(new_index[cut.start]), int(new_index[cut.start]) + (cut.stop - cut.start))
+        block: slice(int(new_index[cut.start]), int(new_index[cut.start]) + int(keep[cut].sum()))
         for block, cut in layout.items()
-        if block != "controller"
     }
-    state_slices["controller"] = slice(
-        int(new_index[controller.start]), int(new_index[controller.start]) + 2 * m
-    )
 
     inner = DiagramBuilder()
     system = inner.AddNamedSystem(

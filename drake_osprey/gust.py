@@ -91,13 +91,8 @@ def DiscreteGust_(T):
             output.SetFromVector(g)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
-            if not self._gust.enabled:
-                rate = 0.0 * self._distance(context)
-            else:
-                v = self._velocity.Eval(context)[0]
-                rate = gust_distance_rate(
-                    self._gust, context.get_time(), self._distance(context), v
-                )
+            v = self._velocity.Eval(context)[0]
+            rate = gust_distance_rate(self._gust, context.get_time(), self._distance(context), v)
             derivatives.get_mutable_vector().SetFromVector(as_vector([rate]))
 
     return Impl

@@ -202,7 +202,7 @@ def _state_entry_names(diagram, scenario: Scenario, loop) -> list[str]:
     """
     blocks = _block_entry_names(scenario)
     if hasattr(loop, "state_slices"):  # FusedClosedLoop
-        names = [""] * diagram.CreateDefaultContext().num_continuous_states()
+        names = [""] * diagram.num_continuous_states()
         for block, cut in loop.state_slices.items():
             label, entry = blocks[block]
             for k, index in enumerate(range(cut.start, cut.stop)):
