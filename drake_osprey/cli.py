@@ -20,7 +20,7 @@ __all__ = ["main"]
 
 
 def _add_simulate(sub) -> None:
-    from drake_osprey import simulation
+    from drake_osprey.loop import simulate as simulation
 
     p = sub.add_parser(
         "simulate",
@@ -91,7 +91,7 @@ def _add_html_flag(p) -> None:
 
 def _write_html(args, result) -> None:
     if getattr(args, "html", None) and result is not None:
-        from drake_osprey.replay import write_replay_html
+        from drake_osprey.io.replay import write_replay_html
 
         print(f"wrote {write_replay_html(result, args.html)}")
 
@@ -129,7 +129,7 @@ def _add_scenario(sub) -> None:
 def _run_scenario(args) -> int:
     from pathlib import Path
 
-    from drake_osprey.outputs import atomic_write
+    from drake_osprey.io.files import atomic_write
 
     text = _scenario_from_args(args).to_yaml()
     if args.out:
@@ -140,8 +140,8 @@ def _run_scenario(args) -> int:
 
 
 def _run_simulate(args) -> int:
-    from drake_osprey.outputs import format_summary, write_run
-    from drake_osprey.simulation import SimulationError, simulate
+    from drake_osprey.io.files import format_summary, write_run
+    from drake_osprey.loop.simulate import SimulationError, simulate
 
     scenario = _scenario_from_args(args)
     try:
@@ -158,7 +158,7 @@ def _run_simulate(args) -> int:
 
 
 def _add_diagram(sub) -> None:
-    from drake_osprey import diagrams
+    from drake_osprey.io import graphviz as diagrams
 
     p = sub.add_parser(
         "diagram",
@@ -186,7 +186,7 @@ def _add_bench(sub) -> None:
 
 
 def _add_reproduce(sub) -> None:
-    from drake_osprey import reproduce
+    from drake_osprey.studies import reproduce
 
     p = sub.add_parser(
         "reproduce",
@@ -217,7 +217,7 @@ def _add_reproduce(sub) -> None:
 
 
 def _run_reproduce(args) -> int:
-    from drake_osprey.reproduce import (
+    from drake_osprey.studies.reproduce import (
         ReproductionParameters,
         load_parameters,
         reproduce,

@@ -2,7 +2,7 @@
 
 Each function works on floats, ``AutoDiffXd`` and ``symbolic.Expression`` (numpy object
 arrays), so the LeafSystems call them in their calc methods and the C++ fast path
-(:mod:`drake_osprey.compiled`) evaluates the very same functions on symbolic variables.
+(:mod:`drake_osprey.loop.compiled`) evaluates the very same functions on symbolic variables.
 Branches use :func:`where`, which becomes ``if_then_else`` for expressions.
 """
 
@@ -158,6 +158,19 @@ def reference_model_derivatives(A_m, B_m, x_m, u_m) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- controller, eq. (23)-(25)
+
+
+def K_from_eq25(k_g: float, k_d) -> tuple[tuple[float, ...], ...]:
+    """Eq. (25): K = I + k_g I + diag(k_d,1, ..., k_d,m-1, 0), with positive gains."""
+    k_d = [float(v) for v in k_d]
+    if not (math.isfinite(k_g) and k_g > 0):
+        raise ValueError(f"k_g: must be positive, got {k_g}")
+    for i, v in enumerate(k_d):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"k_d[{i}]: must be positive, got {v}")
+    diagonal = [1.0 + k_g + v for v in k_d] + [1.0 + k_g]
+    m = len(diagonal)
+    return tuple(tuple(diagonal[i] if i == j else 0.0 for j in range(m)) for i in range(m))
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,6 @@ def paper():
 
 @pytest.fixture(scope="session")
 def paper_result(paper):
-    from drake_osprey.simulation import simulate
+    from drake_osprey.loop.simulate import simulate
 
     return simulate(paper)

@@ -5,9 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_osprey.controller import RobustOptimalController
-from drake_osprey.reference_model import ReferenceModel
-from drake_osprey.simulation import SimulationError, simulate
+from drake_osprey.loop.simulate import SimulationError, simulate
+from drake_osprey.systems.reference_model import ReferenceModel
+from drake_osprey.systems.robust_controller import RobustOptimalController
 
 
 def _rows(a):

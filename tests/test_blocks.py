@@ -12,19 +12,19 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
-from drake_osprey.analytic import AnalyticOptimalController
-from drake_osprey.compiled import (
+from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.compiled import (
     compiled_analytic_controller,
     compiled_controller,
     compiled_gust,
     compiled_plant,
     compiled_reference_command,
 )
-from drake_osprey.controller import RobustOptimalController
-from drake_osprey.gust import DiscreteGust
-from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.plant import AircraftPlant
-from drake_osprey.reference_command import ReferenceCommand
+from drake_osprey.systems.analytic_controller import AnalyticOptimalController
+from drake_osprey.systems.gust import DiscreteGust
+from drake_osprey.systems.plant import AircraftPlant
+from drake_osprey.systems.reference_command import ReferenceCommand
+from drake_osprey.systems.robust_controller import RobustOptimalController
 
 RNG = np.random.default_rng(20261213)
 
@@ -299,7 +299,7 @@ def test_scalar_conversion(paper, make):
 
 
 def test_default_states(paper):
-    from drake_osprey.reference_model import ReferenceModel
+    from drake_osprey.systems.reference_model import ReferenceModel
 
     plant = AircraftPlant(paper.model, paper.initial_state_vector)
     state = plant.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
@@ -310,7 +310,7 @@ def test_default_states(paper):
 
 
 def test_K_from_eq25():
-    from drake_osprey.scenario import K_from_eq25
+    from drake_osprey.equations import K_from_eq25
 
     K = np.array(K_from_eq25(299.0, [0.5, 2.0, 3.0]))
     np.testing.assert_array_equal(K, np.diag([300.5, 302.0, 303.0, 300.0]))

@@ -6,8 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from drake_osprey.closed_loop import EXPORTED_PORTS, build_closed_loop
-from drake_osprey.simulation import simulate
+from drake_osprey.loop.closed_loop import EXPORTED_PORTS, build_closed_loop
+from drake_osprey.loop.simulate import simulate
 
 
 def test_tracks_last_five_seconds(paper_result):

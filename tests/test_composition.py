@@ -8,13 +8,13 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from drake_osprey.controller import RobustOptimalController
-from drake_osprey.gust import DiscreteGust
 from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.plant import AircraftPlant
-from drake_osprey.reference_command import ReferenceCommand
-from drake_osprey.reference_model import ReferenceModel
 from drake_osprey.scenario import ControllerParameters, Weights, paper_scenario
+from drake_osprey.systems.gust import DiscreteGust
+from drake_osprey.systems.plant import AircraftPlant
+from drake_osprey.systems.reference_command import ReferenceCommand
+from drake_osprey.systems.reference_model import ReferenceModel
+from drake_osprey.systems.robust_controller import RobustOptimalController
 
 PAPER = paper_scenario()
 

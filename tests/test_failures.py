@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 
 from drake_osprey.cli import main
-from drake_osprey.outputs import atomic_write, write_run
+from drake_osprey.io.files import atomic_write, write_run
+from drake_osprey.loop.simulate import SimulationError, simulate
 from drake_osprey.scenario import (
     MetricsParameters,
     load_scenario,
     paper_scenario,
     validation_bypassed,
 )
-from drake_osprey.simulation import SimulationError, simulate
 
 SHORT = ["final_time=2", "metrics.steady_state_window=1"]
 
@@ -222,7 +222,7 @@ def test_interrupted_write_leaves_no_partial_file(tmp_path):
 
 
 def test_write_run_goes_through_atomic_write(tmp_path, monkeypatch, short):
-    import drake_osprey.outputs as outputs
+    import drake_osprey.io.files as outputs
 
     result = simulate(short)
     written = []

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from drake_osprey import cli
-from drake_osprey.replay import (
+from drake_osprey.io.replay import (
     ReplayParameters,
     aircraft_rotation,
     attitude_frames,

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from drake_osprey.cli import main
-from drake_osprey.reproduce import (
+from drake_osprey.scenario import paper_scenario
+from drake_osprey.studies.reproduce import (
     MonteCarloParameters,
     ReproductionParameters,
     load_parameters,
@@ -19,7 +20,6 @@ from drake_osprey.reproduce import (
     reproduce,
     write_docs_copy,
 )
-from drake_osprey.scenario import paper_scenario
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drake_osprey.scenario import MetricsParameters, paper_scenario
-from drake_osprey.study import (
+from drake_osprey.studies.runner import (
     ProgressBar,
     Variation,
     default_metrics,

@@ -13,8 +13,8 @@ import pytest
 import yaml
 
 from drake_osprey.cli import main
+from drake_osprey.loop.simulate import simulate
 from drake_osprey.scenario import load_scenario, paper_scenario
-from drake_osprey.simulation import simulate
 
 CATALOGUE = yaml.safe_load((Path(__file__).parent / "bad_scenarios.yaml").read_text())
 BY_NAME = {case["name"]: case for case in CATALOGUE}

@@ -1,7 +1,7 @@
 """Benchmark: our closed loop against python-control and SciPy on the paper scenario.
 
 Runs in one process, alternating the contenders, several repetitions of:
-  1. the paper scenario with our default settings (drake_osprey.simulation.simulate);
+  1. the paper scenario with our default settings (drake_osprey.loop.simulate.simulate);
   2. the same with the exact signum of eq. (24) at accuracy 1e-4;
   3. the same closed loop as python-control blocks (control.nlsys: plant, reference model,
      controller, gust) joined with control.interconnect and simulated with
@@ -10,7 +10,7 @@ Runs in one process, alternating the contenders, several repetitions of:
   4. the same closed loop as one right-hand side in scipy.integrate.solve_ivp (RK45,
      rtol 1e-6, atol 1e-9) on the same grid;
   5. ours at final times 20, 40 and 80 s, to show how the cost grows;
-plus the study runner with 1 and 2 workers on 20 runs when drake_osprey.study exists.
+plus the study runner with 1 and 2 workers on 20 runs when drake_osprey.studies.runner exists.
 
 Prints per contender the median wall time, RHS evaluations, cost per evaluation, RMS error
 per output and the ratio to ours; checks that every contender's RMS errors agree with ours

@@ -89,8 +89,8 @@ def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
 
 
 def run_drake(scenario: Scenario, name: str = "drake_osprey (default)") -> ContenderRun:
-    """``drake_osprey.simulation.simulate(scenario)``: build + simulate, cpp backend."""
-    from drake_osprey.simulation import simulate
+    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, cpp backend."""
+    from drake_osprey.loop.simulate import simulate
 
     start = time.perf_counter()
     result = simulate(scenario)

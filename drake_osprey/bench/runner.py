@@ -206,10 +206,10 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     """Target: 2 workers at least 1.7 times faster than 1 worker on ``runs`` runs.
 
     Each count runs the same ``runs`` variations (the paper scenario with different
-    seeds) through :func:`drake_osprey.study.run_study`, without a study folder; the wall
+    seeds) through :func:`drake_osprey.studies.runner.run_study`, without a study folder; the wall
     time includes starting the worker processes.
     """
-    from drake_osprey.study import Variation, run_study
+    from drake_osprey.studies.runner import Variation, run_study
 
     variations = [
         Variation(name=f"run_{i:02d}", scenario=scenario.replace(seed=i)) for i in range(runs)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.simulate import SimulationResult, simulate
 from drake_osprey.scenario import (
     AircraftModel,
     ControllerParameters,
@@ -28,7 +29,6 @@ from drake_osprey.scenario import (
     Weights,
     paper_scenario,
 )
-from drake_osprey.simulation import SimulationResult, simulate
 
 __all__ = [
     "LONGITUDINAL",

@@ -1,6 +1,6 @@
 """Example: the closed loop with sensor noise on y and actuator saturation on u.
 
-The paper's blocks (C++ fast path, :mod:`drake_osprey.compiled`) are wired by hand into a
+The paper's blocks (C++ fast path, :mod:`drake_osprey.loop.compiled`) are wired by hand into a
 new ``DiagramBuilder`` with two Drake primitives in the loop: a ``RandomSource`` (Gaussian,
 sampled every ``noise_period`` s, scaled per output by ``noise_std``) added to the measured
 output y before the controller, and a ``Saturation`` clipping the control to
@@ -29,14 +29,14 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from drake_osprey.compiled import (
+from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.compiled import (
     compiled_controller,
     compiled_gust,
     compiled_plant,
     compiled_reference_command,
     compiled_reference_model,
 )
-from drake_osprey.lemma1 import sdu_factorize
 from drake_osprey.metrics import max_steady_state_error
 from drake_osprey.scenario import Scenario, paper_scenario
 

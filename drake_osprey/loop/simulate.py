@@ -1,6 +1,6 @@
 """Simulating the closed loop with Drake's Simulator and collecting named signals.
 
-:func:`simulate` validates the scenario, builds the diagram (:mod:`drake_osprey.closed_loop`),
+:func:`simulate` validates the scenario, builds the diagram (:mod:`drake_osprey.loop.closed_loop`),
 applies the scenario's ``SimulatorConfig`` (error-controlled by default), sets the context
 accuracy (needed for witness isolation), logs every signal at the integrator's own steps
 (a periodic logger would force extra steps) and returns a :class:`SimulationResult`.
@@ -19,8 +19,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import LogVectorOutput
 
-from drake_osprey.closed_loop import add_closed_loop
-from drake_osprey.fused import fuse_closed_loop
+from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.fused import fuse_closed_loop
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
@@ -31,8 +31,8 @@ from drake_osprey.scenario import Scenario, paper_scenario, validation_bypassed
 
 __all__ = ["BACKENDS", "SIGNALS", "SimulationError", "SimulationResult", "simulate"]
 
-#: "fused": the whole closed loop's symbolic form as one C++ system (drake_osprey.fused);
-#: "cpp": each block in C++ (drake_osprey.compiled); "python": the Python LeafSystems.
+#: "fused": the whole closed loop's symbolic form as one C++ system (drake_osprey.loop.fused);
+#: "cpp": each block in C++ (drake_osprey.loop.compiled); "python": the Python LeafSystems.
 BACKENDS = ("fused", "cpp", "python")
 
 #: result attribute -> exported closed-loop port

@@ -12,9 +12,9 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import make_switch_witnesses, pending_after, time_as_float
 from drake_osprey.equations import reference_command
 from drake_osprey.scenario import ReferenceSchedule
+from drake_osprey.systems.witnesses import make_switch_witnesses, pending_after, time_as_float
 
 __all__ = ["ReferenceCommand", "ReferenceCommand_"]
 

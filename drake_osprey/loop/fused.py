@@ -1,7 +1,7 @@
 """The fastest path: the whole closed loop's symbolic form as one C++ system.
 
 :func:`fuse_closed_loop` builds the closed loop from the Python blocks
-(:func:`drake_osprey.closed_loop.build_closed_loop` with ``backend="python"``), converts
+(:func:`drake_osprey.loop.closed_loop.build_closed_loop` with ``backend="python"``), converts
 the Diagram with ``ToSymbolic()``, and evaluates its time derivatives and every exported
 output on symbolic state and time. The resulting expressions (the blocks' own equations,
 composed by Drake's wiring) become one ``SymbolicVectorSystem``: one C++ evaluation per
@@ -9,10 +9,10 @@ derivative instead of one per block, and no Python at all. What is not continuou
 dynamics stays outside, unchanged in meaning:
 
 - the witness functions (u_m switching times, gust onset and end) live in
-  :class:`~drake_osprey.compiled.SwitchingTimeWitnesses` and
-  :class:`~drake_osprey.compiled.GustWitnesses`, which run per integrator step;
+  :class:`~drake_osprey.loop.compiled.SwitchingTimeWitnesses` and
+  :class:`~drake_osprey.loop.compiled.GustWitnesses`, which run per integrator step;
 - the controller's e(0) (a zero-derivative state of the Python controller) becomes an
-  input held by :class:`~drake_osprey.compiled.InitialErrorLatch`, captured by an
+  input held by :class:`~drake_osprey.loop.compiled.InitialErrorLatch`, captured by an
   initialization event exactly like the Python controller's.
 
 The fused Diagram exports the same output ports as ``build_closed_loop`` plus ``signals``
@@ -28,8 +28,8 @@ from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, SymbolicVectorSystem
 
-from drake_osprey.closed_loop import EXPORTED_PORTS, build_closed_loop
-from drake_osprey.compiled import GustWitnesses, InitialErrorLatch, SwitchingTimeWitnesses
+from drake_osprey.loop.closed_loop import EXPORTED_PORTS, build_closed_loop
+from drake_osprey.loop.compiled import GustWitnesses, InitialErrorLatch, SwitchingTimeWitnesses
 from drake_osprey.scenario import Scenario
 
 __all__ = ["FusedClosedLoop", "fuse_closed_loop"]

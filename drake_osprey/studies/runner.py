@@ -2,7 +2,7 @@
 
 :func:`run_study` takes a list of :class:`Variation` (a name and a
 :class:`~drake_osprey.scenario.Scenario`) and runs each through
-:func:`~drake_osprey.simulation.simulate` on a ``concurrent.futures.Executor``:
+:func:`~drake_osprey.loop.simulate.simulate` on a ``concurrent.futures.Executor``:
 
 - by default a process pool over the machine's cores (``max_workers=1`` runs in this
   process, no pool); any Executor a user passes works the same, for instance the one a
@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.outputs import atomic_write
+from drake_osprey.io.files import atomic_write
+from drake_osprey.loop.simulate import BACKENDS
 from drake_osprey.scenario import Scenario
-from drake_osprey.simulation import BACKENDS
 
 __all__ = [
     "FORMAT_VERSION",
@@ -153,8 +153,8 @@ def run_variation(payload: dict) -> dict:
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
     metrics function. Never raises for a failing run: the error goes into the record.
     """
+    from drake_osprey.loop.simulate import SimulationError, simulate
     from drake_osprey.scenario import load_scenario
-    from drake_osprey.simulation import SimulationError, simulate
 
     start = time.perf_counter()
     record = {
@@ -322,7 +322,7 @@ def default_executor(max_workers: int | None = None) -> concurrent.futures.Execu
         method = "spawn"
     context = multiprocessing.get_context(method)
     if method == "forkserver":
-        context.set_forkserver_preload(["drake_osprey.study"])
+        context.set_forkserver_preload(["drake_osprey.studies.runner"])
     return concurrent.futures.ProcessPoolExecutor(
         max_workers=max_workers or os.cpu_count() or 1,
         mp_context=context,

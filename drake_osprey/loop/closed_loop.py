@@ -6,10 +6,10 @@ handles, so another Drake project can wire it into its own diagram;
 
 Two backends with identical ports and equations: ``"python"`` uses the Python LeafSystems
 (scalar-convertible, for Linearize and symbolic introspection); ``"cpp"`` (the default
-here) evaluates every block's equations in Drake's C++ (:mod:`drake_osprey.compiled`),
+here) evaluates every block's equations in Drake's C++ (:mod:`drake_osprey.loop.compiled`),
 keeping the witness functions in small Python blocks that run only per integrator step.
-:func:`drake_osprey.fused.fuse_closed_loop` goes one step further for simulation (the
-default of :func:`drake_osprey.simulation.simulate`): the whole loop as one C++ system.
+:func:`drake_osprey.loop.fused.fuse_closed_loop` goes one step further for simulation (the
+default of :func:`drake_osprey.loop.simulate.simulate`): the whole loop as one C++ system.
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from drake_osprey.analytic import AnalyticOptimalController
-from drake_osprey.compiled import (
+from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.compiled import (
     compiled_analytic_controller,
     compiled_controller,
     compiled_gust,
@@ -29,13 +29,13 @@ from drake_osprey.compiled import (
     compiled_reference_command,
     compiled_reference_model,
 )
-from drake_osprey.controller import RobustOptimalController
-from drake_osprey.gust import DiscreteGust
-from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.plant import AircraftPlant
-from drake_osprey.reference_command import ReferenceCommand
-from drake_osprey.reference_model import ReferenceModel
 from drake_osprey.scenario import Scenario
+from drake_osprey.systems.analytic_controller import AnalyticOptimalController
+from drake_osprey.systems.gust import DiscreteGust
+from drake_osprey.systems.plant import AircraftPlant
+from drake_osprey.systems.reference_command import ReferenceCommand
+from drake_osprey.systems.reference_model import ReferenceModel
+from drake_osprey.systems.robust_controller import RobustOptimalController
 
 __all__ = ["BACKENDS", "ClosedLoop", "EXPORTED_PORTS", "add_closed_loop", "build_closed_loop"]
 

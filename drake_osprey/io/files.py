@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_load_data
 
-from drake_osprey.plotting import paper_figures
+from drake_osprey.io.figures import paper_figures
 
 __all__ = ["atomic_write", "trajectory_columns", "write_csv", "write_run", "format_summary"]
 

@@ -14,12 +14,6 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import (
-    as_float,
-    marker_event,
-    pending_gust_witnesses,
-    time_as_float,
-)
 from drake_osprey.equations import (
     as_vector,
     gust_distance_rate,
@@ -28,6 +22,12 @@ from drake_osprey.equations import (
     gust_onset_guard,
 )
 from drake_osprey.scenario import GustParameters
+from drake_osprey.systems.witnesses import (
+    as_float,
+    marker_event,
+    pending_gust_witnesses,
+    time_as_float,
+)
 
 __all__ = ["DiscreteGust", "DiscreteGust_"]
 

@@ -1,6 +1,6 @@
 """Model data, gains and scenarios as frozen dataclasses, with validation.
 
-Every number of the paper lives in ``drake_osprey/data/paper_scenario.yaml`` and nowhere
+Every number of the paper lives in ``drake_osprey/scenario/data/paper_scenario.yaml`` and nowhere
 else in the code; :func:`paper_scenario` loads it. Matrices are stored as tuples of rows
 (immutable) and exposed as fresh numpy arrays through properties. ``validate()`` checks a
 scenario before anything is built and raises ``ValueError`` naming the dotted path.
@@ -20,7 +20,13 @@ import numpy as np
 from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_osprey.yaml_io import apply_overrides, dump_yaml, from_data, load_yaml, short_repr
+from drake_osprey.scenario.yaml_io import (
+    apply_overrides,
+    dump_yaml,
+    from_data,
+    load_yaml,
+    short_repr,
+)
 
 Matrix = tuple[tuple[float, ...], ...]
 Vector = tuple[float, ...]
@@ -487,8 +493,8 @@ class ControllerParameters:
     baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
     ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
     K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
-    (:func:`K_from_eq25`); the paper's own K of eq. (54) does not have that form (its last
-    entry, 1 + k_g = 300.1, exceeds the first, 1 + k_g + k_d,1 = 300, so k_d,1 < 0).
+    (:func:`drake_osprey.equations.K_from_eq25`); the paper's own K of eq. (54) does not have
+    that form (its last entry, 1 + k_g = 300.1, exceeds the first, 1 + k_g + k_d,1 = 300, so k_d,1 < 0).
     """
 
     K: Matrix
@@ -508,19 +514,6 @@ class ControllerParameters:
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
         return self
-
-
-def K_from_eq25(k_g: float, k_d) -> Matrix:
-    """Eq. (25): K = I + k_g I + diag(k_d,1, ..., k_d,m-1, 0), with positive gains."""
-    k_d = [float(v) for v in k_d]
-    if not (math.isfinite(k_g) and k_g > 0):
-        raise ValueError(f"k_g: must be positive, got {k_g}")
-    for i, v in enumerate(k_d):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"k_d[{i}]: must be positive, got {v}")
-    diagonal = [1.0 + k_g + v for v in k_d] + [1.0 + k_g]
-    m = len(diagonal)
-    return tuple(tuple(diagonal[i] if i == j else 0.0 for j in range(m)) for i in range(m))
 
 
 @dataclass(frozen=True)
@@ -741,7 +734,7 @@ class Scenario:
 
 def _paper_text() -> str:
     return (
-        importlib.resources.files("drake_osprey")
+        importlib.resources.files("drake_osprey.scenario")
         .joinpath("data/paper_scenario.yaml")
         .read_text(encoding="utf-8")
     )

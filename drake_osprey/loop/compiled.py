@@ -26,14 +26,6 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem_, WitnessFuncti
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey._events import (
-    as_float,
-    make_switch_witnesses,
-    marker_event,
-    pending_after,
-    pending_gust_witnesses,
-    time_as_float,
-)
 from drake_osprey.equations import (
     AnalyticMatrices,
     ControllerMatrices,
@@ -55,6 +47,14 @@ from drake_osprey.scenario import (
     ReferenceModelParameters,
     ReferenceSchedule,
     Weights,
+)
+from drake_osprey.systems.witnesses import (
+    as_float,
+    make_switch_witnesses,
+    marker_event,
+    pending_after,
+    pending_gust_witnesses,
+    time_as_float,
 )
 
 __all__ = [

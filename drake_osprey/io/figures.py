@@ -1,4 +1,4 @@
-"""The paper's Figures 1-6 from a :class:`~drake_osprey.simulation.SimulationResult`.
+"""The paper's Figures 1-6 from a :class:`~drake_osprey.loop.simulate.SimulationResult`.
 
 Every function returns a matplotlib Figure and never calls ``plt.show()``.
 """
