@@ -1,12 +1,17 @@
 """Scenario schema (frozen dataclasses), validation, YAML I/O and the paper's data."""
 
-from drake_osprey.scenario.schema import (
+from drake_osprey.scenario.checks import (
+    check_hurwitz,
+    check_positive_diagonal,
+    check_symmetric_positive_definite,
+    validation_bypassed,
+    validation_is_bypassed,
+)
+from drake_osprey.scenario.parameters import (
     CONTROLLER_KINDS,
     DISTANCE_RATES,
-    INTEGRATION_SCHEMES,
     J_INPUTS,
     SIGN_MODES,
-    SIMULATOR_CONFIG_FIELDS,
     AircraftModel,
     ControllerParameters,
     GustParameters,
@@ -14,20 +19,20 @@ from drake_osprey.scenario.schema import (
     MetricsParameters,
     ReferenceModelParameters,
     ReferenceSchedule,
-    Scenario,
     Segment,
     SinusoidalTerm,
     Vector,
     Weights,
-    check_hurwitz,
-    check_positive_diagonal,
-    check_symmetric_positive_definite,
+)
+from drake_osprey.scenario.schema import (
+    INTEGRATION_SCHEMES,
+    SIMULATOR_CONFIG_FIELDS,
+    Lemma1Factors,
+    Scenario,
     copy_simulator_config,
     default_simulator_config,
     load_scenario,
     paper_scenario,
-    validation_bypassed,
-    validation_is_bypassed,
 )
 
 __all__ = [
@@ -35,6 +40,7 @@ __all__ = [
     "DISTANCE_RATES",
     "INTEGRATION_SCHEMES",
     "J_INPUTS",
+    "Lemma1Factors",
     "SIGN_MODES",
     "SIMULATOR_CONFIG_FIELDS",
     "AircraftModel",

@@ -1,25 +1,45 @@
-"""Model data, gains and scenarios as frozen dataclasses, with validation.
+"""The :class:`Scenario`: everything one run needs, validated once, when it is constructed.
 
 Every number of the paper lives in ``drake_osprey/scenario/data/paper_scenario.yaml`` and nowhere
-else in the code; :func:`paper_scenario` loads it. Matrices are stored as tuples of rows
-(immutable) and exposed as fresh numpy arrays through properties. ``validate()`` checks a
-scenario before anything is built and raises ``ValueError`` naming the dotted path.
+else in the code; :func:`paper_scenario` loads it. Constructing a Scenario (directly,
+through ``replace``/``with_simulator`` or from YAML) checks every field and raises a one-line
+``ValueError`` naming the dotted path, unless inside :func:`validation_bypassed`. The Lemma 1
+factors S, D, U of C B, computed by that check, are cached (:attr:`Scenario.lemma1`).
 """
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 import dataclasses
-import functools
 import importlib.resources
-import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_osprey import lemma1 as lemma1_module
+from drake_osprey.scenario.checks import (
+    _array,
+    _choice,
+    _given,
+    _instance,
+    _integer,
+    _number,
+    _positive,
+    validation_bypassed,
+    validation_is_bypassed,
+)
+from drake_osprey.scenario.parameters import (
+    AircraftModel,
+    ControllerParameters,
+    GustParameters,
+    MetricsParameters,
+    ReferenceModelParameters,
+    ReferenceSchedule,
+    Vector,
+    Weights,
+)
 from drake_osprey.scenario.yaml_io import (
     apply_overrides,
     dump_yaml,
@@ -28,13 +48,6 @@ from drake_osprey.scenario.yaml_io import (
     short_repr,
 )
 
-Matrix = tuple[tuple[float, ...], ...]
-Vector = tuple[float, ...]
-
-SIGN_MODES = ("boundary_layer", "exact")
-CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic")
-J_INPUTS = ("u_bar", "u")
-DISTANCE_RATES = ("velocity_state", "airspeed")
 INTEGRATION_SCHEMES = (
     "bogacki_shampine3",
     "explicit_euler",
@@ -49,521 +62,28 @@ INTEGRATION_SCHEMES = (
 )
 
 
-_BYPASS = contextvars.ContextVar("validation_bypassed", default=False)
+class Lemma1Factors(NamedTuple):
+    """Lemma 1 of C B = S D U: S symmetric positive definite, D diagonal +-1, U unit upper
+    triangular (read-only arrays)."""
+
+    S: np.ndarray
+    D: np.ndarray
+    U: np.ndarray
 
 
-@contextlib.contextmanager
-def validation_bypassed():
-    """Within this block every ``validate()`` of this module (and ``check_hurwitz``) does
-    nothing, so the blocks accept data they would reject. For tests that inject failures
-    (an unstable A_m, a negative gain) to exercise the run-time monitor; never for real runs.
-    ``simulate(..., validate=False)`` uses it."""
-    token = _BYPASS.set(True)
+def _factor(model: AircraftModel) -> Lemma1Factors:
+    """S, D, U of the model's C B; ``model: C B ...`` when a leading minor vanishes."""
+    CB = model.C_matrix @ model.B_matrix
     try:
-        yield
-    finally:
-        _BYPASS.reset(token)
-
-
-def validation_is_bypassed() -> bool:
-    """True inside :func:`validation_bypassed`."""
-    return _BYPASS.get()
-
-
-def _checked(method):
-    """Makes a ``validate`` method a no-op inside :func:`validation_bypassed`."""
-
-    @functools.wraps(method)
-    def wrapper(self, *args, **kwargs):
-        if _BYPASS.get():
-            return self
-        return method(self, *args, **kwargs)
-
-    return wrapper
-
-
-def _given(value):
-    """``value`` as the user wrote it (tuples shown as lists), for error messages."""
-    if isinstance(value, (tuple, list)):
-        return [_given(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    return value
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_)
-    )
-
-
-def _number(value, path: str, *, low=None, low_open=False, what="a number") -> float:
-    """Checks a finite real (not bool) scalar, optionally bounded below; returns it."""
-    if not _is_number(value) or not math.isfinite(value):
-        raise ValueError(f"{path}: must be {what}, got {short_repr(_given(value))}")
-    if low is not None and (value <= low if low_open else value < low):
-        raise ValueError(f"{path}: must be {what}, got {short_repr(_given(value))}")
-    return float(value)
-
-
-def _positive(value, path: str) -> float:
-    return _number(value, path, low=0.0, low_open=True, what="positive and finite")
-
-
-def _integer(value, path: str, low: int, high: int | None = None) -> int:
-    """Checks an int (not bool) in [low, high)."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-    ok = ok and value >= low and (high is None or value < high)
-    if not ok:
-        where = f"[{low}, {high})" if high is not None else f">= {low}"
-        raise ValueError(f"{path}: must be an integer in {where}, got {short_repr(_given(value))}")
-    return int(value)
-
-
-def _choice(value, path: str, choices) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise ValueError(
-            f"{path}: must be one of {', '.join(choices)}, got {short_repr(_given(value))}"
-        )
-    return value
-
-
-def _boolean(value, path: str) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{path}: must be true or false, got {short_repr(_given(value))}")
-    return bool(value)
-
-
-def _strings(value, path: str) -> None:
-    if not isinstance(value, (tuple, list)):
-        raise ValueError(f"{path}: must be a list of strings, got {short_repr(_given(value))}")
-    for i, item in enumerate(value):
-        if not isinstance(item, str):
-            raise ValueError(f"{path}[{i}]: must be a string, got {short_repr(_given(item))}")
-
-
-def _instance(value, cls, path: str) -> None:
-    if not isinstance(value, cls):
-        raise ValueError(f"{path}: must be a {cls.__name__}, got {short_repr(_given(value))}")
-
-
-def _leaves_are_numbers(rows, path: str, depth: int) -> None:
-    """Walks nested lists ``depth`` levels deep; names the first entry that is no number."""
-    if depth == 0:
-        if not _is_number(rows):
-            raise ValueError(f"{path}: must be a number, got {short_repr(_given(rows))}")
-        return
-    if not isinstance(rows, (tuple, list, np.ndarray)):
-        kind = "list of numbers" if depth == 1 else "list of rows"
-        raise ValueError(f"{path}: must be a {kind}, got {short_repr(_given(rows))}")
-    for i, item in enumerate(rows):
-        _leaves_are_numbers(item, f"{path}[{i}]", depth - 1)
-
-
-def _array(rows, path: str, shape=None) -> np.ndarray:
-    """Converts nested tuples to a float array, checking types, shape and finiteness.
-
-    ``shape`` gives the expected dimensions (None: any size); its length is the nesting
-    depth, so a matrix must be a list of rows of numbers (no bools, strings or ragged rows).
-    """
-    depth = 2 if shape is None else len(shape)
-    _leaves_are_numbers(rows, path, depth)
-    if depth == 2 and len({len(row) for row in rows}) > 1:
-        raise ValueError(
-            f"{path}: must be a matrix with rows of equal length, got row lengths "
-            f"{[len(row) for row in rows]}: {short_repr(_given(rows))}"
-        )
-    value = np.array(rows, dtype=float)
-    if depth == 2 and value.size == 0:
-        value = value.reshape(len(rows), 0)
-    if shape is not None:
-        if value.ndim != len(shape) or any(
-            want is not None and got != want for got, want in zip(value.shape, shape)
-        ):
-            want = "x".join("?" if s is None else str(s) for s in shape)
-            raise ValueError(
-                f"{path}: must have shape {want}, got shape "
-                f"{'x'.join(map(str, value.shape)) or 'scalar'}: {short_repr(_given(rows))}"
-            )
-    bad = np.argwhere(~np.isfinite(value))
-    if bad.size:
-        index = "".join(f"[{i}]" for i in bad[0])
-        raise ValueError(f"{path}{index}: must be finite, got {value[tuple(bad[0])]}")
-    return value
-
-
-def check_positive_diagonal(value: np.ndarray, path: str, m: int, given=None) -> None:
-    """Raises unless ``value`` is an m x m diagonal matrix with positive diagonal."""
-    given = value if given is None else given
-    ok = (
-        value.shape == (m, m)
-        and np.all(np.isfinite(value))
-        and np.allclose(value, np.diag(np.diag(value)), rtol=0, atol=0)
-        and np.all(np.diag(value) > 0)
-    )
-    if not ok:
-        raise ValueError(
-            f"{path}: must be a positive diagonal {m}x{m} matrix, got {short_repr(_given(given))}"
-        )
-
-
-def check_symmetric_positive_definite(value: np.ndarray, path: str, m: int, given=None) -> None:
-    """Raises unless ``value`` is an m x m symmetric positive definite matrix."""
-    given = value if given is None else given
-    ok = value.shape == (m, m) and np.allclose(value, value.T, rtol=1e-12, atol=1e-12)
-    if ok:
-        ok = bool(np.all(np.linalg.eigvalsh(0.5 * (value + value.T)) > 0))
-    if not ok:
-        raise ValueError(
-            f"{path}: must be a symmetric positive definite {m}x{m} matrix, "
-            f"got {short_repr(_given(given))}"
-        )
-
-
-def _square(rows, path: str, m: int, what: str) -> np.ndarray:
-    """An m x m matrix of numbers; a wrong shape is reported as "must be <what> mxm"."""
-    try:
-        value = _array(rows, path, None)
+        factors = lemma1_module.sdu_factorize(CB)
     except ValueError as err:
-        if "must be a number" in str(err) or "must be finite" in str(err):
-            raise
-        value = None
-    if value is None or value.shape != (m, m):
-        raise ValueError(f"{path}: must be {what} {m}x{m} matrix, got {short_repr(_given(rows))}")
-    return value
-
-
-@dataclass(frozen=True)
-class SinusoidalTerm:
-    """One term ``f[row] += coefficient * sin(x[state_index])`` of f1(x) in eq. (50).
-
-    The paper's f1 has two: gravity, -9.81 sin(theta) on the velocity row, and
-    0.39 sin(phi) on the side-slip row. Units are those of the row's derivative.
-    """
-
-    row: int
-    state_index: int
-    coefficient: float
-
-
-@dataclass(frozen=True)
-class AircraftModel:
-    """The plant of eq. (1)-(2): xdot = A x + f(x) + B u + d, y = C x (data of eq. 48-50).
-
-    Any n > m works; names label states, inputs and outputs in logs and plots.
-    """
-
-    A: Matrix
-    B: Matrix
-    C: Matrix
-    disturbance_terms: tuple[SinusoidalTerm, ...] = ()
-    state_names: tuple[str, ...] = ()
-    input_names: tuple[str, ...] = ()
-    output_names: tuple[str, ...] = ()
-    output_units: tuple[str, ...] = ()
-
-    @property
-    def n(self) -> int:
-        """Number of states."""
-        return len(self.A)
-
-    @property
-    def m(self) -> int:
-        """Number of inputs (= number of outputs)."""
-        return len(self.C)
-
-    @property
-    def A_matrix(self) -> np.ndarray:
-        return np.array(self.A, dtype=float)
-
-    @property
-    def B_matrix(self) -> np.ndarray:
-        return np.array(self.B, dtype=float)
-
-    @property
-    def C_matrix(self) -> np.ndarray:
-        return np.array(self.C, dtype=float)
-
-    @_checked
-    def validate(self, path: str = "model") -> AircraftModel:
-        A = _array(self.A, f"{path}.A", (None, None))
-        n = A.shape[0]
-        if A.shape != (n, n) or n == 0:
-            raise ValueError(f"{path}.A: must be square n x n, got shape {A.shape}")
-        C = _array(self.C, f"{path}.C", (None, n))
-        m = C.shape[0]
-        if not 0 < m < n:
-            raise ValueError(f"{path}.C: needs 0 < m < n rows (n = {n}), got m = {m}")
-        _array(self.B, f"{path}.B", (n, m))
-        if not isinstance(self.disturbance_terms, (tuple, list)):
-            raise ValueError(
-                f"{path}.disturbance_terms: must be a list, got "
-                f"{short_repr(_given(self.disturbance_terms))}"
-            )
-        for i, term in enumerate(self.disturbance_terms):
-            where = f"{path}.disturbance_terms[{i}]"
-            _instance(term, SinusoidalTerm, where)
-            _integer(term.row, f"{where}.row", 0, n)
-            _integer(term.state_index, f"{where}.state_index", 0, n)
-            _number(term.coefficient, f"{where}.coefficient", what="a finite number")
-        for name, want in (
-            ("state_names", n),
-            ("input_names", m),
-            ("output_names", m),
-            ("output_units", m),
-        ):
-            got = getattr(self, name)
-            _strings(got, f"{path}.{name}")
-            if got and len(got) != want:
-                raise ValueError(f"{path}.{name}: must have {want} entries, got {len(got)}")
-        return self
-
-    def state_label(self, i: int) -> str:
-        return self.state_names[i] if self.state_names else f"x{i}"
-
-    def input_label(self, i: int) -> str:
-        return self.input_names[i] if self.input_names else f"u{i}"
-
-    def output_label(self, i: int) -> str:
-        return self.output_names[i] if self.output_names else f"y{i}"
-
-
-@dataclass(frozen=True)
-class GustParameters:
-    """The discrete 1-cos gust of eq. (51), added to xdot as the plant's disturbance input.
-
-    g = U_ds / (2 V0) [1 - cos(pi d_g / H)] direction, for 0 <= d_g <= 2H, else 0.
-    ``onset_time`` (t1, s) and ``distance_rate`` are not given by the paper: d_g integrates
-    the velocity state v ("velocity_state", as the paper writes it) or the airspeed V0 + v
-    ("airspeed") from t1 on. ``enabled: false`` removes the gust.
-    """
-
-    design_gust_velocity: float  # U_ds, m/s
-    gust_length: float  # H, m (distance to peak gust velocity)
-    entry_velocity: float  # V0, m/s
-    direction: Vector  # the n-vector [-11.1, 7.2, 37.4, 0, ...] of eq. (51)
-    velocity_index: int = 0  # which state is the forward velocity v
-    onset_time: float = 0.0  # t1, s
-    distance_rate: str = "velocity_state"
-    enabled: bool = True
-
-    @property
-    def direction_vector(self) -> np.ndarray:
-        return np.array(self.direction, dtype=float)
-
-    @_checked
-    def validate(self, n: int, path: str = "gust") -> GustParameters:
-        for name in ("design_gust_velocity", "gust_length", "entry_velocity"):
-            _positive(getattr(self, name), f"{path}.{name}")
-        _array(self.direction, f"{path}.direction", (n,))
-        _integer(self.velocity_index, f"{path}.velocity_index", 0, n)
-        _number(self.onset_time, f"{path}.onset_time", low=0.0, what="a non-negative finite time")
-        _choice(self.distance_rate, f"{path}.distance_rate", DISTANCE_RATES)
-        _boolean(self.enabled, f"{path}.enabled")
-        return self
-
-
-@dataclass(frozen=True)
-class ReferenceModelParameters:
-    """The reference model of eq. (3)-(4): xdot_m = A_m x_m + B_m u_m, y_m = C x_m (eq. 52).
-
-    A_m must be Hurwitz; ``initial_state`` is x_m(0) (zeros when empty).
-    """
-
-    A_m: Matrix
-    B_m: Matrix
-    initial_state: Vector = ()
-
-    @property
-    def A_m_matrix(self) -> np.ndarray:
-        return np.array(self.A_m, dtype=float)
-
-    @property
-    def B_m_matrix(self) -> np.ndarray:
-        return np.array(self.B_m, dtype=float)
-
-    def initial_state_vector(self, n: int) -> np.ndarray:
-        return np.array(self.initial_state, dtype=float) if self.initial_state else np.zeros(n)
-
-    @_checked
-    def validate(self, n: int, m: int, path: str = "reference_model") -> ReferenceModelParameters:
-        A_m = _array(self.A_m, f"{path}.A_m", (n, n))
-        _array(self.B_m, f"{path}.B_m", (n, m))
-        check_hurwitz(A_m, f"{path}.A_m")
-        if not isinstance(self.initial_state, (tuple, list)) or len(self.initial_state):
-            _array(self.initial_state, f"{path}.initial_state", (n,))
-        return self
-
-
-def check_hurwitz(A_m: np.ndarray, path: str) -> None:
-    """Raises unless every eigenvalue of ``A_m`` has a negative real part (no-op inside
-    :func:`validation_bypassed`)."""
-    if _BYPASS.get():
-        return
-    worst = float(np.max(np.linalg.eigvals(A_m).real))
-    if not worst < 0:
-        raise ValueError(
-            f"{path}: must be Hurwitz (all eigenvalues with negative real part), "
-            f"got an eigenvalue with real part {worst:.6g}"
-        )
-
-
-@dataclass(frozen=True)
-class Segment:
-    """One piece of a reference channel: offset + amplitude sin(frequency t + phase) on
-    start <= t < end (s); zero elsewhere. A step is a constant segment (amplitude 0)."""
-
-    start: float
-    end: float
-    offset: float = 0.0
-    amplitude: float = 0.0
-    frequency: float = 0.0  # rad/s
-    phase: float = 0.0  # rad
-
-
-@dataclass(frozen=True)
-class ReferenceSchedule:
-    """The reference input u_m(t) of eq. (53): per channel, a sum of segments."""
-
-    channels: tuple[tuple[Segment, ...], ...]
-
-    def switching_times(self) -> tuple[float, ...]:
-        """Sorted finite segment boundaries after t = 0, where u_m may jump."""
-        times = set()
-        for channel in self.channels:
-            for seg in channel:
-                for t in (seg.start, seg.end):
-                    if math.isfinite(t) and t > 0:
-                        times.add(float(t))
-        return tuple(sorted(times))
-
-    def evaluate(self, t: float) -> np.ndarray:
-        """u_m(t) for a float time (numpy reference implementation of eq. 53)."""
-        out = np.zeros(len(self.channels))
-        for i, channel in enumerate(self.channels):
-            for seg in channel:
-                if seg.start <= t < seg.end:
-                    out[i] += seg.offset + seg.amplitude * math.sin(seg.frequency * t + seg.phase)
-        return out
-
-    @_checked
-    def validate(self, m: int, path: str = "reference_command") -> ReferenceSchedule:
-        if not isinstance(self.channels, (tuple, list)):
-            raise ValueError(
-                f"{path}.channels: must be a list of {m} channels, got "
-                f"{short_repr(_given(self.channels))}"
-            )
-        if len(self.channels) != m:
-            raise ValueError(f"{path}.channels: must have {m} channels, got {len(self.channels)}")
-        for i, channel in enumerate(self.channels):
-            if not isinstance(channel, (tuple, list)):
-                raise ValueError(
-                    f"{path}.channels[{i}]: must be a list of segments, got "
-                    f"{short_repr(_given(channel))}"
-                )
-            previous = None
-            for j, seg in enumerate(channel):
-                where = f"{path}.channels[{i}][{j}]"
-                _instance(seg, Segment, where)
-                for name in ("offset", "amplitude", "frequency", "phase"):
-                    _number(getattr(seg, name), f"{where}.{name}", what="a finite number")
-                start = _number(
-                    seg.start, f"{where}.start", low=0.0, what="a non-negative finite time"
-                )
-                end = seg.end
-                if not (_is_number(end) and not math.isnan(end) and end > start):
-                    raise ValueError(
-                        f"{where}.end: must be a time greater than start = {start:g} "
-                        f"(.inf allowed), got {short_repr(_given(end))}"
-                    )
-                if previous is not None and start < previous:
-                    raise ValueError(
-                        f"{where}.start: segments must be in increasing start time, got "
-                        f"{start:g} after {previous:g}"
-                    )
-                previous = start
-        return self
-
-
-@dataclass(frozen=True)
-class ControllerParameters:
-    """The robust optimal controller of eq. (23)-(25) and its options.
-
-    ``kind``: "robust_optimal" (eq. 23), "robust" (eq. 23 without the -D R^-1 e term, the
-    baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
-    ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
-    K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
-    (:func:`drake_osprey.equations.K_from_eq25`); the paper's own K of eq. (54) does not have
-    that form (its last entry, 1 + k_g = 300.1, exceeds the first, 1 + k_g + k_d,1 = 300, so k_d,1 < 0).
-    """
-
-    K: Matrix
-    beta: Matrix
-    Lambda: Matrix
-    kind: str = "robust_optimal"
-    sign: str = "boundary_layer"
-    boundary_layer_width: float = 1e-3  # eps, in the units of e
-
-    @_checked
-    def validate(self, m: int, path: str = "controller") -> ControllerParameters:
-        for name in ("K", "beta", "Lambda"):
-            rows = getattr(self, name)
-            value = _square(rows, f"{path}.{name}", m, "a positive diagonal")
-            check_positive_diagonal(value, f"{path}.{name}", m, rows)
-        _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
-        _choice(self.sign, f"{path}.sign", SIGN_MODES)
-        _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
-        return self
-
-
-@dataclass(frozen=True)
-class Weights:
-    """Q and R of the performance index, eq. (11)-(12). The design needs Q = R^-1 (eq. 17);
-    R enters the control law through R^-1 e (eq. 19, 23)."""
-
-    Q: Matrix
-    R: Matrix
-
-    @property
-    def Q_matrix(self) -> np.ndarray:
-        return np.array(self.Q, dtype=float)
-
-    @property
-    def R_matrix(self) -> np.ndarray:
-        return np.array(self.R, dtype=float)
-
-    @_checked
-    def validate(self, m: int, path: str = "weights") -> Weights:
-        for name in ("Q", "R"):
-            rows = getattr(self, name)
-            value = _square(rows, f"{path}.{name}", m, "a symmetric positive definite")
-            check_symmetric_positive_definite(value, f"{path}.{name}", m, rows)
-        return self
-
-
-@dataclass(frozen=True)
-class MetricsParameters:
-    """How the summary numbers are computed (choices the paper leaves open).
-
-    ``steady_state_window`` (s): max steady-state error is max |e_i| over the last window.
-    ``J_input``: eq. (12) with the auxiliary input u_bar = -R^-1 e of eq. (19) ("u_bar"),
-    or with the applied control u ("u"). J is integrated over [0, final_time] (the paper's
-    infinite horizon truncated at the run's end) by the trapezoidal rule on integrator steps.
-    """
-
-    steady_state_window: float = 5.0
-    J_input: str = "u_bar"
-
-    @_checked
-    def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
-        w = self.steady_state_window
-        if not (_is_number(w) and math.isfinite(w) and 0 < w <= final_time):
-            raise ValueError(
-                f"{path}.steady_state_window: must be in (0, final_time = {final_time:g}], "
-                f"got {short_repr(_given(w))}"
-            )
-        _choice(self.J_input, f"{path}.J_input", J_INPUTS)
-        return self
+        raise ValueError(f"model: C B {err}") from None
+    arrays = []
+    for value in factors:
+        value = np.array(value, dtype=float)
+        value.flags.writeable = False
+        arrays.append(value)
+    return Lemma1Factors(*arrays)
 
 
 def default_simulator_config() -> SimulatorConfig:
@@ -635,12 +155,38 @@ class Scenario:
     def __hash__(self) -> int:
         return hash(self._key())
 
-    @_checked
-    def validate(self) -> Scenario:
-        """Checks every field (see README, "Scenarios and validation"); returns self.
+    def __post_init__(self) -> None:
+        if not validation_is_bypassed():
+            self._check()
 
-        Raises ValueError with a one-line message ``<dotted.path>: <expected>, got <given>``.
+    def __getstate__(self) -> dict:
+        """Pickled without the cached factors (unpickled arrays would be writeable)."""
+        state = dict(self.__dict__)
+        state.pop("_lemma1", None)
+        return state
+
+    def validate(self) -> Scenario:
+        """Returns self, checked (see README, "Scenarios and validation").
+
+        Construction already checks, so this only re-checks a scenario made inside
+        :func:`validation_bypassed`; inside it, this is a no-op. Raises ValueError with a
+        one-line message ``<dotted.path>: <expected>, got <given>``.
         """
+        if not validation_is_bypassed() and not self.__dict__.get("_validated", False):
+            self._check()
+        return self
+
+    @property
+    def lemma1(self) -> Lemma1Factors:
+        """Lemma 1 of C B: (S, D, U), read-only, computed once (at construction)."""
+        factors = self.__dict__.get("_lemma1")
+        if factors is None:  # made inside validation_bypassed(), or unpickled
+            factors = _factor(self.model)
+            object.__setattr__(self, "_lemma1", factors)
+        return factors
+
+    def _check(self) -> None:
+        """Every check of :meth:`validate`; caches the Lemma 1 factors it computes."""
         for name, cls in (
             ("model", AircraftModel),
             ("gust", GustParameters),
@@ -696,14 +242,9 @@ class Scenario:
                 f"{sim.max_step_size:g}, got {h_min:g}"
             )
         # Lemma 1 needs non-vanishing leading principal minors of CB.
-        from drake_osprey.lemma1 import sdu_factorize
-
-        CB = self.model.C_matrix @ self.model.B_matrix
-        try:
-            sdu_factorize(CB)
-        except ValueError as err:
-            raise ValueError(f"model: C B {err}") from None
-        return self
+        if self.__dict__.get("_lemma1") is None:
+            object.__setattr__(self, "_lemma1", _factor(self.model))
+        object.__setattr__(self, "_validated", True)
 
     @property
     def initial_state_vector(self) -> np.ndarray:
@@ -748,11 +289,12 @@ def load_scenario(
     validates it. Every mistake is a one-line ValueError naming the dotted path."""
     if filename is None and data is None:
         data = _paper_text()
-    scenario = load_yaml(Scenario, filename=filename, data=data)
-    if overrides:
-        plain = yaml_load_data(data=dump_yaml(scenario))
-        scenario = from_data(Scenario, apply_overrides(plain, overrides))
-    return scenario.validate()
+    if not overrides:
+        return load_yaml(Scenario, filename=filename, data=data)
+    with validation_bypassed():  # the file may be fixed by the overrides
+        base = load_yaml(Scenario, filename=filename, data=data)
+    plain = yaml_load_data(data=dump_yaml(base))
+    return from_data(Scenario, apply_overrides(plain, overrides))
 
 
 def paper_scenario() -> Scenario:

@@ -1,0 +1,360 @@
+"""The parameter objects of the blocks (model, gust, reference, controller, weights,
+metrics) as frozen dataclasses. Each ``validate(..., path)`` needs the sizes n, m of the model,
+so :class:`~drake_osprey.scenario.Scenario` calls them; matrices are tuples of rows, exposed
+as fresh numpy arrays through properties.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_osprey.scenario.checks import (
+    _array,
+    _boolean,
+    _checked,
+    _choice,
+    _given,
+    _instance,
+    _integer,
+    _is_number,
+    _number,
+    _positive,
+    _square,
+    _strings,
+    check_hurwitz,
+    check_positive_diagonal,
+    check_symmetric_positive_definite,
+)
+from drake_osprey.scenario.yaml_io import short_repr
+
+Matrix = tuple[tuple[float, ...], ...]
+Vector = tuple[float, ...]
+
+SIGN_MODES = ("boundary_layer", "exact")
+CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic")
+J_INPUTS = ("u_bar", "u")
+DISTANCE_RATES = ("velocity_state", "airspeed")
+
+
+@dataclass(frozen=True)
+class SinusoidalTerm:
+    """One term ``f[row] += coefficient * sin(x[state_index])`` of f1(x) in eq. (50).
+
+    The paper's f1 has two: gravity, -9.81 sin(theta) on the velocity row, and
+    0.39 sin(phi) on the side-slip row. Units are those of the row's derivative.
+    """
+
+    row: int
+    state_index: int
+    coefficient: float
+
+
+@dataclass(frozen=True)
+class AircraftModel:
+    """The plant of eq. (1)-(2): xdot = A x + f(x) + B u + d, y = C x (data of eq. 48-50).
+
+    Any n > m works; names label states, inputs and outputs in logs and plots.
+    """
+
+    A: Matrix
+    B: Matrix
+    C: Matrix
+    disturbance_terms: tuple[SinusoidalTerm, ...] = ()
+    state_names: tuple[str, ...] = ()
+    input_names: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    output_units: tuple[str, ...] = ()
+
+    @property
+    def n(self) -> int:
+        """Number of states."""
+        return len(self.A)
+
+    @property
+    def m(self) -> int:
+        """Number of inputs (= number of outputs)."""
+        return len(self.C)
+
+    @property
+    def A_matrix(self) -> np.ndarray:
+        return np.array(self.A, dtype=float)
+
+    @property
+    def B_matrix(self) -> np.ndarray:
+        return np.array(self.B, dtype=float)
+
+    @property
+    def C_matrix(self) -> np.ndarray:
+        return np.array(self.C, dtype=float)
+
+    @_checked
+    def validate(self, path: str = "model") -> AircraftModel:
+        A = _array(self.A, f"{path}.A", (None, None))
+        n = A.shape[0]
+        if A.shape != (n, n) or n == 0:
+            raise ValueError(f"{path}.A: must be square n x n, got shape {A.shape}")
+        C = _array(self.C, f"{path}.C", (None, n))
+        m = C.shape[0]
+        if not 0 < m < n:
+            raise ValueError(f"{path}.C: needs 0 < m < n rows (n = {n}), got m = {m}")
+        _array(self.B, f"{path}.B", (n, m))
+        if not isinstance(self.disturbance_terms, (tuple, list)):
+            raise ValueError(
+                f"{path}.disturbance_terms: must be a list, got "
+                f"{short_repr(_given(self.disturbance_terms))}"
+            )
+        for i, term in enumerate(self.disturbance_terms):
+            where = f"{path}.disturbance_terms[{i}]"
+            _instance(term, SinusoidalTerm, where)
+            _integer(term.row, f"{where}.row", 0, n)
+            _integer(term.state_index, f"{where}.state_index", 0, n)
+            _number(term.coefficient, f"{where}.coefficient", what="a finite number")
+        for name, want in (
+            ("state_names", n),
+            ("input_names", m),
+            ("output_names", m),
+            ("output_units", m),
+        ):
+            got = getattr(self, name)
+            _strings(got, f"{path}.{name}")
+            if got and len(got) != want:
+                raise ValueError(f"{path}.{name}: must have {want} entries, got {len(got)}")
+        return self
+
+    def state_label(self, i: int) -> str:
+        return self.state_names[i] if self.state_names else f"x{i}"
+
+    def input_label(self, i: int) -> str:
+        return self.input_names[i] if self.input_names else f"u{i}"
+
+    def output_label(self, i: int) -> str:
+        return self.output_names[i] if self.output_names else f"y{i}"
+
+
+@dataclass(frozen=True)
+class GustParameters:
+    """The discrete 1-cos gust of eq. (51), added to xdot as the plant's disturbance input.
+
+    g = U_ds / (2 V0) [1 - cos(pi d_g / H)] direction, for 0 <= d_g <= 2H, else 0.
+    ``onset_time`` (t1, s) and ``distance_rate`` are not given by the paper: d_g integrates
+    the velocity state v ("velocity_state", as the paper writes it) or the airspeed V0 + v
+    ("airspeed") from t1 on. ``enabled: false`` removes the gust.
+    """
+
+    design_gust_velocity: float  # U_ds, m/s
+    gust_length: float  # H, m (distance to peak gust velocity)
+    entry_velocity: float  # V0, m/s
+    direction: Vector  # the n-vector [-11.1, 7.2, 37.4, 0, ...] of eq. (51)
+    velocity_index: int = 0  # which state is the forward velocity v
+    onset_time: float = 0.0  # t1, s
+    distance_rate: str = "velocity_state"
+    enabled: bool = True
+
+    @property
+    def direction_vector(self) -> np.ndarray:
+        return np.array(self.direction, dtype=float)
+
+    @_checked
+    def validate(self, n: int, path: str = "gust") -> GustParameters:
+        for name in ("design_gust_velocity", "gust_length", "entry_velocity"):
+            _positive(getattr(self, name), f"{path}.{name}")
+        _array(self.direction, f"{path}.direction", (n,))
+        _integer(self.velocity_index, f"{path}.velocity_index", 0, n)
+        _number(self.onset_time, f"{path}.onset_time", low=0.0, what="a non-negative finite time")
+        _choice(self.distance_rate, f"{path}.distance_rate", DISTANCE_RATES)
+        _boolean(self.enabled, f"{path}.enabled")
+        return self
+
+
+@dataclass(frozen=True)
+class ReferenceModelParameters:
+    """The reference model of eq. (3)-(4): xdot_m = A_m x_m + B_m u_m, y_m = C x_m (eq. 52).
+
+    A_m must be Hurwitz; ``initial_state`` is x_m(0) (zeros when empty).
+    """
+
+    A_m: Matrix
+    B_m: Matrix
+    initial_state: Vector = ()
+
+    @property
+    def A_m_matrix(self) -> np.ndarray:
+        return np.array(self.A_m, dtype=float)
+
+    @property
+    def B_m_matrix(self) -> np.ndarray:
+        return np.array(self.B_m, dtype=float)
+
+    def initial_state_vector(self, n: int) -> np.ndarray:
+        return np.array(self.initial_state, dtype=float) if self.initial_state else np.zeros(n)
+
+    @_checked
+    def validate(self, n: int, m: int, path: str = "reference_model") -> ReferenceModelParameters:
+        A_m = _array(self.A_m, f"{path}.A_m", (n, n))
+        _array(self.B_m, f"{path}.B_m", (n, m))
+        check_hurwitz(A_m, f"{path}.A_m")
+        if not isinstance(self.initial_state, (tuple, list)) or len(self.initial_state):
+            _array(self.initial_state, f"{path}.initial_state", (n,))
+        return self
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of a reference channel: offset + amplitude sin(frequency t + phase) on
+    start <= t < end (s); zero elsewhere. A step is a constant segment (amplitude 0)."""
+
+    start: float
+    end: float
+    offset: float = 0.0
+    amplitude: float = 0.0
+    frequency: float = 0.0  # rad/s
+    phase: float = 0.0  # rad
+
+
+@dataclass(frozen=True)
+class ReferenceSchedule:
+    """The reference input u_m(t) of eq. (53): per channel, a sum of segments."""
+
+    channels: tuple[tuple[Segment, ...], ...]
+
+    def switching_times(self) -> tuple[float, ...]:
+        """Sorted finite segment boundaries after t = 0, where u_m may jump."""
+        times = set()
+        for channel in self.channels:
+            for seg in channel:
+                for t in (seg.start, seg.end):
+                    if math.isfinite(t) and t > 0:
+                        times.add(float(t))
+        return tuple(sorted(times))
+
+    def evaluate(self, t: float) -> np.ndarray:
+        """u_m(t) for a float time (numpy reference implementation of eq. 53)."""
+        out = np.zeros(len(self.channels))
+        for i, channel in enumerate(self.channels):
+            for seg in channel:
+                if seg.start <= t < seg.end:
+                    out[i] += seg.offset + seg.amplitude * math.sin(seg.frequency * t + seg.phase)
+        return out
+
+    @_checked
+    def validate(self, m: int, path: str = "reference_command") -> ReferenceSchedule:
+        if not isinstance(self.channels, (tuple, list)):
+            raise ValueError(
+                f"{path}.channels: must be a list of {m} channels, got "
+                f"{short_repr(_given(self.channels))}"
+            )
+        if len(self.channels) != m:
+            raise ValueError(f"{path}.channels: must have {m} channels, got {len(self.channels)}")
+        for i, channel in enumerate(self.channels):
+            if not isinstance(channel, (tuple, list)):
+                raise ValueError(
+                    f"{path}.channels[{i}]: must be a list of segments, got "
+                    f"{short_repr(_given(channel))}"
+                )
+            previous = None
+            for j, seg in enumerate(channel):
+                where = f"{path}.channels[{i}][{j}]"
+                _instance(seg, Segment, where)
+                for name in ("offset", "amplitude", "frequency", "phase"):
+                    _number(getattr(seg, name), f"{where}.{name}", what="a finite number")
+                start = _number(
+                    seg.start, f"{where}.start", low=0.0, what="a non-negative finite time"
+                )
+                end = seg.end
+                if not (_is_number(end) and not math.isnan(end) and end > start):
+                    raise ValueError(
+                        f"{where}.end: must be a time greater than start = {start:g} "
+                        f"(.inf allowed), got {short_repr(_given(end))}"
+                    )
+                if previous is not None and start < previous:
+                    raise ValueError(
+                        f"{where}.start: segments must be in increasing start time, got "
+                        f"{start:g} after {previous:g}"
+                    )
+                previous = start
+        return self
+
+
+@dataclass(frozen=True)
+class ControllerParameters:
+    """The robust optimal controller of eq. (23)-(25) and its options.
+
+    ``kind``: "robust_optimal" (eq. 23), "robust" (eq. 23 without the -D R^-1 e term, the
+    baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
+    ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
+    K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
+    (:func:`drake_osprey.equations.K_from_eq25`); the paper's own K of eq. (54) does not have
+    that form (its last entry, 1 + k_g = 300.1, exceeds the first, 1 + k_g + k_d,1 = 300,
+    so k_d,1 < 0).
+    """
+
+    K: Matrix
+    beta: Matrix
+    Lambda: Matrix
+    kind: str = "robust_optimal"
+    sign: str = "boundary_layer"
+    boundary_layer_width: float = 1e-3  # eps, in the units of e
+
+    @_checked
+    def validate(self, m: int, path: str = "controller") -> ControllerParameters:
+        for name in ("K", "beta", "Lambda"):
+            rows = getattr(self, name)
+            value = _square(rows, f"{path}.{name}", m, "a positive diagonal")
+            check_positive_diagonal(value, f"{path}.{name}", m, rows)
+        _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
+        _choice(self.sign, f"{path}.sign", SIGN_MODES)
+        _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
+        return self
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Q and R of the performance index, eq. (11)-(12). The design needs Q = R^-1 (eq. 17);
+    R enters the control law through R^-1 e (eq. 19, 23)."""
+
+    Q: Matrix
+    R: Matrix
+
+    @property
+    def Q_matrix(self) -> np.ndarray:
+        return np.array(self.Q, dtype=float)
+
+    @property
+    def R_matrix(self) -> np.ndarray:
+        return np.array(self.R, dtype=float)
+
+    @_checked
+    def validate(self, m: int, path: str = "weights") -> Weights:
+        for name in ("Q", "R"):
+            rows = getattr(self, name)
+            value = _square(rows, f"{path}.{name}", m, "a symmetric positive definite")
+            check_symmetric_positive_definite(value, f"{path}.{name}", m, rows)
+        return self
+
+
+@dataclass(frozen=True)
+class MetricsParameters:
+    """How the summary numbers are computed (choices the paper leaves open).
+
+    ``steady_state_window`` (s): max steady-state error is max |e_i| over the last window.
+    ``J_input``: eq. (12) with the auxiliary input u_bar = -R^-1 e of eq. (19) ("u_bar"),
+    or with the applied control u ("u"). J is integrated over [0, final_time] (the paper's
+    infinite horizon truncated at the run's end) by the trapezoidal rule on integrator steps.
+    """
+
+    steady_state_window: float = 5.0
+    J_input: str = "u_bar"
+
+    @_checked
+    def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
+        w = self.steady_state_window
+        if not (_is_number(w) and math.isfinite(w) and 0 < w <= final_time):
+            raise ValueError(
+                f"{path}.steady_state_window: must be in (0, final_time = {final_time:g}], "
+                f"got {short_repr(_given(w))}"
+            )
+        _choice(self.J_input, f"{path}.J_input", J_INPUTS)
+        return self
