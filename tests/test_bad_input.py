@@ -1,4 +1,5 @@
-"""Bad input: a ValueError naming the parameter, raised before anything is simulated."""
+"""Bad input: a ValueError naming the parameter, raised when the scenario is constructed,
+before anything is built or simulated."""
 
 import dataclasses
 
@@ -15,6 +16,7 @@ def _rows(a):
 
 
 def _bad_cases(p):
+    """Per case: (changes for ``p.replace``, the message it must raise)."""
     model, ctrl = p.model, p.controller
     B_singular = np.array(model.B)
     B_singular[2, 0] = 0.0  # C B loses its first leading minor (pitch-rate row)
@@ -24,51 +26,49 @@ def _bad_cases(p):
     K_offdiag[0, 1] = 1.0
     return {
         "B shape": (
-            p.replace(model=dataclasses.replace(model, B=model.B[:7])),
+            dict(model=dataclasses.replace(model, B=model.B[:7])),
             r"model.B: must have shape 8x4",
         ),
         "C shape": (
-            p.replace(model=dataclasses.replace(model, C=tuple(r[:7] for r in model.C))),
+            dict(model=dataclasses.replace(model, C=tuple(r[:7] for r in model.C))),
             r"model.C: must have shape \?x8",
         ),
         "vanishing minor": (
-            p.replace(model=dataclasses.replace(model, B=_rows(B_singular))),
+            dict(model=dataclasses.replace(model, B=_rows(B_singular))),
             r"model: C B leading principal minor 1",
         ),
         "non-Hurwitz": (
-            p.replace(
-                reference_model=dataclasses.replace(p.reference_model, A_m=_rows(A_m_unstable))
-            ),
+            dict(reference_model=dataclasses.replace(p.reference_model, A_m=_rows(A_m_unstable))),
             r"reference_model.A_m: must be Hurwitz",
         ),
         "negative beta": (
-            p.replace(controller=dataclasses.replace(ctrl, beta=_rows(-np.array(ctrl.beta)))),
+            dict(controller=dataclasses.replace(ctrl, beta=_rows(-np.array(ctrl.beta)))),
             r"controller.beta: must be a positive diagonal 4x4 matrix",
         ),
         "non-diagonal K": (
-            p.replace(controller=dataclasses.replace(ctrl, K=_rows(K_offdiag))),
+            dict(controller=dataclasses.replace(ctrl, K=_rows(K_offdiag))),
             r"controller.K: must be a positive diagonal 4x4 matrix",
         ),
         "zero Lambda": (
-            p.replace(controller=dataclasses.replace(ctrl, Lambda=_rows(0 * np.eye(4)))),
+            dict(controller=dataclasses.replace(ctrl, Lambda=_rows(0 * np.eye(4)))),
             r"controller.Lambda: must be a positive diagonal",
         ),
         "negative eps": (
-            p.replace(controller=dataclasses.replace(ctrl, boundary_layer_width=-1e-3)),
+            dict(controller=dataclasses.replace(ctrl, boundary_layer_width=-1e-3)),
             r"controller.boundary_layer_width: must be positive",
         ),
         "R not SPD": (
-            p.replace(weights=dataclasses.replace(p.weights, R=_rows(-np.eye(4)))),
+            dict(weights=dataclasses.replace(p.weights, R=_rows(-np.eye(4)))),
             r"weights.R: must be a symmetric positive definite",
         ),
-        "final time 0": (p.replace(final_time=0.0), r"final_time: must be positive"),
-        "final time negative": (p.replace(final_time=-3.0), r"final_time: must be positive"),
+        "final time 0": (dict(final_time=0.0), r"final_time: must be positive"),
+        "final time negative": (dict(final_time=-3.0), r"final_time: must be positive"),
         "x0 length": (
-            p.replace(initial_state=p.initial_state[:5]),
+            dict(initial_state=p.initial_state[:5]),
             r"initial_state: must have shape 8",
         ),
         "unknown sign": (
-            p.replace(controller=dataclasses.replace(ctrl, sign="smooth")),
+            dict(controller=dataclasses.replace(ctrl, sign="smooth")),
             r"controller.sign: must be one of",
         ),
     }
@@ -93,9 +93,9 @@ def _bad_cases(p):
     ],
 )
 def test_bad_scenario_is_named(paper, case):
-    scenario, message = _bad_cases(paper)[case]
-    with pytest.raises(ValueError, match=message):
-        simulate(scenario)
+    changes, message = _bad_cases(paper)[case]
+    with pytest.raises(ValueError, match=message):  # constructing it already fails
+        paper.replace(**changes)
 
 
 def test_blocks_check_their_own_input(paper):

@@ -13,8 +13,7 @@ import pytest
 import yaml
 
 from drake_osprey.cli import main
-from drake_osprey.loop.simulate import simulate
-from drake_osprey.scenario import load_scenario, paper_scenario
+from drake_osprey.scenario import load_scenario, paper_scenario, validation_bypassed
 
 CATALOGUE = yaml.safe_load((Path(__file__).parent / "bad_scenarios.yaml").read_text())
 BY_NAME = {case["name"]: case for case in CATALOGUE}
@@ -103,62 +102,67 @@ def paper():
 
 
 def _direct_cases(p):
+    """(changes for ``p.replace``, expected message or None for a valid scenario)."""
     ctrl, model, gust = p.controller, p.model, p.gust
     beta_bool = [list(r) for r in ctrl.beta]
     beta_bool[0][0] = True
     A_str = [list(r) for r in model.A]
     A_str[1][1] = "-7.17"
     return [
-        (p.replace(final_time="20"), "final_time: must be positive and finite, got '20'"),
-        (p.replace(final_time=True), "final_time: must be positive and finite, got True"),
-        (p.replace(final_time=float("nan")), "final_time: must be positive and finite, got nan"),
+        (dict(final_time="20"), "final_time: must be positive and finite, got '20'"),
+        (dict(final_time=True), "final_time: must be positive and finite, got True"),
+        (dict(final_time=float("nan")), "final_time: must be positive and finite, got nan"),
         (
-            p.replace(controller=dataclasses.replace(ctrl, beta=_rows(beta_bool))),
+            dict(controller=dataclasses.replace(ctrl, beta=_rows(beta_bool))),
             "controller.beta[0][0]: must be a number, got True",
         ),
         (
-            p.replace(model=dataclasses.replace(model, A=_rows(A_str))),
+            dict(model=dataclasses.replace(model, A=_rows(A_str))),
             "model.A[1][1]: must be a number, got '-7.17'",
         ),
         (
-            p.replace(gust=dataclasses.replace(gust, velocity_index=-1)),
+            dict(gust=dataclasses.replace(gust, velocity_index=-1)),
             "gust.velocity_index: must be an integer in [0, 8), got -1",
         ),
         (
-            p.replace(gust=dataclasses.replace(gust, velocity_index=0.0)),
+            dict(gust=dataclasses.replace(gust, velocity_index=0.0)),
             "gust.velocity_index: must be an integer in [0, 8), got 0.0",
         ),
         (
-            p.replace(gust=dataclasses.replace(gust, enabled=1)),
+            dict(gust=dataclasses.replace(gust, enabled=1)),
             "gust.enabled: must be true or false, got 1",
         ),
         (
-            p.replace(controller=dataclasses.replace(ctrl, sign=None)),
+            dict(controller=dataclasses.replace(ctrl, sign=None)),
             "controller.sign: must be one of boundary_layer, exact, got None",
         ),
         (
-            p.replace(initial_state=np.array(p.initial_state)),
+            dict(initial_state=np.array(p.initial_state)),
             None,  # a numpy vector is fine
         ),
-        (p.replace(seed=-3), "seed: must be an integer in >= 0, got -3"),
-        (p.replace(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
+        (dict(seed=-3), "seed: must be an integer in >= 0, got -3"),
+        (dict(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
         (
-            p.replace(divergence_bound=float("inf")),
+            dict(divergence_bound=float("inf")),
             "divergence_bound: must be positive and finite, got inf",
         ),
     ]
 
 
 def test_direct_construction_is_checked(paper):
-    for scenario, message in _direct_cases(paper):
+    for changes, message in _direct_cases(paper):
         if message is None:
-            scenario.validate()
+            scenario = paper.replace(**changes)
+            assert scenario.validate() is scenario
             continue
-        with pytest.raises(ValueError) as info:
+        with pytest.raises(ValueError) as info:  # construction validates
+            paper.replace(**changes)
+        assert str(info.value) == message
+        with validation_bypassed():
+            scenario = paper.replace(**changes)
+        with pytest.raises(ValueError) as info:  # validate() re-checks a bypassed one
             scenario.validate()
         assert str(info.value) == message
-        with pytest.raises(ValueError):  # simulate validates before building anything
-            simulate(scenario)
 
 
 def test_with_simulator_rejects_wrong_types(paper):

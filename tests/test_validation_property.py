@@ -1,7 +1,7 @@
 """Property: a valid scenario with one leaf replaced by junk either runs or fails with one
 of our errors (a one-line ValueError naming a dotted path, or SimulationError), never with
 another exception. Checked through the YAML route (from_data) and on dataclasses built
-directly in Python (validate() alone must cope with any type)."""
+directly in Python (the check at construction must cope with any type)."""
 
 from __future__ import annotations
 
@@ -117,8 +117,8 @@ def _clamped(scenario: Scenario) -> Scenario:
 
 def _check_outcome(build):
     try:
-        scenario = build()
-        scenario.validate()
+        scenario = build()  # construction validates
+        assert scenario.validate() is scenario
     except ValueError as err:
         assert MESSAGE.match(str(err)), str(err)
         return "invalid"

@@ -160,7 +160,7 @@ class Scenario:
             self._check()
 
     def __getstate__(self) -> dict:
-        """Pickled without the cached factors (unpickled arrays would be writeable)."""
+        """Copied without the cached factors (copied arrays would be writeable)."""
         state = dict(self.__dict__)
         state.pop("_lemma1", None)
         return state
