@@ -89,7 +89,7 @@ def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
 
 
 def run_drake(scenario: Scenario, name: str = "drake_osprey (default)") -> ContenderRun:
-    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, cpp backend."""
+    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, fused backend (the default)."""
     from drake_osprey.loop.simulate import simulate
 
     start = time.perf_counter()

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.loop.simulate import BACKENDS
+from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.metrics import performance_index
 from drake_osprey.scenario import Scenario, Weights, paper_scenario
 from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_osprey.io.files import atomic_write
-from drake_osprey.loop.simulate import BACKENDS
+from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
 
 __all__ = [
