@@ -89,7 +89,7 @@ def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
 
 
 def run_drake(scenario: Scenario, name: str = "drake_osprey (default)") -> ContenderRun:
-    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, fused backend (the default)."""
+    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, default backend."""
     from drake_osprey.loop.simulate import simulate
 
     start = time.perf_counter()

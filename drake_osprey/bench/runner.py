@@ -11,14 +11,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import datetime
-import importlib.metadata
 import os
-import platform
-import statistics
 import sys
 import time
-from dataclasses import dataclass, field
 
 from drake_osprey.bench.contenders import (
     PYTHON_TOLERANCES,
@@ -28,29 +23,37 @@ from drake_osprey.bench.contenders import (
     run_python_control,
     run_scipy,
 )
+from drake_osprey.bench.report import format_report, machine_info, results_markdown
+from drake_osprey.bench.summary import (
+    AGREEMENT_RTOL,
+    DEFAULT,
+    EXACT,
+    FLATNESS_RTOL,
+    PYTHON_CONTROL,
+    SCIPY,
+    BenchmarkReport,
+    Summary,
+)
 from drake_osprey.scenario import Scenario, paper_scenario
 
 __all__ = [
     "AGREEMENT_RTOL",
+    "DEFAULT",
+    "EXACT",
+    "FLATNESS_RTOL",
+    "PYTHON_CONTROL",
+    "SCIPY",
     "BenchmarkReport",
+    "Summary",
     "add_arguments",
     "format_report",
     "machine_info",
     "main",
     "run",
+    "results_markdown",
     "run_benchmark",
     "study_scaling",
 ]
-
-#: contenders must agree with ours (default) on every output's RMS error within this.
-AGREEMENT_RTOL = 0.005
-#: the scaling study's flatness target: cost per simulated second within 20% of the first.
-FLATNESS_RTOL = 0.20
-
-DEFAULT = "drake_osprey (default)"
-EXACT = "drake_osprey (exact sign, accuracy 1e-4)"
-PYTHON_CONTROL = "python-control"
-SCIPY = "scipy solve_ivp"
 
 
 def with_final_time(scenario: Scenario, final_time: float) -> Scenario:
@@ -69,79 +72,6 @@ def _contenders(scenario: Scenario, exact_accuracy: float):
         (PYTHON_CONTROL, lambda: run_python_control(scenario, tolerances={"rtol": 1e-6})),
         (SCIPY, lambda: run_scipy(scenario, tolerances=PYTHON_TOLERANCES)),
     ]
-
-
-@dataclass
-class Summary:
-    """Medians over repetitions of one contender."""
-
-    name: str
-    runs: list[ContenderRun]
-
-    @property
-    def first(self) -> ContenderRun:
-        return self.runs[0]
-
-    @property
-    def wall_s(self) -> float:
-        return statistics.median(r.wall_s for r in self.runs)
-
-    @property
-    def sim_wall_s(self) -> float:
-        return statistics.median(r.sim_wall_s for r in self.runs)
-
-    @property
-    def min_wall_s(self) -> float:
-        """Best of the repetitions (the least disturbed by other load on the machine)."""
-        return min(r.wall_s for r in self.runs)
-
-    @property
-    def evaluations(self) -> int:
-        return self.first.evaluations
-
-    @property
-    def us_per_evaluation(self) -> float:
-        return 1e6 * self.sim_wall_s / max(self.evaluations, 1)
-
-
-@dataclass
-class BenchmarkReport:
-    repeats: int
-    final_time: float
-    summaries: dict[str, Summary]
-    scaling: dict[float, Summary]
-    study: dict | None = None
-    command: str = ""
-    machine: dict = field(default_factory=dict)
-
-    @property
-    def ours(self) -> Summary:
-        return self.summaries[DEFAULT]
-
-    def agreement(self, name: str) -> dict[str, float]:
-        """Per output: |RMS_contender - RMS_ours| / RMS_ours."""
-        ours = self.ours.first.rms
-        theirs = self.summaries[name].first.rms
-        return {k: abs(theirs[k] - ours[k]) / abs(ours[k]) for k in ours}
-
-    def agrees(self, name: str) -> bool:
-        return all(v <= AGREEMENT_RTOL for v in self.agreement(name).values())
-
-    @property
-    def all_agree(self) -> bool:
-        return all(self.agrees(name) for name in self.summaries)
-
-    def scaling_costs(self) -> dict[float, float]:
-        """Final time -> median simulation wall time per simulated second."""
-        return {T: s.sim_wall_s / T for T, s in self.scaling.items()}
-
-    def scaling_evaluation_rates(self) -> dict[float, float]:
-        """Final time -> RHS evaluations per simulated second (load-independent)."""
-        return {T: s.evaluations / T for T, s in self.scaling.items()}
-
-    def scaling_flat(self) -> bool:
-        costs = list(self.scaling_costs().values())
-        return all(abs(c / costs[0] - 1.0) <= FLATNESS_RTOL for c in costs)
 
 
 def run_benchmark(
@@ -229,197 +159,6 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
         "speedup": speedup,
         "target_met": speedup >= 1.7,
     }
-
-
-# ---------------------------------------------------------------- reporting
-
-
-def _version(distribution: str) -> str:
-    try:
-        return importlib.metadata.version(distribution)
-    except importlib.metadata.PackageNotFoundError:
-        return "not installed"
-
-
-def machine_info() -> dict:
-    """CPU model, cores, load, Python and library versions, date."""
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    try:
-        load = " ".join(f"{v:.2f}" for v in os.getloadavg())
-    except OSError:
-        load = "unknown"
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count(),
-        "load average (1, 5, 15 min) at the end": load,
-        "python": platform.python_version(),
-        "pydrake (drake)": _version("drake"),
-        "python-control (control)": _version("control"),
-        "scipy": _version("scipy"),
-        "numpy": _version("numpy"),
-        "platform": platform.platform(),
-        "date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
-    }
-
-
-def _pct(value: float) -> str:
-    return f"{100 * value:.3f}%"
-
-
-def format_report(report: BenchmarkReport) -> str:
-    """The results as Markdown (printed and written to results.md)."""
-    ours = report.ours
-    outputs = list(ours.first.rms)
-    lines = []
-    head = (
-        ["contender", "median wall (s)", "min wall (s)", "median sim (s)", "RHS evals"]
-        + ["us/eval", "ratio"]
-        + [f"RMS {k}" for k in outputs]
-        + ["max RMS diff", "agree"]
-    )
-    lines.append("| " + " | ".join(head) + " |")
-    lines.append("|" + "---|" * len(head))
-    for name, s in report.summaries.items():
-        diff = max(report.agreement(name).values())
-        row = [
-            name,
-            f"{s.wall_s:.3f}",
-            f"{s.min_wall_s:.3f}",
-            f"{s.sim_wall_s:.3f}",
-            f"{s.evaluations}",
-            f"{s.us_per_evaluation:.1f}",
-            f"{s.wall_s / ours.wall_s:.2f}",
-        ]
-        row += [f"{s.first.rms[k]:.6g}" for k in outputs]
-        row += [_pct(diff), "PASS" if report.agrees(name) else "FAIL"]
-        lines.append("| " + " | ".join(row) + " |")
-    lines.append("")
-    lines.append(
-        f"Final time {report.final_time:g} s, {report.repeats} repetitions alternating the "
-        "contenders, medians. 'wall' includes building the system, 'sim' is the simulation "
-        "only (ours: `SimulationResult.wall_time_s`; the others: the solver call, including "
-        "python-control's output evaluation on the grid). 'ratio' = median wall / ours "
-        "(default) median wall; 'us/eval' = median sim / RHS evals. 'agree': every output's "
-        "RMS error within "
-        f"{100 * AGREEMENT_RTOL:g}% of ours (default)."
-    )
-    pc = report.summaries.get(PYTHON_CONTROL)
-    if pc is not None and pc.first.callbacks is not None:
-        per = pc.first.callbacks / max(pc.evaluations, 1)
-        lines.append(
-            f"python-control RHS evaluations = calls of the plant block's update function (one "
-            f"per closed-loop RHS); all block-function calls: {pc.first.callbacks} "
-            f"({per:.1f} per RHS evaluation, including the outputs on the grid)."
-        )
-    lines.append("")
-    lines.append("Cost per simulated second (ours, default settings):")
-    lines.append("")
-    lines.append(
-        "| final time (s) | median sim (s) | sim s per simulated s | vs first "
-        "| RHS evals | evals per simulated s | vs first |"
-    )
-    lines.append("|---|---|---|---|---|---|---|")
-    costs = report.scaling_costs()
-    first = next(iter(costs.values()))
-    evals = report.scaling_evaluation_rates()
-    first_evals = next(iter(evals.values()))
-    for T, s in report.scaling.items():
-        lines.append(
-            f"| {T:g} | {s.sim_wall_s:.3f} | {costs[T]:.4f} | {costs[T] / first:.2f} "
-            f"| {s.evaluations} | {evals[T]:.0f} | {evals[T] / first_evals:.2f} |"
-        )
-    lines.append("")
-    lines.append(
-        "RHS evaluations per simulated second do not depend on the machine's load: a "
-        "noise-free proxy for the wall-time cost."
-    )
-    lines.append("")
-    lines.append("Targets:")
-    lines.append("")
-    for line in _targets(report):
-        lines.append(f"- {line}")
-    lines.append("")
-    return "\n".join(lines)
-
-
-def _targets(report: BenchmarkReport) -> list[str]:
-    out = []
-    ours = report.ours
-    pc = report.summaries.get(PYTHON_CONTROL)
-    if pc is not None:
-        speedup = pc.wall_s / ours.wall_s
-        sim_speedup = pc.sim_wall_s / ours.sim_wall_s
-        diff = max(report.agreement(PYTHON_CONTROL).values())
-        out.append(
-            f"default vs python-control: {speedup:.1f}x faster by wall time "
-            f"({sim_speedup:.1f}x simulation only, {pc.min_wall_s / ours.min_wall_s:.1f}x "
-            "best-of-repetitions wall), target >= 10x: "
-            f"{'met' if speedup >= 10 else 'NOT met'}; RMS differs by at most {_pct(diff)} "
-            f"(target 0.1%: {'met' if diff <= 1e-3 else 'NOT met'})"
-        )
-    exact = report.summaries.get(EXACT)
-    if exact is not None:
-        out.append(
-            f"exact signum at accuracy 1e-4: {exact.wall_s:.2f} s wall, target <= 3 s: "
-            f"{'met' if exact.wall_s <= 3.0 else 'NOT met'}"
-        )
-    costs = report.scaling_costs()
-    if len(costs) > 1:
-        spread = max(abs(c / next(iter(costs.values())) - 1) for c in costs.values())
-        times = ", ".join(f"{T:g}" for T in costs)
-        out.append(
-            f"cost per simulated second over final times {times} s: largest change "
-            f"{100 * spread:.0f}% from the first, target within {100 * FLATNESS_RTOL:g}%: "
-            f"{'met' if report.scaling_flat() else 'NOT met'}"
-        )
-        rates = list(report.scaling_evaluation_rates().values())
-        spread = max(abs(r / rates[0] - 1) for r in rates)
-        out.append(
-            f"RHS evaluations per simulated second over the same final times: largest change "
-            f"{100 * spread:.0f}% from the first (within {100 * FLATNESS_RTOL:g}%: "
-            f"{'yes' if spread <= FLATNESS_RTOL else 'no'})"
-        )
-    study = report.study
-    if study is None:
-        out.append("study runner: not run (--skip-study)")
-    elif not study["available"]:
-        out.append(f"study runner: {study['reason']}")
-    else:
-        walls = study["wall_s"]
-        out.append(
-            f"study runner, {study['runs']} runs: "
-            + ", ".join(f"{k} worker(s) {v:.2f} s" for k, v in walls.items())
-            + f"; speedup {study['speedup']:.2f}x, target >= 1.7x: "
-            + ("met" if study["target_met"] else "NOT met")
-        )
-    return out
-
-
-def results_markdown(report: BenchmarkReport) -> str:
-    """results.md: the command, the machine, the tables."""
-    lines = [
-        "# Benchmark results",
-        "",
-        "Produced by:",
-        "",
-        "```bash",
-        report.command,
-        "```",
-        "",
-        "Machine (2 cores shared with other engineers' work: timings are noisy):",
-        "",
-    ]
-    lines += [f"- {k}: {v}" for k, v in report.machine.items()]
-    lines += ["", format_report(report)]
-    return "\n".join(lines)
 
 
 # ---------------------------------------------------------------- command line

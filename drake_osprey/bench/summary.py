@@ -1,0 +1,104 @@
+"""The benchmark's results: medians per contender, agreement with ours, scaling costs."""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass, field
+
+from drake_osprey.bench.contenders import ContenderRun
+
+__all__ = [
+    "AGREEMENT_RTOL",
+    "DEFAULT",
+    "EXACT",
+    "FLATNESS_RTOL",
+    "PYTHON_CONTROL",
+    "SCIPY",
+    "BenchmarkReport",
+    "Summary",
+]
+
+#: contenders must agree with ours (default) on every output's RMS error within this.
+AGREEMENT_RTOL = 0.005
+#: the scaling study's flatness target: cost per simulated second within 20% of the first.
+FLATNESS_RTOL = 0.20
+
+DEFAULT = "drake_osprey (default)"
+EXACT = "drake_osprey (exact sign, accuracy 1e-4)"
+PYTHON_CONTROL = "python-control"
+SCIPY = "scipy solve_ivp"
+
+
+@dataclass
+class Summary:
+    """Medians over repetitions of one contender."""
+
+    name: str
+    runs: list[ContenderRun]
+
+    @property
+    def first(self) -> ContenderRun:
+        return self.runs[0]
+
+    @property
+    def wall_s(self) -> float:
+        return statistics.median(r.wall_s for r in self.runs)
+
+    @property
+    def sim_wall_s(self) -> float:
+        return statistics.median(r.sim_wall_s for r in self.runs)
+
+    @property
+    def min_wall_s(self) -> float:
+        """Best of the repetitions (the least disturbed by other load on the machine)."""
+        return min(r.wall_s for r in self.runs)
+
+    @property
+    def evaluations(self) -> int:
+        return self.first.evaluations
+
+    @property
+    def us_per_evaluation(self) -> float:
+        return 1e6 * self.sim_wall_s / max(self.evaluations, 1)
+
+
+@dataclass
+class BenchmarkReport:
+    """Every contender's summary, the scaling study, the study runner's speedup."""
+
+    repeats: int
+    final_time: float
+    summaries: dict[str, Summary]
+    scaling: dict[float, Summary]
+    study: dict | None = None
+    command: str = ""
+    machine: dict = field(default_factory=dict)
+
+    @property
+    def ours(self) -> Summary:
+        return self.summaries[DEFAULT]
+
+    def agreement(self, name: str) -> dict[str, float]:
+        """Per output: |RMS_contender - RMS_ours| / RMS_ours."""
+        ours = self.ours.first.rms
+        theirs = self.summaries[name].first.rms
+        return {k: abs(theirs[k] - ours[k]) / abs(ours[k]) for k in ours}
+
+    def agrees(self, name: str) -> bool:
+        return all(v <= AGREEMENT_RTOL for v in self.agreement(name).values())
+
+    @property
+    def all_agree(self) -> bool:
+        return all(self.agrees(name) for name in self.summaries)
+
+    def scaling_costs(self) -> dict[float, float]:
+        """Final time -> median simulation wall time per simulated second."""
+        return {T: s.sim_wall_s / T for T, s in self.scaling.items()}
+
+    def scaling_evaluation_rates(self) -> dict[float, float]:
+        """Final time -> RHS evaluations per simulated second (load-independent)."""
+        return {T: s.evaluations / T for T, s in self.scaling.items()}
+
+    def scaling_flat(self) -> bool:
+        costs = list(self.scaling_costs().values())
+        return all(abs(c / costs[0] - 1.0) <= FLATNESS_RTOL for c in costs)
