@@ -214,6 +214,12 @@ def robust_controller(c: ControllerMatrices, y, y_m, integral_e, integral_sgn, e
     return as_vector(u), w_hat, e, e, sgn_e
 
 
+def u_bar(R_inv, e):
+    """The auxiliary input of eq. (19), u_bar = -R^-1 e, for e of shape (m,) or time-major
+    (N, m): what J of eq. (12) weighs with R."""
+    return -np.asarray(e) @ np.asarray(R_inv).T
+
+
 # ---------------------------------------------------------------- analytic, eq. (8), (9), (19)
 
 
@@ -230,13 +236,19 @@ class AnalyticMatrices:
     R_inv: np.ndarray
     N_solve: np.ndarray  # (I + D (U - I) D)^-1
     N: np.ndarray  # D (U - I) D, strictly upper triangular
+    S: np.ndarray
+    U: np.ndarray
 
     @staticmethod
     def from_parameters(
-        model: AircraftModel, reference: ReferenceModelParameters, weights: Weights
+        model: AircraftModel,
+        reference: ReferenceModelParameters,
+        weights: Weights,
+        lemma1=None,
     ):
+        """``lemma1``: (S, D, U) of C B (Lemma 1), factorised here when None."""
         C = model.C_matrix
-        S, D, U = sdu_factorize(C @ model.B_matrix)
+        S, D, U = sdu_factorize(C @ model.B_matrix) if lemma1 is None else lemma1
         M = np.linalg.inv(S)
         m = model.m
         N = D @ (U - np.eye(m)) @ D
@@ -250,6 +262,8 @@ class AnalyticMatrices:
             R_inv=np.linalg.inv(weights.R_matrix),
             N_solve=np.linalg.inv(np.eye(m) + N),
             N=N,
+            S=np.asarray(S, dtype=float),
+            U=np.asarray(U, dtype=float),
         )
 
 

@@ -1,49 +1,60 @@
-"""The paper's closed loop as a Drake Diagram (plant, gust, reference, controllers).
+"""The paper's closed loop, added to anyone's ``DiagramBuilder``: :func:`add_closed_loop`.
 
-:func:`add_closed_loop` adds every block to a caller's ``DiagramBuilder`` and returns the
-handles, so another Drake project can wire it into its own diagram;
-:func:`build_closed_loop` builds it as a Diagram with exported ports.
+One function for every backend (:data:`~drake_osprey.loop.backends.BACKENDS`), one handle
+type (:class:`ClosedLoop`) with the same accessors whatever the backend:
 
-Two backends with identical ports and equations: ``"python"`` uses the Python LeafSystems
-(scalar-convertible, for Linearize and symbolic introspection); ``"cpp"`` (the default
-here) evaluates every block's equations in Drake's C++ (:mod:`drake_osprey.loop.compiled`),
-keeping the witness functions in small Python blocks that run only per integrator step.
-:func:`drake_osprey.loop.fused.fuse_closed_loop` goes one step further for simulation (the
-default of :func:`drake_osprey.loop.simulate.simulate`): the whole loop as one C++ system.
+- every signal of :data:`SIGNALS` as an output port (``loop.get_output_port("control")``
+  or ``loop.get_control_output_port()``);
+- the connections of :data:`CONNECTIONS` that the caller left open (``connect=``) as input
+  ports, so a zero-order hold, a delay, a filter, noise or saturation goes between two
+  blocks without ``Disconnect`` (``loop.get_input_port("control")``, the plant's u);
+- for ``python`` the blocks themselves (``loop.plant``, ``loop.controller``, ...); for
+  ``fused`` (one C++ system) the ports stand for them and ``loop.system`` is the Diagram.
+
+A default context is right on every backend: x(0) and x_m(0) are the scenario's. With
+``initial_state_distribution`` x(0) is drawn by Drake's own random machinery (a
+``RandomSource`` that ``SetRandomContext`` samples), so ``MonteCarloSimulation`` works.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common import RandomDistribution
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import MatrixGain
+from pydrake.systems.primitives import AffineSystem, MatrixGain, PassThrough, RandomSource
 
-from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.loop.compiled import (
-    compiled_analytic_controller,
-    compiled_controller,
-    compiled_gust,
-    compiled_plant,
-    compiled_reference_command,
-    compiled_reference_model,
-)
+from drake_osprey.loop.backends import DEFAULT_BACKEND, check_backend
 from drake_osprey.scenario import Scenario
 from drake_osprey.systems.analytic_controller import AnalyticOptimalController
 from drake_osprey.systems.gust import DiscreteGust
+from drake_osprey.systems.layout import (
+    controller_layout,
+    gust_layout,
+    plant_layout,
+    reference_model_layout,
+)
 from drake_osprey.systems.plant import AircraftPlant
 from drake_osprey.systems.reference_command import ReferenceCommand
 from drake_osprey.systems.reference_model import ReferenceModel
 from drake_osprey.systems.robust_controller import RobustOptimalController
+from drake_osprey.systems.witnesses import InitialValueLatch
 
-__all__ = ["BACKENDS", "ClosedLoop", "EXPORTED_PORTS", "add_closed_loop", "build_closed_loop"]
+__all__ = [
+    "CONNECTIONS",
+    "SIGNALS",
+    "ClosedLoop",
+    "InitialStateDistribution",
+    "add_closed_loop",
+    "build_closed_loop",
+]
 
-BACKENDS = ("cpp", "python")
-
-#: exported port name -> (subsystem attribute, port name on it)
-EXPORTED_PORTS = {
-    "control": ("applied_control", None),
+#: signal name -> (source block, its output port); "control" is the applied controller's u
+SIGNALS = {
+    "control": ("controller", "control"),
     "output": ("plant", "output"),
     "state": ("plant", "state"),
     "reference_output": ("reference_model", "reference_output"),
@@ -56,158 +67,394 @@ EXPORTED_PORTS = {
     "optimal_control": ("analytic_controller", "optimal_control"),
 }
 
+#: connection name -> (source signal, [(consumer block, its input port), ...])
+CONNECTIONS = {
+    "control": ("control", [("plant", "control")]),
+    "output_feedback": ("output", [("controller", "output")]),
+    "reference_output": ("reference_output", [("controller", "reference_output")]),
+    "reference_command": (
+        "reference_command",
+        [("reference_model", "reference_command"), ("analytic_controller", "reference_command")],
+    ),
+    "disturbance": (
+        "disturbance",
+        [("plant", "disturbance"), ("analytic_controller", "disturbance")],
+    ),
+}
+
+
+@dataclass(frozen=True)
+class InitialStateDistribution:
+    """x(0) drawn per run around the scenario's x(0), by a ``RandomSource``.
+
+    ``kind``: "uniform" on x(0) +- ``spread`` or "gaussian" with standard deviation
+    ``spread`` (per state, in the state's units). ``SetRandomContext`` draws a new x(0).
+    """
+
+    spread: tuple[float, ...]
+    kind: str = "uniform"
+
+    def check(self, n: int) -> None:
+        if self.kind not in ("uniform", "gaussian"):
+            raise ValueError(
+                f"initial_state_distribution.kind: must be 'uniform' or 'gaussian', "
+                f"got {self.kind!r}"
+            )
+        spread = np.asarray(self.spread, dtype=float)
+        if spread.shape != (n,) or not np.all(np.isfinite(spread)) or np.any(spread < 0):
+            raise ValueError(
+                f"initial_state_distribution.spread: must be {n} non-negative finite "
+                f"numbers, got {list(self.spread)}"
+            )
+
+    def affine(self, center):
+        """(scale, offset) with x(0) = offset + scale * sample (RandomSource's sample)."""
+        spread = np.asarray(self.spread, dtype=float)
+        if self.kind == "uniform":  # sample in [0, 1)
+            return 2.0 * spread, np.asarray(center) - spread
+        return spread, np.asarray(center, dtype=float)
+
+
+def _connections(connect) -> dict[str, bool]:
+    """``connect`` (None, or a mapping connection name -> bool) as a full mapping."""
+    if connect is None:
+        return dict.fromkeys(CONNECTIONS, True)
+    if not isinstance(connect, Mapping):
+        raise ValueError(
+            f"connect: must be a mapping of connection names to True/False, got {connect!r}"
+        )
+    unknown = sorted(set(connect) - set(CONNECTIONS))
+    if unknown:
+        raise ValueError(f"connect: unknown connections {unknown}; known: {list(CONNECTIONS)}")
+    return {name: bool(connect.get(name, True)) for name in CONNECTIONS}
+
 
 @dataclass
 class ClosedLoop:
-    """Handles to the closed loop's subsystems (all added to one builder)."""
+    """Handles to a closed loop added to a builder (see module docstring)."""
 
     scenario: Scenario
     backend: str
-    plant: object
-    gust: object
-    velocity_selector: object
-    reference_command: object
-    reference_model: object
-    controller: object
-    analytic_controller: object
-    S: np.ndarray
-    D: np.ndarray
-    U: np.ndarray
+    connections: dict  # connection name -> connected (bool)
+    outputs: dict  # signal name -> OutputPort (in the caller's builder)
+    inputs: dict  # open connection name -> InputPort (in the caller's builder)
+    blocks: dict = field(default_factory=dict)  # python: block name -> LeafSystem
+    system: Diagram | None = None  # fused: the Diagram that stands for the blocks
+    initial_state_distribution: InitialStateDistribution | None = None
+    # backend internals: how to log, name the state and write initial conditions
+    log_sources: list = field(default_factory=list)  # [(OutputPort, {signal: slice})]
+    loggers: list = field(default_factory=list)
+    fused: object = None  # drake_osprey.loop.fused.FusedInternals
+    initial_error_source: object = None  # (system, kind) holding e(0)
+    initial_state_latch: object = None
+
+    # ------------------------------------------------------------------ blocks
+    def __getattr__(self, name):
+        blocks = self.__dict__.get("blocks", {})
+        if name in blocks:
+            return blocks[name]
+        if name in BLOCK_NAMES:
+            raise AttributeError(
+                f"{name}: the {self.__dict__.get('backend')} backend has no separate "
+                f"blocks; use loop.get_output_port(...) / loop.get_input_port(...)"
+            )
+        raise AttributeError(name)
 
     @property
-    def applied_control(self):
-        """The system whose ``control``-type output drives the plant."""
-        return (
-            self.analytic_controller
-            if self.scenario.controller.kind == "analytic"
-            else self.controller
-        )
+    def lemma1(self):
+        """Lemma 1's (S, D, U) of C B, as the controller uses it."""
+        return self.scenario.lemma1
 
-    def port(self, name: str):
-        """The output port behind an exported name of :data:`EXPORTED_PORTS`."""
-        attr, port = EXPORTED_PORTS[name]
-        if name == "control":
-            system = self.applied_control
-            port = "optimal_control" if system is self.analytic_controller else "control"
-            return system.GetOutputPort(port)
-        return getattr(self, attr).GetOutputPort(port)
+    # ------------------------------------------------------------------ ports
+    def get_output_port(self, name: str):
+        """The output port of signal ``name`` (:data:`SIGNALS`)."""
+        try:
+            return self.outputs[name]
+        except KeyError:
+            raise KeyError(f"unknown signal {name!r}; signals: {list(SIGNALS)}") from None
 
+    def get_input_port(self, name: str):
+        """The input port that an open connection ``name`` (:data:`CONNECTIONS`) left."""
+        if name in self.inputs:
+            return self.inputs[name]
+        if name in CONNECTIONS:
+            raise KeyError(
+                f"connection {name!r} is connected inside the loop; pass "
+                f"connect={{{name!r}: False}} to add_closed_loop to leave it open"
+            )
+        raise KeyError(f"unknown connection {name!r}; connections: {list(CONNECTIONS)}")
+
+    port = get_output_port  # short alias
+
+    def get_control_output_port(self):
+        """u of the controller that drives the plant (eq. 23, or eq. 9 for analytic)."""
+        return self.get_output_port("control")
+
+    def get_plant_output_port(self):
+        """y = C x (eq. 2)."""
+        return self.get_output_port("output")
+
+    def get_state_output_port(self):
+        return self.get_output_port("state")
+
+    def get_reference_output_port(self):
+        return self.get_output_port("reference_output")
+
+    def get_reference_command_output_port(self):
+        return self.get_output_port("reference_command")
+
+    def get_tracking_error_output_port(self):
+        return self.get_output_port("tracking_error")
+
+    def get_w_hat_output_port(self):
+        return self.get_output_port("w_hat")
+
+    def get_plant_control_input_port(self):
+        """The plant's u input (open when ``connect={"control": False}``)."""
+        return self.get_input_port("control")
+
+    def get_controller_output_input_port(self):
+        """The controller's y input (open when ``connect={"output_feedback": False}``)."""
+        return self.get_input_port("output_feedback")
+
+    def get_reference_model_command_input_port(self):
+        """The reference model's u_m input (``connect={"reference_command": False}``)."""
+        return self.get_input_port("reference_command")
+
+    # ------------------------------------------------------------------ state
     def set_initial_conditions(self, root_context, x0=None, x_m0=None) -> None:
-        """Writes x(0) and x_m(0) of the scenario (or the given ones) into ``root_context``.
+        """Writes x(0) and x_m(0) (default: the scenario's) into ``root_context``.
 
-        Needed for the ``cpp`` backend (its C++ systems default to zero state); harmless for
-        ``python``. The controller's e(0) is captured later by Simulator.Initialize().
+        Not needed for a default context (it already holds them); refused when x(0) comes
+        from ``initial_state_distribution``.
         """
         s = self.scenario
+        if self.initial_state_distribution is not None and x0 is not None:
+            raise ValueError("x0: this loop draws x(0) from its initial_state_distribution")
         x0 = s.initial_state_vector if x0 is None else np.asarray(x0, float)
         x_m0 = s.reference_model.initial_state_vector(s.model.n) if x_m0 is None else x_m0
-        _set_state(self.plant, root_context, x0)
-        _set_state(self.reference_model, root_context, np.asarray(x_m0, float))
+        x_m0 = np.asarray(x_m0, dtype=float)
+        if self.fused is not None:
+            self.fused.set_initial_conditions(root_context, x0, x_m0, self)
+            return
+        if self.initial_state_distribution is None:
+            self.plant.GetMyMutableContextFromRoot(root_context).SetContinuousState(x0)
+        self.reference_model.GetMyMutableContextFromRoot(root_context).SetContinuousState(x_m0)
+
+    def initial_error(self, root_context) -> np.ndarray:
+        """e(0) = y(0) - y_m(0) as the controller holds it (after ``Initialize``)."""
+        if self.fused is not None:
+            return self.fused.initial_error(root_context)
+        controller = self.controller
+        xc = controller.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+        return controller.state_layout.view(xc.CopyToVector()).initial_error.copy()
+
+    def drawn_initial_state(self, root_context) -> np.ndarray:
+        """x(0) as drawn for this run (only with ``initial_state_distribution``)."""
+        if self.initial_state_latch is None:
+            raise ValueError("initial_state_distribution: this loop has none")
+        latch = self.initial_state_latch
+        return latch.get_value(latch.GetMyContextFromRoot(root_context))
+
+    def state_layouts(self) -> dict:
+        """Block name -> StateLayout of the loop's blocks (named views)."""
+        model = self.scenario.model
+        return {
+            "plant": plant_layout(model),
+            "reference_model": reference_model_layout(model.n),
+            "controller": controller_layout(model.m),
+            "gust": gust_layout(),
+        }
+
+    # ------------------------------------------------------------------ logging
+    def add_loggers(self, builder: DiagramBuilder) -> None:
+        """Adds loggers of every signal at the integrator's steps (before ``Build``), for
+        :func:`~drake_osprey.loop.simulate.simulate_diagram`. A periodic logger would
+        force extra steps."""
+        from pydrake.systems.primitives import LogVectorOutput
+
+        self.loggers = [(LogVectorOutput(port, builder), cuts) for port, cuts in self.log_sources]
+
+    def collect(self, root_context) -> tuple[np.ndarray, dict]:
+        """(t, {signal: time-major array}) from the loggers after a run."""
+        if not self.loggers:
+            raise RuntimeError("no loggers: call loop.add_loggers(builder) before Build")
+        t, data = None, {}
+        for logger, cuts in self.loggers:
+            log = logger.FindLog(root_context)
+            values = log.data().T
+            if t is None:
+                t = log.sample_times().copy()
+            for signal, cut in cuts.items():
+                data[signal] = values[:, cut].copy()
+        return t, data
 
 
-def _set_state(system, root_context, value) -> None:
-    # A compiled block is a Diagram whose only continuous state is its C++ system's.
-    system.GetMyMutableContextFromRoot(root_context).SetContinuousState(value)
+BLOCK_NAMES = (
+    "plant",
+    "gust",
+    "velocity_selector",
+    "reference_command",
+    "reference_model",
+    "controller",
+    "analytic_controller",
+)
+
+
+def add_python_blocks(
+    builder, scenario: Scenario, connections: dict, name=lambda s: s, initial_state_input=False
+):
+    """The Python LeafSystems of the loop, wired in ``builder`` except the open
+    connections. Returns (blocks, outputs, inputs): each open connection gets a
+    ``PassThrough`` whose input is the one port standing for all its consumers."""
+    model = scenario.model
+    n = model.n
+    factors = scenario.lemma1
+    blocks = {
+        "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
+        "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
+        "controller": RobustOptimalController(factors.D, scenario.controller, scenario.weights),
+        "analytic_controller": AnalyticOptimalController(
+            model, scenario.reference_model, scenario.weights, tuple(factors)
+        ),
+        "reference_command": ReferenceCommand(scenario.reference_command),
+        "gust": DiscreteGust(scenario.gust, n),
+    }
+    selector = np.zeros((1, n))
+    selector[0, scenario.gust.velocity_index] = 1.0
+    blocks["velocity_selector"] = MatrixGain(selector)
+    blocks = {key: builder.AddNamedSystem(name(key), system) for key, system in blocks.items()}
+
+    def out(block, port):
+        return blocks[block].GetOutputPort(port)
+
+    outputs = {signal: out(*source) for signal, source in SIGNALS.items()}
+    if scenario.controller.kind == "analytic":
+        outputs["control"] = out("analytic_controller", "optimal_control")
+    builder.Connect(out("plant", "state"), blocks["velocity_selector"].get_input_port())
+    builder.Connect(blocks["velocity_selector"].get_output_port(), blocks["gust"].get_input_port())
+    builder.Connect(out("plant", "state"), blocks["analytic_controller"].GetInputPort("state"))
+    builder.Connect(
+        out("reference_model", "reference_state"),
+        blocks["analytic_controller"].GetInputPort("reference_state"),
+    )
+    inputs = {}
+    for connection, (signal, consumers) in CONNECTIONS.items():
+        source = outputs[signal]
+        if not connections[connection]:
+            size = source.size()
+            entry = builder.AddNamedSystem(name(f"{connection}_entry"), PassThrough(size))
+            inputs[connection] = entry.get_input_port()
+            source = entry.get_output_port()
+        for block, port in consumers:
+            builder.Connect(source, blocks[block].GetInputPort(port))
+    return blocks, outputs, inputs
+
+
+def add_initial_state_source(builder, distribution, center, name):
+    """RandomSource -> x(0) = offset + scale * sample (feedthrough). Returns its output."""
+    kind = {"uniform": RandomDistribution.kUniform, "gaussian": RandomDistribution.kGaussian}
+    n = len(center)
+    # The sample is latched at Initialize, so later periodic draws are never read.
+    source = builder.AddNamedSystem(
+        name("initial_state_random_source"),
+        RandomSource(kind[distribution.kind], n, math.inf),
+    )
+    scale, offset = distribution.affine(center)
+    affine = builder.AddNamedSystem(
+        name("initial_state_draw"),
+        AffineSystem(D=np.diag(scale), y0=offset),
+    )
+    builder.Connect(source.get_output_port(), affine.get_input_port())
+    return affine.get_output_port()
 
 
 def add_closed_loop(
-    builder: DiagramBuilder, scenario: Scenario, *, backend: str = "cpp", prefix: str = ""
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    *,
+    backend: str = DEFAULT_BACKEND,
+    connect: Mapping[str, bool] | None = None,
+    initial_state_distribution: InitialStateDistribution | None = None,
+    prefix: str = "",
 ) -> ClosedLoop:
     """Adds the closed loop of eq. (1)-(4), (23)-(24), (51)-(53) to ``builder``.
 
     Wiring: reference command -> reference model; plant output y and reference output
-    y_m -> robust controller -> control u -> plant; plant velocity -> gust -> plant
-    disturbance; the analytic controller reads x, x_m, u_m, d (eq. 8) and drives the
-    plant instead when ``scenario.controller.kind == "analytic"``.
+    y_m -> robust controller -> u -> plant; plant velocity -> gust -> plant disturbance;
+    the analytic controller (eq. 8, 9) reads x, x_m, u_m, d and drives the plant instead
+    when ``scenario.controller.kind == "analytic"``. ``connect`` maps connection names
+    (:data:`CONNECTIONS`) to False to leave them open. ``backend``: "fused" (default, one
+    C++ system) or "python" (the LeafSystems). Simulate with a plain ``Simulator`` after
+    :func:`~drake_osprey.loop.simulator.configure_simulator`.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    scenario.validate()
-    model = scenario.model
-    n = model.n
-    S, D, U = sdu_factorize(model.C_matrix @ model.B_matrix)
+    check_backend(backend)
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+    connections = _connections(connect)
+    if initial_state_distribution is not None:
+        initial_state_distribution.check(scenario.model.n)
+    if backend == "fused":
+        from drake_osprey.loop.fused import add_fused_loop
+
+        return add_fused_loop(
+            builder, scenario, connections, initial_state_distribution, prefix=prefix
+        )
 
     def name(base: str) -> str:
         return f"{prefix}{base}"
 
-    if backend == "cpp":
-        plant = compiled_plant(model, name("plant"))
-        reference_model = compiled_reference_model(
-            scenario.reference_model, model.C_matrix, name("reference_model")
+    random_x0 = initial_state_distribution is not None
+    blocks, outputs, inputs = add_python_blocks(builder, scenario, connections, name, random_x0)
+    latch = None
+    if random_x0:
+        # the plant copies x(0) from an input at Initialize; the latch records the draw
+        plant = blocks["plant"]
+        draw = add_initial_state_source(
+            builder, initial_state_distribution, scenario.initial_state_vector, name
         )
-        controller = compiled_controller(
-            D, scenario.controller, scenario.weights, name("controller")
+        builder.Connect(draw, plant.get_initial_state_input_port())
+        latch = builder.AddNamedSystem(
+            name("initial_state_latch"), InitialValueLatch(scenario.model.n)
         )
-        analytic = compiled_analytic_controller(
-            model, scenario.reference_model, scenario.weights, name("analytic_controller")
-        )
-        command = compiled_reference_command(scenario.reference_command, name("reference_command"))
-        gust = compiled_gust(scenario.gust, n, name("gust"))
-    else:
-        plant = AircraftPlant(model, scenario.initial_state_vector)
-        reference_model = ReferenceModel(scenario.reference_model, model.C_matrix)
-        controller = RobustOptimalController(D, scenario.controller, scenario.weights)
-        analytic = AnalyticOptimalController(model, scenario.reference_model, scenario.weights)
-        command = ReferenceCommand(scenario.reference_command)
-        gust = DiscreteGust(scenario.gust, n)
-
-    plant = builder.AddNamedSystem(name("plant"), plant)
-    reference_model = builder.AddNamedSystem(name("reference_model"), reference_model)
-    controller = builder.AddNamedSystem(name("controller"), controller)
-    analytic = builder.AddNamedSystem(name("analytic_controller"), analytic)
-    reference_command = builder.AddNamedSystem(name("reference_command"), command)
-    gust = builder.AddNamedSystem(name("gust"), gust)
-    selector = np.zeros((1, n))
-    selector[0, scenario.gust.velocity_index] = 1.0
-    velocity = builder.AddNamedSystem(name("velocity_selector"), MatrixGain(selector))
-
-    connect = builder.Connect
-    connect(
-        reference_command.GetOutputPort("reference_command"),
-        reference_model.GetInputPort("reference_command"),
-    )
-    connect(plant.GetOutputPort("output"), controller.GetInputPort("output"))
-    connect(
-        reference_model.GetOutputPort("reference_output"),
-        controller.GetInputPort("reference_output"),
-    )
-    connect(plant.GetOutputPort("state"), velocity.get_input_port())
-    connect(velocity.get_output_port(), gust.GetInputPort("velocity"))
-    connect(gust.GetOutputPort("disturbance"), plant.GetInputPort("disturbance"))
-    connect(plant.GetOutputPort("state"), analytic.GetInputPort("state"))
-    connect(
-        reference_model.GetOutputPort("reference_state"), analytic.GetInputPort("reference_state")
-    )
-    connect(
-        reference_command.GetOutputPort("reference_command"),
-        analytic.GetInputPort("reference_command"),
-    )
-    connect(gust.GetOutputPort("disturbance"), analytic.GetInputPort("disturbance"))
+        builder.Connect(draw, latch.GetInputPort("plus"))
     loop = ClosedLoop(
-        scenario,
-        backend,
-        plant,
-        gust,
-        velocity,
-        reference_command,
-        reference_model,
-        controller,
-        analytic,
-        S,
-        D,
-        U,
+        scenario=scenario,
+        backend=backend,
+        connections=connections,
+        outputs=outputs,
+        inputs=inputs,
+        blocks=blocks,
+        initial_state_distribution=initial_state_distribution,
+        log_sources=[(port, {signal: slice(None)}) for signal, port in outputs.items()],
+        initial_state_latch=latch,
     )
-    connect(loop.port("control"), plant.GetInputPort("control"))
     return loop
 
 
-def build_closed_loop(scenario: Scenario, *, backend: str = "cpp") -> tuple[Diagram, ClosedLoop]:
-    """The closed loop as a Diagram named ``osprey_closed_loop`` with every signal of
-    :data:`EXPORTED_PORTS` exported as an output port."""
+def build_closed_loop(
+    scenario: Scenario,
+    *,
+    backend: str = DEFAULT_BACKEND,
+    connect: Mapping[str, bool] | None = None,
+    initial_state_distribution: InitialStateDistribution | None = None,
+) -> tuple[Diagram, ClosedLoop]:
+    """The closed loop as a Diagram named ``osprey_closed_loop`` exporting every signal of
+    :data:`SIGNALS` as an output port and every open connection as an input port. The
+    handle's ports are those of the subsystems inside; use the Diagram's own ports
+    (same names) from outside."""
     builder = DiagramBuilder()
-    loop = add_closed_loop(builder, scenario, backend=backend)
-    for exported in EXPORTED_PORTS:
-        builder.ExportOutput(loop.port(exported), exported)
+    loop = add_closed_loop(
+        builder,
+        scenario,
+        backend=backend,
+        connect=connect,
+        initial_state_distribution=initial_state_distribution,
+    )
+    for signal in SIGNALS:
+        builder.ExportOutput(loop.get_output_port(signal), signal)
+    for connection, port in loop.inputs.items():
+        builder.ExportInput(port, connection)
     diagram = builder.Build()
     diagram.set_name("osprey_closed_loop")
     return diagram, loop

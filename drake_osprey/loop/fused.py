@@ -1,22 +1,24 @@
-"""The fastest path: the whole closed loop's symbolic form as one C++ system.
+"""The ``fused`` backend: the closed loop's symbolic form as one C++ system.
 
-:func:`fuse_closed_loop` builds the closed loop from the Python blocks
-(:func:`drake_osprey.loop.closed_loop.build_closed_loop` with ``backend="python"``), converts
-the Diagram with ``ToSymbolic()``, and evaluates its time derivatives and every exported
-output on symbolic state and time. The resulting expressions (the blocks' own equations,
-composed by Drake's wiring) become one ``SymbolicVectorSystem``: one C++ evaluation per
-derivative instead of one per block, and no Python at all. What is not continuous
-dynamics stays outside, unchanged in meaning:
+:func:`add_fused_loop` builds the loop from the Python blocks (with the same open
+connections, exported as inputs), converts that Diagram with ``ToSymbolic()`` and
+evaluates its time derivatives and every signal on symbolic state, time and inputs. The
+expressions (the blocks' own equations, composed by Drake's wiring) become a
+``SymbolicVectorSystem``: one C++ evaluation per derivative, no Python. What is not
+continuous dynamics stays outside, unchanged in meaning:
 
 - the witness functions (u_m switching times, gust onset and end) live in
-  :class:`~drake_osprey.loop.compiled.SwitchingTimeWitnesses` and
-  :class:`~drake_osprey.loop.compiled.GustWitnesses`, which run per integrator step;
-- the controller's e(0) (a zero-derivative state of the Python controller) becomes an
-  input held by :class:`~drake_osprey.loop.compiled.InitialErrorLatch`, captured by an
-  initialization event exactly like the Python controller's.
+  :class:`~drake_osprey.systems.witnesses.SwitchingTimeWitnesses` and
+  :class:`~drake_osprey.systems.witnesses.GustWitnesses` (d_g read from the state);
+- the controller's e(0) is an input held by an
+  :class:`~drake_osprey.systems.witnesses.InitialValueLatch`, captured at initialization
+  exactly like the Python controller's.
 
-The fused Diagram exports the same output ports as ``build_closed_loop`` plus ``signals``
-(every exported signal stacked, for one cheap logger).
+The C++ state is the deviation z' = z - z(0) of the blocks' state z from its initial value
+(the scenario's x(0) and x_m(0), or a drawn x(0) latched at initialization), so a default
+context (z' = 0) starts where the scenario says. Signals that depend on an open input go
+to separate stateless systems, grouped by the inputs they read, so Drake sees no false
+algebraic loop through the open connections.
 """
 
 from __future__ import annotations
@@ -25,140 +27,263 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
-from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, SymbolicVectorSystem
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
-from drake_osprey.loop.closed_loop import EXPORTED_PORTS, build_closed_loop
-from drake_osprey.loop.compiled import GustWitnesses, InitialErrorLatch, SwitchingTimeWitnesses
+from drake_osprey.loop.closed_loop import (
+    CONNECTIONS,
+    SIGNALS,
+    ClosedLoop,
+    add_initial_state_source,
+    add_python_blocks,
+)
 from drake_osprey.scenario import Scenario
+from drake_osprey.systems.witnesses import (
+    GustWitnesses,
+    InitialValueLatch,
+    SwitchingTimeWitnesses,
+)
 
-__all__ = ["FusedClosedLoop", "fuse_closed_loop"]
+__all__ = ["FusedInternals", "add_fused_loop"]
 
 
 @dataclass
-class FusedClosedLoop:
-    """Handles of a fused closed loop (see module docstring)."""
+class FusedInternals:
+    """What the handle needs to read and write the fused state."""
 
-    scenario: Scenario
-    diagram: Diagram
-    system: SymbolicVectorSystem
-    state_slices: dict  # block name -> slice of the fused state vector
-    signal_slices: dict  # exported port name -> slice of the ``signals`` output
+    system: SymbolicVectorSystem  # the core: state z' (kept entries of z)
+    state_slices: dict  # block name -> slice of z'
+    constant_offset: np.ndarray  # z(0) on z' (x(0) entries replaced by a latch if drawn)
+    initial_error_latch: InitialValueLatch
+    initial_state_latch: InitialValueLatch | None
 
-    def set_initial_conditions(self, root_context, x0=None, x_m0=None) -> None:
-        """Writes x(0) and x_m(0) (default: the scenario's) into ``root_context``."""
-        s = self.scenario
-        x0 = s.initial_state_vector if x0 is None else np.asarray(x0, float)
-        x_m0 = s.reference_model.initial_state_vector(s.model.n) if x_m0 is None else x_m0
+    def offset(self, root_context) -> np.ndarray:
+        """z(0) for this run: z = z' + offset."""
+        if self.initial_state_latch is None:
+            return self.constant_offset
+        latch = self.initial_state_latch
+        offset = self.constant_offset.copy()
+        offset[self.state_slices["plant"]] = latch.get_value(
+            latch.GetMyContextFromRoot(root_context)
+        )
+        return offset
+
+    def set_initial_conditions(self, root_context, x0, x_m0, loop) -> None:
         context = self.system.GetMyMutableContextFromRoot(root_context)
         state = context.get_continuous_state_vector().CopyToVector()
-        state[self.state_slices["plant"]] = x0
-        state[self.state_slices["reference_model"]] = np.asarray(x_m0, float)
+        base = self.constant_offset
+        plant, reference = self.state_slices["plant"], self.state_slices["reference_model"]
+        if self.initial_state_latch is None:
+            state[plant] = x0 - base[plant]
+        state[reference] = x_m0 - base[reference]
         context.SetContinuousState(state)
 
-    def split(self, signals: np.ndarray) -> dict:
-        """Splits logged ``signals`` (time-major) into the exported signals."""
-        return {name: signals[:, cut] for name, cut in self.signal_slices.items()}
+    def initial_error(self, root_context) -> np.ndarray:
+        latch = self.initial_error_latch
+        return latch.get_value(latch.GetMyContextFromRoot(root_context))
 
 
-def _state_layout(diagram, loop):
+def _state_layout(diagram, blocks) -> dict:
     """Slices of the diagram's continuous state vector owned by each block, found by
     writing markers into each block's own context."""
     context = diagram.CreateDefaultContext()
     layout = {}
     for name in ("plant", "reference_model", "controller", "gust"):
-        system = getattr(loop, name)
-        sub = system.GetMyMutableContextFromRoot(context)
+        sub = blocks[name].GetMyMutableContextFromRoot(context)
         size = sub.num_continuous_states()
         context.SetContinuousState(np.zeros(context.num_continuous_states()))
         sub.SetContinuousState(np.arange(1, size + 1, dtype=float))
-        full = context.get_continuous_state_vector().CopyToVector()
-        where = np.flatnonzero(full)
-        if size and not (where.size == size and np.all(np.diff(where) == 1)):
+        where = np.flatnonzero(context.get_continuous_state_vector().CopyToVector())
+        if not (where.size == size and np.all(np.diff(where) == 1)):
             raise RuntimeError(f"fuse: state of {name!r} is not contiguous")
-        layout[name] = slice(int(where[0]), int(where[0]) + size) if size else slice(0, 0)
+        layout[name] = slice(int(where[0]), int(where[0]) + size)
     return layout
 
 
-def fuse_closed_loop(
-    scenario: Scenario,
-    builder: DiagramBuilder | None = None,
-    name: str = "osprey_closed_loop_fused",
-):
-    """Builds the fused closed loop (see module docstring).
+def _python_diagram(scenario: Scenario, connections: dict):
+    builder = DiagramBuilder()
+    blocks, outputs, inputs = add_python_blocks(builder, scenario, connections)
+    for signal, port in outputs.items():
+        builder.ExportOutput(port, signal)
+    for connection, port in inputs.items():
+        builder.ExportInput(port, connection)
+    return builder.Build(), blocks
 
-    With ``builder``, adds it there and returns a :class:`FusedClosedLoop` whose
-    ``diagram`` is the added subsystem; otherwise builds a standalone Diagram.
-    """
-    python_diagram, loop = build_closed_loop(scenario, backend="python")
-    layout = _state_layout(python_diagram, loop)
-    m = scenario.model.m
+
+def _reads(expressions, variables) -> bool:
+    """True when any expression contains any of ``variables``."""
+    return any(Expression(e).GetVariables().include(v) for e in expressions for v in variables)
+
+
+def _stateless(time, inputs, outputs, name):
+    """A SymbolicVectorSystem without dynamics (one inert state: Drake 1.51 aborts in
+    SymbolicVectorSystem::DoCalcTimeDerivatives for a system without state inside a
+    continuous diagram)."""
+    inert = MakeVectorVariable(1, f"{name}_inert")
+    return SymbolicVectorSystem(
+        time=time,
+        state=inert,
+        input=inputs,
+        dynamics=np.array([0.0 * inert[0]], dtype=object),
+        output=outputs,
+    )
+
+
+def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefix=""):
+    """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`."""
+    python_diagram, blocks = _python_diagram(scenario, connections)
+    layout = _state_layout(python_diagram, blocks)
+    model = scenario.model
+    n, m = model.n, model.m
     controller = layout["controller"]
-    e0_cut = slice(controller.start + 2 * m, controller.start + 3 * m)
+    e0_local = blocks["controller"].state_layout.slice("initial_error")
+    e0_cut = slice(controller.start + e0_local.start, controller.start + e0_local.stop)
 
     symbolic = python_diagram.ToSymbolic()
     context = symbolic.CreateDefaultContext()
     total = context.num_continuous_states()
-    z = MakeVectorVariable(total, "z")
-    t = Variable("t")
-    context.SetTime(Expression(t))
-    context.SetContinuousState(z)
-    with np.errstate(invalid="ignore"):
-        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()
-        outputs = {port: symbolic.GetOutputPort(port).Eval(context) for port in EXPORTED_PORTS}
-
     keep = np.ones(total, dtype=bool)
     keep[e0_cut] = False  # e(0) is an input from the latch, not integrated
-    state_vars = z[keep]
-    e0_vars = z[e0_cut]
-    signal_slices, stacked, start = {}, [], 0
-    for port, values in outputs.items():
-        signal_slices[port] = slice(start, start + len(values))
-        stacked.extend(values)
-        start += len(values)
-    distance_index = layout["gust"].start
-    stacked.append(Expression(z[distance_index]))  # gust distance for its witnesses
-    # new state indices after dropping e(0)
+    z0 = python_diagram.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
+    z_dev = MakeVectorVariable(int(keep.sum()), "z")  # z' = z - z(0)
+    e0 = MakeVectorVariable(m, "e0")
+    x0 = MakeVectorVariable(n, "x0") if distribution is not None else None
+    t = Variable("t")
     new_index = np.cumsum(keep) - 1
-    # (a block keeps a prefix of its entries: only the controller's e(0) tail is dropped)
     state_slices = {
         block: slice(int(new_index[cut.start]), int(new_index[cut.start]) + int(keep[cut].sum()))
         for block, cut in layout.items()
     }
+    offset = np.array(z0[keep], dtype=object)
+    if x0 is not None:
+        offset[state_slices["plant"]] = x0
+    z_full = np.empty(total, dtype=object)
+    z_full[keep] = z_dev + offset
+    z_full[e0_cut] = e0
+    open_vars = {}
+    for connection in CONNECTIONS:
+        if not connections[connection]:
+            port = symbolic.GetInputPort(connection)
+            open_vars[connection] = MakeVectorVariable(port.size(), connection)
+            port.FixValue(context, open_vars[connection])
+    context.SetTime(Expression(t))
+    context.SetContinuousState(z_full)
+    with np.errstate(invalid="ignore"):
+        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()[keep]
+        signals = {name: symbolic.GetOutputPort(name).Eval(context) for name in SIGNALS}
+
+    def name(base):
+        return f"{prefix}{base}"
 
     inner = DiagramBuilder()
-    system = inner.AddNamedSystem(
+    latched = [("initial_error", e0)] + ([("initial_state", x0)] if x0 is not None else [])
+    core_inputs = latched + [(c, v) for c, v in open_vars.items()]
+    groups = _signal_groups(signals, open_vars)
+    # The core's output: z' and, with no open input, every signal too.
+    core_signals = groups.pop(frozenset()) if not open_vars else []
+    core_out = [("raw_state", z_dev)] + [(s, signals[s]) for s in core_signals]
+    core = inner.AddNamedSystem(
         "closed_loop_cpp",
         SymbolicVectorSystem(
             time=t,
-            state=state_vars,
-            input=e0_vars,
-            dynamics=derivatives[keep],
-            output=np.array(stacked, dtype=object),
+            state=z_dev,
+            input=np.concatenate([v for _, v in core_inputs]),
+            dynamics=derivatives,
+            output=np.concatenate([np.asarray(e, dtype=object) for _, e in core_out]),
         ),
     )
-    sizes = [s.stop - s.start for s in signal_slices.values()] + [1]
-    demux = inner.AddNamedSystem("signals_split", Demultiplexer(sizes))
-    inner.Connect(system.get_output_port(), demux.get_input_port())
-    latch = inner.AddNamedSystem("initial_error_latch", InitialErrorLatch(m))
-    ports = list(signal_slices)
-    inner.Connect(demux.get_output_port(ports.index("output")), latch.GetInputPort("output"))
-    inner.Connect(
-        demux.get_output_port(ports.index("reference_output")),
-        latch.GetInputPort("reference_output"),
-    )
-    inner.Connect(latch.GetOutputPort("initial_error"), system.get_input_port())
+    systems = [(core, core_inputs, core_out)]
+    for i, (group, names) in enumerate(sorted(groups.items(), key=lambda kv: sorted(kv[0]))):
+        inputs = [("raw_state", z_dev)] + latched + [(c, open_vars[c]) for c in sorted(group)]
+        outs = [(s, signals[s]) for s in names]
+        readout = inner.AddNamedSystem(
+            f"signals_cpp_{i}",
+            _stateless(t, np.concatenate([v for _, v in inputs]), _stack(outs), f"r{i}"),
+        )
+        systems.append((readout, inputs, outs))
+
+    # split every system's output into named ports
+    ports, log_sources = {}, []
+    for k, (system, _, outs) in enumerate(systems):
+        demux = inner.AddNamedSystem(f"split_{k}", Demultiplexer([len(e) for _, e in outs]))
+        inner.Connect(system.get_output_port(), demux.get_input_port())
+        cuts, start = {}, 0
+        for j, (label, values) in enumerate(outs):
+            ports[label] = demux.get_output_port(j)
+            cuts[label] = slice(start, start + len(values))
+            start += len(values)
+        stacked = "signals" if k == 0 else f"signals_{k}"
+        inner.ExportOutput(system.get_output_port(), stacked)
+        log_sources.append((stacked, {s: c for s, c in cuts.items() if s in SIGNALS}))
+
+    # latches, open inputs, witnesses
+    e0_latch = inner.AddNamedSystem("initial_error_latch", InitialValueLatch(m))
+    x0_latch = None
+    if x0 is not None:
+        draw = add_initial_state_source(
+            inner, distribution, scenario.initial_state_vector, lambda s: s
+        )
+        x0_latch = inner.AddNamedSystem("initial_state_latch", InitialValueLatch(n))
+        inner.Connect(draw, x0_latch.GetInputPort("plus"))
+    sources = {"initial_error": e0_latch.GetOutputPort("value"), "raw_state": ports["raw_state"]}
+    if x0_latch is not None:
+        sources["initial_state"] = x0_latch.GetOutputPort("value")
+    exported = set()
+    for system, inputs, _ in systems:
+        mux = inner.AddSystem(Multiplexer([len(v) for _, v in inputs]))
+        inner.Connect(mux.get_output_port(), system.get_input_port())
+        for j, (label, _) in enumerate(inputs):
+            if label in sources:
+                inner.Connect(sources[label], mux.get_input_port(j))
+            elif label in exported:
+                inner.ConnectInput(label, mux.get_input_port(j))
+            else:
+                inner.ExportInput(mux.get_input_port(j), label)
+                exported.add(label)
+    # e(0) = (y seen by the controller) - (y_m seen by it)
+    for latch_port, connection in (("plus", "output_feedback"), ("minus", "reference_output")):
+        if connections[connection]:
+            inner.Connect(ports[CONNECTIONS[connection][0]], e0_latch.GetInputPort(latch_port))
+        else:
+            inner.ConnectInput(connection, e0_latch.GetInputPort(latch_port))
     inner.AddNamedSystem(
         "reference_command_witnesses",
         SwitchingTimeWitnesses(scenario.reference_command.switching_times()),
     )
-    gust = inner.AddNamedSystem("gust_witnesses", GustWitnesses(scenario.gust))
-    inner.Connect(demux.get_output_port(len(ports)), gust.GetInputPort("distance"))
-    for i, port in enumerate(ports):
-        inner.ExportOutput(demux.get_output_port(i), port)
-    inner.ExportOutput(system.get_output_port(), "signals")
+    gust = inner.AddNamedSystem(
+        "gust_witnesses", GustWitnesses(scenario.gust, len(z_dev), state_slices["gust"].start)
+    )
+    inner.Connect(ports["raw_state"], gust.GetInputPort("state"))
+    for signal in SIGNALS:
+        inner.ExportOutput(ports[signal], signal)
     diagram = inner.Build()
-    diagram.set_name(name)
-    if builder is not None:
-        diagram = builder.AddNamedSystem(name, diagram)
-    return FusedClosedLoop(scenario, diagram, system, state_slices, signal_slices)
+    diagram.set_name(name("osprey_closed_loop_fused"))
+    diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
+    internals = FusedInternals(
+        core, state_slices, np.array(z0[keep], dtype=float), e0_latch, x0_latch
+    )
+    return ClosedLoop(
+        scenario=scenario,
+        backend="fused",
+        connections=connections,
+        outputs={s: diagram.GetOutputPort(s) for s in SIGNALS},
+        inputs={c: diagram.GetInputPort(c) for c in open_vars},
+        system=diagram,
+        initial_state_distribution=distribution,
+        log_sources=[(diagram.GetOutputPort(p), cuts) for p, cuts in log_sources],
+        fused=internals,
+        initial_state_latch=x0_latch,
+    )
+
+
+def _stack(outs):
+    return np.concatenate([np.asarray(e, dtype=object) for _, e in outs])
+
+
+def _signal_groups(signals: dict, open_vars: dict) -> dict:
+    """frozenset of open connections a signal reads -> the signals that read exactly those."""
+    groups: dict = {}
+    for signal, values in signals.items():
+        reads = frozenset(c for c, v in open_vars.items() if _reads(values, v))
+        groups.setdefault(reads, []).append(signal)
+    return groups

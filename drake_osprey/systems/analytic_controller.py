@@ -6,6 +6,8 @@ u = u* it is solved exactly, since U - I is strictly upper triangular (see
 :func:`drake_osprey.equations.analytic_controller`). This is the reference the robust
 controller converges to (Theorem 2); it can also drive the plant.
 
+``lemma1``: Lemma 1's (S, D, U) of C B (``scenario.lemma1``); factorised here when omitted.
+
 Ports: inputs ``state`` (x, n), ``reference_state`` (x_m, n), ``reference_command``
 (u_m, m), ``disturbance`` (d, n); outputs ``w`` (m) and ``optimal_control`` (u*, m).
 """
@@ -31,16 +33,14 @@ def AnalyticOptimalController_(T):
             model: AircraftModel,
             reference: ReferenceModelParameters,
             weights: Weights,
+            lemma1=None,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            model.validate("model")
             n, m = model.n, model.m
-            reference.validate(n, m, "reference_model")
-            weights.validate(m, "weights")
-            self._args = (model, reference, weights)
             self._model = model
-            self._a = AnalyticMatrices.from_parameters(model, reference, weights)
+            self._a = AnalyticMatrices.from_parameters(model, reference, weights, lemma1)
+            self._args = (model, reference, weights, (self._a.S, self._a.D, self._a.U))
             self._x = self.DeclareVectorInputPort("state", n)
             self._x_m = self.DeclareVectorInputPort("reference_state", n)
             self._u_m = self.DeclareVectorInputPort("reference_command", m)

@@ -11,20 +11,15 @@ Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g (m).
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem_, WitnessFunctionDirection
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import (
-    as_vector,
-    gust_distance_rate,
-    gust_disturbance,
-    gust_end_guard,
-    gust_onset_guard,
-)
+from drake_osprey.equations import as_vector, gust_distance_rate, gust_disturbance
 from drake_osprey.scenario import GustParameters
 from drake_osprey.systems.witnesses import (
+    GuardCounter,
     as_float,
-    marker_event,
+    make_gust_witnesses,
     pending_gust_witnesses,
     time_as_float,
 )
@@ -39,7 +34,6 @@ def DiscreteGust_(T):
 
         def _construct(self, gust: GustParameters, n: int, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            gust.validate(n, "gust")
             self._gust = gust
             self._n = n
             self._velocity = self.DeclareVectorInputPort("velocity", 1)
@@ -47,12 +41,9 @@ def DiscreteGust_(T):
             self._output = self.DeclareVectorOutputPort(
                 "disturbance", n, self._calc_disturbance, {self.time_ticket(), self.xc_ticket()}
             )
-            direction = WitnessFunctionDirection.kNegativeThenNonNegative
-            self._onset_witness = self.MakeWitnessFunction(
-                "gust onset (t = t1)", direction, self._onset_guard, marker_event(T)
-            )
-            self._end_witness = self.MakeWitnessFunction(
-                "gust end (d_g = 2H)", direction, self._end_guard, marker_event(T)
+            self._counter = GuardCounter()
+            self._onset_witness, self._end_witness = make_gust_witnesses(
+                self, self._counter, gust, self._distance, T
             )
 
         def _construct_copy(self, other, converter=None):
@@ -71,11 +62,10 @@ def DiscreteGust_(T):
         def _distance(self, context):
             return context.get_continuous_state_vector().GetAtIndex(0)
 
-        def _onset_guard(self, context):
-            return gust_onset_guard(self._gust, context.get_time())
-
-        def _end_guard(self, context):
-            return gust_end_guard(self._gust, self._distance(context))
+        @property
+        def guard_evaluations(self) -> int:
+            """Calls of the witness guards so far (a diagnostic)."""
+            return self._counter.guard_evaluations
 
         def DoGetWitnessFunctions(self, context):
             return pending_gust_witnesses(

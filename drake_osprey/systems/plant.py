@@ -5,13 +5,17 @@ eq. (50) and d the time-dependent one (the gust of eq. 51, fed to the ``disturba
 input). Any n > m aircraft model (:class:`~drake_osprey.scenario.AircraftModel`) plugs in.
 
 Ports: inputs ``control`` (u, m) and ``disturbance`` (d, n); outputs ``output`` (y = C x, m)
-and ``state`` (x, n).
+and ``state`` (x, n). The default state is ``initial_state``, so a default context starts
+at x(0). With ``initial_state_input=True`` the plant also has an input ``initial_state``
+(n) and copies it into x at ``Simulator.Initialize()`` (an initialization event): a
+random x(0) from a ``RandomSource`` that ``SetRandomContext`` draws, as Drake's
+``MonteCarloSimulation`` needs.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, plant_derivatives
@@ -25,10 +29,16 @@ def AircraftPlant_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (1)-(2): the linear aircraft model plus additive disturbances."""
 
-        def _construct(self, model: AircraftModel, initial_state=None, converter=None):
+        def _construct(
+            self,
+            model: AircraftModel,
+            initial_state=None,
+            initial_state_input: bool = False,
+            converter=None,
+        ):
             LeafSystem_[T].__init__(self, converter=converter)
-            model.validate("model")
             self._model = model
+            self._initial_state_input = bool(initial_state_input)
             n, m = model.n, model.m
             self._A = model.A_matrix
             self._B = model.B_matrix
@@ -46,9 +56,19 @@ def AircraftPlant_(T):
                 "output", m, self._calc_output, {self.xc_ticket()}
             )
             self._state = self.DeclareStateOutputPort("state", index)
+            self._x0_input = None
+            if self._initial_state_input:
+                self._x0_input = self.DeclareVectorInputPort("initial_state", n)
+                self.DeclareInitializationUnrestrictedUpdateEvent(self._copy_initial_state)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._model, other._initial_state, converter=converter)
+            Impl._construct(
+                self,
+                other._model,
+                other._initial_state,
+                other._initial_state_input,
+                converter=converter,
+            )
 
         @property
         def model(self) -> AircraftModel:
@@ -66,6 +86,17 @@ def AircraftPlant_(T):
 
         def get_state_output_port(self):
             return self._state
+
+        def get_initial_state_input_port(self):
+            """x(0), copied into x at initialization (only with ``initial_state_input``)."""
+            if self._x0_input is None:
+                raise RuntimeError("initial_state: this plant has no initial_state input")
+            return self._x0_input
+
+        def _copy_initial_state(self, context, state):
+            value = self._x0_input.Eval(context)
+            state.get_mutable_continuous_state().SetFromVector(value)
+            return EventStatus.Succeeded()
 
         def set_initial_state(self, context, x0):
             """Sets x in ``context`` (this system's context)."""

@@ -14,7 +14,12 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import reference_command
 from drake_osprey.scenario import ReferenceSchedule
-from drake_osprey.systems.witnesses import make_switch_witnesses, pending_after, time_as_float
+from drake_osprey.systems.witnesses import (
+    GuardCounter,
+    make_switch_witnesses,
+    pending_after,
+    time_as_float,
+)
 
 __all__ = ["ReferenceCommand", "ReferenceCommand_"]
 
@@ -27,13 +32,13 @@ def ReferenceCommand_(T):
         def _construct(self, schedule: ReferenceSchedule, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             m = len(schedule.channels)
-            schedule.validate(m, "reference_command")
             self._schedule = schedule
             self._times = schedule.switching_times()
             self._output = self.DeclareVectorOutputPort(
                 "reference_command", m, self._calc, {self.time_ticket()}
             )
-            self._witnesses = make_switch_witnesses(self, self._times, T)
+            self._counter = GuardCounter()
+            self._witnesses = make_switch_witnesses(self, self._counter, self._times, T)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._schedule, converter=converter)
@@ -45,6 +50,11 @@ def ReferenceCommand_(T):
         @property
         def switching_times(self) -> tuple[float, ...]:
             return self._times
+
+        @property
+        def guard_evaluations(self) -> int:
+            """Calls of the witness guards so far (a diagnostic)."""
+            return self._counter.guard_evaluations
 
         def get_reference_command_output_port(self):
             return self._output

@@ -1,6 +1,7 @@
 """The reference model of eq. (3)-(4) as a Drake LeafSystem.
 
-xdot_m = A_m x_m + B_m u_m, y_m = C x_m, with A_m Hurwitz (checked at construction).
+xdot_m = A_m x_m + B_m u_m, y_m = C x_m, with A_m Hurwitz (checked when the scenario is
+built). The default state is the parameters' x_m(0).
 
 Ports: input ``reference_command`` (u_m, m); outputs ``reference_output`` (y_m, m) and
 ``reference_state`` (x_m, n).
@@ -13,7 +14,7 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, reference_model_derivatives
-from drake_osprey.scenario import ReferenceModelParameters, check_hurwitz
+from drake_osprey.scenario import ReferenceModelParameters
 
 __all__ = ["ReferenceModel", "ReferenceModel_"]
 
@@ -29,8 +30,6 @@ def ReferenceModel_(T):
             if C.ndim != 2:
                 raise ValueError(f"C: must be an m x n matrix, got shape {C.shape}")
             m, n = C.shape
-            parameters.validate(n, m, "reference_model")
-            check_hurwitz(parameters.A_m_matrix, "reference_model.A_m")
             self._parameters = parameters
             self._A_m = parameters.A_m_matrix
             self._B_m = parameters.B_m_matrix

@@ -7,8 +7,9 @@ of eq. (24) or a boundary layer tanh(e / eps) (``ControllerParameters.sign``).
 
 Ports: inputs ``output`` (y, m) and ``reference_output`` (y_m, m); outputs ``control``
 (u, m), ``w_hat`` (m) and ``tracking_error`` (e, m).
-Continuous state: [int e, int Sgn(e), e(0)] (3m); e(0) has zero derivative and is captured
-from the inputs by an initialization event, so ``Simulator.Initialize()`` sets it.
+Continuous state: :func:`~drake_osprey.systems.layout.controller_layout`, [int e, int Sgn(e),
+e(0)] (3m); e(0) has zero derivative and is captured from the inputs by an initialization
+event, so ``Simulator.Initialize()`` sets it.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.layout import controller_layout
 
 __all__ = ["RobustOptimalController", "RobustOptimalController_"]
 
@@ -36,14 +38,12 @@ def RobustOptimalController_(T):
             m = D.shape[0]
             if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
                 raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
-            controller.validate(m, "controller")
-            weights.validate(m, "weights")
             self._args = (D, controller, weights)
             self._c = ControllerMatrices.from_parameters(D, controller, weights)
-            self._m = m
+            self._layout = controller_layout(m)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
-            self.DeclareContinuousState(3 * m)
+            self.DeclareContinuousState(self._layout.size)
             depends = {self.all_input_ports_ticket(), self.xc_ticket()}
             self._u = self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
             self._w_hat = self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
@@ -58,6 +58,10 @@ def RobustOptimalController_(T):
         @property
         def matrices(self) -> ControllerMatrices:
             return self._c
+
+        @property
+        def state_layout(self):
+            return self._layout
 
         def get_output_input_port(self):
             return self._y
@@ -77,22 +81,21 @@ def RobustOptimalController_(T):
         def _capture_initial_error(self, context, state):
             """e(0) = y(0) - y_m(0) for eq. (24)."""
             xc = context.get_continuous_state_vector().CopyToVector()
-            e0 = self._y.Eval(context) - self._y_m.Eval(context)
-            m = self._m
-            xc[2 * m :] = e0
+            self._layout.view(xc).initial_error[:] = self._y.Eval(context) - self._y_m.Eval(
+                context
+            )
             state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
             return EventStatus.Succeeded()
 
         def _evaluate(self, context):
-            xc = context.get_continuous_state_vector().CopyToVector()
-            m = self._m
+            z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
             return robust_controller(
                 self._c,
                 self._y.Eval(context),
                 self._y_m.Eval(context),
-                xc[:m],
-                xc[m : 2 * m],
-                xc[2 * m :],
+                z.integral_e,
+                z.integral_sgn_e,
+                z.initial_error,
             )
 
         def _calc_u(self, context, output):

@@ -1,20 +1,54 @@
-"""Small helpers shared by the hybrid blocks (witness events)."""
+"""Witness functions and latches shared by the hybrid blocks and the fused loop.
+
+Each witness carries a no-op *unrestricted update* event that succeeds. Drake asks a
+system for its witness functions again only after such an update, so a block that stops
+offering a witness once it can no longer trigger (a switch already passed, a gust already
+over) really stops its guard from being evaluated (measured: a publish event does not
+trigger the re-query). Every guard counts its calls (``guard_evaluations``), a cheap
+diagnostic for the benchmark and for tests of the pruning.
+
+A guard that finds no accuracy in the context raises one line naming the fix: with an
+error-controlled integrator Drake cannot isolate a witness without it, and its own
+message does not say what to call.
+"""
 
 from __future__ import annotations
 
 import bisect
 
-from pydrake.systems.framework import EventStatus, PublishEvent_, WitnessFunctionDirection
+from pydrake.systems.framework import (
+    EventStatus,
+    LeafSystem_,
+    UnrestrictedUpdateEvent_,
+    WitnessFunctionDirection,
+)
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector, gust_end_guard, gust_onset_guard
+
+__all__ = [
+    "GustWitnesses",
+    "GustWitnesses_",
+    "InitialValueLatch",
+    "InitialValueLatch_",
+    "GuardCounter",
+    "SwitchingTimeWitnesses",
+    "SwitchingTimeWitnesses_",
+    "as_float",
+    "time_as_float",
+]
+
+#: the message of a guard evaluated in a context without accuracy
+NO_ACCURACY = (
+    "the context has no accuracy, so Drake cannot isolate the switching times: call "
+    "drake_osprey.configure_simulator(simulator, loop) (or "
+    "simulator.get_mutable_context().SetAccuracy(accuracy)) before AdvanceTo"
+)
 
 
-def _no_op(context, event=None):
-    return EventStatus.DidNothing()
-
-
-def marker_event(T=float):
-    """A publish event (of scalar type T) that does nothing: attached to a witness so the
-    simulator isolates the crossing and ends an integration step there."""
-    return PublishEvent_[T](_no_op)
+def _re_ask(context, event, state):
+    """No-op unrestricted update: makes Drake ask for the pending witnesses again."""
+    return EventStatus.Succeeded()
 
 
 def as_float(value) -> float:
@@ -30,19 +64,60 @@ def time_as_float(context) -> float:
     return as_float(context.get_time())
 
 
-def make_switch_witnesses(system, times, T):
+class GuardCounter:
+    """Wraps guards so each call is counted and a missing context accuracy is named.
+    (A plain attribute, not context state: a diagnostic, summed over every context.)"""
+
+    def __init__(self):
+        self.guard_evaluations = 0
+
+    def guarded(self, guard):
+        def wrapped(context):
+            self.guard_evaluations += 1
+            if context.get_accuracy() is None:
+                raise RuntimeError(NO_ACCURACY)
+            return guard(context)
+
+        return wrapped
+
+
+def _witness(system, counter, name, guard, T):
+    return system.MakeWitnessFunction(
+        name,
+        WitnessFunctionDirection.kNegativeThenNonNegative,
+        counter.guarded(guard),
+        UnrestrictedUpdateEvent_[T](_re_ask),
+    )
+
+
+def make_switch_witnesses(system, counter, times, T):
     """One witness per switching time t_k (guard t - t_k, negative then non-negative)."""
-    direction = WitnessFunctionDirection.kNegativeThenNonNegative
 
     def guard(t_switch):
         return lambda context: context.get_time() - t_switch
 
-    return [
-        system.MakeWitnessFunction(
-            f"u_m switch at t = {t:g} s", direction, guard(t), marker_event(T)
-        )
-        for t in times
-    ]
+    return [_witness(system, counter, f"u_m switch at t = {t:g} s", guard(t), T) for t in times]
+
+
+def pending_after(times, witnesses, t: float):
+    """The witnesses whose switching time is still ahead of ``t`` (times sorted).
+
+    Offering just the next one is not enough: Drake 1.51 then missed the isolation of
+    later switches, so all pending ones are offered.
+    """
+    return witnesses[bisect.bisect_right(times, t) :]
+
+
+def make_gust_witnesses(system, counter, gust, distance, T):
+    """The gust's onset (t = t1) and end (d_g = 2H) witnesses; ``distance(context)`` reads
+    d_g from the context."""
+    onset = _witness(
+        system, counter, "gust onset (t = t1)", lambda c: gust_onset_guard(gust, c.get_time()), T
+    )
+    end = _witness(
+        system, counter, "gust end (d_g = 2H)", lambda c: gust_end_guard(gust, distance(c)), T
+    )
+    return onset, end
 
 
 def pending_gust_witnesses(gust, t: float, distance: float, onset, end):
@@ -56,11 +131,111 @@ def pending_gust_witnesses(gust, t: float, distance: float, onset, end):
     return witnesses
 
 
-def pending_after(times, witnesses, t: float):
-    """The witnesses whose switching time is still ahead of ``t`` (times sorted).
+@TemplateSystem.define("SwitchingTimeWitnesses_")
+def SwitchingTimeWitnesses_(T):
+    class Impl(LeafSystem_[T]):
+        """One witness function per switching time t_k (guard t - t_k), no ports."""
 
-    Switches already passed can no longer trigger; offering only the pending ones saves
-    guard evaluations. (Offering just the next one is not enough: Drake 1.51 then missed
-    the isolation of later switches.)
-    """
-    return witnesses[bisect.bisect_right(times, t) :]
+        def _construct(self, times, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self._counter = GuardCounter()
+            self._times = tuple(sorted(float(t) for t in times))
+            self._witnesses = make_switch_witnesses(self, self._counter, self._times, T)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._times, converter=converter)
+
+        @property
+        def guard_evaluations(self) -> int:
+            return self._counter.guard_evaluations
+
+        def DoGetWitnessFunctions(self, context):
+            return pending_after(self._times, self._witnesses, time_as_float(context))
+
+    return Impl
+
+
+SwitchingTimeWitnesses = SwitchingTimeWitnesses_[None]
+
+
+@TemplateSystem.define("GustWitnesses_")
+def GustWitnesses_(T):
+    class Impl(LeafSystem_[T]):
+        """The gust's witnesses (onset t = t1, end d_g = 2H) on a ``state`` input of which
+        entry ``distance_index`` is d_g (the fused loop's raw state)."""
+
+        def _construct(self, gust, size: int, distance_index: int, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self._counter = GuardCounter()
+            self._args = (gust, size, distance_index)
+            self._gust = gust
+            self._state = self.DeclareVectorInputPort("state", size)
+            self._index = distance_index
+            self._onset, self._end = make_gust_witnesses(
+                self, self._counter, gust, self._distance, T
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def guard_evaluations(self) -> int:
+            return self._counter.guard_evaluations
+
+        def _distance(self, context):
+            return self._state.Eval(context)[self._index]
+
+        def DoGetWitnessFunctions(self, context):
+            if not self._gust.enabled:
+                return []
+            return pending_gust_witnesses(
+                self._gust,
+                time_as_float(context),
+                as_float(self._distance(context)),
+                self._onset,
+                self._end,
+            )
+
+    return Impl
+
+
+GustWitnesses = GustWitnesses_[None]
+
+
+@TemplateSystem.define("InitialValueLatch_")
+def InitialValueLatch_(T):
+    class Impl(LeafSystem_[T]):
+        """Holds the value of its input at ``Simulator.Initialize()`` (an initialization
+        event), e.g. e(0) = y(0) - y_m(0) of eq. (24) or a drawn x(0).
+
+        Ports: inputs ``plus`` and ``minus`` (size each; ``minus`` may stay unconnected,
+        then zero); output ``value`` = plus - minus at initialization. The output depends only on the discrete state, so it is cached
+        between events and has no direct feedthrough.
+        """
+
+        def _construct(self, size: int, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self._size = size
+            self._plus = self.DeclareVectorInputPort("plus", size)
+            self._minus = self.DeclareVectorInputPort("minus", size)
+            self._index = self.DeclareDiscreteState(size)
+            self.DeclareStateOutputPort("value", self._index)
+            self.DeclareInitializationDiscreteUpdateEvent(self._capture)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._size, converter=converter)
+
+        def get_value(self, context):
+            """The latched value (this system's context)."""
+            return context.get_discrete_state(self._index).CopyToVector()
+
+        def _capture(self, context, discrete_state):
+            value = self._plus.Eval(context)
+            if self._minus.HasValue(context):
+                value = value - self._minus.Eval(context)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(as_vector(value))
+
+    return Impl
+
+
+InitialValueLatch = InitialValueLatch_[None]

@@ -1,0 +1,159 @@
+"""The result of one run: named signals at the integrator's steps and the paper's metrics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from drake_osprey.equations import u_bar
+from drake_osprey.metrics import (
+    max_steady_state_error,
+    mean_squared_error,
+    performance_index,
+    rms_error,
+)
+from drake_osprey.scenario import Scenario
+
+__all__ = ["RESULT_SIGNALS", "SimulationError", "SimulationResult"]
+
+#: result attribute -> closed-loop signal (drake_osprey.loop.closed_loop.SIGNALS)
+RESULT_SIGNALS = {
+    "x": "state",
+    "y": "output",
+    "y_m": "reference_output",
+    "x_m": "reference_state",
+    "u_m": "reference_command",
+    "d": "disturbance",
+    "e": "tracking_error",
+    "u": "control",
+    "w_hat": "w_hat",
+    "w": "w",
+    "u_star": "optimal_control",
+}
+
+
+@dataclass
+class SimulationResult:
+    """Named signals of one run, sampled at the integrator's steps.
+
+    Arrays are time-major: ``t`` has shape (N,), every signal (N, size). ``x`` is the
+    plant state, ``y``/``y_m`` the output and reference output, ``e = y - y_m``, ``u`` the
+    applied control, ``w_hat`` the estimator of eq. (24), ``w`` and ``u_star`` the analytic
+    eq. (8) and (9), ``x_m``/``u_m`` the reference state and command, ``d`` the gust.
+    """
+
+    scenario: Scenario
+    backend: str
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    y_m: np.ndarray
+    x_m: np.ndarray
+    u_m: np.ndarray
+    d: np.ndarray
+    e: np.ndarray
+    u: np.ndarray
+    w_hat: np.ndarray
+    w: np.ndarray
+    u_star: np.ndarray
+    steps: int
+    derivative_evaluations: int
+    wall_time_s: float
+    failure: str | None = None
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def failed(self) -> bool:
+        return self.failure is not None
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        model = self.scenario.model
+        return tuple(model.output_label(i) for i in range(model.m))
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        model = self.scenario.model
+        return tuple(model.input_label(i) for i in range(model.m))
+
+    @property
+    def has_duration(self) -> bool:
+        """At least two samples spanning a positive time (a run stopped at t = 0 has not)."""
+        return self.t.size >= 2 and float(self.t[-1] - self.t[0]) > 0
+
+    def rms_error(self) -> dict[str, float | None]:
+        """Per output: RMS of e over the run (time integral, see metrics); None for a run
+        that stopped before any time passed."""
+        if not self.has_duration:
+            return dict.fromkeys(self.output_names)
+        return dict(zip(self.output_names, map(float, rms_error(self.t, self.e))))
+
+    def max_steady_state_error(self, window: float | None = None) -> dict[str, float | None]:
+        """Per output: max |e| over the last ``window`` s (default: the scenario's)."""
+        window = self.scenario.metrics.steady_state_window if window is None else window
+        if self.t.size == 0:
+            return dict.fromkeys(self.output_names)
+        values = max_steady_state_error(self.t, self.e, window)
+        return dict(zip(self.output_names, map(float, values)))
+
+    def mean_squared_error(self) -> float | None:
+        if not self.has_duration:
+            return None
+        return mean_squared_error(self.t, self.e)
+
+    def performance_index(self, J_input: str | None = None) -> float | None:
+        """Eq. (11)-(12) over the run with u_bar = -R^-1 e (eq. 19) or the applied u."""
+        J_input = self.scenario.metrics.J_input if J_input is None else J_input
+        if self.t.size == 0:
+            return None
+        weights = self.scenario.weights
+        R = weights.R_matrix
+        if J_input == "u_bar":
+            v = u_bar(np.linalg.inv(R), self.e)
+        elif J_input == "u":
+            v = self.u
+        else:
+            raise ValueError(f"J_input: must be 'u_bar' or 'u', got {J_input!r}")
+        return performance_index(self.t, self.e, v, weights.Q_matrix, R)
+
+    def summary(self) -> dict:
+        """The numbers of ``summary.json`` (see README)."""
+        sim = self.scenario.simulator
+        return {
+            "failed": self.failed,
+            "failure": self.failure,
+            "failure_time": self.extras.get("failure_time"),
+            "failure_signal": self.extras.get("failure_signal"),
+            "backend": self.backend,
+            "controller": self.scenario.controller.kind,
+            "sign": self.scenario.controller.sign,
+            "rms_error": self.rms_error(),
+            "max_steady_state_error": self.max_steady_state_error(),
+            "steady_state_window": self.scenario.metrics.steady_state_window,
+            "mean_squared_error": self.mean_squared_error(),
+            "J": self.performance_index(),
+            "J_input": self.scenario.metrics.J_input,
+            "J_with_u": self.performance_index("u"),
+            "final_time": float(self.t[-1]) if self.t.size else 0.0,
+            "wall_time_s": self.wall_time_s,
+            "integrator": {
+                "scheme": sim.integration_scheme,
+                "accuracy": sim.accuracy,
+                "max_step_size": sim.max_step_size,
+                "use_error_control": sim.use_error_control,
+                "minimum_step_size": self.scenario.minimum_step_size,
+            },
+            "steps": self.steps,
+            "derivative_evaluations": self.derivative_evaluations,
+        }
+
+
+class SimulationError(RuntimeError):
+    """A run that diverged or whose integrator failed; ``result`` holds what was logged."""
+
+    def __init__(self, message: str, time: float, signal: str, result=None):
+        super().__init__(message)
+        self.time = time
+        self.signal = signal
+        self.result = result

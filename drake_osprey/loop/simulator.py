@@ -1,0 +1,137 @@
+"""A plain Drake ``Simulator`` for the loop: :func:`configure_simulator`.
+
+It does what a user of the blocks would otherwise have to know: applies the scenario's
+``SimulatorConfig``, sets the *context* accuracy (Drake isolates witness functions, here
+the step-input switching times and the gust's onset and end, only with it;
+``ApplySimulatorConfig`` sets just the integrator's), sets the minimum step size, writes
+the initial conditions and attaches a :class:`DivergenceMonitor` that stops a run whose
+state turns NaN/inf or leaves ``divergence_bound``, naming the time and the signal.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig
+from pydrake.systems.framework import Diagram, EventStatus
+
+__all__ = ["DivergenceMonitor", "configure_simulator", "state_entry_names"]
+
+
+def _leaves(system):
+    """The leaf systems of ``system`` in the order of its continuous state vector."""
+    if isinstance(system, Diagram):
+        for sub in system.GetSystems():
+            yield from _leaves(sub)
+    else:
+        yield system
+
+
+def state_entry_names(diagram, loop) -> tuple[list[str], dict]:
+    """A name for every entry of ``diagram``'s continuous state vector, and
+    [(root slice, fused internals)] where the fused loop's deviation state z' lies."""
+    layouts = loop.state_layouts()
+    by_id = {}
+    for block, layout in layouts.items():
+        system = loop.blocks.get(block)
+        if system is not None:
+            by_id[id(system)] = layout.entry_names()
+    fused_names = None
+    if loop.fused is not None:
+        fused_names = [""] * loop.fused.system.num_continuous_states()
+        for block, cut in loop.fused.state_slices.items():
+            names = layouts[block].entry_names()[: cut.stop - cut.start]
+            fused_names[cut] = names
+    names, fused_at, start = [], [], 0
+    for system in _leaves(diagram):
+        size = system.num_continuous_states()
+        if loop.fused is not None and system is loop.fused.system:
+            entries = fused_names
+            fused_at.append((slice(start, start + size), loop.fused))
+        else:
+            entries = by_id.get(id(system)) or [f"{system.get_name()}[{i}]" for i in range(size)]
+        names += list(entries)
+        start += size
+    return names, fused_at
+
+
+class DivergenceMonitor:
+    """Simulator monitor: fails the run when the loop's state is non-finite or its largest
+    entry exceeds ``bound``; ``failure`` then holds time, signal and value."""
+
+    def __init__(self, diagram, loop, bound: float):
+        self.diagram = diagram
+        self.bound = float(bound)
+        self.names, self._fused_at = state_entry_names(diagram, loop)
+        self._offset = None
+        self.failure: dict = {}
+
+    def state(self, root_context) -> np.ndarray:
+        """The diagram's continuous state with the fused loop's deviation state z' turned
+        back into the blocks' state z = z' + z(0)."""
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        if self._fused_at:
+            if self._offset is None or root_context.get_time() <= 0.0:
+                self._offset = np.zeros_like(x)
+                for cut, fused in self._fused_at:
+                    self._offset[cut] = fused.offset(root_context)
+            x += self._offset
+        return x
+
+    def __call__(self, root_context):
+        x = self.state(root_context)
+        # one numpy reduction per step; NaN fails the comparison, so it is caught too
+        if np.max(np.abs(x), initial=0.0) <= self.bound:
+            return EventStatus.Succeeded()
+        signal, value = self._find_bad(x)
+        self.failure.update(time=root_context.get_time(), signal=signal, value=value)
+        return EventStatus.Failed(self.diagram, f"{signal} = {value}")
+
+    def _find_bad(self, x):
+        for name, value in zip(self.names, x):
+            if not math.isfinite(value):
+                return name, f"{value}"
+            if abs(value) > self.bound:
+                return name, f"{value:.6g} (|.| > divergence_bound {self.bound:g})"
+        return "state", "?"
+
+    def message(self) -> str:
+        f = self.failure
+        return f"simulation diverged at t = {f['time']:.6g} s: {f['signal']} = {f['value']}"
+
+    def fastest_entry(self, root_context) -> str:
+        """The state entry changing fastest relative to its size (|xdot_i| / max(1, |x_i|)):
+        the one that drives the step size down. Drake's Python bindings do not expose the
+        integrator's error estimate."""
+        try:
+            x = self.state(root_context)
+            xdot = self.diagram.EvalTimeDerivatives(root_context).CopyToVector()
+        except RuntimeError:
+            return "integrator"
+        rate = np.abs(xdot) / np.maximum(1.0, np.abs(x))
+        if rate.size != len(self.names) or rate.size == 0:
+            return "integrator"
+        rate = np.where(np.isfinite(rate), rate, np.inf)
+        return self.names[int(np.argmax(rate))]
+
+
+def configure_simulator(simulator, loop, scenario=None, *, monitor: bool = True):
+    """Prepares a plain ``Simulator`` of a diagram that holds ``loop`` (see module
+    docstring); ``scenario`` defaults to the loop's. Returns the DivergenceMonitor (or
+    None with ``monitor=False``). Call it before ``Initialize``/``AdvanceTo``."""
+    scenario = loop.scenario if scenario is None else scenario
+    config = scenario.simulator
+    ApplySimulatorConfig(config, simulator)
+    if scenario.minimum_step_size > 0:
+        integrator = simulator.get_mutable_integrator()
+        integrator.set_requested_minimum_step_size(scenario.minimum_step_size)
+        integrator.set_throw_on_minimum_step_size_violation(True)
+    context = simulator.get_mutable_context()
+    context.SetAccuracy(config.accuracy)  # witness isolation needs the context accuracy
+    loop.set_initial_conditions(context)
+    if not monitor:
+        return None
+    watcher = DivergenceMonitor(simulator.get_system(), loop, scenario.divergence_bound)
+    simulator.set_monitor(watcher)
+    return watcher
