@@ -21,6 +21,7 @@ __all__ = ["main"]
 
 def _add_simulate(sub) -> None:
     from drake_osprey.loop import simulate as simulation
+    from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
 
     p = sub.add_parser(
         "simulate",
@@ -31,10 +32,10 @@ def _add_simulate(sub) -> None:
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument(
         "--backend",
-        choices=("fused", "cpp", "python"),
-        default="fused",
+        choices=BACKENDS,
+        default=DEFAULT_BACKEND,
         help="fused: the closed loop's symbolic form as one C++ system (default); "
-        "cpp: each block in C++; python: the Python LeafSystems",
+        "python: the Python LeafSystems",
     )
     p.add_argument(
         "--sign",

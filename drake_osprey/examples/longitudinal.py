@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.backends import DEFAULT_BACKEND
 from drake_osprey.loop.simulate import SimulationResult, simulate
 from drake_osprey.scenario import (
     AircraftModel,
@@ -67,7 +67,6 @@ def _check_decoupled(matrix: np.ndarray, rows, cols, path: str) -> None:
 
 def subsystem_scenario(scenario: Scenario, sub: Subsystem) -> Scenario:
     """The scenario restricted to ``sub``; ValueError if the cut would drop a coupling."""
-    scenario.validate()
     model = scenario.model
     s, i, o = list(sub.states), list(sub.inputs), list(sub.outputs)
     if len(i) != len(o):
@@ -141,7 +140,7 @@ def subsystem_scenario(scenario: Scenario, sub: Subsystem) -> Scenario:
         ),
         weights=Weights(Q=square(scenario.weights.Q, o), R=square(scenario.weights.R, o)),
         initial_state=tuple(scenario.initial_state[k] for k in s),
-    ).validate()
+    )
 
 
 def longitudinal_scenario(scenario: Scenario | None = None) -> Scenario:
@@ -149,7 +148,7 @@ def longitudinal_scenario(scenario: Scenario | None = None) -> Scenario:
     return subsystem_scenario(paper_scenario() if scenario is None else scenario, LONGITUDINAL)
 
 
-def run(scenario: Scenario | None = None, *, backend: str = "cpp") -> SimulationResult:
+def run(scenario: Scenario | None = None, *, backend: str = DEFAULT_BACKEND) -> SimulationResult:
     """Simulates the longitudinal closed loop."""
     return simulate(longitudinal_scenario(scenario), backend=backend)
 
@@ -157,7 +156,7 @@ def run(scenario: Scenario | None = None, *, backend: str = "cpp") -> Simulation
 def main() -> int:
     scenario = longitudinal_scenario()
     model = scenario.model
-    S, D, U = sdu_factorize(model.C_matrix @ model.B_matrix)
+    S, D, U = scenario.lemma1  # its own Lemma 1 factorisation, of C_lon B_lon
     np.set_printoptions(precision=5, suppress=True)
     print(f"longitudinal subsystem: n = {model.n}, m = {model.m}")
     print(f"C_lon B_lon =\n{model.C_matrix @ model.B_matrix}")

@@ -1,7 +1,7 @@
 """Example: the closed loop with sensor noise on y and actuator saturation on u.
 
-The paper's blocks (C++ fast path, :mod:`drake_osprey.loop.compiled`) are wired by hand into a
-new ``DiagramBuilder`` with two Drake primitives in the loop: a ``RandomSource`` (Gaussian,
+``add_closed_loop`` leaves two connections open (``connect=``) and two Drake primitives go
+into them: a ``RandomSource`` (Gaussian,
 sampled every ``noise_period`` s, scaled per output by ``noise_std``) added to the measured
 output y before the controller, and a ``Saturation`` clipping the control to
 ``control_limits`` before the plant. The printed bound is max |e_i| of the true tracking
@@ -13,30 +13,17 @@ Run: ``python -m drake_osprey.examples.sensor_noise_saturation``.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (
-    Adder,
-    Gain,
-    LogVectorOutput,
-    MatrixGain,
-    RandomSource,
-    Saturation,
-)
+from pydrake.systems.primitives import Adder, Gain, LogVectorOutput, RandomSource, Saturation
 
-from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.loop.compiled import (
-    compiled_controller,
-    compiled_gust,
-    compiled_plant,
-    compiled_reference_command,
-    compiled_reference_model,
-)
+from drake_osprey.loop.backends import DEFAULT_BACKEND
+from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.simulate import simulate_diagram
 from drake_osprey.metrics import max_steady_state_error
 from drake_osprey.scenario import Scenario, paper_scenario
 
@@ -99,41 +86,20 @@ def run(
     *,
     noise: bool = True,
     saturation: bool = True,
+    backend: str = DEFAULT_BACKEND,
 ) -> NoiseSaturationResult:
-    """Simulates the hand-wired loop (with or without the noise and the saturation)."""
+    """Simulates the loop with noise between plant and controller and saturation between
+    controller and plant (each optional), put into ``add_closed_loop``'s open connections."""
     parameters = NoiseSaturationParameters() if parameters is None else parameters
-    scenario = (paper_scenario() if scenario is None else scenario).validate()
+    scenario = paper_scenario() if scenario is None else scenario
     model = scenario.model
-    n, m = model.n, model.m
+    m = model.m
     parameters.validate(m)
-    _, D, _ = sdu_factorize(model.C_matrix @ model.B_matrix)
 
     builder = DiagramBuilder()
     add = builder.AddNamedSystem
-    plant = add("plant", compiled_plant(model))
-    reference_model = add(
-        "reference_model", compiled_reference_model(scenario.reference_model, model.C_matrix)
-    )
-    command = add("reference_command", compiled_reference_command(scenario.reference_command))
-    controller = add("controller", compiled_controller(D, scenario.controller, scenario.weights))
-    gust = add("gust", compiled_gust(scenario.gust, n))
-    selector = np.zeros((1, n))
-    selector[0, scenario.gust.velocity_index] = 1.0
-    velocity = add("velocity_selector", MatrixGain(selector))
-    connect = builder.Connect
-    connect(
-        command.GetOutputPort("reference_command"),
-        reference_model.GetInputPort("reference_command"),
-    )
-    connect(
-        reference_model.GetOutputPort("reference_output"),
-        controller.GetInputPort("reference_output"),
-    )
-    connect(plant.GetOutputPort("state"), velocity.get_input_port())
-    connect(velocity.get_output_port(), gust.GetInputPort("velocity"))
-    connect(gust.GetOutputPort("disturbance"), plant.GetInputPort("disturbance"))
-
-    measured = plant.GetOutputPort("output")
+    open_loop = {"output_feedback": not noise, "control": not saturation}
+    loop = add_closed_loop(builder, scenario, backend=backend, connect=open_loop)
     if noise:
         source = add(
             "sensor_noise",
@@ -141,45 +107,29 @@ def run(
         )
         scale = add("noise_std", Gain(np.array(parameters.noise_std, dtype=float)))
         adder = add("noisy_output", Adder(2, m))
-        connect(source.get_output_port(), scale.get_input_port())
-        connect(measured, adder.get_input_port(0))
-        connect(scale.get_output_port(), adder.get_input_port(1))
-        measured = adder.get_output_port()
-    connect(measured, controller.GetInputPort("output"))
-    control = controller.GetOutputPort("control")
+        builder.Connect(source.get_output_port(), scale.get_input_port())
+        builder.Connect(loop.get_plant_output_port(), adder.get_input_port(0))
+        builder.Connect(scale.get_output_port(), adder.get_input_port(1))
+        builder.Connect(adder.get_output_port(), loop.get_controller_output_input_port())
+    control = loop.get_control_output_port()
     if saturation:
         limits = np.array(parameters.control_limits, dtype=float)
         clip = add("actuator_saturation", Saturation(-limits, limits))
-        connect(control, clip.get_input_port())
+        builder.Connect(control, clip.get_input_port())
+        builder.Connect(clip.get_output_port(), loop.get_plant_control_input_port())
         control = clip.get_output_port()
-    connect(control, plant.GetInputPort("control"))
-
-    y_log = LogVectorOutput(plant.GetOutputPort("output"), builder)
-    y_m_log = LogVectorOutput(reference_model.GetOutputPort("reference_output"), builder)
+    loop.add_loggers(builder)
     u_log = LogVectorOutput(control, builder)
     diagram = builder.Build()
 
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
-    context = simulator.get_mutable_context()
-    context.SetAccuracy(scenario.simulator.accuracy)
-    # SetRandomContext first: it resets every state, so x(0), x_m(0) are written after it.
-    diagram.SetRandomContext(context, RandomGenerator(parameters.seed))
-    context.SetTime(0.0)
-    plant.GetMyMutableContextFromRoot(context).SetContinuousState(scenario.initial_state_vector)
-    reference_model.GetMyMutableContextFromRoot(context).SetContinuousState(
-        scenario.reference_model.initial_state_vector(n)
-    )
-    gust.GetMyMutableContextFromRoot(context).SetContinuousState(np.zeros(1))
-    controller.GetMyMutableContextFromRoot(context).SetContinuousState(np.zeros(2 * m))
-    start = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.final_time)
-    wall = time.perf_counter() - start
-
-    t = y_log.FindLog(context).sample_times().copy()
-    e = (y_log.FindLog(context).data() - y_m_log.FindLog(context).data()).T
-    u = u_log.FindLog(context).data().T.copy()
+    # draws the noise; the loop's own states keep their (scenario) defaults
+    diagram.SetRandomContext(simulator.get_mutable_context(), RandomGenerator(parameters.seed))
+    result = simulate_diagram(diagram, loop, simulator=simulator)
+    t = result.t
+    e = result.y - result.y_m  # the true tracking error, not the noisy one the controller sees
+    u = u_log.FindLog(simulator.get_context()).data().T.copy()
+    wall = result.wall_time_s
     bound = max_steady_state_error(t, e, scenario.metrics.steady_state_window)
     limits = np.array(parameters.control_limits, dtype=float) if saturation else None
     return NoiseSaturationResult(t, e, u, np.asarray(bound, dtype=float), wall, limits)

@@ -15,8 +15,6 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_load_data
 
-from drake_osprey.io.figures import paper_figures
-
 __all__ = ["atomic_write", "trajectory_columns", "write_csv", "write_run", "format_summary"]
 
 
@@ -95,6 +93,8 @@ def write_run(result, out_dir, *, figures: bool = True) -> dict:
     header, data = trajectory_columns(result)
     write_csv(out / "trajectory.csv", header, data)
     if figures:
+        from drake_osprey.io.figures import paper_figures  # matplotlib only when drawing
+
         for name, fig in paper_figures(result).items():
             atomic_write(out / name, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))
     write_json(out / "summary.json", summary)

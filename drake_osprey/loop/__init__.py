@@ -1,1 +1,31 @@
-"""loop"""
+"""The closed loop: backends, :func:`add_closed_loop`, a configured ``Simulator``, runs."""
+
+from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
+from drake_osprey.loop.closed_loop import (
+    CONNECTIONS,
+    SIGNALS,
+    ClosedLoop,
+    InitialStateDistribution,
+    add_closed_loop,
+    build_closed_loop,
+)
+from drake_osprey.loop.result import SimulationError, SimulationResult
+from drake_osprey.loop.simulate import simulate, simulate_diagram
+from drake_osprey.loop.simulator import DivergenceMonitor, configure_simulator
+
+__all__ = [
+    "BACKENDS",
+    "CONNECTIONS",
+    "DEFAULT_BACKEND",
+    "SIGNALS",
+    "ClosedLoop",
+    "DivergenceMonitor",
+    "InitialStateDistribution",
+    "SimulationError",
+    "SimulationResult",
+    "add_closed_loop",
+    "build_closed_loop",
+    "configure_simulator",
+    "simulate",
+    "simulate_diagram",
+]

@@ -112,7 +112,11 @@ def _python_diagram(scenario: Scenario, connections: dict):
 
 def _reads(expressions, variables) -> bool:
     """True when any expression contains any of ``variables``."""
-    return any(Expression(e).GetVariables().include(v) for e in expressions for v in variables)
+    return any(_as_expression(e).GetVariables().include(v) for e in expressions for v in variables)
+
+
+def _as_expression(value) -> Expression:
+    return value if isinstance(value, Expression) else Expression(value)
 
 
 def _stateless(time, inputs, outputs, name):

@@ -209,8 +209,9 @@ def InitialValueLatch_(T):
         event), e.g. e(0) = y(0) - y_m(0) of eq. (24) or a drawn x(0).
 
         Ports: inputs ``plus`` and ``minus`` (size each; ``minus`` may stay unconnected,
-        then zero); output ``value`` = plus - minus at initialization. The output depends only on the discrete state, so it is cached
-        between events and has no direct feedthrough.
+        then zero); output ``value`` = plus - minus at initialization. The output depends
+        only on the discrete state, so it is cached between events and has no direct
+        feedthrough.
         """
 
         def _construct(self, size: int, converter=None):
