@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from drake_osprey.loop.simulate import SimulationError, simulate
-from drake_osprey.systems.reference_model import ReferenceModel
 from drake_osprey.systems.robust_controller import RobustOptimalController
 
 
@@ -98,14 +97,14 @@ def test_bad_scenario_is_named(paper, case):
         paper.replace(**changes)
 
 
-def test_blocks_check_their_own_input(paper):
+def test_bad_parameters_fail_once_at_construction(paper):
+    # Validated once, where the scenario is built, not again in each block.
     A_m = np.array(paper.reference_model.A_m)
     A_m[7, 7] = 0.0  # a zero eigenvalue is not Hurwitz either
     A_m[7, 6] = 0.0
     with pytest.raises(ValueError, match="reference_model.A_m: must be Hurwitz"):
-        ReferenceModel(
-            dataclasses.replace(paper.reference_model, A_m=_rows(A_m)), paper.model.C_matrix
-        )
+        paper.replace(reference_model=dataclasses.replace(paper.reference_model, A_m=_rows(A_m)))
+    # The controller block checks the structure it relies on (D of Lemma 1 is +-1 diagonal).
     with pytest.raises(ValueError, match="D: must be diagonal with entries"):
         RobustOptimalController(2 * np.eye(4), paper.controller, paper.weights)
 

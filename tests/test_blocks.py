@@ -13,13 +13,6 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
 from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.loop.compiled import (
-    compiled_analytic_controller,
-    compiled_controller,
-    compiled_gust,
-    compiled_plant,
-    compiled_reference_command,
-)
 from drake_osprey.systems.analytic_controller import AnalyticOptimalController
 from drake_osprey.systems.gust import DiscreteGust
 from drake_osprey.systems.plant import AircraftPlant
@@ -68,10 +61,9 @@ def _eval_with_inputs(system, inputs, state=None, time=0.0):
     return context
 
 
-@pytest.mark.parametrize("backend", ["python", "cpp"])
-def test_plant_derivatives_eq1(paper, backend):
+def test_plant_derivatives_eq1(paper):
     model = paper.model
-    plant = AircraftPlant(model) if backend == "python" else compiled_plant(model)
+    plant = AircraftPlant(model)
     for _ in range(5):
         x = RNG.normal(size=8)
         u = RNG.normal(size=4)
@@ -98,9 +90,8 @@ def test_plant_matrices_are_eq49(paper):
     np.testing.assert_array_equal(paper.initial_state, [1, 0, 0.2, 0, 0, 0.2, 0.2, 0])
 
 
-@pytest.mark.parametrize("backend", ["python", "cpp"])
-def test_gust_eq51(paper, backend):
-    gust = DiscreteGust(paper.gust, 8) if backend == "python" else compiled_gust(paper.gust, 8)
+def test_gust_eq51(paper):
+    gust = DiscreteGust(paper.gust, 8)
     for d_g in [0.0, 3.0, 15.24, 20.0, 30.48, 31.0, -1.0]:
         v = RNG.normal()
         context = _eval_with_inputs(gust, {"velocity": [v]}, [d_g], time=1.0)
@@ -126,12 +117,9 @@ def test_gust_airspeed_option_and_onset(paper):
     assert gust.EvalTimeDerivatives(after).CopyToVector()[0] == pytest.approx(26.5)
 
 
-@pytest.mark.parametrize("backend", ["python", "cpp"])
-def test_reference_command_eq53(paper, backend):
+def test_reference_command_eq53(paper):
     schedule = paper.reference_command
-    block = (
-        ReferenceCommand(schedule) if backend == "python" else compiled_reference_command(schedule)
-    )
+    block = ReferenceCommand(schedule)
     context = block.CreateDefaultContext()
     for t in [0.0, 1.0, 1.999, 2.0, 3.0, 4.0, 5.0, 6.0, 7.3, 9.99, 10.0, 15.0]:
         context.SetTime(t)
@@ -164,7 +152,6 @@ def test_controller_eq23_24(paper, kind, sign):
     beta = np.array(params.beta)
     Lambda = np.array(params.Lambda)
     python_block = RobustOptimalController(D, params, weights)
-    cpp_block = compiled_controller(D, params, weights)
     for _ in range(5):
         y, y_m, z_e, z_s, e0 = (RNG.normal(size=4) for _ in range(5))
         u, w_hat, e = _controller_reference(
@@ -181,23 +168,10 @@ def test_controller_eq23_24(paper, kind, sign):
         sgn = np.sign(e) if sign == "exact" else np.tanh(e / params.boundary_layer_width)
         np.testing.assert_allclose(xdot, np.concatenate([e, sgn, np.zeros(4)]), rtol=1e-12)
 
-        ctx = _eval_with_inputs(cpp_block, ports, np.concatenate([z_e, z_s]))
-        latch = cpp_block.GetSubsystemByName("initial_error_latch")
-        latch.GetMyMutableContextFromRoot(ctx).SetDiscreteState(e0)
-        np.testing.assert_allclose(cpp_block.GetOutputPort("control").Eval(ctx), u, rtol=1e-12)
-        np.testing.assert_allclose(
-            cpp_block.EvalTimeDerivatives(ctx).CopyToVector(), np.concatenate([e, sgn]), rtol=1e-12
-        )
 
-
-@pytest.mark.parametrize("backend", ["python", "cpp"])
-def test_controller_captures_initial_error(paper, backend):
+def test_controller_captures_initial_error(paper):
     S, D, U = sdu_factorize(paper.model.C_matrix @ paper.model.B_matrix)
-    block = (
-        RobustOptimalController(D, paper.controller, paper.weights)
-        if backend == "python"
-        else compiled_controller(D, paper.controller, paper.weights)
-    )
+    block = RobustOptimalController(D, paper.controller, paper.weights)
     builder = DiagramBuilder()
     controller = builder.AddSystem(block)
     y = np.array([0.3, 1.0, -0.2, 0.5])
@@ -233,14 +207,8 @@ def _analytic_reference(paper, x, x_m, u_m, d):
     return sol[:m], sol[m:]
 
 
-@pytest.mark.parametrize("backend", ["python", "cpp"])
-def test_analytic_controller_eq8_9(paper, backend):
-    args = (paper.model, paper.reference_model, paper.weights)
-    block = (
-        AnalyticOptimalController(*args)
-        if backend == "python"
-        else compiled_analytic_controller(*args)
-    )
+def test_analytic_controller_eq8_9(paper):
+    block = AnalyticOptimalController(paper.model, paper.reference_model, paper.weights)
     for _ in range(5):
         x, x_m, d = RNG.normal(size=8), RNG.normal(size=8), RNG.normal(size=8)
         u_m = RNG.normal(size=4)

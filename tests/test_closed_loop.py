@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_osprey.loop.closed_loop import EXPORTED_PORTS, build_closed_loop
+from drake_osprey.loop.closed_loop import SIGNALS, build_closed_loop
 from drake_osprey.loop.simulate import simulate
 
 
@@ -63,11 +63,10 @@ def test_exact_and_boundary_layer_agree(paper, paper_result):
         assert exact.rms_error()[name] == pytest.approx(value, rel=1e-2), name
 
 
-@pytest.mark.parametrize("backend", ["cpp", "python"])
-def test_backends_agree(paper, paper_result, backend):
-    # paper_result uses the default "fused" backend; all three integrate the same equations.
+def test_backends_agree(paper, paper_result):
+    # paper_result uses the default "fused" backend; both integrate the same equations.
     assert paper_result.backend == "fused"
-    other = simulate(paper, backend=backend)
+    other = simulate(paper, backend="python")
     for name, value in paper_result.rms_error().items():
         assert other.rms_error()[name] == pytest.approx(value, rel=1e-4), name
 
@@ -109,7 +108,7 @@ def test_analytic_controller_drives_plant(paper):
     np.testing.assert_allclose(result.u, result.u_star, atol=1e-12)
     # eq. (10) with u_bar = -R^-1 e (eq. 19): e' = -M^-1 R^-1 e = -S R^-1 e, whatever the
     # gust and the reference do, so e(t) = expm(-S R^-1 t) e(0) in closed form.
-    S = build_closed_loop(paper)[1].S
+    S = paper.lemma1.S
     R_inv = np.linalg.inv(paper.weights.R_matrix)
     for t in (1.0, 5.0, 12.3, 20.0):
         k = np.argmin(np.abs(result.t - t))
@@ -117,11 +116,13 @@ def test_analytic_controller_drives_plant(paper):
         np.testing.assert_allclose(result.e[k], expected, rtol=1e-4, atol=1e-7)
 
 
-@pytest.mark.parametrize("backend", ["cpp", "python"])
+@pytest.mark.parametrize("backend", ["fused", "python"])
 def test_diagram_exports_ports(paper, backend):
     diagram, loop = build_closed_loop(paper, backend=backend)
-    for name in EXPORTED_PORTS:
+    for name in SIGNALS:
         assert diagram.HasOutputPort(name), name
+    if backend == "fused":
+        return
     names = {s.get_name() for s in diagram.GetSystems()}
     assert {
         "plant",

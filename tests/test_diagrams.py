@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from drake_osprey.io import graphviz as diagrams
-from drake_osprey.loop.closed_loop import EXPORTED_PORTS, build_closed_loop
+from drake_osprey.loop.closed_loop import SIGNALS, build_closed_loop
 from drake_osprey.scenario import paper_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,7 +23,7 @@ from drake_osprey.loop.closed_loop import build_closed_loop
 from drake_osprey.scenario import paper_scenario
 junk = [bytearray(1000 * i) for i in range(40)]
 keep = [ConstantVectorSource([1.0]) for _ in range(5)]
-build_closed_loop(paper_scenario(), backend="cpp")
+build_closed_loop(paper_scenario(), backend="fused")
 from drake_osprey.io.graphviz import closed_loop_graphviz
 sys.stdout.write(closed_loop_graphviz())
 """
@@ -37,7 +37,11 @@ def test_committed_dot_matches_the_code():
 
 def test_graphviz_is_reproducible_across_processes():
     other = subprocess.run(
-        [sys.executable, "-c", _OTHER_PROCESS], capture_output=True, text=True, check=True
+        [sys.executable, "-c", _OTHER_PROCESS],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
     ).stdout
     assert other == diagrams.closed_loop_graphviz()
 
@@ -49,7 +53,7 @@ def test_dot_shows_every_block_and_every_connection():
     systems = diagram.GetSystems()
     for system in systems:
         assert f"name={system.get_name()}\n" in text
-    for port in EXPORTED_PORTS:
+    for port in SIGNALS:
         assert f">{port}</TD>" in text
     # node id -> system name, read from the .dot itself
     node_names = {}

@@ -45,12 +45,13 @@ def _unstable_reference(s):
 
 
 def test_unstable_reference_model_is_rejected_unless_bypassed(short):
-    bad = _unstable_reference(short)
     with pytest.raises(ValueError, match=r"^reference_model.A_m: must be Hurwitz"):
-        simulate(bad)
-    for backend in ("cpp", "python"):
+        _unstable_reference(short)
+    with validation_bypassed():
+        bad = _unstable_reference(short)
+    for backend in ("fused", "python"):
         with pytest.raises(SimulationError) as info:
-            simulate(bad, backend=backend, validate=False)
+            simulate(bad, backend=backend)
         err = info.value
         # x_m grows like exp(4.68 t) from the command 3 m/s: it leaves |.| <= 1e3 in ~1-2 s
         assert re.fullmatch(
@@ -67,9 +68,9 @@ def test_unstable_reference_model_is_rejected_unless_bypassed(short):
 
 
 def test_bypass_is_scoped(short):
-    bad = _unstable_reference(short)
     with validation_bypassed():
-        bad.validate()  # no-op inside the block
+        bad = _unstable_reference(short)  # no check inside the block
+        bad.validate()
     with pytest.raises(ValueError):
         bad.validate()
 
@@ -154,9 +155,10 @@ def test_tiny_maximum_step(short, tmp_path, capsys):
     )
     assert not (tmp_path / "a").exists()
     # ... and with the checks bypassed the integrator itself refuses at t = 0.
-    bad = short.with_simulator(max_step_size=1e-6).replace(minimum_step_size=1e-3)
+    with validation_bypassed():
+        bad = short.with_simulator(max_step_size=1e-6).replace(minimum_step_size=1e-3)
     with pytest.raises(SimulationError) as info:
-        simulate(bad, validate=False)
+        simulate(bad)
     err = info.value
     assert str(err) == (
         "integrator failed at t = 0 s in simulator.max_step_size: "

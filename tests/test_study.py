@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_osprey.scenario import MetricsParameters, paper_scenario
+from drake_osprey.scenario import MetricsParameters, paper_scenario, validation_bypassed
 from drake_osprey.studies.runner import (
     ProgressBar,
     Variation,
@@ -154,7 +154,8 @@ def test_bad_variations_raise_before_any_run(tmp_path):
     v = _variations(1)[0]
     with pytest.raises(ValueError, match=r"variations\[1\]\.name: duplicate"):
         run_study([v, v], tmp_path, max_workers=1)
-    bad = Variation("bad", v.scenario.replace(final_time=-1.0))
+    with validation_bypassed():  # built unchecked, so that the runner's own check reports it
+        bad = Variation("bad", v.scenario.replace(final_time=-1.0))
     with pytest.raises(ValueError, match=r"variations\[1\]\.scenario \('bad'\): final_time"):
         run_study([v, bad], tmp_path, max_workers=1)
     with pytest.raises(ValueError, match=r"variations\[0\]\.name"):

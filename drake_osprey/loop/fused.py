@@ -162,7 +162,10 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
     if x0 is not None:
         offset[state_slices["plant"]] = x0
     z_full = np.empty(total, dtype=object)
-    z_full[keep] = z_dev + offset
+    # numpy's object loops report flags left set by Drake's C++ (NaN placeholders),
+    # meaningless for symbolic arithmetic
+    with np.errstate(invalid="ignore"):
+        z_full[keep] = z_dev + offset
     z_full[e0_cut] = e0
     open_vars = {}
     for connection in CONNECTIONS:
