@@ -59,6 +59,7 @@ def test_noise_example_runs_as_a_module():
         capture_output=True,
         text=True,
         check=True,
+        timeout=300,
     )
     assert "max |e| over the last 5 s" in run.stdout and "elevator" in run.stdout
 
@@ -115,5 +116,6 @@ def test_longitudinal_example_runs_as_a_module():
         capture_output=True,
         text=True,
         check=True,
+        timeout=300,
     )
     assert "n = 4, m = 2" in run.stdout and "max |e| over the last 5 s" in run.stdout

@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_osprey.lemma1 import sdu_factorize
 from drake_osprey.scenario import Scenario
+from drake_osprey.systems.layout import controller_layout
 
 __all__ = [
     "ContenderRun",
@@ -156,7 +156,6 @@ class LoopData:
 
     @staticmethod
     def from_scenario(scenario: Scenario) -> LoopData:
-        scenario.validate()
         if scenario.controller.kind not in ("robust_optimal", "robust"):
             raise ValueError(
                 "controller.kind: the python-control/SciPy contenders implement "
@@ -177,7 +176,7 @@ class LoopData:
             return np.array([getattr(s, attr) for _, s in segments], dtype=float)
 
         C = model.C_matrix
-        _, D, _ = sdu_factorize(C @ model.B_matrix)
+        D = scenario.lemma1.D
         K = np.array(ctrl.K, dtype=float)
         R_inv = np.linalg.inv(scenario.weights.R_matrix)
         DR_inv = D @ R_inv if ctrl.kind == "robust_optimal" else np.zeros((m, m))
@@ -261,17 +260,21 @@ class LoopData:
     def initial_error(self) -> np.ndarray:
         return self.C @ self.x0 - self.C @ self.x_m0
 
+    def controller_state0(self) -> np.ndarray:
+        """The controller's state at t = 0 in its layout (systems.layout.controller_layout)."""
+        layout = controller_layout(self.m)
+        z = np.zeros(layout.size)
+        layout.view(z).initial_error[:] = self.initial_error()
+        return z
+
     def initial_state(self) -> np.ndarray:
-        m = self.m
-        return np.concatenate(
-            [self.x0, self.x_m0, np.zeros(m), np.zeros(m), self.initial_error(), [0.0]]
-        )
+        return np.concatenate([self.x0, self.x_m0, self.controller_state0(), [0.0]])
 
     def split(self, s):
-        n, m = self.n, self.m
+        n = self.n
         x, x_m = s[:n], s[n : 2 * n]
-        ie, isg, e0 = s[2 * n : 2 * n + m], s[2 * n + m : 2 * n + 2 * m], s[2 * n + 2 * m :][:m]
-        return x, x_m, ie, isg, e0, s[-1]
+        z = controller_layout(self.m).view(s[2 * n : -1])
+        return x, x_m, z.integral_e, z.integral_sgn_e, z.initial_error, s[-1]
 
     def closed_loop_rhs(self, t: float, s: np.ndarray) -> np.ndarray:
         """The whole closed loop's derivative (one function for solve_ivp)."""
@@ -385,11 +388,14 @@ def python_control_closed_loop(data: LoopData, counter: _Counter | None = None):
 
     def controller_update(t, z, u, params):
         e = u[:m] - u[m:]
-        return np.concatenate([e, data.sign(e), np.zeros(m)])
+        return np.concatenate([e, data.sign(e), np.zeros(m)])  # layout order, e(0) constant
+
+    layout = controller_layout(m)
 
     def controller_output(t, z, u, params):
         e = u[:m] - u[m:]
-        return data.control(e, z[:m], z[m : 2 * m], z[2 * m :])
+        v = layout.view(z)
+        return data.control(e, v.integral_e, v.integral_sgn_e, v.initial_error)
 
     def gust_update(t, distance, u, params):
         return [data.gust_rate(t, distance[0], u[0])]
@@ -419,7 +425,7 @@ def python_control_closed_loop(data: LoopData, counter: _Counter | None = None):
         w(out, "controller", controller_output),
         inputs=[f"y[{i}]" for i in range(m)] + [f"ym[{i}]" for i in range(m)],
         outputs=[f"u[{i}]" for i in range(m)],
-        states=3 * m,
+        states=controller_layout(m).size,
         name="controller",
     )
     gust = ct.nlsys(
@@ -436,7 +442,7 @@ def python_control_closed_loop(data: LoopData, counter: _Counter | None = None):
         outputs=[f"y[{i}]" for i in range(m)] + [f"ym[{i}]" for i in range(m)],
         name="closed_loop",
     )
-    X0 = np.concatenate([data.x0, data.x_m0, np.zeros(2 * m), data.initial_error(), [0.0]])
+    X0 = data.initial_state()
     return system, X0
 
 

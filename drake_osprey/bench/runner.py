@@ -60,7 +60,7 @@ def with_final_time(scenario: Scenario, final_time: float) -> Scenario:
     """The scenario with another final time (steady-state window clipped to fit)."""
     window = min(scenario.metrics.steady_state_window, final_time)
     metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
-    return scenario.replace(final_time=float(final_time), metrics=metrics).validate()
+    return scenario.replace(final_time=float(final_time), metrics=metrics)
 
 
 def _contenders(scenario: Scenario, exact_accuracy: float):

@@ -145,7 +145,7 @@ class ClosedLoop:
     log_sources: list = field(default_factory=list)  # [(OutputPort, {signal: slice})]
     loggers: list = field(default_factory=list)
     fused: object = None  # drake_osprey.loop.fused.FusedInternals
-    initial_error_source: object = None  # (system, kind) holding e(0)
+    initial_error_latch: object = None  # holds e(0) when the controller reads it as input
     initial_state_latch: object = None
 
     # ------------------------------------------------------------------ blocks
@@ -243,8 +243,9 @@ class ClosedLoop:
 
     def initial_error(self, root_context) -> np.ndarray:
         """e(0) = y(0) - y_m(0) as the controller holds it (after ``Initialize``)."""
-        if self.fused is not None:
-            return self.fused.initial_error(root_context)
+        latch = self.initial_error_latch
+        if latch is not None:
+            return latch.get_value(latch.GetMyContextFromRoot(root_context))
         controller = self.controller
         xc = controller.GetMyContextFromRoot(root_context).get_continuous_state_vector()
         return controller.state_layout.view(xc.CopyToVector()).initial_error.copy()
@@ -262,7 +263,7 @@ class ClosedLoop:
         return {
             "plant": plant_layout(model),
             "reference_model": reference_model_layout(model.n),
-            "controller": controller_layout(model.m),
+            "controller": controller_layout(model.m, self.initial_error_latch is None),
             "gust": gust_layout(),
         }
 
@@ -302,18 +303,26 @@ BLOCK_NAMES = (
 
 
 def add_python_blocks(
-    builder, scenario: Scenario, connections: dict, name=lambda s: s, initial_state_input=False
+    builder,
+    scenario: Scenario,
+    connections: dict,
+    name=lambda s: s,
+    initial_state_input=False,
+    initial_error_input=False,
 ):
     """The Python LeafSystems of the loop, wired in ``builder`` except the open
-    connections. Returns (blocks, outputs, inputs): each open connection gets a
-    ``PassThrough`` whose input is the one port standing for all its consumers."""
+    connections. Returns (blocks, outputs, inputs, seen): each open connection gets a
+    ``PassThrough`` whose input is the one port standing for all its consumers; ``seen``
+    maps each connection to the output port its consumers read."""
     model = scenario.model
     n = model.n
     factors = scenario.lemma1
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
-        "controller": RobustOptimalController(factors.D, scenario.controller, scenario.weights),
+        "controller": RobustOptimalController(
+            factors.D, scenario.controller, scenario.weights, initial_error_input
+        ),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),
@@ -338,7 +347,7 @@ def add_python_blocks(
         out("reference_model", "reference_state"),
         blocks["analytic_controller"].GetInputPort("reference_state"),
     )
-    inputs = {}
+    inputs, seen = {}, {}
     for connection, (signal, consumers) in CONNECTIONS.items():
         source = outputs[signal]
         if not connections[connection]:
@@ -346,9 +355,10 @@ def add_python_blocks(
             entry = builder.AddNamedSystem(name(f"{connection}_entry"), PassThrough(size))
             inputs[connection] = entry.get_input_port()
             source = entry.get_output_port()
+        seen[connection] = source
         for block, port in consumers:
             builder.Connect(source, blocks[block].GetInputPort(port))
-    return blocks, outputs, inputs
+    return blocks, outputs, inputs, seen
 
 
 def add_initial_state_source(builder, distribution, center, name):
@@ -405,19 +415,30 @@ def add_closed_loop(
         return f"{prefix}{base}"
 
     random_x0 = initial_state_distribution is not None
-    blocks, outputs, inputs = add_python_blocks(builder, scenario, connections, name, random_x0)
-    latch = None
+    blocks, outputs, inputs, seen = add_python_blocks(
+        builder, scenario, connections, name, random_x0, random_x0
+    )
+    latch = e0_latch = None
     if random_x0:
-        # the plant copies x(0) from an input at Initialize; the latch records the draw
-        plant = blocks["plant"]
+        # The plant copies the draw into x at Initialize (an unrestricted update, applied
+        # first); a latch records the draw; e(0) is latched after it, from the new y.
         draw = add_initial_state_source(
             builder, initial_state_distribution, scenario.initial_state_vector, name
         )
-        builder.Connect(draw, plant.get_initial_state_input_port())
+        builder.Connect(draw, blocks["plant"].get_initial_state_input_port())
         latch = builder.AddNamedSystem(
-            name("initial_state_latch"), InitialValueLatch(scenario.model.n)
+            name("initial_state_latch"), InitialValueLatch(scenario.model.n, True)
         )
         builder.Connect(draw, latch.GetInputPort("plus"))
+        e0_latch = builder.AddNamedSystem(
+            name("initial_error_latch"), InitialValueLatch(scenario.model.m)
+        )
+        builder.Connect(seen["output_feedback"], e0_latch.GetInputPort("plus"))
+        builder.Connect(seen["reference_output"], e0_latch.GetInputPort("minus"))
+        builder.Connect(
+            e0_latch.GetOutputPort("value"),
+            blocks["controller"].get_initial_error_input_port(),
+        )
     loop = ClosedLoop(
         scenario=scenario,
         backend=backend,
@@ -428,6 +449,7 @@ def add_closed_loop(
         initial_state_distribution=initial_state_distribution,
         log_sources=[(port, {signal: slice(None)}) for signal, port in outputs.items()],
         initial_state_latch=latch,
+        initial_error_latch=e0_latch,
     )
     return loop
 

@@ -53,8 +53,7 @@ class FusedInternals:
 
     system: SymbolicVectorSystem  # the core: state z' (kept entries of z)
     state_slices: dict  # block name -> slice of z'
-    constant_offset: np.ndarray  # z(0) on z' (x(0) entries replaced by a latch if drawn)
-    initial_error_latch: InitialValueLatch
+    constant_offset: np.ndarray  # z(0) (its x(0) entries come from a latch when drawn)
     initial_state_latch: InitialValueLatch | None
 
     def offset(self, root_context) -> np.ndarray:
@@ -78,10 +77,6 @@ class FusedInternals:
         state[reference] = x_m0 - base[reference]
         context.SetContinuousState(state)
 
-    def initial_error(self, root_context) -> np.ndarray:
-        latch = self.initial_error_latch
-        return latch.get_value(latch.GetMyContextFromRoot(root_context))
-
 
 def _state_layout(diagram, blocks) -> dict:
     """Slices of the diagram's continuous state vector owned by each block, found by
@@ -102,11 +97,14 @@ def _state_layout(diagram, blocks) -> dict:
 
 def _python_diagram(scenario: Scenario, connections: dict):
     builder = DiagramBuilder()
-    blocks, outputs, inputs = add_python_blocks(builder, scenario, connections)
+    blocks, outputs, inputs, _ = add_python_blocks(
+        builder, scenario, connections, initial_error_input=True
+    )
     for signal, port in outputs.items():
         builder.ExportOutput(port, signal)
     for connection, port in inputs.items():
         builder.ExportInput(port, connection)
+    builder.ExportInput(blocks["controller"].get_initial_error_input_port(), "initial_error")
     return builder.Build(), blocks
 
 
@@ -139,34 +137,23 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
     layout = _state_layout(python_diagram, blocks)
     model = scenario.model
     n, m = model.n, model.m
-    controller = layout["controller"]
-    e0_local = blocks["controller"].state_layout.slice("initial_error")
-    e0_cut = slice(controller.start + e0_local.start, controller.start + e0_local.stop)
 
     symbolic = python_diagram.ToSymbolic()
     context = symbolic.CreateDefaultContext()
-    total = context.num_continuous_states()
-    keep = np.ones(total, dtype=bool)
-    keep[e0_cut] = False  # e(0) is an input from the latch, not integrated
     z0 = python_diagram.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
-    z_dev = MakeVectorVariable(int(keep.sum()), "z")  # z' = z - z(0)
-    e0 = MakeVectorVariable(m, "e0")
+    z_dev = MakeVectorVariable(len(z0), "z")  # z' = z - z(0)
+    e0 = MakeVectorVariable(m, "e0")  # from the latch, as the controller's input
     x0 = MakeVectorVariable(n, "x0") if distribution is not None else None
     t = Variable("t")
-    new_index = np.cumsum(keep) - 1
-    state_slices = {
-        block: slice(int(new_index[cut.start]), int(new_index[cut.start]) + int(keep[cut].sum()))
-        for block, cut in layout.items()
-    }
-    offset = np.array(z0[keep], dtype=object)
+    state_slices = layout
+    offset = np.array(z0, dtype=object)
     if x0 is not None:
         offset[state_slices["plant"]] = x0
-    z_full = np.empty(total, dtype=object)
     # numpy's object loops report flags left set by Drake's C++ (NaN placeholders),
     # meaningless for symbolic arithmetic
     with np.errstate(invalid="ignore"):
-        z_full[keep] = z_dev + offset
-    z_full[e0_cut] = e0
+        z_full = z_dev + offset
+    symbolic.GetInputPort("initial_error").FixValue(context, e0)
     open_vars = {}
     for connection in CONNECTIONS:
         if not connections[connection]:
@@ -176,7 +163,7 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
     context.SetTime(Expression(t))
     context.SetContinuousState(z_full)
     with np.errstate(invalid="ignore"):
-        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()[keep]
+        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()
         signals = {name: symbolic.GetOutputPort(name).Eval(context) for name in SIGNALS}
 
     def name(base):
@@ -230,7 +217,8 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
         draw = add_initial_state_source(
             inner, distribution, scenario.initial_state_vector, lambda s: s
         )
-        x0_latch = inner.AddNamedSystem("initial_state_latch", InitialValueLatch(n))
+        # latched first, so that the e(0) latch sees y(0) of the drawn x(0)
+        x0_latch = inner.AddNamedSystem("initial_state_latch", InitialValueLatch(n, True))
         inner.Connect(draw, x0_latch.GetInputPort("plus"))
     sources = {"initial_error": e0_latch.GetOutputPort("value"), "raw_state": ports["raw_state"]}
     if x0_latch is not None:
@@ -266,9 +254,7 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
     diagram = inner.Build()
     diagram.set_name(name("osprey_closed_loop_fused"))
     diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
-    internals = FusedInternals(
-        core, state_slices, np.array(z0[keep], dtype=float), e0_latch, x0_latch
-    )
+    internals = FusedInternals(core, state_slices, np.array(z0, dtype=float), x0_latch)
     return ClosedLoop(
         scenario=scenario,
         backend="fused",
@@ -279,6 +265,7 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
         initial_state_distribution=distribution,
         log_sources=[(diagram.GetOutputPort(p), cuts) for p, cuts in log_sources],
         fused=internals,
+        initial_error_latch=e0_latch,
         initial_state_latch=x0_latch,
     )
 

@@ -41,8 +41,7 @@ def state_entry_names(diagram, loop) -> tuple[list[str], dict]:
     if loop.fused is not None:
         fused_names = [""] * loop.fused.system.num_continuous_states()
         for block, cut in loop.fused.state_slices.items():
-            names = layouts[block].entry_names()[: cut.stop - cut.start]
-            fused_names[cut] = names
+            fused_names[cut] = layouts[block].entry_names()
     names, fused_at, start = [], [], 0
     for system in _leaves(diagram):
         size = system.num_continuous_states()

@@ -76,11 +76,13 @@ def reference_model_layout(n: int) -> StateLayout:
     return StateLayout("reference model state", (("x_m", n),))
 
 
-def controller_layout(m: int) -> StateLayout:
-    """The robust controller's [int e, int Sgn(e), e(0)] (eq. 24); e(0) has zero rate."""
-    return StateLayout(
-        "controller state", (("integral_e", m), ("integral_sgn_e", m), ("initial_error", m))
-    )
+def controller_layout(m: int, with_initial_error: bool = True) -> StateLayout:
+    """The robust controller's [int e, int Sgn(e), e(0)] (eq. 24); e(0) has zero rate and
+    is left out when it comes from an input."""
+    groups = (("integral_e", m), ("integral_sgn_e", m))
+    if with_initial_error:
+        groups += (("initial_error", m),)
+    return StateLayout("controller state", groups)
 
 
 def gust_layout() -> StateLayout:

@@ -9,7 +9,9 @@ Ports: inputs ``output`` (y, m) and ``reference_output`` (y_m, m); outputs ``con
 (u, m), ``w_hat`` (m) and ``tracking_error`` (e, m).
 Continuous state: :func:`~drake_osprey.systems.layout.controller_layout`, [int e, int Sgn(e),
 e(0)] (3m); e(0) has zero derivative and is captured from the inputs by an initialization
-event, so ``Simulator.Initialize()`` sets it.
+event, so ``Simulator.Initialize()`` sets it. With ``initial_error_input=True`` e(0) is an
+input ``initial_error`` instead (state [int e, int Sgn(e)]): for a loop whose x(0) is only
+known after other initialization events (a drawn x(0)), where a latch captures it.
 """
 
 from __future__ import annotations
@@ -31,16 +33,21 @@ def RobustOptimalController_(T):
         """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""
 
         def _construct(
-            self, D, controller: ControllerParameters, weights: Weights, converter=None
+            self,
+            D,
+            controller: ControllerParameters,
+            weights: Weights,
+            initial_error_input: bool = False,
+            converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
             D = np.array(D, dtype=float)
             m = D.shape[0]
             if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
                 raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
-            self._args = (D, controller, weights)
+            self._args = (D, controller, weights, bool(initial_error_input))
             self._c = ControllerMatrices.from_parameters(D, controller, weights)
-            self._layout = controller_layout(m)
+            self._layout = controller_layout(m, with_initial_error=not initial_error_input)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
             self.DeclareContinuousState(self._layout.size)
@@ -50,7 +57,11 @@ def RobustOptimalController_(T):
             self._e = self.DeclareVectorOutputPort(
                 "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
             )
-            self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+            self._e0 = None
+            if initial_error_input:
+                self._e0 = self.DeclareVectorInputPort("initial_error", m)
+            else:
+                self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
@@ -71,6 +82,12 @@ def RobustOptimalController_(T):
 
         def get_control_output_port(self):
             return self._u
+
+        def get_initial_error_input_port(self):
+            """e(0) (only with ``initial_error_input``)."""
+            if self._e0 is None:
+                raise RuntimeError("initial_error: this controller captures e(0) itself")
+            return self._e0
 
         def get_w_hat_output_port(self):
             return self._w_hat
@@ -95,7 +112,7 @@ def RobustOptimalController_(T):
                 self._y_m.Eval(context),
                 z.integral_e,
                 z.integral_sgn_e,
-                z.initial_error,
+                self._e0.Eval(context) if self._e0 is not None else z.initial_error,
             )
 
         def _calc_u(self, context, output):
@@ -109,8 +126,10 @@ def RobustOptimalController_(T):
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             _, _, _, de, dsgn = self._evaluate(context)
-            zero = [0.0 * v for v in de]
-            derivatives.get_mutable_vector().SetFromVector(as_vector(list(de) + list(dsgn) + zero))
+            constant = [0.0 * v for v in de] if self._e0 is None else []  # d/dt e(0) = 0
+            derivatives.get_mutable_vector().SetFromVector(
+                as_vector(list(de) + list(dsgn) + constant)
+            )
 
     return Impl
 

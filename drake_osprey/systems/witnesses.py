@@ -208,33 +208,49 @@ def InitialValueLatch_(T):
         """Holds the value of its input at ``Simulator.Initialize()`` (an initialization
         event), e.g. e(0) = y(0) - y_m(0) of eq. (24) or a drawn x(0).
 
+        Drake applies all initialization unrestricted updates before the discrete ones, each
+        group computed from the context before it: ``first=True`` latches in the first
+        group (a drawn x(0)), so a default latch (e(0)) sees what it latched.
+
         Ports: inputs ``plus`` and ``minus`` (size each; ``minus`` may stay unconnected,
         then zero); output ``value`` = plus - minus at initialization. The output depends
         only on the discrete state, so it is cached between events and has no direct
         feedthrough.
         """
 
-        def _construct(self, size: int, converter=None):
+        def _construct(self, size: int, first: bool = False, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             self._size = size
+            self._first = bool(first)
             self._plus = self.DeclareVectorInputPort("plus", size)
             self._minus = self.DeclareVectorInputPort("minus", size)
             self._index = self.DeclareDiscreteState(size)
             self.DeclareStateOutputPort("value", self._index)
-            self.DeclareInitializationDiscreteUpdateEvent(self._capture)
+            if first:
+                self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_first)
+            else:
+                self.DeclareInitializationDiscreteUpdateEvent(self._capture)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._size, converter=converter)
+            Impl._construct(self, other._size, other._first, converter=converter)
 
         def get_value(self, context):
             """The latched value (this system's context)."""
             return context.get_discrete_state(self._index).CopyToVector()
 
-        def _capture(self, context, discrete_state):
+        def _value(self, context):
             value = self._plus.Eval(context)
             if self._minus.HasValue(context):
                 value = value - self._minus.Eval(context)
-            discrete_state.get_mutable_vector(self._index).SetFromVector(as_vector(value))
+            return as_vector(value)
+
+        def _capture(self, context, discrete_state):
+            discrete_state.get_mutable_vector(self._index).SetFromVector(self._value(context))
+
+        def _capture_first(self, context, state):
+            value = self._value(context)
+            state.get_mutable_discrete_state().get_mutable_vector(self._index).SetFromVector(value)
+            return EventStatus.Succeeded()
 
     return Impl
 
