@@ -1,0 +1,83 @@
+"""`drake-osprey reproduce`: the paper's Figures 1-6 and Tables 1-4 with a report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add(sub) -> None:
+    from drake_osprey.studies import reproduce
+
+    p = sub.add_parser(
+        "reproduce",
+        help="regenerate the paper's Figures 1-6 and Tables 1-4 and write report.md",
+        description=reproduce.__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
+    p.add_argument("--params", default=None, help="ReproductionParameters YAML file")
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+    )
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS",
+        help="run the study on a Dask scheduler at ADDRESS (needs the 'dask' extra)",
+    )
+    p.add_argument("--fresh", action="store_true", help="re-run every run (no resume)")
+    p.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    p.add_argument(
+        "--docs-copy",
+        default=None,
+        metavar="FILE",
+        help="also copy the report to FILE (e.g. docs/reproduction.md), figures beside it",
+    )
+    p.set_defaults(run=_run_reproduce)
+
+
+def _run_reproduce(args) -> int:
+    from drake_osprey.studies.reproduce import (
+        ReproductionParameters,
+        load_parameters,
+        reproduce,
+        write_docs_copy,
+    )
+
+    params = load_parameters(args.params) if args.params else ReproductionParameters()
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: must be at least 1, got {args.workers}")
+    client = None
+    executor = None
+    if args.dask:
+        try:
+            from distributed import Client
+        except ImportError:
+            message = "--dask: needs the 'distributed' package (pip install '.[dask]')"
+            raise ValueError(message) from None
+        client = Client(args.dask)
+        executor = client.get_executor()
+    try:
+        result = reproduce(
+            args.out,
+            params,
+            executor=executor,
+            max_workers=args.workers,
+            resume=not args.fresh,
+            progress=False if args.no_progress else None,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    if args.docs_copy:
+        write_docs_copy(args.out, args.docs_copy)
+        print(f"wrote {args.docs_copy}")
+    for name, ok in result.trends.items():
+        if isinstance(ok, bool):
+            print(f"{name}: {'yes' if ok else 'NO'}")
+    for record in result.study.failed:
+        print(f"failed run {record.name}: {record.error.splitlines()[0]}", file=sys.stderr)
+    print(f"wrote {result.report}")
+    print(f"wall time: {result.wall_time_s:.1f} s")
+    return 1 if result.study.failed else 0

@@ -1,0 +1,32 @@
+"""`drake-osprey scenario`: print the effective scenario as YAML."""
+
+from __future__ import annotations
+
+import sys
+
+from drake_osprey.cli.common import add_scenario_flags, scenario_from_args
+
+
+def add(sub) -> None:
+    p = sub.add_parser(
+        "scenario",
+        help="print the effective scenario (after --scenario and --set) as YAML",
+        description="Print the full effective scenario as YAML: save it, edit it, and pass "
+        "it back with --scenario to repeat a run exactly.",
+    )
+    add_scenario_flags(p)
+    p.add_argument("--out", default=None, metavar="FILE", help="write to FILE, not stdout")
+    p.set_defaults(run=_run_scenario)
+
+
+def _run_scenario(args) -> int:
+    from pathlib import Path
+
+    from drake_osprey.io.files import atomic_write
+
+    text = scenario_from_args(args).to_yaml()
+    if args.out:
+        atomic_write(Path(args.out), lambda f: f.write(text.encode()))
+    else:
+        sys.stdout.write(text)
+    return 0
