@@ -184,8 +184,6 @@ class ClosedLoop:
             )
         raise KeyError(f"unknown connection {name!r}; connections: {list(CONNECTIONS)}")
 
-    port = get_output_port  # short alias
-
     def get_control_output_port(self):
         """u of the controller that drives the plant (eq. 23, or eq. 9 for analytic)."""
         return self.get_output_port("control")

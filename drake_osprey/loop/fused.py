@@ -134,7 +134,7 @@ def _stateless(time, inputs, outputs, name):
 def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefix=""):
     """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`."""
     python_diagram, blocks = _python_diagram(scenario, connections)
-    layout = _state_layout(python_diagram, blocks)
+    state_slices = _state_layout(python_diagram, blocks)
     model = scenario.model
     n, m = model.n, model.m
 
@@ -145,7 +145,6 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefi
     e0 = MakeVectorVariable(m, "e0")  # from the latch, as the controller's input
     x0 = MakeVectorVariable(n, "x0") if distribution is not None else None
     t = Variable("t")
-    state_slices = layout
     offset = np.array(z0, dtype=object)
     if x0 is not None:
         offset[state_slices["plant"]] = x0
