@@ -30,13 +30,13 @@
   message: "controller.sign: must be one of boundary_layer, exact, got 'smooth'"
 - name: unknown controller kind
   set: ["controller.kind=pid"]
-  message: "controller.kind: must be one of robust_optimal, robust, analytic, got 'pid'"
+  message: "controller.kind: must be one of robust_optimal, robust, analytic, lqr, got 'pid'"
 - name: boundary layer negative
   set: ["controller.boundary_layer_width=-0.001"]
   message: "controller.boundary_layer_width: must be positive and finite, got -0.001"
 - name: unknown controller key
   set: ["controller.gain=3"]
-  message: "controller.gain: unknown key (known keys: K, beta, Lambda, kind, sign, boundary_layer_width)"
+  message: "controller.gain: unknown key (known keys: K, beta, Lambda, kind, sign, boundary_layer_width, sample_rate)"
 - name: R not positive definite
   set: ["weights.R[0][0]=-1"]
   message: "weights.R: must be a symmetric positive definite 4x4 matrix, got [[-1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, ...]"
@@ -148,7 +148,7 @@
   message: "--set final_time: must look like dotted.path=VALUE"
 - name: unknown top-level key in a file
   yaml: "modle: {}\n"
-  message: "modle: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size)"
+  message: "modle: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, imperfections, lqr)"
 - name: missing required key in a file
   yaml: "gust: {}\n"
   message: "gust.design_gust_velocity: missing required key"

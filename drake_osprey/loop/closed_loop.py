@@ -263,9 +263,16 @@ class ClosedLoop:
         return {
             "plant": plant_layout(model),
             "reference_model": reference_model_layout(model.n),
-            "controller": controller_layout(model.m, self.initial_error_latch is None),
+            "controller": self._controller_layout(),
             "gust": gust_layout(),
         }
+
+    def _controller_layout(self):
+        if self.scenario.controller.kind == "lqr":
+            from drake_osprey.systems.lqr_controller import lqr_layout
+
+            return lqr_layout(self.scenario.model.m)
+        return controller_layout(self.scenario.model.m, self.initial_error_latch is None)
 
     # ------------------------------------------------------------------ logging
     def add_loggers(self, builder: DiagramBuilder) -> None:
@@ -332,7 +339,16 @@ def add_python_blocks(
     selector = np.zeros((1, n))
     selector[0, scenario.gust.velocity_index] = 1.0
     blocks["velocity_selector"] = MatrixGain(selector)
+    if scenario.controller.kind == "lqr":  # the model-based baseline (issue 11)
+        from drake_osprey.systems.lqr_controller import LqrController, lqr_design
+
+        design = lqr_design(model, scenario.lqr)
+        blocks["controller"] = LqrController(design.K_x, design.K_z, initial_error_input)
     blocks = {key: builder.AddNamedSystem(name(key), system) for key, system in blocks.items()}
+    if scenario.controller.kind == "lqr":
+        builder.Connect(
+            blocks["plant"].GetOutputPort("state"), blocks["controller"].GetInputPort("state")
+        )
 
     def out(block, port):
         return blocks[block].GetOutputPort(port)

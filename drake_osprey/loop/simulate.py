@@ -56,6 +56,16 @@ def simulate(
     scenario = paper_scenario() if scenario is None else scenario
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
+    from drake_osprey.loop.imperfections import needs_wiring, simulate_imperfect
+
+    if needs_wiring(scenario):  # imperfections, discrete-time controller (issue 11)
+        return simulate_imperfect(
+            scenario,
+            backend=backend,
+            connect=connect,
+            customize=customize,
+            initial_state_distribution=initial_state_distribution,
+        )
     builder = DiagramBuilder()
     loop = add_closed_loop(
         builder,

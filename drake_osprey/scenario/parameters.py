@@ -34,7 +34,7 @@ Matrix = tuple[tuple[float, ...], ...]
 Vector = tuple[float, ...]
 
 SIGN_MODES = ("boundary_layer", "exact")
-CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic")
+CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic", "lqr")
 J_INPUTS = ("u_bar", "u")
 DISTANCE_RATES = ("velocity_state", "airspeed")
 
@@ -297,6 +297,9 @@ class ControllerParameters:
     kind: str = "robust_optimal"
     sign: str = "boundary_layer"
     boundary_layer_width: float = 1e-3  # eps, in the units of e
+    # f_s (Hz) of the discrete-time controller (eq. 23-25 discretised, see
+    # drake_osprey.systems.discrete_controller); None: continuous time
+    sample_rate: float | None = None
 
     @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
@@ -307,6 +310,13 @@ class ControllerParameters:
         _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
+        if self.sample_rate is not None:
+            _positive(self.sample_rate, f"{path}.sample_rate")
+            if self.kind not in ("robust_optimal", "robust"):
+                raise ValueError(
+                    f"{path}.sample_rate: the discrete-time controller is robust_optimal or "
+                    f"robust only, got kind {self.kind!r} (use null)"
+                )
         return self
 
 

@@ -30,6 +30,7 @@ from drake_osprey.scenario.checks import (
     validation_bypassed,
     validation_is_bypassed,
 )
+from drake_osprey.scenario.imperfections import Imperfections, LqrWeights
 from drake_osprey.scenario.parameters import (
     AircraftModel,
     ControllerParameters,
@@ -133,6 +134,9 @@ class Scenario:
     # Smallest step the error-controlled integrator may choose (s); a run that needs a
     # smaller one fails loudly (exit code 1). 0: Drake's own floor (about 1e-14 (1 + t)).
     minimum_step_size: float = 0.0
+    # real-world imperfections (all off by default) and the LQR baseline's weights
+    imperfections: Imperfections = field(default_factory=Imperfections)
+    lqr: LqrWeights = field(default_factory=LqrWeights)
 
     def _key(self) -> tuple:
         """The fields, with the (mutable, identity-compared) SimulatorConfig as a tuple."""
@@ -196,6 +200,8 @@ class Scenario:
             ("weights", Weights),
             ("metrics", MetricsParameters),
             ("simulator", SimulatorConfig),
+            ("imperfections", Imperfections),
+            ("lqr", LqrWeights),
         ):
             _instance(getattr(self, name), cls, name)
         self.model.validate("model")
@@ -205,6 +211,8 @@ class Scenario:
         self.reference_command.validate(m, "reference_command")
         self.controller.validate(m, "controller")
         self.weights.validate(m, "weights")
+        self.imperfections.validate(m, self.controller.sample_rate, "imperfections")
+        self.lqr.validate("lqr")
         x0 = _array(self.initial_state, "initial_state", (n,))
         _number(self.final_time, "final_time", low=0.0, low_open=True, what="positive and finite")
         self.metrics.validate(self.final_time, "metrics")

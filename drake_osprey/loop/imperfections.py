@@ -1,0 +1,293 @@
+"""The closed loop with real-world imperfections: :func:`add_imperfect_loop`.
+
+The paper's loop (either backend, so the fused C++ system keeps plant, reference model,
+gust and continuous controller) is added with the ``control`` and ``output_feedback``
+connections open, and the imperfections of ``scenario.imperfections`` and the
+discrete-time controller (``controller.sample_rate``) go between them, as Drake
+primitives or our LeafSystems:
+
+    y -> [+ noise: RandomSource -> Gain, Adder] -> [measurement delay] -> controller
+    controller u -> [input delay] -> [Saturation] -> [Actuator: lag, rate limit] -> plant
+
+Delays are Drake's ``DiscreteTimeDelay`` (whole samples at f_s) with the discrete-time
+controller and a first-order Pade approximation (:class:`~drake_osprey.systems.pade_delay
+.PadeDelay`) with the continuous one. The discrete controller
+(:class:`~drake_osprey.systems.discrete_controller.DiscreteRobustController`) reads the
+(measured) y and y_m; the continuous controller inside the loop still runs on the
+measured y but drives nothing. Parametric uncertainty and the gust factor change the
+loop's plant (:func:`loop_scenario`); the controllers keep the nominal model. The logs
+record the applied u (at the plant), the true e = y - y_m and the driving controller's
+w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.simulate.simulate`
+calls when :func:`needs_wiring`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder,
+    DiscreteTimeDelay,
+    Gain,
+    MatrixGain,
+    Multiplexer,
+    RandomSource,
+    Saturation,
+)
+
+from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.imperfections import delay_samples
+
+__all__ = [
+    "ImperfectLoop",
+    "add_imperfect_loop",
+    "loop_scenario",
+    "make_delay",
+    "needs_wiring",
+    "perturbed_model",
+    "simulate_imperfect",
+]
+
+
+def needs_wiring(scenario: Scenario) -> bool:
+    """True when the scenario has an imperfection or a discrete-time controller."""
+    return scenario.imperfections.any or scenario.controller.sample_rate is not None
+
+
+def perturbed_model(scenario: Scenario):
+    """(model, sign_pattern_changed): A and B with every nonzero entry times an independent
+    factor uniform in [1 - p, 1 + p] (numpy generator seeded with parameter_seed; A's
+    factors drawn first, row-major, then B's), and whether Lemma 1's D of the perturbed
+    C B differs from the nominal D (the theory then no longer applies)."""
+    imperfections = scenario.imperfections
+    p = imperfections.parameter_uncertainty
+    model = scenario.model
+    if not p:
+        return model, False
+    rng = np.random.default_rng(imperfections.parameter_seed)
+    A, B = model.A_matrix, model.B_matrix
+    A = A * rng.uniform(1.0 - p, 1.0 + p, size=A.shape)
+    B = B * rng.uniform(1.0 - p, 1.0 + p, size=B.shape)
+    new = dataclasses.replace(
+        model, A=tuple(map(tuple, A.tolist())), B=tuple(map(tuple, B.tolist()))
+    )
+    from drake_osprey.lemma1 import sdu_factorize
+
+    try:
+        _, D, _ = sdu_factorize(new.C_matrix @ new.B_matrix)
+        changed = not np.array_equal(np.diag(D), np.diag(scenario.lemma1.D))
+    except ValueError:  # a vanishing leading minor: no factorisation at all
+        changed = True
+    return new, changed
+
+
+def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
+    """The scenario the loop's plant runs (perturbed A, B; U_ds x gust_factor), with the
+    nominal Lemma 1 factors cached, so the controller keeps the nominal D; and a dict of
+    what was changed (``sign_pattern_changed``)."""
+    imperfections = scenario.imperfections
+    model, changed = perturbed_model(scenario)
+    gust = scenario.gust
+    factor = imperfections.gust_factor
+    if factor != 1.0:
+        if factor == 0.0:
+            gust = dataclasses.replace(gust, enabled=False)
+        else:
+            gust = dataclasses.replace(
+                gust, design_gust_velocity=gust.design_gust_velocity * factor
+            )
+    info = {"sign_pattern_changed": bool(changed), "gust_factor": factor}
+    if model is scenario.model and gust is scenario.gust:
+        return scenario, info
+    nominal = scenario.lemma1
+    new = dataclasses.replace(scenario, model=model, gust=gust)
+    object.__setattr__(new, "_lemma1", nominal)  # the controller knows the nominal model
+    return new, info
+
+
+@dataclass
+class ImperfectLoop:
+    """The loop (:class:`~drake_osprey.loop.closed_loop.ClosedLoop`) and what was added."""
+
+    loop: object
+    blocks: dict = field(default_factory=dict)  # name -> added system
+    noise_sources: list = field(default_factory=list)  # RandomSources to seed
+    info: dict = field(default_factory=dict)
+
+    def seed(self, root_context, seed: int) -> None:
+        """Draws the noise sources' state from ``RandomGenerator(seed)``."""
+        generator = RandomGenerator(int(seed))
+        for source in self.noise_sources:
+            source.SetRandomContext(source.GetMyMutableContextFromRoot(root_context), generator)
+
+
+def make_delay(seconds: float, sample_rate: float | None, before):
+    """A delay of ``seconds`` on len(before) channels: ``DiscreteTimeDelay`` of whole
+    samples at ``sample_rate``, or (None) a first-order Pade approximation whose input was
+    ``before`` before t = 0."""
+    m = len(before)
+    if sample_rate is not None:
+        return DiscreteTimeDelay(1.0 / sample_rate, delay_samples(seconds, sample_rate), m)
+    from drake_osprey.systems.pade_delay import PadeDelay
+
+    return PadeDelay(seconds, before)
+
+
+def add_imperfect_loop(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    *,
+    backend: str = "fused",
+    connect=None,
+    initial_state_distribution=None,
+    prefix: str = "",
+) -> ImperfectLoop:
+    """Adds the loop with ``scenario.imperfections`` and the discrete-time controller
+    (module docstring). ``connect`` may leave other connections open, not ``control`` or
+    ``output_feedback`` (the imperfections use them)."""
+    from drake_osprey.loop.closed_loop import add_closed_loop
+
+    connect = dict(connect or {})
+    taken = sorted(c for c in ("control", "output_feedback") if connect.get(c) is False)
+    if taken:
+        raise ValueError(
+            f"connect: {taken} carry the imperfections of this scenario; leave them connected"
+        )
+    connect.update(control=False, output_feedback=False)
+    plant_scenario, info = loop_scenario(scenario)
+    loop = add_closed_loop(
+        builder,
+        plant_scenario,
+        backend=backend,
+        connect=connect,
+        initial_state_distribution=initial_state_distribution,
+        prefix=prefix,
+    )
+    imp = scenario.imperfections
+    m = scenario.model.m
+    rate = scenario.controller.sample_rate
+    result = ImperfectLoop(loop=loop, info=info)
+
+    def add(label, system):
+        system = builder.AddNamedSystem(f"{prefix}{label}", system)
+        result.blocks[label] = system
+        return system
+
+    def delay(label, seconds, before):
+        return add(label, make_delay(seconds, rate, before))
+
+    # measurement chain
+    y = loop.get_plant_output_port()
+    y_m = loop.get_reference_output_port()
+    measured = y
+    if any(imp.noise_std):
+        source = add(
+            "sensor_noise",
+            RandomSource(RandomDistribution.kGaussian, m, 1.0 / imp.noise_rate),
+        )
+        result.noise_sources.append(source)
+        scale = add("sensor_noise_std", Gain(np.array(imp.noise_std, dtype=float)))
+        adder = add("sensor_noise_adder", Adder(2, m))
+        builder.Connect(source.get_output_port(), scale.get_input_port())
+        builder.Connect(measured, adder.get_input_port(0))
+        builder.Connect(scale.get_output_port(), adder.get_input_port(1))
+        measured = adder.get_output_port()
+    if imp.measurement_delay:
+        y0 = scenario.model.C_matrix @ scenario.initial_state_vector
+        block = delay("measurement_delay", imp.measurement_delay, y0)
+        builder.Connect(measured, block.get_input_port())
+        measured = block.get_output_port()
+    builder.Connect(measured, loop.get_controller_output_input_port())
+
+    # controller
+    w_hat = None
+    if rate is not None:
+        from drake_osprey.systems.discrete_controller import DiscreteRobustController
+
+        controller = add(
+            "discrete_controller",
+            DiscreteRobustController(
+                scenario.lemma1.D, scenario.controller, scenario.weights, rate
+            ),
+        )
+        builder.Connect(measured, controller.GetInputPort("output"))
+        builder.Connect(y_m, controller.GetInputPort("reference_output"))
+        command = controller.GetOutputPort("control")
+        w_hat = controller.GetOutputPort("w_hat")
+    else:
+        command = loop.get_control_output_port()
+
+    # input chain
+    if imp.input_delay:
+        block = delay("input_delay", imp.input_delay, np.zeros(m))
+        builder.Connect(command, block.get_input_port())
+        command = block.get_output_port()
+    if imp.saturation:
+        limit = np.array(imp.saturation, dtype=float)
+        block = add("actuator_saturation", Saturation(-limit, limit))
+        builder.Connect(command, block.get_input_port())
+        command = block.get_output_port()
+    if imp.rate_limit or imp.actuator_time_constant:
+        from drake_osprey.systems.actuator import Actuator
+
+        tau = imp.actuator_time_constant or imp.rate_limit_time_constant
+        rates = imp.rate_limit or (np.inf,) * m
+        block = add("actuator", Actuator(tau, rates))
+        builder.Connect(command, block.get_input_port())
+        command = block.get_output_port()
+    builder.Connect(command, loop.get_plant_control_input_port())
+
+    # logs: the applied u, the true e = y - y_m, the driving controller's w_hat
+    mux = add("true_error_inputs", Multiplexer([m, m]))
+    builder.Connect(y, mux.get_input_port(0))
+    builder.Connect(y_m, mux.get_input_port(1))
+    error = add("true_error", MatrixGain(np.hstack([np.eye(m), -np.eye(m)])))
+    builder.Connect(mux.get_output_port(), error.get_input_port())
+    loop.log_sources.append((command, {"control": slice(None)}))
+    loop.log_sources.append((error.get_output_port(), {"tracking_error": slice(None)}))
+    if w_hat is not None:
+        loop.log_sources.append((w_hat, {"w_hat": slice(None)}))
+    return result
+
+
+def simulate_imperfect(
+    scenario: Scenario,
+    *,
+    backend: str = "fused",
+    connect=None,
+    customize=None,
+    initial_state_distribution=None,
+):
+    """:func:`~drake_osprey.loop.simulate.simulate` for a scenario that
+    :func:`needs_wiring`; ``result.extras["imperfections"]`` holds :func:`loop_scenario`'s
+    info. The noise is seeded with ``imperfections.noise_seed``."""
+    from drake_osprey.loop.simulate import SimulationError, simulate_diagram
+
+    builder = DiagramBuilder()
+    wired = add_imperfect_loop(
+        builder,
+        scenario,
+        backend=backend,
+        connect=connect,
+        initial_state_distribution=initial_state_distribution,
+    )
+    if customize is not None:
+        customize(builder, wired.loop)
+    wired.loop.add_loggers(builder)
+    diagram = builder.Build()
+    diagram.set_name("osprey_closed_loop")
+    simulator = Simulator(diagram)
+    wired.seed(simulator.get_mutable_context(), scenario.imperfections.noise_seed)
+    try:
+        result = simulate_diagram(diagram, wired.loop, simulator=simulator)
+    except SimulationError as err:
+        if err.result is not None:
+            err.result.extras["imperfections"] = wired.info
+        raise
+    result.extras["imperfections"] = wired.info
+    return result

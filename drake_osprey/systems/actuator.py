@@ -1,0 +1,76 @@
+"""A first-order actuator with rate limits, as a Drake LeafSystem.
+
+u_a' = clip((u_c - u_a) / tau, -rate, rate) per channel, u_a(0) = 0 (at rest); tau (s) is
+the lag, rate (units/s, inf: none) the rate limit. Ports: input ``command`` (u_c, m),
+output ``actuated`` (u_a, m). Continuous state: :func:`actuator_layout`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector, where
+from drake_osprey.systems.layout import StateLayout
+
+__all__ = ["Actuator", "Actuator_", "actuator_layout"]
+
+
+def actuator_layout(m: int) -> StateLayout:
+    return StateLayout("actuator state", (("u_a", m),))
+
+
+@TemplateSystem.define("Actuator_")
+def Actuator_(T):
+    class Impl(LeafSystem_[T]):
+        """u_a' = clip((u_c - u_a) / tau, -rate, rate)."""
+
+        def _construct(self, time_constant: float, rate_limit, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            tau = float(time_constant)
+            rate = np.array(rate_limit, dtype=float).reshape(-1)
+            if not (math.isfinite(tau) and tau > 0):
+                raise ValueError(f"time_constant: must be positive and finite, got {tau}")
+            if rate.size == 0 or np.any(~(rate > 0)):
+                raise ValueError(f"rate_limit: must be positive (inf: none), got {rate.tolist()}")
+            m = rate.size
+            self._args = (tau, tuple(rate))
+            self._tau, self._rate = tau, rate
+            self._layout = actuator_layout(m)
+            self._u_c = self.DeclareVectorInputPort("command", m)
+            self.DeclareContinuousState(m)
+            self.DeclareVectorOutputPort(
+                "actuated",
+                m,
+                lambda context, out: out.SetFromVector(
+                    context.get_continuous_state_vector().CopyToVector()
+                ),
+                {self.xc_ticket()},
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def state_layout(self) -> StateLayout:
+            return self._layout
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            u_a = context.get_continuous_state_vector().CopyToVector()
+            u_c = self._u_c.Eval(context)
+            rates = []
+            for i in range(len(u_a)):
+                v = (u_c[i] - u_a[i]) / self._tau
+                r = self._rate[i]
+                if math.isfinite(r):
+                    v = where(v > r, r + 0.0 * v, where(v < -r, -r + 0.0 * v, v))
+                rates.append(v)
+            derivatives.get_mutable_vector().SetFromVector(as_vector(rates))
+
+    return Impl
+
+
+Actuator = Actuator_[None]

@@ -1,0 +1,156 @@
+"""The robust optimal controller of eq. (23)-(25) in discrete time, as a Drake LeafSystem.
+
+At every sample t_k = k / f_s it reads y(t_k) and y_m(t_k), computes eq. (23)-(24) with
+the integrals it holds, then advances them by forward Euler,
+
+    int e        <- int e + h e_k,          h = 1 / f_s,
+    int Sgn(e)   <- int Sgn(e) + h Sgn(e_k),
+
+and holds u_k until t_{k+1} (a zero-order hold: u is discrete state, so the output is
+piecewise constant and has no direct feedthrough). e(0) = y(0) - y_m(0) is captured by an
+initialization event. The error against the continuous controller is first order in h
+(forward Euler and the hold's mean delay of h / 2; ``tests/test_imperfections_blocks.py``).
+
+Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``control`` (u),
+``w_hat`` and ``tracking_error`` (e_k as sampled), each m. Discrete state:
+:func:`discrete_controller_layout`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
+from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.layout import StateLayout
+
+__all__ = [
+    "DiscreteRobustController",
+    "DiscreteRobustController_",
+    "discrete_controller_layout",
+]
+
+
+def discrete_controller_layout(m: int) -> StateLayout:
+    """[int e, int Sgn(e), e(0), u held, w_hat held, e sampled] of the discrete controller."""
+    return StateLayout(
+        "discrete controller state",
+        (
+            ("integral_e", m),
+            ("integral_sgn_e", m),
+            ("initial_error", m),
+            ("control", m),
+            ("w_hat", m),
+            ("tracking_error", m),
+        ),
+    )
+
+
+@TemplateSystem.define("DiscreteRobustController_")
+def DiscreteRobustController_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (23)-(24) sampled at ``sample_rate`` (Hz), integrals by forward Euler."""
+
+        def _construct(
+            self,
+            D,
+            controller: ControllerParameters,
+            weights: Weights,
+            sample_rate: float,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            D = np.array(D, dtype=float)
+            m = D.shape[0]
+            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
+                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
+            sample_rate = float(sample_rate)
+            if not (np.isfinite(sample_rate) and sample_rate > 0):
+                raise ValueError(f"sample_rate: must be positive and finite, got {sample_rate}")
+            self._args = (D, controller, weights, sample_rate)
+            self._c = ControllerMatrices.from_parameters(D, controller, weights)
+            self._h = 1.0 / sample_rate
+            self._layout = discrete_controller_layout(m)
+            self._y = self.DeclareVectorInputPort("output", m)
+            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            group = self.DeclareDiscreteState(self._layout.size)
+            ticket = {self.xd_ticket()}
+            for label in ("control", "w_hat", "tracking_error"):
+                cut = self._layout.slice(label)
+                self.DeclareVectorOutputPort(
+                    label,
+                    m,
+                    lambda context, output, cut=cut: output.SetFromVector(
+                        context.get_discrete_state(group).get_value()[cut]
+                    ),
+                    ticket,
+                )
+            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+            self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._sample)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def sample_period(self) -> float:
+            return self._h
+
+        @property
+        def state_layout(self) -> StateLayout:
+            return self._layout
+
+        def get_output_input_port(self):
+            return self._y
+
+        def get_reference_output_input_port(self):
+            return self._y_m
+
+        def get_control_output_port(self):
+            return self.GetOutputPort("control")
+
+        def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance):
+            u, w_hat, e, de, dsgn = robust_controller(
+                self._c, y, y_m, integral_e, integral_sgn, e0
+            )
+            view = self._layout.view(z)
+            view.control[:] = u
+            view.w_hat[:] = w_hat
+            view.tracking_error[:] = e
+            view.initial_error[:] = e0
+            if advance:  # forward Euler over [t_k, t_k + h)
+                view.integral_e[:] = integral_e + self._h * de
+                view.integral_sgn_e[:] = integral_sgn + self._h * dsgn
+            else:
+                view.integral_e[:] = integral_e
+                view.integral_sgn_e[:] = integral_sgn
+            discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
+
+        def _initialize(self, context, discrete_state):
+            """e(0) = y(0) - y_m(0), zero integrals, u(0) of eq. (23)."""
+            y, y_m = self._y.Eval(context), self._y_m.Eval(context)
+            z = context.get_discrete_state_vector().CopyToVector()
+            zero = 0.0 * (y - y_m)
+            self._write(z, y - y_m, zero, zero, y, y_m, discrete_state, advance=False)
+            return EventStatus.Succeeded()
+
+        def _sample(self, context, discrete_state):
+            z = context.get_discrete_state_vector().CopyToVector()
+            view = self._layout.view(z.copy())
+            self._write(
+                z,
+                view.initial_error,
+                view.integral_e,
+                view.integral_sgn_e,
+                self._y.Eval(context),
+                self._y_m.Eval(context),
+                discrete_state,
+                advance=True,
+            )
+            return EventStatus.Succeeded()
+
+    return Impl
+
+
+DiscreteRobustController = DiscreteRobustController_[None]

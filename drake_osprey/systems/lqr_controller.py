@@ -1,0 +1,144 @@
+"""The model-based baseline: an LQR tracking controller with integral action.
+
+Designed on the nominal linear model (A, B of eq. 1; f(x) and the gust are disturbances
+to it, as to the robust controller) augmented with the integral of the tracking error,
+
+    d/dt [x; z] = [A 0; C 0] [x; z] + [B; 0] u,   z = int (y - y_m) dt,
+
+by Drake's ``LinearQuadraticRegulator`` with Q = blkdiag(state_weight I, integral_weight I)
+and R = input_weight I (:class:`~drake_osprey.scenario.imperfections.LqrWeights`). States
+that A does not feed back and C does not read (zero columns of both: pitch angle and bank
+angle of the Osprey) are left out of the design and get zero gain: with them, the
+augmented pair is not stabilizable (z_q - theta has derivative -q_m, whatever u does).
+u = -K_x x - K_z z. It reads the plant state x (the loop's ``state`` output); the robust
+controllers stay output feedback.
+
+Ports: inputs ``output`` (y), ``reference_output`` (y_m), ``state`` (x) [, ``initial_error``,
+accepted and unused, so the block has the robust controller's ports]; outputs ``control``
+(u), ``w_hat`` (zeros: no estimator) and ``tracking_error`` (e). Continuous state:
+:func:`lqr_layout`, [int e].
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.systems.controllers import LinearQuadraticRegulator
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector
+from drake_osprey.scenario import AircraftModel
+from drake_osprey.scenario.imperfections import LqrWeights
+from drake_osprey.systems.layout import StateLayout
+
+__all__ = ["LqrController", "LqrController_", "LqrDesign", "lqr_design", "lqr_layout"]
+
+
+def lqr_layout(m: int) -> StateLayout:
+    return StateLayout("lqr controller state", (("integral_e", m),))
+
+
+class LqrDesign(NamedTuple):
+    """K_x (m x n, zero columns for the states left out), K_z (m x m), and the design
+    problem (A_aug, B_aug, Q, R) on the kept states, its ARE solution S, the kept indices."""
+
+    K_x: np.ndarray
+    K_z: np.ndarray
+    A_aug: np.ndarray
+    B_aug: np.ndarray
+    Q: np.ndarray
+    R: np.ndarray
+    S: np.ndarray
+    kept: tuple[int, ...]
+
+
+def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
+    """The LQR gain of the module docstring, from Drake's ``LinearQuadraticRegulator``."""
+    A, B, C = model.A_matrix, model.B_matrix, model.C_matrix
+    n, m = model.n, model.m
+    kept = tuple(j for j in range(n) if np.any(A[:, j] != 0) or np.any(C[:, j] != 0))
+    k = len(kept)
+    Ak, Bk, Ck = A[np.ix_(kept, kept)], B[list(kept), :], C[:, list(kept)]
+    A_aug = np.block([[Ak, np.zeros((k, m))], [Ck, np.zeros((m, m))]])
+    B_aug = np.vstack([Bk, np.zeros((m, m))])
+    Q = np.diag([weights.state_weight] * k + [weights.integral_weight] * m)
+    R = weights.input_weight * np.eye(m)
+    K, S = LinearQuadraticRegulator(A_aug, B_aug, Q, R)
+    K_x = np.zeros((m, n))
+    K_x[:, list(kept)] = K[:, :k]
+    return LqrDesign(K_x, K[:, k:], A_aug, B_aug, Q, R, S, kept)
+
+
+@TemplateSystem.define("LqrController_")
+def LqrController_(T):
+    class Impl(LeafSystem_[T]):
+        """u = -K_x x - K_z int e (module docstring)."""
+
+        def _construct(self, K_x, K_z, initial_error_input: bool = False, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            K_x, K_z = np.array(K_x, dtype=float), np.array(K_z, dtype=float)
+            m, n = K_x.shape
+            if K_z.shape != (m, m):
+                raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
+            self._args = (K_x, K_z, bool(initial_error_input))
+            self._K_x, self._K_z = K_x, K_z
+            self._layout = lqr_layout(m)
+            self._y = self.DeclareVectorInputPort("output", m)
+            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            self._x = self.DeclareVectorInputPort("state", n)
+            self._e0 = (
+                self.DeclareVectorInputPort("initial_error", m) if initial_error_input else None
+            )
+            self.DeclareContinuousState(m)
+            self.DeclareVectorOutputPort(
+                "control", m, self._calc_u, {self.xc_ticket(), self._x.ticket()}
+            )
+            self.DeclareVectorOutputPort(
+                "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
+            )
+            self.DeclareVectorOutputPort(
+                "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def state_layout(self) -> StateLayout:
+            return self._layout
+
+        def get_state_input_port(self):
+            return self._x
+
+        def get_output_input_port(self):
+            return self._y
+
+        def get_reference_output_input_port(self):
+            return self._y_m
+
+        def get_control_output_port(self):
+            return self.GetOutputPort("control")
+
+        def get_initial_error_input_port(self):
+            if self._e0 is None:
+                raise RuntimeError("initial_error: this controller has no such input")
+            return self._e0
+
+        def _calc_u(self, context, output):
+            z = context.get_continuous_state_vector().CopyToVector()
+            x = self._x.Eval(context)
+            output.SetFromVector(as_vector(-(self._K_x @ x) - self._K_z @ z))
+
+        def _calc_e(self, context, output):
+            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            e = self._y.Eval(context) - self._y_m.Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(as_vector(e))
+
+    return Impl
+
+
+LqrController = LqrController_[None]

@@ -1,0 +1,57 @@
+"""A first-order Pade approximation of a transport delay T, per channel, as a LeafSystem.
+
+G(s) = (1 - s T / 2) / (1 + s T / 2): x' = -(2 / T) x + u, y = (4 / T) x - u, with
+x(0) = (T / 2) u_before, the steady state of a signal that was u_before before t = 0.
+Ports: input ``signal`` (m), output ``delayed`` (m). For the continuous-time controller;
+a discrete-time loop uses Drake's ``DiscreteTimeDelay`` (whole samples) instead.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import as_vector
+
+__all__ = ["PadeDelay", "PadeDelay_"]
+
+
+@TemplateSystem.define("PadeDelay_")
+def PadeDelay_(T):
+    class Impl(LeafSystem_[T]):
+        """(1 - s T/2) / (1 + s T/2) on every channel."""
+
+        def _construct(self, delay: float, initial_value, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            delay = float(delay)
+            if not (math.isfinite(delay) and delay > 0):
+                raise ValueError(f"delay: must be positive and finite, got {delay}")
+            before = np.array(initial_value, dtype=float).reshape(-1)
+            m = before.size
+            self._args = (delay, tuple(before))
+            self._T = delay
+            self._u = self.DeclareVectorInputPort("signal", m)
+            self.DeclareContinuousState(BasicVector_[T](as_vector(0.5 * delay * before)))
+            self.DeclareVectorOutputPort(
+                "delayed", m, self._calc, {self.xc_ticket(), self.all_input_ports_ticket()}
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        def _calc(self, context, output):
+            x = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(as_vector((4.0 / self._T) * x - self._u.Eval(context)))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            u = self._u.Eval(context)
+            derivatives.get_mutable_vector().SetFromVector(as_vector(-(2.0 / self._T) * x + u))
+
+    return Impl
+
+
+PadeDelay = PadeDelay_[None]
