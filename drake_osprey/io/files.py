@@ -124,6 +124,17 @@ def format_summary(summary: dict) -> str:
         f"{summary['steps']} steps, {summary['derivative_evaluations']} derivative evaluations",
         f"simulation wall time: {summary['wall_time_s']:.3f} s ({summary['backend']} backend)",
     ]
+    steps = summary.get("step_response") or []
+    if steps:  # issue 11: per step segment of the reference
+        lines.append(
+            f"{'step segment':<24}  {'rise time s':>11}  {'overshoot %':>11}  {'settling 2% s':>13}"
+        )
+        for entry in steps:
+            label = f"{entry['output']} {entry['start']:g}-{entry['end']:g} s"
+            lines.append(
+                f"{label:<24}  {_fmt(entry['rise_time'], '>11.4g')}  "
+                f"{_fmt(entry['overshoot'], '>11.4g')}  {_fmt(entry['settling_time'], '>13.4g')}"
+            )
     if summary.get("failed"):
         lines.append(f"FAILED: {summary['failure']}")
     return "\n".join(lines)

@@ -146,7 +146,15 @@ class SimulationResult:
             },
             "steps": self.steps,
             "derivative_evaluations": self.derivative_evaluations,
+            "step_response": self.step_metrics(),
         }
+
+    def step_metrics(self) -> list[dict]:
+        """Rise time, overshoot, 2% settling time per step segment of the reference
+        (:func:`drake_osprey.step_metrics.step_metrics`)."""
+        from drake_osprey.step_metrics import step_metrics
+
+        return step_metrics(self)
 
 
 class SimulationError(RuntimeError):
