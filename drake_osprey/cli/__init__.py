@@ -20,7 +20,7 @@ import sys
 __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in --help order; each has add(subparsers)
-COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd")
+COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd", "robustness")
 
 
 def build_parser() -> argparse.ArgumentParser:

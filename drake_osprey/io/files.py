@@ -126,9 +126,8 @@ def format_summary(summary: dict) -> str:
     ]
     steps = summary.get("step_response") or []
     if steps:  # issue 11: per step segment of the reference
-        lines.append(
-            f"{'step segment':<24}  {'rise time s':>11}  {'overshoot %':>11}  {'settling 2% s':>13}"
-        )
+        header = f"{'step segment':<24}  {'rise time s':>11}  {'overshoot %':>11}"
+        lines.append(f"{header}  {'settling 2% s':>13}")
         for entry in steps:
             label = f"{entry['output']} {entry['start']:g}-{entry['end']:g} s"
             lines.append(

@@ -1,0 +1,58 @@
+"""The robustness study's choices, as frozen dataclasses with the defaults of the README."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["FULL", "QUICK", "IMPERFECTIONS", "RobustnessParameters", "Specification"]
+
+#: imperfection -> (good end, bad end, log scale, unit, what the magnitude is)
+IMPERFECTIONS = {
+    "sample_rate": (5000.0, 200.0, True, "Hz", "controller.sample_rate (discrete controller)"),
+    "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (Pade, continuous)"),
+    "noise": (1e-6, 1e-2, True, "output units", "imperfections.noise_std, every output"),
+    "saturation": (2.0, 0.01, True, "x (1, 100, 1, 14)", "imperfections.saturation"),
+    "rate_limit": (10.0, 0.01, True, "x (10, 1000, 10, 140) /s", "imperfections.rate_limit"),
+    "actuator_lag": (2e-3, 0.1, True, "s", "imperfections.actuator_time_constant"),
+    "parameter_uncertainty": (0.0, 0.9, False, "p", "imperfections.parameter_uncertainty"),
+    "gust_factor": (1.0, 100.0, True, "x U_ds", "imperfections.gust_factor"),
+}
+SATURATION_BASE = (1.0, 100.0, 1.0, 14.0)
+RATE_BASE = (10.0, 1000.0, 10.0, 140.0)
+
+
+@dataclass(frozen=True)
+class Specification:
+    """The tracking specification: every run finishes, max |e_i| over the last ``window``
+    s <= ``max_error``, RMS_i <= ``rms_factor`` x the nominal RMS_i (same controller, same
+    x(0), no imperfection)."""
+
+    window: float = 5.0
+    max_error: float = 1e-3
+    rms_factor: float = 1.5
+
+
+@dataclass(frozen=True)
+class RobustnessParameters:
+    """What ``drake-osprey robustness`` sweeps and how finely."""
+
+    controllers: tuple[str, ...] = ("robust_optimal", "robust", "lqr")
+    imperfections: tuple[str, ...] = tuple(IMPERFECTIONS)
+    draws: int = 20  # Monte Carlo x(0) per point; the spec must hold for all
+    initial_state_spread: float = 0.1  # x(0) = paper x(0) + uniform(-spread, spread)
+    iterations: int = 6  # bisection levels after the two ends
+    final_time: float = 20.0
+    noise_rate: float = 1000.0  # Hz
+    seed: int = 0
+    specification: Specification = Specification()
+
+
+FULL = RobustnessParameters()
+QUICK = RobustnessParameters(
+    controllers=("robust_optimal", "lqr"),
+    imperfections=("input_delay", "noise", "parameter_uncertainty", "gust_factor"),
+    draws=2,
+    iterations=2,
+    final_time=10.0,
+    noise_rate=100.0,
+)

@@ -1,0 +1,323 @@
+"""`drake-osprey robustness`: where the specification stops holding, per imperfection and
+controller, found by bisection (:mod:`.search`) with a seeded Monte Carlo over x(0) at
+every point, on the study runner (parallel, resumable, failures recorded)."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import importlib.resources
+import io
+import string
+from pathlib import Path
+
+import numpy as np
+
+from drake_osprey.io.files import atomic_write
+from drake_osprey.scenario import Scenario, paper_scenario
+from drake_osprey.studies.robustness.parameters import (
+    IMPERFECTIONS,
+    RATE_BASE,
+    SATURATION_BASE,
+    RobustnessParameters,
+)
+from drake_osprey.studies.robustness.search import Sweep, find_boundaries
+from drake_osprey.studies.runner import Variation, run_rng, run_study
+
+__all__ = ["robustness_metrics", "run_robustness", "check_parameters"]
+
+#: (controller, imperfection) pairs not swept, and why
+NOT_APPLICABLE = {
+    ("lqr", "sample_rate"): "the discrete-time controller is the robust one only",
+}
+
+
+def robustness_metrics(result) -> dict:
+    """What a worker returns: RMS_i and max |e_i| over the steady-state window (e the
+    true y - y_m), and whether the parameter draw changed Lemma 1's D."""
+    return {
+        "rms": list(result.rms_error().values()),
+        "max_tail": list(result.max_steady_state_error().values()),
+        "sign_pattern_changed": bool(
+            result.extras.get("imperfections", {}).get("sign_pattern_changed", False)
+        ),
+    }
+
+
+robustness_metrics.version = 1
+
+
+def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
+    """One-line ValueErrors for bad study parameters."""
+    for c in p.controllers:
+        if c not in ("robust_optimal", "robust", "lqr"):
+            raise ValueError(f"robustness.controllers: unknown controller {c!r}")
+    for i in p.imperfections:
+        if i not in IMPERFECTIONS:
+            raise ValueError(
+                f"robustness.imperfections: unknown {i!r}; known: {', '.join(IMPERFECTIONS)}"
+            )
+    if not (isinstance(p.draws, int) and p.draws >= 1):
+        raise ValueError(f"robustness.draws: must be a positive integer, got {p.draws!r}")
+    if not (isinstance(p.iterations, int) and p.iterations >= 0):
+        raise ValueError(f"robustness.iterations: must be >= 0, got {p.iterations!r}")
+    if not p.initial_state_spread >= 0:
+        raise ValueError("robustness.initial_state_spread: must be >= 0")
+    if not p.final_time > p.specification.window:
+        raise ValueError("robustness.final_time: must exceed specification.window")
+    return p
+
+
+def _base(p: RobustnessParameters) -> Scenario:
+    s = paper_scenario()
+    metrics = dataclasses.replace(s.metrics, steady_state_window=p.specification.window)
+    return s.replace(final_time=p.final_time, metrics=metrics)
+
+
+def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float, ...]]:
+    x0 = base.initial_state_vector
+    return [
+        tuple((x0 + run_rng(p.seed, k).uniform(-1, 1, x0.size) * p.initial_state_spread).tolist())
+        for k in range(p.draws)
+    ]
+
+
+def _scenario(base, controller, imperfection, value, x0, draw, p) -> Scenario:
+    c = dataclasses.replace(base.controller, kind=controller)
+    imp = base.imperfections
+    if imperfection == "sample_rate":
+        c = dataclasses.replace(c, sample_rate=float(value))
+    elif imperfection == "input_delay":
+        imp = dataclasses.replace(imp, input_delay=float(value))
+    elif imperfection == "noise":
+        imp = dataclasses.replace(
+            imp, noise_std=(float(value),) * 4, noise_rate=p.noise_rate, noise_seed=draw
+        )
+    elif imperfection == "saturation":
+        imp = dataclasses.replace(imp, saturation=tuple(value * v for v in SATURATION_BASE))
+    elif imperfection == "rate_limit":
+        imp = dataclasses.replace(imp, rate_limit=tuple(value * v for v in RATE_BASE))
+    elif imperfection == "actuator_lag":
+        imp = dataclasses.replace(imp, actuator_time_constant=float(value))
+    elif imperfection == "parameter_uncertainty":
+        imp = dataclasses.replace(imp, parameter_uncertainty=float(value), parameter_seed=draw)
+    elif imperfection == "gust_factor":
+        imp = dataclasses.replace(imp, gust_factor=float(value))
+    return base.replace(controller=c, imperfections=imp, initial_state=x0)
+
+
+def _passes(record, nominal, spec) -> bool:
+    if not record.ok:
+        return False
+    m = record.metrics
+    tail_ok = all(v is not None and v <= spec.max_error for v in m["max_tail"])
+    rms_ok = all(
+        v is not None and v <= spec.rms_factor * n
+        for v, n in zip(m["rms"], nominal.metrics["rms"])
+    )
+    return tail_ok and rms_ok
+
+
+def run_robustness(
+    out_dir,
+    parameters: RobustnessParameters,
+    *,
+    executor=None,
+    max_workers=None,
+    progress=None,
+    figures: bool = True,
+) -> dict:
+    """Runs the study into ``out_dir`` (runs/ holds one record per run, reused on resume)
+    and writes envelope.csv, envelope.md, report.md and curves.png. Returns the rows."""
+    p = check_parameters(parameters)
+    out = Path(out_dir)
+    runs_dir = out / "runs"
+    base = _base(p)
+    states = _initial_states(base, p)
+    records: list = []
+
+    def study(variations, label):
+        result = run_study(
+            variations,
+            runs_dir,
+            executor=executor,
+            max_workers=max_workers,
+            metrics=robustness_metrics,
+            progress=progress,
+            label=label,
+        )
+        records.extend(result.records)
+        return {r.name: r for r in result.records}
+
+    nominal = study(
+        [
+            Variation(f"nominal__{c}__d{k}", _scenario(base, c, None, 0, x0, k, p))
+            for c in p.controllers
+            for k, x0 in enumerate(states)
+        ],
+        "nominal",
+    )
+    sweeps = []
+    for c in p.controllers:
+        for name in p.imperfections:
+            if (c, name) in NOT_APPLICABLE:
+                continue
+            good, bad, log, _, _ = IMPERFECTIONS[name]
+            sweeps.append(Sweep((c, name), good, bad, log))
+    point_runs: dict = {}
+    level = [0]
+
+    def evaluate(points):
+        level[0] += 1
+        variations, index = [], []
+        for sweep, value in points:
+            c, name = sweep.key
+            names = []
+            for k, x0 in enumerate(states):
+                run = f"{c}__{name}__{value:.9g}__d{k}"
+                names.append(run)
+                variations.append(Variation(run, _scenario(base, c, name, value, x0, k, p)))
+            index.append(names)
+        done = study(variations, f"level {level[0]}")
+        flags = []
+        for (sweep, value), names in zip(points, index):
+            c = sweep.key[0]
+            oks = [
+                _passes(done[n], nominal[f"nominal__{c}__d{k}"], p.specification)
+                for k, n in enumerate(names)
+            ]
+            point_runs[(sweep.key, value)] = [done[n] for n in names]
+            flags.append(all(oks))
+        return flags
+
+    boundaries = find_boundaries(sweeps, evaluate, p.iterations)
+    rows = []
+    for b in boundaries:
+        c, name = b.sweep.key
+        runs = sum(len(point_runs[(b.sweep.key, v)]) for v in b.evaluated)
+        flips = sum(
+            r.ok and r.metrics.get("sign_pattern_changed", False)
+            for v in b.evaluated
+            for r in point_runs[(b.sweep.key, v)]
+        )
+        rows.append(
+            {
+                "controller": c,
+                "imperfection": name,
+                "unit": IMPERFECTIONS[name][3],
+                "status": b.status,
+                "boundary": b.boundary,
+                "passing": b.passing,
+                "failing": b.failing,
+                "runs": runs,
+                "sign_pattern_changes": flips,
+                "evaluated": dict(sorted(b.evaluated.items())),
+            }
+        )
+    nominal_ok = all(r.ok for r in nominal.values())
+    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures)
+    return {"rows": rows, "records": records}
+
+
+def _g(value) -> str:
+    return "n/a" if value is None else f"{value:.4g}"
+
+
+def _write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda f: f.write(text.encode()))
+
+
+def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
+    fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
+              "failing", "runs", "sign_pattern_changes"]  # fmt: skip
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in row.items()})
+    _write_text(out / "envelope.csv", buffer.getvalue())
+    lines = [
+        "| controller | imperfection | boundary | bracket [passes, fails] | unit | runs |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['controller']} | {r['imperfection']} | {_g(r['boundary'])} "
+            f"({r['status']}) | [{_g(r['passing'])}, {_g(r['failing'])}] | {r['unit']} "
+            f"| {r['runs']} |"
+        )
+    table = "\n".join(lines) + "\n"
+    _write_text(out / "envelope.md", table)
+    sentences = []
+    verbs = {
+        "sample_rate": "minimum sample rate",
+        "input_delay": "maximum input delay",
+        "noise": "maximum sensor noise standard deviation",
+        "parameter_uncertainty": "maximum parametric uncertainty p",
+        "actuator_lag": "maximum actuator time constant",
+        "saturation": "smallest saturation scale",
+        "rate_limit": "smallest rate-limit scale",
+        "gust_factor": "largest gust factor",
+    }
+    for r in rows:
+        what = verbs[r["imperfection"]]
+        if r["status"] == "bracketed":
+            sentences.append(
+                f"- {r['controller']}: {what} the specification survives is "
+                f"{_g(r['passing'])} {r['unit']} (it fails at {_g(r['failing'])}; "
+                f"{r['runs']} runs)."
+            )
+        elif r["status"] == "holds everywhere":
+            sentences.append(
+                f"- {r['controller']}: the specification holds over the whole range swept "
+                f"for the {what} (up to {_g(r['passing'])} {r['unit']}; {r['runs']} runs)."
+            )
+        else:
+            sentences.append(
+                f"- {r['controller']}: the specification fails already at the mildest "
+                f"{r['imperfection']} swept, {_g(r['sweep_good']) if 'sweep_good' in r else ''}"
+                f" ({r['runs']} runs)."
+            )
+        if r["sign_pattern_changes"]:
+            sentences.append(
+                f"  {r['sign_pattern_changes']} parameter draws changed Lemma 1's D: the "
+                f"theory does not cover them."
+            )
+    skipped = [
+        f"- {c} x {i}: {why}" for (c, i), why in NOT_APPLICABLE.items()
+        if c in p.controllers and i in p.imperfections
+    ]  # fmt: skip
+    template = string.Template(
+        importlib.resources.files("drake_osprey.studies.robustness")
+        .joinpath("templates/report.md")
+        .read_text(encoding="utf-8")
+    )
+    spec = p.specification
+    report = template.substitute(
+        draws=p.draws,
+        spread=f"{p.initial_state_spread:g}",
+        iterations=p.iterations,
+        final_time=f"{p.final_time:g}",
+        window=f"{spec.window:g}",
+        max_error=f"{spec.max_error:g}",
+        rms_factor=f"{spec.rms_factor:g}",
+        total_runs=total_runs,
+        nominal="holds" if nominal_ok else "does NOT hold (see runs/)",
+        table=table,
+        sentences="\n".join(sentences),
+        skipped="\n".join(skipped) or "- none",
+    )
+    _write_text(out / "report.md", report)
+    if figures:
+        from drake_osprey.studies.robustness.figures import curves_figure
+
+        figure = curves_figure(rows, point_runs)
+        figure.savefig(out / "curves.png", dpi=90)
+
+
+def worst_tail(runs) -> float:
+    """max over runs and outputs of max |e_i| over the window (inf for a failed run)."""
+    values = [
+        max(v for v in r.metrics["max_tail"] if v is not None) if r.ok else np.inf for r in runs
+    ]
+    return float(max(values))

@@ -1,0 +1,42 @@
+"""`drake-osprey robustness` end to end on a tiny sweep, resumption, bad values."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+
+from drake_osprey.cli import main
+from drake_osprey.studies.robustness import QUICK, run_robustness
+
+TINY = dataclasses.replace(
+    QUICK, controllers=("robust_optimal",), imperfections=("gust_factor",), draws=2,
+    iterations=1, final_time=6.0,
+)  # fmt: skip
+
+
+def _rows(path):
+    with open(path / "envelope.csv", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def test_envelope_end_to_end_and_resume(tmp_path):
+    first = run_robustness(tmp_path, TINY, max_workers=2, figures=True)
+    rows = _rows(tmp_path)
+    assert [r["imperfection"] for r in rows] == ["gust_factor"]
+    assert int(rows[0]["runs"]) == 2 * len(first["rows"][0]["evaluated"])  # two draws each point
+    for name in ("envelope.md", "report.md", "curves.png"):
+        assert (tmp_path / name).stat().st_size > 0
+    assert "robust_optimal" in (tmp_path / "report.md").read_text()
+    # interrupted sweep: drop one record, rerun: only it runs again, same envelope
+    victim = next((tmp_path / "runs").glob("robust_optimal__gust_factor__*__d1.json"))
+    victim.unlink()
+    again = run_robustness(tmp_path, TINY, max_workers=1, figures=False)
+    assert _rows(tmp_path) == rows
+    assert again["rows"][0]["passing"] == first["rows"][0]["passing"]
+    assert sum(not r.resumed for r in again["records"]) == 1
+
+
+def test_bad_values_exit_2(tmp_path, capsys):
+    assert main(["robustness", "--out", str(tmp_path), "--draws", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: robustness.draws: ") and "\n" not in err
