@@ -10,7 +10,7 @@ from drake_osprey.studies.robustness import QUICK, run_robustness
 
 TINY = dataclasses.replace(
     QUICK, controllers=("robust_optimal",), imperfections=("gust_factor",), draws=2,
-    iterations=1, final_time=6.0,
+    iterations=1, final_time=16.0,
 )  # fmt: skip
 
 

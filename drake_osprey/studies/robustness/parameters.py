@@ -53,6 +53,6 @@ QUICK = RobustnessParameters(
     imperfections=("input_delay", "noise", "parameter_uncertainty", "gust_factor"),
     draws=2,
     iterations=2,
-    final_time=10.0,
+    final_time=16.0,
     noise_rate=100.0,
 )
