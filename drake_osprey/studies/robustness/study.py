@@ -210,6 +210,7 @@ def run_robustness(
                 "passing": b.passing,
                 "failing": b.failing,
                 "runs": runs,
+                "good_end": b.sweep.good,
                 "sign_pattern_changes": flips,
                 "evaluated": dict(sorted(b.evaluated.items())),
             }
@@ -275,8 +276,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
         else:
             sentences.append(
                 f"- {r['controller']}: the specification fails already at the mildest "
-                f"{r['imperfection']} swept, {_g(r['sweep_good']) if 'sweep_good' in r else ''}"
-                f" ({r['runs']} runs)."
+                f"{r['imperfection']} swept, {_g(r['good_end'])} {r['unit']} ({r['runs']} runs)."
             )
         if r["sign_pattern_changes"]:
             sentences.append(
