@@ -314,19 +314,22 @@ def add_python_blocks(
     name=lambda s: s,
     initial_state_input=False,
     initial_error_input=False,
+    design: Scenario | None = None,
 ):
     """The Python LeafSystems of the loop, wired in ``builder`` except the open
     connections. Returns (blocks, outputs, inputs, seen): each open connection gets a
     ``PassThrough`` whose input is the one port standing for all its consumers; ``seen``
-    maps each connection to the output port its consumers read."""
+    maps each connection to the output port its consumers read. ``design``: the scenario
+    the controllers are designed on (D of Lemma 1, the LQR model); default ``scenario``."""
     model = scenario.model
     n = model.n
-    factors = scenario.lemma1
+    factors = scenario.lemma1  # the true plant's, for the analytic (full-knowledge) controller
+    design = scenario if design is None else design
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
         "controller": RobustOptimalController(
-            factors.D, scenario.controller, scenario.weights, initial_error_input
+            design.lemma1.D, scenario.controller, scenario.weights, initial_error_input
         ),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
@@ -340,8 +343,8 @@ def add_python_blocks(
     if scenario.controller.kind == "lqr":  # the model-based baseline (issue 11)
         from drake_osprey.systems.lqr_controller import LqrController, lqr_design
 
-        design = lqr_design(model, scenario.lqr)
-        blocks["controller"] = LqrController(design.K_x, design.K_z, initial_error_input)
+        gains = lqr_design(design.model, scenario.lqr)
+        blocks["controller"] = LqrController(gains.K_x, gains.K_z, initial_error_input)
     blocks = {key: builder.AddNamedSystem(name(key), system) for key, system in blocks.items()}
     if scenario.controller.kind == "lqr":
         builder.Connect(
@@ -400,6 +403,7 @@ def add_closed_loop(
     backend: str = DEFAULT_BACKEND,
     connect: Mapping[str, bool] | None = None,
     initial_state_distribution: InitialStateDistribution | None = None,
+    design: Scenario | None = None,
     prefix: str = "",
 ) -> ClosedLoop:
     """Adds the closed loop of eq. (1)-(4), (23)-(24), (51)-(53) to ``builder``.
@@ -409,7 +413,9 @@ def add_closed_loop(
     the analytic controller (eq. 8, 9) reads x, x_m, u_m, d and drives the plant instead
     when ``scenario.controller.kind == "analytic"``. ``connect`` maps connection names
     (:data:`CONNECTIONS`) to False to leave them open. ``backend``: "fused" (default, one
-    C++ system) or "python" (the LeafSystems). Simulate with a plain ``Simulator`` after
+    C++ system) or "python" (the LeafSystems). ``design``: the scenario the controllers are
+    designed on (Lemma 1's D, the LQR model) when the plant differs from it (parametric
+    uncertainty); default ``scenario``. Simulate with a plain ``Simulator`` after
     :func:`~drake_osprey.loop.simulator.configure_simulator`.
     """
     check_backend(backend)
@@ -422,7 +428,7 @@ def add_closed_loop(
         from drake_osprey.loop.fused import add_fused_loop
 
         return add_fused_loop(
-            builder, scenario, connections, initial_state_distribution, prefix=prefix
+            builder, scenario, connections, initial_state_distribution, design, prefix=prefix
         )
 
     def name(base: str) -> str:
@@ -430,7 +436,7 @@ def add_closed_loop(
 
     random_x0 = initial_state_distribution is not None
     blocks, outputs, inputs, seen = add_python_blocks(
-        builder, scenario, connections, name, random_x0, random_x0
+        builder, scenario, connections, name, random_x0, random_x0, design
     )
     latch = e0_latch = None
     if random_x0:

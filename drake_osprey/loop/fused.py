@@ -95,10 +95,10 @@ def _state_layout(diagram, blocks) -> dict:
     return layout
 
 
-def _python_diagram(scenario: Scenario, connections: dict):
+def _python_diagram(scenario: Scenario, connections: dict, design=None):
     builder = DiagramBuilder()
     blocks, outputs, inputs, _ = add_python_blocks(
-        builder, scenario, connections, initial_error_input=True
+        builder, scenario, connections, initial_error_input=True, design=design
     )
     for signal, port in outputs.items():
         builder.ExportOutput(port, signal)
@@ -131,9 +131,9 @@ def _stateless(time, inputs, outputs, name):
     )
 
 
-def add_fused_loop(builder, scenario: Scenario, connections, distribution, prefix=""):
+def add_fused_loop(builder, scenario: Scenario, connections, distribution, design=None, prefix=""):
     """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`."""
-    python_diagram, blocks = _python_diagram(scenario, connections)
+    python_diagram, blocks = _python_diagram(scenario, connections, design)
     state_slices = _state_layout(python_diagram, blocks)
     model = scenario.model
     n, m = model.n, model.m

@@ -87,9 +87,9 @@ def perturbed_model(scenario: Scenario):
 
 
 def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
-    """The scenario the loop's plant runs (perturbed A, B; U_ds x gust_factor), with the
-    nominal Lemma 1 factors cached, so the controller keeps the nominal D; and a dict of
-    what was changed (``sign_pattern_changed``)."""
+    """The scenario the loop's plant runs (perturbed A, B; U_ds x gust_factor) and a dict
+    of what was changed (``sign_pattern_changed``). The controllers are designed on the
+    nominal ``scenario`` (``add_closed_loop(..., design=scenario)``)."""
     imperfections = scenario.imperfections
     model, changed = perturbed_model(scenario)
     gust = scenario.gust
@@ -104,10 +104,7 @@ def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
     info = {"sign_pattern_changed": bool(changed), "gust_factor": factor}
     if model is scenario.model and gust is scenario.gust:
         return scenario, info
-    nominal = scenario.lemma1
-    new = dataclasses.replace(scenario, model=model, gust=gust)
-    object.__setattr__(new, "_lemma1", nominal)  # the controller knows the nominal model
-    return new, info
+    return dataclasses.replace(scenario, model=model, gust=gust), info
 
 
 @dataclass
@@ -166,6 +163,7 @@ def add_imperfect_loop(
         backend=backend,
         connect=connect,
         initial_state_distribution=initial_state_distribution,
+        design=scenario,  # the controllers know the nominal model only
         prefix=prefix,
     )
     imp = scenario.imperfections
