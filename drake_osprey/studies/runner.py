@@ -18,7 +18,8 @@
   ``out_dir/<name>.json``; a run that fails (diverges, raises) is recorded with its error
   and the others are kept; calling :func:`run_study` again on the same folder skips every
   run whose file holds a successful result for the same variation hash (resume);
-- a progress bar on stderr for batches of several runs, only when stderr is a terminal.
+- progress on stderr (:class:`~drake_osprey.studies.progress.ProgressBar`): a tqdm bar on a
+  terminal, one line per finished run otherwise, nothing with ``progress=False``.
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ import hashlib
 import json
 import multiprocessing
 import os
-import sys
 import threading
 import time
 import traceback
@@ -42,6 +42,7 @@ import numpy as np
 from drake_osprey.io.files import atomic_write
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
+from drake_osprey.studies.progress import ProgressBar
 
 __all__ = [
     "FORMAT_VERSION",
@@ -200,39 +201,6 @@ def _plain(value):
     return value
 
 
-class ProgressBar:
-    """A one-line progress bar on ``stream`` (stderr); silent unless it is a terminal."""
-
-    def __init__(self, total: int, label: str = "runs", stream=None, enabled: bool | None = None):
-        self.total = total
-        self.label = label
-        self.stream = sys.stderr if stream is None else stream
-        if enabled is None:
-            isatty = getattr(self.stream, "isatty", None)
-            enabled = bool(isatty and isatty()) and total > 1
-        self.enabled = enabled
-        self.done = 0
-        self.failed = 0
-        self.start = time.perf_counter()
-
-    def update(self, ok: bool = True) -> None:
-        self.done += 1
-        self.failed += 0 if ok else 1
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * self.done / max(self.total, 1))
-        elapsed = time.perf_counter() - self.start
-        failed = f", {self.failed} failed" if self.failed else ""
-        self.stream.write(
-            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-            f"{self.done}/{self.total}{failed} {elapsed:6.1f} s"
-        )
-        if self.done >= self.total:
-            self.stream.write("\n")
-        self.stream.flush()
-
-
 @dataclass
 class StudyResult:
     """The records of a study, in the order of its variations."""
@@ -349,7 +317,7 @@ def run_study(
     attribute, not its code, enter the hash: bump ``version`` when it changes).
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
     successful records found there for the same variation hash are reused instead of
-    re-run. ``progress``: None shows the bar only when stderr is a terminal.
+    re-run. ``progress``: None picks a bar (terminal) or lines; False shows nothing.
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
@@ -381,7 +349,7 @@ def run_study(
         record = RunRecord(**record_data)
         records[record.name] = record
         _save(out, record)
-        bar.update(record.ok)
+        bar.update(record.ok, record.name)
 
     own_executor = None
     workers = 1
