@@ -46,6 +46,7 @@ __all__ = [
     "BenchmarkReport",
     "Summary",
     "add_arguments",
+    "check_targets",
     "format_report",
     "machine_info",
     "main",
@@ -161,6 +162,44 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     }
 
 
+def check_targets(report: BenchmarkReport) -> dict[str, bool]:
+    """Target name -> met, for the targets the report holds (those format_report prints).
+
+    Default run at least 10x faster than python-control by median wall time, with every RMS
+    error within 0.1% of python-control's; exact signum at accuracy 1e-4 within 3 s of median
+    wall time; cost per simulated second flat within FLATNESS_RTOL over the scaling times;
+    the study runner's 2-worker speedup at least 1.7x.
+    """
+    targets = {}
+    ours = report.ours
+    pc = report.summaries.get(PYTHON_CONTROL)
+    if pc is not None:
+        targets["speedup vs python-control >= 10x"] = pc.wall_s / ours.wall_s >= 10
+        diff = max(report.agreement(PYTHON_CONTROL).values())
+        targets["RMS within 0.1% of python-control"] = diff <= 1e-3
+    exact = report.summaries.get(EXACT)
+    if exact is not None:
+        targets["exact signum at accuracy 1e-4 <= 3 s"] = exact.wall_s <= 3.0
+    if len(report.scaling) > 1:
+        targets[f"cost per simulated second within {100 * FLATNESS_RTOL:g}%"] = (
+            report.scaling_flat()
+        )
+    study = report.study
+    if study is not None and study.get("available"):
+        targets["study runner speedup >= 1.7x"] = bool(study["target_met"])
+    return targets
+
+
+def check_exit_code(report: BenchmarkReport, check: bool, stream=None) -> int:
+    """0, or 1 (naming each on ``stream``) when ``check`` and a target is missed."""
+    if not check:
+        return 0
+    missed = [name for name, met in check_targets(report).items() if not met]
+    for name in missed:
+        print(f"FAIL: target not met: {name}", file=stream or sys.stderr)
+    return 1 if missed else 0
+
+
 # ---------------------------------------------------------------- command line
 
 
@@ -193,17 +232,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--skip-study", action="store_true", help="skip the study-runner scaling test"
     )
     parser.add_argument("--no-warmup", action="store_true", help="skip the untimed warm-up")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="exit with code 1 when a speed target is missed (always when a contender's "
+        "RMS errors disagree)",
+    )
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress messages (the report is printed)"
+    )
 
 
 def run(args, command: str | None = None) -> int:
-    """Runs the benchmark from parsed arguments. Exit 1 when a contender disagrees."""
+    """Runs the benchmark from parsed arguments. Exit 1 when a contender disagrees, or with
+    ``--check`` when a target is missed."""
     missing = [name for name in ("control", "scipy") if not _importable(name)]
     if missing:
-        print(
-            f"error: the benchmark needs {', '.join(missing)}: "
-            'pip install -e ".[bench]" (from the repository root)',
-            file=sys.stderr,
-        )
+        from drake_osprey.cli.common import install_hint
+
+        hint = install_hint("bench", ["control>=0.10", "scipy"])
+        print(f"error: the benchmark needs {', '.join(missing)}: {hint}", file=sys.stderr)
         return 2
     if args.repeats < 1:
         raise ValueError(f"--repeats: must be at least 1, got {args.repeats}")
@@ -213,7 +261,9 @@ def run(args, command: str | None = None) -> int:
         scaling_times=args.scaling_times,
         study=not args.skip_study,
         warmup=not args.no_warmup,
-        progress=lambda message: print(message, file=sys.stderr, flush=True),
+        progress=None
+        if getattr(args, "quiet", False)
+        else (lambda message: print(message, file=sys.stderr, flush=True)),
     )
     report.command = command or "python -m benchmarks"
     report.machine = machine_info()
@@ -229,7 +279,7 @@ def run(args, command: str | None = None) -> int:
         failing = [name for name in report.summaries if not report.agrees(name)]
         print(f"FAIL: RMS disagreement for {', '.join(failing)}", file=sys.stderr)
         return 1
-    return 0
+    return check_exit_code(report, getattr(args, "check", False))
 
 
 def _importable(name: str) -> bool:
@@ -241,7 +291,7 @@ def _importable(name: str) -> bool:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks",
-        description=__import__("drake_osprey.bench", fromlist=["__doc__"]).__doc__,
+        description=__import__("drake_osprey.cli.bench", fromlist=["DESCRIPTION"]).DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_arguments(parser)

@@ -4,8 +4,8 @@ Subcommands:
   simulate   run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
              summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
   scenario   print the effective scenario (same --scenario/--set) as YAML
-  diagram    write the closed loop's Graphviz source (and SVG when `dot` is installed)
-  bench      benchmark against python-control and SciPy (needs the `bench` extra)
+  diagram    write the closed loop's Graphviz source (and SVG when Graphviz's dot is installed)
+  bench      benchmark against python-control and SciPy (needs python-control and SciPy)
   reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
 
 Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
+from drake_osprey import __version__
 
 __all__ = ["main", "build_parser"]
 
@@ -29,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         importlib.import_module(f"drake_osprey.cli.{command}").add(sub)

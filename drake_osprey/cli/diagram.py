@@ -4,6 +4,14 @@ from __future__ import annotations
 
 import argparse
 
+DESCRIPTION = """\
+Write the closed loop's block diagram into --out: closed_loop.dot (Drake's
+Diagram.GetGraphvizString of the Python-block closed loop of the paper scenario, with
+system ids renumbered by creation order and edges sorted, so every run gives the same
+file) and closed_loop.svg rendered by Graphviz's dot. Without dot (apt-get install
+graphviz) it says so and writes only the .dot file.
+"""
+
 
 def add(sub) -> None:
     from drake_osprey.io import graphviz as diagrams
@@ -11,7 +19,7 @@ def add(sub) -> None:
     p = sub.add_parser(
         "diagram",
         help="write the closed loop's Graphviz source and SVG",
-        description=diagrams.__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="diagrams", help="output folder (default: diagrams)")

@@ -5,14 +5,27 @@ from __future__ import annotations
 import argparse
 import sys
 
+DESCRIPTION = """\
+Regenerate the paper's Figures 1-6 and Tables 1-4 (section 5) and write a report that puts
+the paper's numbers and ours side by side. Writes into --out:
+  paper_run/        Figures 1-6, trajectory.csv and summary.json of the paper scenario
+  tables/           table_*.md and .csv: the paper's value, ours, and their ratio
+  runs/             one JSON record per simulation of the study (resumed on a rerun)
+  report.md         figures, tables, every assumption, where and why the numbers differ
+Tables 1-2 come from Monte Carlo runs around the paper's x(0), Table 3 from the paper's
+five (Q, R) pairs, Table 4 from the robust and the robust optimal controller. Progress
+goes to stderr: a bar on a terminal, one line per finished run otherwise.
+
+Exit codes: 0 success, 1 a run of the study failed, 2 bad input.
+"""
+
 
 def add(sub) -> None:
-    from drake_osprey.studies import reproduce
 
     p = sub.add_parser(
         "reproduce",
         help="regenerate the paper's Figures 1-6 and Tables 1-4 and write report.md",
-        description=reproduce.__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
@@ -28,6 +41,9 @@ def add(sub) -> None:
     )
     p.add_argument("--fresh", action="store_true", help="re-run every run (no resume)")
     p.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress output (same as --no-progress)"
+    )
     p.add_argument(
         "--docs-copy",
         default=None,
@@ -54,7 +70,10 @@ def _run_reproduce(args) -> int:
         try:
             from distributed import Client
         except ImportError:
-            message = "--dask: needs the 'distributed' package (pip install '.[dask]')"
+            from drake_osprey.cli.common import install_hint
+
+            hint = install_hint("dask", ["distributed"])
+            message = f"--dask: needs the 'distributed' package ({hint})"
             raise ValueError(message) from None
         client = Client(args.dask)
         executor = client.get_executor()
@@ -65,7 +84,7 @@ def _run_reproduce(args) -> int:
             executor=executor,
             max_workers=args.workers,
             resume=not args.fresh,
-            progress=False if args.no_progress else None,
+            progress=False if args.no_progress or args.quiet else None,
         )
     finally:
         if client is not None:

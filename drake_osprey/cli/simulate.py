@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from drake_osprey.cli.common import (
@@ -12,15 +13,27 @@ from drake_osprey.cli.common import (
     write_html,
 )
 
+DESCRIPTION = """\
+Run one closed-loop simulation (default: the paper scenario) with Drake's error-controlled
+integrator and write into --out:
+  figure_1_velocity.png ... figure_6_control_input.png   Figures 1-6 of the paper
+  trajectory.csv   one row per integrator step (or per --sample-period), columns t, the
+                   outputs, *_ref, e_*, u_*, w_hat_*, w_*, u_star_*
+  summary.json     RMS and steady-state errors, J, integrator statistics, the scenario
+and print the summary as a table.
+
+Exit codes: 0 success, 1 the run failed (diverged or the integrator failed; files up to
+that time are still written), 2 bad input (one line: error: <parameter>: <what is wrong>).
+"""
+
 
 def add(sub) -> None:
-    from drake_osprey.loop import simulate as simulation
     from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
 
     p = sub.add_parser(
         "simulate",
         help="run the paper scenario and write figures, CSV and summary",
-        description=simulation.__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="out", help="output folder (default: out)")
@@ -51,6 +64,21 @@ def add(sub) -> None:
         help="integrator accuracy (default: the scenario's, 1e-5)",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--figure-style",
+        choices=("channels", "paper"),
+        default="channels",
+        help="channels: one panel per channel with its unit, switching times marked "
+        "(default); paper: every channel of a figure on one axis, as in the paper",
+    )
+    p.add_argument(
+        "--sample-period",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="write trajectory.csv on a uniform grid of this period, linearly interpolated "
+        "between integrator steps (default: one row per integrator step)",
+    )
     add_scenario_flags(p)
     add_html_flag(p)
     p.set_defaults(run=_run_simulate)
@@ -60,6 +88,12 @@ def _run_simulate(args) -> int:
     from drake_osprey.io.files import format_summary, write_run
     from drake_osprey.loop.simulate import SimulationError, simulate
 
+    if args.sample_period is not None and not (
+        math.isfinite(args.sample_period) and args.sample_period > 0
+    ):
+        raise ValueError(
+            f"--sample-period: must be a positive number of seconds, got {args.sample_period}"
+        )
     scenario = scenario_from_args(args)
     try:
         result = simulate(scenario, backend=args.backend)
@@ -67,7 +101,13 @@ def _run_simulate(args) -> int:
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
         result, code = err.result, 1
-    summary = write_run(result, args.out, figures=not args.no_figures)
+    summary = write_run(
+        result,
+        args.out,
+        figures=not args.no_figures,
+        sample_period=args.sample_period,
+        figure_style=args.figure_style,
+    )
     print(format_summary(summary))
     print(f"wrote {args.out}/")
     write_html(args, result)

@@ -80,8 +80,21 @@ def write_json(path: Path, payload) -> None:
     atomic_write(path, lambda f: f.write(text.encode()))
 
 
-def write_run(result, out_dir, *, figures: bool = True) -> dict:
-    """Writes figures, trajectory.csv and summary.json into ``out_dir``; returns the summary."""
+def write_run(
+    result,
+    out_dir,
+    *,
+    figures: bool = True,
+    sample_period: float | None = None,
+    figure_style: str = "channels",
+) -> dict:
+    """Writes figures, trajectory.csv and summary.json into ``out_dir``; returns the summary.
+
+    ``sample_period`` (s): trajectory.csv on that uniform grid (linear interpolation of the
+    step log, see ``SimulationResult.resample``) instead of at the integrator's steps; the
+    summary's metrics stay those of the step log. ``figure_style``: "channels" (one panel
+    per channel) or "paper" (one axis per figure, as in the paper).
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary = result.summary()
@@ -90,12 +103,14 @@ def write_run(result, out_dir, *, figures: bool = True) -> dict:
     summary["scenario"] = _finite_or_none(
         yaml_load_data(data=result.scenario.to_yaml()), _yaml_special
     )
-    header, data = trajectory_columns(result)
+    summary["trajectory_sample_period"] = sample_period
+    table = result if sample_period is None else result.resample(sample_period)
+    header, data = trajectory_columns(table)
     write_csv(out / "trajectory.csv", header, data)
     if figures:
         from drake_osprey.io.figures import paper_figures  # matplotlib only when drawing
 
-        for name, fig in paper_figures(result).items():
+        for name, fig in paper_figures(result, style=figure_style).items():
             atomic_write(out / name, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))
     write_json(out / "summary.json", summary)
     return summary

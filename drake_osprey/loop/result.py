@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_osprey.equations import u_bar
+from drake_osprey.loop.result_access import ResultAccessMixin
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
@@ -34,7 +35,7 @@ RESULT_SIGNALS = {
 
 
 @dataclass
-class SimulationResult:
+class SimulationResult(ResultAccessMixin):
     """Named signals of one run, sampled at the integrator's steps.
 
     Arrays are time-major: ``t`` has shape (N,), every signal (N, size). ``x`` is the

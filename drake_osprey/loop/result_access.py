@@ -1,0 +1,146 @@
+"""Access to a run's signals by name, as tables, and on a uniform time grid.
+
+The names are those of the columns of ``trajectory.csv`` (and of the per-output keys of
+``summary.json``): ``t``; the outputs (``pitch_rate``, ``velocity``, ...); ``<output>_ref``;
+``e_<output>``; ``u_<input>``; ``w_hat_<output>``; ``w_<output>``; ``u_star_<input>``.
+
+:class:`ResultAccessMixin` is a base class of
+:class:`~drake_osprey.loop.result.SimulationResult`; it needs only the attributes ``t``,
+``y``, ``y_m``, ``e``, ``u``, ``w_hat``, ``w``, ``u_star`` and ``output_names`` and
+``input_names``.
+
+Uniform sampling (:meth:`ResultAccessMixin.resample`) interpolates the step log linearly.
+Why not Drake's dense output: it covers only the continuous state, so ``u``, ``w_hat``, the
+errors and the analytic signals would have to be recomputed by the diagram at every sample,
+and the result no longer holds the diagram. Why not extra publish events: a periodic
+logger forces an integrator step at every period and so changes the solution and its cost.
+Linear interpolation between steps h apart is within h^2/8 max|f''| of the true signal;
+the steps land on every switching time (witness functions), so no kink is interpolated
+across. The piecewise-constant reference command ``u_m`` is held (previous sample), not
+interpolated.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+__all__ = ["ResultAccessMixin", "signal_groups", "uniform_times"]
+
+#: (column-name pattern, attribute, "outputs" or "inputs"), in the CSV's column order
+_GROUPS = (
+    ("{}", "y", "outputs"),
+    ("{}_ref", "y_m", "outputs"),
+    ("e_{}", "e", "outputs"),
+    ("u_{}", "u", "inputs"),
+    ("w_hat_{}", "w_hat", "outputs"),
+    ("w_{}", "w", "outputs"),
+    ("u_star_{}", "u_star", "inputs"),
+)
+
+#: signals that are piecewise constant in time: resampled by holding, not interpolating
+_HELD = ("u_m",)
+
+
+def signal_groups() -> tuple[tuple[str, str, str], ...]:
+    """(name pattern, attribute, "outputs"/"inputs") of every named column group."""
+    return _GROUPS
+
+
+def uniform_times(t0: float, t1: float, period: float) -> np.ndarray:
+    """t0, t0 + period, ... up to t1 (s); t1 itself when it falls on the grid (to 1e-9)."""
+    if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
+        raise ValueError(f"sample_period: must be a positive number of seconds, got {period!r}")
+    count = int(math.floor((t1 - t0) / period + 1e-9)) if t1 > t0 else 0
+    return t0 + period * np.arange(count + 1)
+
+
+class ResultAccessMixin:
+    """Signals by CSV column name, as a structured array or DataFrame, and resampled."""
+
+    def _columns(self) -> dict[str, tuple[str, int]]:
+        names = {"outputs": self.output_names, "inputs": self.input_names}
+        columns = {"t": ("t", -1)}
+        for pattern, attribute, kind in _GROUPS:
+            for i, name in enumerate(names[kind]):
+                columns[pattern.format(name)] = (attribute, i)
+        return columns
+
+    @property
+    def signal_names(self) -> tuple[str, ...]:
+        """Every name ``result[name]`` accepts, in the order of ``trajectory.csv``."""
+        return tuple(self._columns())
+
+    def __contains__(self, name) -> bool:
+        return name in self._columns()
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The samples of signal ``name`` (a ``trajectory.csv`` column), shape (N,)."""
+        columns = self._columns()
+        if name not in columns:
+            raise KeyError(
+                f"{name!r}: not a signal of this result; the names are {', '.join(columns)}"
+            )
+        attribute, index = columns[name]
+        values = np.asarray(getattr(self, attribute))
+        return values if index < 0 else values[:, index]
+
+    def to_structured_array(self) -> np.ndarray:
+        """One record per sample, one float64 field per signal name (``signal_names``)."""
+        names = self.signal_names
+        table = np.empty(len(self.t), dtype=[(name, np.float64) for name in names])
+        for name in names:
+            table[name] = self[name]
+        return table
+
+    def to_dataframe(self):
+        """The signals as a pandas DataFrame, one column per signal name (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError(
+                "to_dataframe needs pandas (pip install pandas); "
+                "to_structured_array() gives the same table without it"
+            ) from None
+        return pd.DataFrame({name: self[name] for name in self.signal_names})
+
+    def resample(self, period: float):
+        """A copy of the result on the uniform grid 0, period, 2 period, ... (s).
+
+        Every time-major signal is interpolated linearly between the logged integrator
+        steps (``u_m``, piecewise constant, is held); the step counts, the failure and the
+        scenario are kept, and ``extras["sample_period"]`` records the period. The metrics
+        of a resampled result are trapezoidal sums on the new grid; those of the original
+        (integrator steps) remain the reference values.
+        """
+        t = np.asarray(self.t, dtype=float)
+        if t.size == 0:
+            raise ValueError("sample_period: the result has no samples to resample")
+        grid = uniform_times(float(t[0]), float(t[-1]), period)
+        changes = {"t": grid}
+        for item in dataclasses.fields(self):
+            values = getattr(self, item.name)
+            if item.name == "t" or not isinstance(values, np.ndarray):
+                continue
+            if values.ndim == 0 or values.shape[0] != t.size:
+                continue
+            changes[item.name] = _resample(t, values, grid, hold=item.name in _HELD)
+        extras = dict(getattr(self, "extras", {}) or {})
+        extras["sample_period"] = float(period)
+        changes["extras"] = extras
+        return dataclasses.replace(self, **changes)
+
+
+def _resample(t: np.ndarray, values: np.ndarray, grid: np.ndarray, *, hold: bool) -> np.ndarray:
+    """Columns of ``values`` (N, k) or (N,) at ``grid``: linear, or previous sample."""
+    flat = values.reshape(t.size, -1)
+    if flat.shape[1] == 0:
+        return np.zeros((grid.size,) + values.shape[1:])
+    if hold:
+        index = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, t.size - 1)
+        out = flat[index]
+    else:
+        out = np.column_stack([np.interp(grid, t, flat[:, j]) for j in range(flat.shape[1])])
+    return out.reshape((grid.size,) + values.shape[1:])
