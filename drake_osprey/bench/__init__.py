@@ -10,11 +10,12 @@ Runs in one process, alternating the contenders, several repetitions of:
   4. the same closed loop as one right-hand side in scipy.integrate.solve_ivp (RK45,
      rtol 1e-6, atol 1e-9) on the same grid;
   5. ours at final times 20, 40 and 80 s, to show how the cost grows;
+
 plus the study runner with 1 and 2 workers on 20 runs when drake_osprey.studies.runner exists.
 
 Prints per contender the median wall time, RHS evaluations, cost per evaluation, RMS error
 per output and the ratio to ours; checks that every contender's RMS errors agree with ours
-within 0.5% (exit code 1 otherwise). Needs the `bench` extra: pip install -e ".[bench]".
+within 0.5% (exit code 1 otherwise). Needs python-control and SciPy (the ``bench`` extra).
 Entry points: `drake-osprey bench` and `python -m benchmarks` (same code and options).
 """
 

@@ -1,14 +1,7 @@
-"""drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
+"""The ``drake-osprey`` command: one module per subcommand, each with ``add(subparsers)``.
 
-Subcommands:
-  simulate   run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
-             summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
-  scenario   print the effective scenario (same --scenario/--set) as YAML
-  diagram    write the closed loop's Graphviz source (and SVG when Graphviz's dot is installed)
-  bench      benchmark against python-control and SciPy (needs python-control and SciPy)
-  reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
-
-Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
+``main(argv)`` parses and runs; ``build_parser()`` gives the parser. Exit codes: 0 success,
+1 a run failed (diverged, integrator failure), 2 bad input.
 """
 
 from __future__ import annotations
@@ -21,6 +14,20 @@ from drake_osprey import __version__
 
 __all__ = ["main", "build_parser"]
 
+#: the top-level --help text (plain text for a terminal)
+DESCRIPTION = """drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
+
+Subcommands:
+  simulate   run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
+             summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
+  scenario   print the effective scenario (same --scenario/--set) as YAML
+  diagram    write the closed loop's Graphviz source (and SVG when Graphviz's dot is installed)
+  bench      benchmark against python-control and SciPy (needs python-control and SciPy)
+  reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
+
+Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
+"""
+
 #: subcommand modules, in --help order; each has add(subparsers)
 COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd")
 
@@ -28,7 +35,7 @@ COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd")
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-osprey",
-        description=__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")

@@ -16,8 +16,8 @@ and the result no longer holds the diagram. Why not extra publish events: a peri
 logger forces an integrator step at every period and so changes the solution and its cost.
 Linear interpolation between steps h apart is within h^2/8 max|f''| of the true signal;
 the steps land on every switching time (witness functions), so no kink is interpolated
-across. The piecewise-constant reference command ``u_m`` is held (previous sample), not
-interpolated.
+across. The reference command ``u_m``, which jumps at the switching times, is not
+interpolated: it is evaluated exactly from the scenario's schedule (eq. 53) at each sample.
 """
 
 from __future__ import annotations
@@ -39,9 +39,6 @@ _GROUPS = (
     ("w_{}", "w", "outputs"),
     ("u_star_{}", "u_star", "inputs"),
 )
-
-#: signals that are piecewise constant in time: resampled by holding, not interpolating
-_HELD = ("u_m",)
 
 
 def signal_groups() -> tuple[tuple[str, str, str], ...]:
@@ -110,8 +107,8 @@ class ResultAccessMixin:
         """A copy of the result on the uniform grid 0, period, 2 period, ... (s).
 
         Every time-major signal is interpolated linearly between the logged integrator
-        steps (``u_m``, piecewise constant, is held); the step counts, the failure and the
-        scenario are kept, and ``extras["sample_period"]`` records the period. The metrics
+        steps (``u_m`` is evaluated from the schedule instead); the step counts, the failure
+        and the scenario are kept, and ``extras["sample_period"]`` records the period. The metrics
         of a resampled result are trapezoidal sums on the new grid; those of the original
         (integrator steps) remain the reference values.
         """
@@ -126,21 +123,21 @@ class ResultAccessMixin:
                 continue
             if values.ndim == 0 or values.shape[0] != t.size:
                 continue
-            changes[item.name] = _resample(t, values, grid, hold=item.name in _HELD)
+            changes[item.name] = _interpolate(t, values, grid)
+        schedule = getattr(getattr(self, "scenario", None), "reference_command", None)
+        u_m = getattr(self, "u_m", None)
+        if schedule is not None and isinstance(u_m, np.ndarray) and u_m.ndim == 2:
+            changes["u_m"] = np.array([schedule.evaluate(float(s)) for s in grid])
         extras = dict(getattr(self, "extras", {}) or {})
         extras["sample_period"] = float(period)
         changes["extras"] = extras
         return dataclasses.replace(self, **changes)
 
 
-def _resample(t: np.ndarray, values: np.ndarray, grid: np.ndarray, *, hold: bool) -> np.ndarray:
-    """Columns of ``values`` (N, k) or (N,) at ``grid``: linear, or previous sample."""
+def _interpolate(t: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Columns of ``values`` (N, k) or (N,) at ``grid``, linearly between samples."""
     flat = values.reshape(t.size, -1)
     if flat.shape[1] == 0:
         return np.zeros((grid.size,) + values.shape[1:])
-    if hold:
-        index = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, t.size - 1)
-        out = flat[index]
-    else:
-        out = np.column_stack([np.interp(grid, t, flat[:, j]) for j in range(flat.shape[1])])
+    out = np.column_stack([np.interp(grid, t, flat[:, j]) for j in range(flat.shape[1])])
     return out.reshape((grid.size,) + values.shape[1:])
