@@ -1,0 +1,83 @@
+"""Figures 1-6: one panel per channel with its unit, shared time axis, switching times."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from drake_osprey.io.figures import PAPER_FIGURES, paper_figures
+
+
+def _vertical_lines(ax) -> list[float]:
+    """x of every vertical line on ``ax`` (axvline: two equal x values)."""
+    xs = []
+    for line in ax.get_lines():
+        x = np.asarray(line.get_xdata(), dtype=float)
+        if x.size == 2 and x[0] == x[1]:
+            xs.append(float(x[0]))
+    return sorted(xs)
+
+
+def test_one_axis_per_channel_with_units_and_switches(paper_result):
+    model = paper_result.scenario.model
+    figures = paper_figures(paper_result)
+    expected_switches = [2.0, 4.0, 6.0, 10.0]  # eq. (53): every finite segment boundary
+    assert sorted(paper_result.scenario.reference_command.switching_times()) == expected_switches
+    assert list(figures) == list(PAPER_FIGURES) + [
+        "figure_5_tracking_error.png",
+        "figure_6_control_input.png",
+    ]
+    for filename, name in PAPER_FIGURES.items():
+        (ax,) = figures[filename].axes
+        unit = model.output_units[model.output_names.index(name)]
+        assert ax.get_ylabel() == f"{name.replace('_', ' ')} [{unit}]"
+        assert _vertical_lines(ax) == expected_switches
+    for filename, channels, units in (
+        ("figure_5_tracking_error.png", model.output_names, model.output_units),
+        ("figure_6_control_input.png", model.input_names, ("",) * model.m),
+    ):
+        axes = figures[filename].axes
+        assert len(axes) == len(channels) == model.m
+        for ax, channel, unit in zip(axes, channels, units):
+            label = ax.get_ylabel()
+            assert channel.replace("_", " ") in label
+            assert (f"[{unit}]" in label) if unit else ("[" not in label)
+            assert _vertical_lines(ax) == expected_switches
+            # the panel's own scale: its y range covers its channel, not the largest one
+            (data_line,) = [line for line in ax.get_lines() if len(line.get_xdata()) > 2]
+            y = np.asarray(data_line.get_ydata())
+            low, high = ax.get_ylim()
+            assert low <= y.min() and y.max() <= high
+            assert (high - low) <= 1.5 * (y.max() - y.min()) + 1e-12
+        # one shared time axis
+        for ax in axes[1:]:
+            assert ax.get_shared_x_axes().joined(axes[0], ax)
+        assert axes[-1].get_xlabel() == "time [s]"
+
+
+def test_each_panel_spans_its_own_channel(paper_result):
+    figures = paper_figures(paper_result)
+    for filename, values in (
+        ("figure_5_tracking_error.png", paper_result.e),
+        ("figure_6_control_input.png", paper_result.u),
+    ):
+        spans = [np.diff(ax.get_ylim())[0] for ax in figures[filename].axes]
+        # matplotlib's default margins add 5% on each side
+        for j, span in enumerate(spans):
+            assert span == pytest.approx(1.1 * np.ptp(values[:, j]), rel=0.02)
+
+
+def test_paper_style_keeps_the_single_axis(paper_result):
+    figures = paper_figures(paper_result, style="paper")
+    m = paper_result.scenario.model.m
+    for filename in ("figure_5_tracking_error.png", "figure_6_control_input.png"):
+        (ax,) = figures[filename].axes
+        assert len(ax.get_lines()) == m
+        assert _vertical_lines(ax) == []
+    (ax,) = figures["figure_2_pitch_rate.png"].axes
+    assert _vertical_lines(ax) == []
+
+
+def test_bad_style(paper_result):
+    with pytest.raises(ValueError, match="^figure_style: must be one of channels, paper"):
+        paper_figures(paper_result, style="fancy")
