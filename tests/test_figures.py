@@ -48,7 +48,6 @@ def test_one_axis_per_channel_with_units_and_switches(paper_result):
             y = np.asarray(data_line.get_ydata())
             low, high = ax.get_ylim()
             assert low <= y.min() and y.max() <= high
-            assert (high - low) <= 1.5 * (y.max() - y.min()) + 1e-12
         # one shared time axis
         for ax in axes[1:]:
             assert ax.get_shared_x_axes().joined(axes[0], ax)
@@ -57,14 +56,19 @@ def test_one_axis_per_channel_with_units_and_switches(paper_result):
 
 def test_each_panel_spans_its_own_channel(paper_result):
     figures = paper_figures(paper_result)
-    for filename, values in (
-        ("figure_5_tracking_error.png", paper_result.e),
-        ("figure_6_control_input.png", paper_result.u),
-    ):
-        spans = [np.diff(ax.get_ylim())[0] for ax in figures[filename].axes]
-        # matplotlib's default margins add 5% on each side
-        for j, span in enumerate(spans):
-            assert span == pytest.approx(1.1 * np.ptp(values[:, j]), rel=0.02)
+    spans = [np.diff(ax.get_ylim())[0] for ax in figures["figure_6_control_input.png"].axes]
+    # linear panels; matplotlib's default margins add 5% on each side
+    for j, span in enumerate(spans):
+        assert span == pytest.approx(1.1 * np.ptp(paper_result.u[:, j]), rel=0.02)
+    # errors: a symmetric-log axis, linear only below 1e-8 of the panel's largest |e|, so the
+    # steady-state errors (1e-9 to 1e-5 after 10 s) are not squashed by e(0)
+    for j, ax in enumerate(figures["figure_5_tracking_error.png"].axes):
+        assert ax.get_yscale() == "symlog"
+        peak = np.abs(paper_result.e[:, j]).max()
+        linthresh = ax.yaxis.get_transform().linthresh
+        assert peak * 1e-9 < linthresh <= peak * 1e-7
+        low, high = ax.get_ylim()
+        assert low <= paper_result.e[:, j].min() and paper_result.e[:, j].max() <= high
 
 
 def test_paper_style_keeps_the_single_axis(paper_result):

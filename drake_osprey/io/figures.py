@@ -5,7 +5,7 @@ Two styles:
 - ``"channels"`` (default): one panel per channel, each with its own y axis and unit, a
   shared time axis, and the reference command's switching times marked (dotted vertical
   lines). Figures 1-4 have one channel each (reference dashed, actual solid); Figure 5 has
-  one panel per output error, Figure 6 one per input.
+  one panel per output error on a symmetric-log axis (8 decades), Figure 6 one per input.
 - ``"paper"``: the paper's layout, every channel of a figure on one axis.
 
 Every function returns a matplotlib Figure and never calls ``plt.show()``. Input units
@@ -15,7 +15,10 @@ labelled with the input's name only.
 
 from __future__ import annotations
 
+import math
+
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
 __all__ = [
     "FIGURE_STYLES",
@@ -121,12 +124,29 @@ def _plot_columns_paper(result, values, names, symbol: str, title: str) -> Figur
     return fig
 
 
-def _plot_columns_panels(result, values, names, units, symbol: str, title: str) -> Figure:
-    """One panel per column of ``values``, each with its unit, switching times marked."""
+#: decades a symmetric-log error panel shows below its largest |e|
+ERROR_DECADES = 8
+
+
+def _plot_columns_panels(
+    result, values, names, units, symbol: str, title: str, symlog: bool = False
+) -> Figure:
+    """One panel per column of ``values``, each with its unit, switching times marked.
+
+    ``symlog``: a symmetric logarithmic y axis, linear only within 10^-ERROR_DECADES of the
+    panel's largest magnitude, so errors decades below the initial one stay visible.
+    """
     fig, axes = _panels(len(names), title)
     times = switching_times(result)
     for i, (ax, name) in enumerate(zip(axes, names)):
         ax.plot(result.t, values[:, i], "-", color=f"C{i}")
+        peak = float(abs(values[:, i]).max()) if len(values) else 0.0
+        if symlog and peak > 0:
+            top = math.ceil(math.log10(peak))
+            ax.set_yscale("symlog", linthresh=10.0 ** (top - ERROR_DECADES))
+            decades = [10.0**k for k in range(top, top - ERROR_DECADES, -4)]
+            ax.set_yticks(sorted([-d for d in decades] + [0.0] + decades))
+            ax.yaxis.set_minor_locator(NullLocator())
         _mark_switches(ax, times, label=False)
         ax.set_ylabel(_with_unit(f"{symbol} {_label(name)}", units[i]), fontsize="small")
     if times:
@@ -136,12 +156,19 @@ def _plot_columns_panels(result, values, names, units, symbol: str, title: str) 
 
 
 def plot_tracking_error(result, style: str = "channels") -> Figure:
-    """The output tracking error e(t) = y - y_m (output units), as in Figure 5."""
+    """The output tracking error e(t) = y - y_m (output units), as in Figure 5.
+
+    "channels": one panel per output on a symmetric-log axis (the transient's 1 m/s and the
+    steady-state errors of 1e-9 to 1e-5 on one panel); "paper": one linear axis.
+    """
     title = "The output tracking error e(t)"
     if _check_style(style) == "paper":
         return _plot_columns_paper(result, result.e, result.output_names, "e", title)
     units = [_output_unit(result, i) for i in range(len(result.output_names))]
-    return _plot_columns_panels(result, result.e, result.output_names, units, "e", title)
+    title += " (symmetric log scale)"
+    return _plot_columns_panels(
+        result, result.e, result.output_names, units, "e", title, symlog=True
+    )
 
 
 def plot_control_input(result, style: str = "channels") -> Figure:
