@@ -120,6 +120,12 @@ def test_drake_is_a_range_that_holds_the_installed_drake(pyproject):
 
     installed = importlib.metadata.version("drake")
     assert key(lower.group(1)) <= key(installed) < key(upper.group(1)), (spec, installed)
+    # CI's second run pins the lower bound (.ci/run, PIP_CONSTRAINT)
+    pins = re.findall(
+        r"^drake==([\d.]+)$", (ROOT / ".ci/constraints-lowest.txt").read_text(), re.M
+    )
+    assert pins == [lower.group(1)]
+    assert ".ci/constraints-lowest.txt" in (ROOT / ".ci/run").read_text()
 
 
 def test_license_py_typed_and_package_data(pyproject):
