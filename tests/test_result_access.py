@@ -78,21 +78,7 @@ def short_runs():
     from drake_osprey.scenario import paper_scenario
 
     base = paper_scenario().replace(final_time=5.0)
-    fine_sim = base.simulator
-    fine_sim = type(fine_sim)(**{**_sim_fields(fine_sim), "max_step_size": 1e-3})
-    return simulate(base), simulate(base.replace(simulator=fine_sim))
-
-
-def _sim_fields(config):
-    names = (
-        "integration_scheme",
-        "max_step_size",
-        "accuracy",
-        "use_error_control",
-        "target_realtime_rate",
-        "publish_every_time_step",
-    )
-    return {n: getattr(config, n) for n in names if hasattr(config, n)}
+    return simulate(base), simulate(base.with_simulator(max_step_size=1e-3))
 
 
 def test_resample_is_within_the_linear_interpolation_bound(short_runs):
