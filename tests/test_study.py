@@ -163,12 +163,18 @@ def test_bad_variations_raise_before_any_run(tmp_path):
     assert not list(tmp_path.glob("*.json"))
 
 
-def test_progress_bar_is_quiet_unless_a_terminal():
+def test_progress_bar_is_a_line_per_run_unless_a_terminal():
+    # issue 14: not a terminal, one plain line per finished run; disabled, nothing
     stream = io.StringIO()
     bar = ProgressBar(3, stream=stream)
     for _ in range(3):
         bar.update()
-    assert stream.getvalue() == ""
+    assert len(stream.getvalue().splitlines()) == 3 and "\r" not in stream.getvalue()
+    quiet = io.StringIO()
+    off = ProgressBar(3, stream=quiet, enabled=False)
+    for _ in range(3):
+        off.update()
+    assert quiet.getvalue() == ""
     forced = ProgressBar(2, stream=stream, enabled=True)
     forced.update()
     forced.update(ok=False)
