@@ -127,3 +127,25 @@ def test_sample_period_writes_a_uniform_csv(short_runs, tmp_path):
     assert summary["trajectory_sample_period"] == 0.05
     # the metrics stay those of the integrator's steps
     assert summary["rms_error"] == coarse.rms_error()
+
+
+@pytest.mark.parametrize("value", ["0", "-0.01", "nan", "inf"])
+def test_bad_sample_period_is_refused_before_anything_runs(value, tmp_path, capsys):
+    from drake_osprey.cli import main
+
+    out = tmp_path / "out"
+    assert main(["simulate", "--out", str(out), "--sample-period", value]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("error: --sample-period: must be a positive number of seconds")
+    assert not out.exists()
+
+
+def test_simulate_sample_period_and_paper_style(tmp_path):
+    from drake_osprey.cli import main
+
+    args = ["simulate", "--out", str(tmp_path), "--final-time", "6", "--sample-period", "0.1"]
+    assert main([*args, "--figure-style", "paper"]) == 0
+    data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(data[:, 0], np.arange(61) * 0.1, rtol=0, atol=1e-9)
+    assert (tmp_path / "figure_6_control_input.png").stat().st_size > 0
