@@ -27,6 +27,8 @@ from drake_osprey.cli import build_parser
 from drake_osprey.cli.common import install_hint
 
 ROOT = Path(__file__).resolve().parents[1]
+#: the imported package (the source tree, or site-packages when installed from a wheel)
+PACKAGE = Path(drake_osprey.__file__).resolve().parent
 
 try:
     import tomllib
@@ -94,7 +96,9 @@ def test_every_imported_package_is_declared(pyproject):
         for name, specs in project["optional-dependencies"].items()
     }
     optional = set().union(*extras.values())
-    for path in sorted((ROOT / "drake_osprey").rglob("*.py")):
+    sources = sorted(PACKAGE.rglob("*.py"))
+    assert len(sources) > 40
+    for path in sources:
         top, nested = _imports(path)
         assert _third_party(top) <= required, (path, _third_party(top) - required)
         missing = _third_party(nested) - required - optional
@@ -133,7 +137,7 @@ def test_license_py_typed_and_package_data(pyproject):
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("BSD 3-Clause License")
     assert "Neither the name of the copyright holder" in text  # the third clause
-    assert (ROOT / "drake_osprey" / "py.typed").exists()
+    assert (PACKAGE / "py.typed").exists()  # installed with the package
     assert "py.typed" in pyproject["tool"]["setuptools"]["package-data"]["drake_osprey"]
 
 
@@ -238,6 +242,10 @@ def test_install_hint_fits_the_installation(monkeypatch):
     wheel = Dist(None)  # an install from a wheel has no direct_url.json
     monkeypatch.setattr(importlib.metadata, "distribution", lambda name: wheel)
     assert "-e" not in install_hint("bench", ["scipy"])
-    editable = Dist({"url": ROOT.as_uri(), "dir_info": {"editable": True}})
+    checkout = PACKAGE.parent
+    editable = Dist({"url": checkout.as_uri(), "dir_info": {"editable": True}})
     monkeypatch.setattr(importlib.metadata, "distribution", lambda name: editable)
-    assert install_hint("bench", ["scipy"]) == f'pip install -e "{ROOT}[bench]"'
+    assert install_hint("bench", ["scipy"]) == f'pip install -e "{checkout}[bench]"'
+    elsewhere = Dist({"url": "file:///elsewhere", "dir_info": {"editable": True}})
+    monkeypatch.setattr(importlib.metadata, "distribution", lambda name: elsewhere)
+    assert install_hint("bench", ["scipy"]) == "pip install scipy"
