@@ -62,6 +62,9 @@ class SimulationResult:
     wall_time_s: float
     failure: str | None = None
     extras: dict = field(default_factory=dict)
+    engine: str = "drake"  # "drake" or "compiled" (drake_osprey.engine)
+    rejected_steps: int | None = None  # steps rejected by error control
+    python_callbacks: int | None = None  # Python calls from the integration loop, if counted
 
     @property
     def failed(self) -> bool:
@@ -138,7 +141,7 @@ class SimulationResult:
             "final_time": float(self.t[-1]) if self.t.size else 0.0,
             "wall_time_s": self.wall_time_s,
             "integrator": {
-                "scheme": sim.integration_scheme,
+                "scheme": self.extras.get("integrator_scheme", sim.integration_scheme),
                 "accuracy": sim.accuracy,
                 "max_step_size": sim.max_step_size,
                 "use_error_control": sim.use_error_control,
@@ -146,6 +149,9 @@ class SimulationResult:
             },
             "steps": self.steps,
             "derivative_evaluations": self.derivative_evaluations,
+            "engine": self.engine,
+            "rejected_steps": self.rejected_steps,
+            "python_callbacks": self.python_callbacks,
         }
 
 

@@ -17,7 +17,14 @@ import time
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
+from drake_osprey.engine.run import (
+    ENGINES,
+    EngineUnsupported,
+    note,
+    simulate_compiled,
+    unsupported_reason,
+)
+from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND, check_backend
 from drake_osprey.loop.closed_loop import add_closed_loop
 from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
 from drake_osprey.loop.simulator import configure_simulator
@@ -43,6 +50,7 @@ def simulate(
     connect=None,
     customize=None,
     initial_state_distribution=None,
+    engine: str = "drake",
 ) -> SimulationResult:
     """Runs ``scenario`` (default: the paper's) and returns the logged signals.
 
@@ -52,10 +60,27 @@ def simulate(
     ValueError for bad input before anything is built, and
     :class:`~drake_osprey.loop.result.SimulationError` (with the partial result) for a
     run that diverges or whose integrator fails.
+
+    ``engine``: "drake" (default) or "compiled" (:mod:`drake_osprey.engine`: the same
+    closed loop generated from the blocks' symbolic form and compiled with numba; what it
+    does not support runs on Drake with a one-line note on stderr).
     """
     scenario = paper_scenario() if scenario is None else scenario
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
+    if engine not in ENGINES:
+        raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "compiled":
+        check_backend(backend)
+        reason = unsupported_reason(
+            scenario, connect=connect, customize=customize, distribution=initial_state_distribution
+        )
+        if reason is None:
+            try:
+                return simulate_compiled(scenario)
+            except EngineUnsupported as err:
+                reason = str(err)
+        note(reason)
     builder = DiagramBuilder()
     loop = add_closed_loop(
         builder,
@@ -121,6 +146,7 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
         derivative_evaluations=integrator.get_num_derivative_evaluations(),
         wall_time_s=wall,
         failure=message,
+        rejected_steps=integrator.get_num_step_shrinkages_from_error_control(),
         **{key: data[signal] for key, signal in RESULT_SIGNALS.items()},
     )
     if message is not None:

@@ -1,0 +1,233 @@
+"""The compiled loop's source, generated from the Python blocks' ``ToSymbolic()`` form.
+
+:func:`loop_source` builds the closed loop of Python blocks (the same Diagram the ``fused``
+backend converts, :func:`drake_osprey.loop.fused._python_diagram`), converts it with
+``ToSymbolic()``, evaluates its time derivatives and every signal of
+:data:`~drake_osprey.loop.closed_loop.SIGNALS` on symbolic time t, state z (the blocks'
+own state, not a deviation) and e(0), and writes them as numba functions ``rhs``,
+``signals`` and ``guard`` (the gust end, :func:`drake_osprey.equations.gust_end_guard` on
+the symbolic d_g), followed by the integrator (``dopri5_template.py``). :func:`load` writes
+the module into the cache folder under the SHA-256 of its text and imports it; numba
+caches the machine code next to it (``cache=True``), so a second process only loads it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from drake_osprey.engine.codegen import SourceWriter, Untranslatable
+
+__all__ = ["CompiledLoop", "LoopSource", "cache_dir", "load", "loop_source"]
+
+_TEMPLATE = Path(__file__).with_name("dopri5_template.py")
+
+
+def cache_dir() -> Path:
+    """``$DRAKE_OSPREY_CACHE`` or ``$XDG_CACHE_HOME/drake_osprey/engine`` (default
+    ``~/.cache/drake_osprey/engine``)."""
+    explicit = os.environ.get("DRAKE_OSPREY_CACHE")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "drake_osprey" / "engine"
+
+
+@dataclass(frozen=True)
+class LoopSource:
+    """The generated module text and what is needed to run and read it."""
+
+    text: str
+    digest: str  # SHA-256 of text
+    z0: np.ndarray  # the blocks' default initial state (the scenario's x(0), x_m(0))
+    state_slices: dict  # block name -> slice of z
+    signal_slices: dict  # signal name -> slice of the stacked signals
+    entry_names: tuple  # a name for every entry of z
+    has_gust_guard: bool
+    m: int
+
+
+def _function(name: str, writer: SourceWriter, outputs: list[str], doc: str) -> list[str]:
+    body = [f"    {line}" for line in writer.lines]
+    body += [f"    out[{i}] = {text}" for i, text in enumerate(outputs)]
+    return [
+        '@njit(cache=True, error_model="numpy")',
+        f"def {name}(t, z, p, out):",
+        f'    """{doc}"""',
+        *(body or ["    pass"]),
+        "",
+        "",
+    ]
+
+
+def loop_source(scenario) -> LoopSource:
+    """The generated source for ``scenario`` (all connections closed). Raises
+    :class:`~drake_osprey.engine.codegen.Untranslatable` for what it cannot express."""
+    from pydrake.symbolic import Expression, MakeVectorVariable, Variable
+
+    from drake_osprey.equations import gust_end_guard
+    from drake_osprey.loop.closed_loop import CONNECTIONS, SIGNALS
+    from drake_osprey.loop.fused import _python_diagram, _state_layout
+    from drake_osprey.systems.layout import (
+        controller_layout,
+        gust_layout,
+        plant_layout,
+        reference_model_layout,
+    )
+
+    model = scenario.model
+    n, m = model.n, model.m
+    diagram, blocks = _python_diagram(scenario, dict.fromkeys(CONNECTIONS, True))
+    layout = _state_layout(diagram, blocks)
+    default = diagram.CreateDefaultContext()
+    if default.num_discrete_state_groups() or default.num_abstract_states():
+        raise Untranslatable("the loop has discrete or abstract state")
+    z0 = default.get_continuous_state_vector().CopyToVector()
+    symbolic = diagram.ToSymbolic()
+    context = symbolic.CreateDefaultContext()
+    z = MakeVectorVariable(len(z0), "z")
+    e0 = MakeVectorVariable(m, "e0")
+    t = Variable("t")
+    symbolic.GetInputPort("initial_error").FixValue(context, e0)
+    context.SetTime(Expression(t))
+    context.SetContinuousState(z)
+    with np.errstate(invalid="ignore"):  # flags left by Drake's C++ (NaN placeholders)
+        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()
+        signals = {s: symbolic.GetOutputPort(s).Eval(context) for s in SIGNALS}
+    names = {v.get_id(): f"z[{i}]" for i, v in enumerate(z)}
+    names.update({v.get_id(): f"p[{j}]" for j, v in enumerate(e0)})
+    names[t.get_id()] = "t"
+
+    rhs = SourceWriter(names)
+    rhs_out = [rhs.expression(d) for d in derivatives]
+    readout = SourceWriter(names)
+    signal_out, signal_slices, start = [], {}, 0
+    for signal, values in signals.items():
+        signal_out += [readout.expression(v) for v in values]
+        signal_slices[signal] = slice(start, start + len(values))
+        start += len(values)
+    gust_index = layout["gust"].start
+    has_guard = bool(scenario.gust.enabled)
+    guard = SourceWriter(names)
+    guard_out = guard.expression(gust_end_guard(scenario.gust, Expression(z[gust_index])))
+
+    lines = [
+        "# Generated by drake_osprey.engine.build from the Python blocks' ToSymbolic() form.",
+        "# Do not edit: the file name is the SHA-256 of this text.",
+        "import math",
+        "",
+        "import numpy as np",
+        "from numba import njit",
+        "",
+        f"N_STATE = {len(z0)}",
+        f"N_SIGNALS = {start}",
+        "",
+        "",
+        *_function("rhs", rhs, rhs_out, "dz/dt of the closed loop at (t, z), e(0) = p."),
+        *_function("signals", readout, signal_out, "Every signal, stacked."),
+        '@njit(cache=True, error_model="numpy")',
+        "def guard(t, z, p):",
+        '    """The gust-end guard d_g - 2H (eq. 51)."""',
+        *[f"    {line}" for line in guard.lines],
+        f"    return {guard_out}",
+        "",
+        "",
+    ]
+    template = _TEMPLATE.read_text(encoding="utf-8")
+    template = template.split("from numba import njit\n", 1)[1]
+    text = "\n".join(lines) + template
+    entry_names = [""] * len(z0)
+    layouts = {
+        "plant": plant_layout(model),
+        "reference_model": reference_model_layout(n),
+        "controller": controller_layout(m, False),
+        "gust": gust_layout(),
+    }
+    for block, cut in layout.items():
+        entry_names[cut] = layouts[block].entry_names()
+    return LoopSource(
+        text=text,
+        digest=hashlib.sha256(text.encode()).hexdigest(),
+        z0=np.array(z0, dtype=float),
+        state_slices=dict(layout),
+        signal_slices=signal_slices,
+        entry_names=tuple(entry_names),
+        has_gust_guard=has_guard,
+        m=m,
+    )
+
+
+@dataclass
+class CompiledLoop:
+    """An imported generated module and its one-time cost."""
+
+    source: LoopSource
+    module: object
+    path: Path
+    compile_time_s: float  # write + import + compile (or load from numba's cache)
+    from_cache: bool  # numba's machine code was already on disk
+
+    @property
+    def rhs(self):
+        return self.module.rhs
+
+    @property
+    def signals(self):
+        return self.module.signals
+
+
+_LOADED: dict[str, CompiledLoop] = {}
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".py")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def load(source: LoopSource, directory: Path | None = None) -> CompiledLoop:
+    """Imports (writing it first if needed) the module of ``source`` and compiles it
+    (numba loads the machine code from its cache when another process compiled it)."""
+    if source.digest in _LOADED:
+        return _LOADED[source.digest]
+    directory = cache_dir() if directory is None else Path(directory)
+    name = f"osprey_loop_{source.digest[:24]}"
+    path = directory / f"{name}.py"
+    start = time.perf_counter()
+    if not path.exists() or path.read_text(encoding="utf-8") != source.text:
+        _write_atomic(path, source.text)
+    cached = any((directory / "__pycache__").glob(f"{name}.integrate-*.nbi"))
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _warm_up(module, source)
+    loaded = CompiledLoop(source, module, path, time.perf_counter() - start, cached)
+    _LOADED[source.digest] = loaded
+    return loaded
+
+
+def _warm_up(module, source: LoopSource) -> None:
+    """Compiles (or loads) every function with the types the engine calls them with."""
+    z = source.z0.copy()
+    p = np.zeros(source.m)
+    out = np.empty(module.N_SIGNALS)
+    module.signals(0.0, z, p, out)
+    stops = np.array([0.0, 1e-9])
+    module.integrate(
+        z, p, stops, 0.1, 1e-14, 1e-5, 1e-5, 1e6, False, 1e-7, 10, 0.9, 0.2, 10.0, 0.04
+    )

@@ -1,0 +1,144 @@
+"""Python source (for numba) from ``pydrake.symbolic`` expressions.
+
+:class:`SourceWriter` walks an ``Expression``/``Formula`` tree with ``get_kind()`` and
+``Unapply()`` and writes one assignment per distinct subexpression (common subexpressions
+are shared: equal subtrees, found by their text, get one temporary). Only the kinds listed
+in ``_UNARY``/``_BINARY`` and the arithmetic, comparison, logic and ``if_then_else`` nodes
+are translated; anything else raises :class:`Untranslatable` (the caller falls back to
+Drake). Constants are written with ``repr`` (exact round trip of the double).
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydrake.symbolic import Expression, ExpressionKind, Formula, FormulaKind
+
+__all__ = ["SourceWriter", "Untranslatable"]
+
+
+class Untranslatable(ValueError):
+    """An expression node the code generator does not translate."""
+
+
+_UNARY = {
+    ExpressionKind.Sin: "math.sin",
+    ExpressionKind.Cos: "math.cos",
+    ExpressionKind.Tan: "math.tan",
+    ExpressionKind.Asin: "math.asin",
+    ExpressionKind.Acos: "math.acos",
+    ExpressionKind.Atan: "math.atan",
+    ExpressionKind.Sinh: "math.sinh",
+    ExpressionKind.Cosh: "math.cosh",
+    ExpressionKind.Tanh: "math.tanh",
+    ExpressionKind.Exp: "math.exp",
+    ExpressionKind.Log: "math.log",
+    ExpressionKind.Sqrt: "math.sqrt",
+    ExpressionKind.Abs: "abs",
+    ExpressionKind.Ceil: "math.ceil",
+    ExpressionKind.Floor: "math.floor",
+}
+_BINARY = {
+    ExpressionKind.Atan2: "math.atan2",
+    ExpressionKind.Min: "min",
+    ExpressionKind.Max: "max",
+}
+_COMPARISON = {
+    FormulaKind.Eq: "==",
+    FormulaKind.Neq: "!=",
+    FormulaKind.Gt: ">",
+    FormulaKind.Geq: ">=",
+    FormulaKind.Lt: "<",
+    FormulaKind.Leq: "<=",
+}
+
+
+def _constant(value: float) -> str:
+    value = float(value)
+    if math.isnan(value):
+        return "math.nan"
+    if math.isinf(value):
+        return "math.inf" if value > 0 else "(-math.inf)"
+    return repr(value) if value >= 0 else f"({value!r})"
+
+
+class SourceWriter:
+    """Straight-line code for a set of expressions.
+
+    ``names``: Variable id -> the Python name it has in the generated code (e.g. ``z[3]``).
+    ``expression(e)`` returns the text that holds ``e`` after ``lines`` (a list of
+    statements, indented by the caller).
+    """
+
+    def __init__(self, names: dict[int, str], prefix: str = "_v"):
+        self.names = names
+        self.prefix = prefix
+        self.lines: list[str] = []
+        self._memo: dict[str, str] = {}
+
+    def _temporary(self, text: str, key: str) -> str:
+        name = f"{self.prefix}{len(self.lines)}"
+        self.lines.append(f"{name} = {text}")
+        self._memo[key] = name
+        return name
+
+    def expression(self, e) -> str:
+        if isinstance(e, (int, float)):
+            return _constant(e)
+        if not isinstance(e, Expression):
+            e = Expression(e)
+        kind = e.get_kind()
+        if kind == ExpressionKind.Constant:
+            return _constant(e.Evaluate())
+        if kind == ExpressionKind.Var:
+            (variable,) = e.GetVariables()
+            try:
+                return self.names[variable.get_id()]
+            except KeyError:
+                raise Untranslatable(f"free variable {variable.get_name()}") from None
+        key = str(e)
+        if key in self._memo:
+            return self._memo[key]
+        _, args = e.Unapply()
+        if kind == ExpressionKind.Add:
+            text = " + ".join(self.expression(a) for a in args)
+        elif kind == ExpressionKind.Mul:
+            text = " * ".join(self.expression(a) for a in args)
+        elif kind == ExpressionKind.Div:
+            text = f"{self.expression(args[0])} / {self.expression(args[1])}"
+        elif kind == ExpressionKind.Pow:
+            text = f"{self.expression(args[0])} ** {self.expression(args[1])}"
+        elif kind in _UNARY:
+            text = f"{_UNARY[kind]}({self.expression(args[0])})"
+        elif kind in _BINARY:
+            text = f"{_BINARY[kind]}({self.expression(args[0])}, {self.expression(args[1])})"
+        elif kind == ExpressionKind.IfThenElse:
+            condition = self.formula(args[0])
+            then, other = self.expression(args[1]), self.expression(args[2])
+            text = f"{then} if {condition} else {other}"
+        else:
+            raise Untranslatable(f"expression kind {kind.name}: {key[:80]}")
+        return self._temporary(text, key)
+
+    def formula(self, f: Formula) -> str:
+        kind = f.get_kind()
+        if kind == FormulaKind.True_:
+            return "True"
+        if kind == FormulaKind.False_:
+            return "False"
+        key = f"formula {f}"
+        if key in self._memo:
+            return self._memo[key]
+        _, args = f.Unapply()
+        if kind in _COMPARISON:
+            left, right = self.expression(args[0]), self.expression(args[1])
+            text = f"{left} {_COMPARISON[kind]} {right}"
+        elif kind == FormulaKind.And:
+            text = " and ".join(f"({self.formula(a)})" for a in args)
+        elif kind == FormulaKind.Or:
+            text = " or ".join(f"({self.formula(a)})" for a in args)
+        elif kind == FormulaKind.Not:
+            text = f"not ({self.formula(args[0])})"
+        else:
+            raise Untranslatable(f"formula kind {kind.name}: {str(f)[:80]}")
+        return self._temporary(text, key)

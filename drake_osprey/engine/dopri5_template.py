@@ -1,0 +1,245 @@
+# ruff: noqa: F821
+"""The compiled engine's integrator: not imported, its text is appended to the generated
+module (after ``rhs``, ``guard``), so numba compiles and caches it with the right-hand side.
+
+Dormand-Prince 5(4) (Hairer, Norsett, Wanner, Solving ODEs I, II.5) with PI step control
+(II.4, eq. 4.13'), steps ending exactly at every stop time (the reference switching times,
+the gust onset, the final time; the stages of a step ending at a stop are evaluated just
+before it, so the switch takes effect on the step after), and the gust-end guard
+(negative then non-negative) located by bisection on the cubic Hermite interpolant of the
+step and the step retried to end there. Status: 0 ok, 1 diverged, 2 step below the floor,
+3 step budget used up.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+_C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31, _A32 = 3.0 / 40.0, 9.0 / 40.0
+_A41, _A42, _A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+_A51, _A52, _A53, _A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+_A61, _A62, _A63 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0
+_A64, _A65 = 49.0 / 176.0, -5103.0 / 18656.0
+_B1, _B3, _B4, _B5, _B6 = (
+    35.0 / 384.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+)
+_E1, _E3, _E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
+_E5, _E6, _E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
+
+
+@njit(cache=True, error_model="numpy")
+def _error_norm(err, y0, y1, rtol, atol):
+    total = 0.0
+    for i in range(y0.size):
+        scale = atol + rtol * max(abs(y0[i]), abs(y1[i]))
+        total += (err[i] / scale) ** 2
+    return math.sqrt(total / y0.size)
+
+
+@njit(cache=True, error_model="numpy")
+def _hermite(theta, h, y0, y1, f0, f1, out):
+    for i in range(y0.size):
+        d = y1[i] - y0[i]
+        out[i] = (
+            (1.0 - theta) * y0[i]
+            + theta * y1[i]
+            + theta
+            * (theta - 1.0)
+            * ((1.0 - 2.0 * theta) * d + (theta - 1.0) * h * f0[i] + theta * h * f1[i])
+        )
+
+
+@njit(cache=True, error_model="numpy")
+def integrate(
+    z0,
+    p,
+    stops,
+    h_max,
+    h_min,
+    rtol,
+    atol,
+    bound,
+    guard_on,
+    event_tol,
+    max_steps,
+    safety,
+    fac_min,
+    fac_max,
+    beta,
+):
+    """Returns (t samples, z samples, counters [evaluations, accepted, rejected, event
+    retries, guard evaluations], status, failing entry)."""
+    n = z0.size
+    capacity = 4096
+    ts = np.empty(capacity)
+    zs = np.empty((capacity, n))
+    count = 0
+    y = z0.copy()
+    t = stops[0]
+    ts[0] = t
+    zs[0, :] = y
+    count = 1
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    k5 = np.empty(n)
+    k6 = np.empty(n)
+    k7 = np.empty(n)
+    tmp = np.empty(n)
+    y1 = np.empty(n)
+    err = np.empty(n)
+    probe = np.empty(n)
+    evaluations = 0
+    accepted = 0
+    rejected = 0
+    retries = 0
+    guard_calls = 0
+    status = 0
+    bad = -1
+    rhs(t, y, p, k1)
+    evaluations += 1
+    # initial step (Hairer's heuristic, simplified)
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(n):
+        scale = atol + rtol * abs(y[i])
+        d0 += (y[i] / scale) ** 2
+        d1 += (k1[i] / scale) ** 2
+    d0 = math.sqrt(d0 / n)
+    d1 = math.sqrt(d1 / n)
+    h = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h = min(h, h_max)
+    alpha = 0.2 - 0.75 * beta
+    err_old = 1e-4
+    last_rejected = False
+    if guard_on:
+        guard_calls += 1
+        if guard(t, y, p) >= 0.0:
+            guard_on = False
+    segment = 1
+    steps = 0
+    while segment < stops.size:
+        t_end = stops[segment]
+        if t >= t_end:
+            segment += 1
+            continue
+        if steps >= max_steps:
+            status = 3
+            break
+        steps += 1
+        h = min(h, h_max)
+        at_stop = False
+        if t + 1.01 * h >= t_end:
+            h = t_end - t
+            at_stop = True
+        t_cap = np.nextafter(t_end, -np.inf) if at_stop else t + h
+        for i in range(n):
+            tmp[i] = y[i] + h * _A21 * k1[i]
+        rhs(min(t + _C2 * h, t_cap), tmp, p, k2)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
+        rhs(min(t + _C3 * h, t_cap), tmp, p, k3)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
+        rhs(min(t + _C4 * h, t_cap), tmp, p, k4)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
+        rhs(min(t + _C5 * h, t_cap), tmp, p, k5)
+        for i in range(n):
+            tmp[i] = y[i] + h * (
+                _A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i]
+            )
+        rhs(t_cap, tmp, p, k6)
+        for i in range(n):
+            y1[i] = y[i] + h * (
+                _B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i]
+            )
+        rhs(t_cap, y1, p, k7)
+        evaluations += 6
+        for i in range(n):
+            err[i] = h * (
+                _E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * k7[i]
+            )
+        norm = _error_norm(err, y, y1, rtol, atol)
+        if not math.isfinite(norm):
+            norm = 1e10
+        if norm <= 1.0:
+            t_new = t_end if at_stop else t + h
+            fired = False
+            if guard_on:
+                guard_calls += 1
+                if guard(t_new, y1, p) >= 0.0:
+                    # the gust end lies in (t, t_new]: locate it on the interpolant
+                    low, high = 0.0, 1.0
+                    for _ in range(60):
+                        mid = 0.5 * (low + high)
+                        _hermite(mid, h, y, y1, k1, k7, probe)
+                        guard_calls += 1
+                        if guard(t + mid * h, probe, p) >= 0.0:
+                            high = mid
+                        else:
+                            low = mid
+                    t_star = t + high * h
+                    if t_star - t > event_tol and t_new - t_star > event_tol:
+                        h = t_star - t  # retry the step to end at the crossing
+                        retries += 1
+                        continue
+                    guard_on = False
+                    fired = True
+            accepted += 1
+            t = t_new
+            for i in range(n):
+                y[i] = y1[i]
+            if at_stop or fired:
+                rhs(t, y, p, k1)  # a new regime starts here: no first-same-as-last
+                evaluations += 1
+            else:
+                for i in range(n):
+                    k1[i] = k7[i]
+            if count == capacity:
+                capacity *= 2
+                ts_new = np.empty(capacity)
+                zs_new = np.empty((capacity, n))
+                ts_new[:count] = ts[:count]
+                zs_new[:count, :] = zs[:count, :]
+                ts = ts_new
+                zs = zs_new
+            ts[count] = t
+            zs[count, :] = y
+            count += 1
+            for i in range(n):
+                if not (abs(y[i]) <= bound):
+                    bad = i
+                    break
+            if bad >= 0:
+                status = 1
+                break
+            if norm == 0.0:
+                factor = fac_max
+            else:
+                factor = safety * err_old**beta / norm**alpha
+                factor = min(fac_max, max(fac_min, factor))
+            if last_rejected:
+                factor = min(factor, 1.0)
+            h = h * factor
+            err_old = max(norm, 1e-4)
+            last_rejected = False
+            if at_stop:
+                segment += 1
+        else:
+            rejected += 1
+            h = h * max(fac_min, safety * norm ** (-0.2))
+            last_rejected = True
+            if h < h_min:
+                status = 2
+                break
+    counters = np.array([evaluations, accepted, rejected, retries, guard_calls], dtype=np.int64)
+    return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad

@@ -1,0 +1,264 @@
+"""Running a scenario on the compiled engine: :func:`simulate_compiled`.
+
+The closed loop's right-hand side, signals and gust guard come from
+:mod:`drake_osprey.engine.build` (generated from the Python blocks' ``ToSymbolic()``
+form); the integrator is the adaptive Dormand-Prince 5(4) of ``dopri5_template.py``. The
+result is the same :class:`~drake_osprey.loop.result.SimulationResult` as the Drake path:
+samples at the accepted steps, every signal evaluated afterwards from the same
+expressions, the same divergence and failure messages (raised as
+:class:`~drake_osprey.loop.result.SimulationError` with the partial result).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_osprey.scenario import Scenario
+
+__all__ = [
+    "ENGINES",
+    "EngineParameters",
+    "EngineUnsupported",
+    "compiled_loop",
+    "note",
+    "numba_available",
+    "simulate_compiled",
+    "stop_times",
+    "structure_key",
+    "unsupported_reason",
+]
+
+#: the engines of :func:`drake_osprey.loop.simulate.simulate`
+ENGINES = ("drake", "compiled")
+#: the integrator's name in summaries and messages
+SCHEME = "dormand_prince5(4)"
+
+
+class EngineUnsupported(ValueError):
+    """The compiled engine cannot run this case (the caller falls back to Drake)."""
+
+
+@dataclass(frozen=True)
+class EngineParameters:
+    """Choices of the compiled integrator (Hairer-Norsett-Wanner's DOPRI5 defaults).
+
+    ``safety``, ``factor_min``, ``factor_max``: step-size factor bounds; ``beta``: the PI
+    controller's error-memory exponent (0 = plain I control); ``max_steps``: step budget
+    of a run (every run ends); ``step_floor``: relative step floor used when the scenario's
+    ``minimum_step_size`` is 0 (h_min = step_floor * max(1, final_time));
+    ``event_tolerance``: the gust end is isolated to ``event_tolerance * accuracy`` s.
+    """
+
+    safety: float = 0.9
+    factor_min: float = 0.2
+    factor_max: float = 10.0
+    beta: float = 0.04
+    max_steps: int = 10_000_000
+    step_floor: float = 1e-14
+    event_tolerance: float = 0.01
+
+    def __post_init__(self):
+        checks = {
+            "safety": 0 < self.safety <= 1,
+            "factor_min": 0 < self.factor_min < 1,
+            "factor_max": self.factor_max > 1,
+            "beta": 0 <= self.beta < 0.2,
+            "max_steps": isinstance(self.max_steps, int) and self.max_steps > 0,
+            "step_floor": 0 < self.step_floor < 1,
+            "event_tolerance": 0 < self.event_tolerance <= 1,
+        }
+        for name, ok in checks.items():
+            value = getattr(self, name)
+            if not ok or (isinstance(value, float) and not math.isfinite(value)):
+                raise ValueError(f"engine.{name}: out of range, got {value!r}")
+
+
+def numba_available() -> bool:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+_NOTED: set = set()
+
+
+def note(reason: str) -> str:
+    """Writes ``note: engine compiled: <reason>; running on Drake`` once per process."""
+    line = f"note: engine compiled: {reason}; running on Drake"
+    if line not in _NOTED:
+        _NOTED.add(line)
+        print(line, file=sys.stderr)
+    return line
+
+
+def unsupported_reason(scenario, *, connect=None, customize=None, distribution=None):
+    """Why the compiled engine cannot run this case, or None."""
+    if not numba_available():
+        return "numba is not installed (pip install 'drake-osprey[fast]')"
+    if connect is not None and not all(bool(v) for v in dict(connect).values()):
+        return "open connections (connect=...) need the Drake diagram"
+    if customize is not None:
+        return "a customize callback adds Drake blocks"
+    if distribution is not None:
+        return "initial_state_distribution draws x(0) with Drake's RandomSource"
+    if not scenario.simulator.use_error_control:
+        return "simulator.use_error_control: false (fixed steps) is Drake-only"
+    return None
+
+
+def structure_key(scenario: Scenario):
+    """What decides the generated code: the scenario without x(0), final time, simulator
+    settings, divergence bound and seed (those are run-time inputs)."""
+    return (
+        scenario.model,
+        scenario.gust,
+        scenario.reference_model,
+        scenario.reference_command,
+        scenario.controller,
+        scenario.weights,
+    )
+
+
+_SOURCES: dict = {}
+
+
+def compiled_loop(scenario: Scenario):
+    """The :class:`~drake_osprey.engine.build.CompiledLoop` of ``scenario``'s structure
+    (generated once per process and structure, compiled once per machine)."""
+    from drake_osprey.engine.build import load, loop_source
+    from drake_osprey.engine.codegen import Untranslatable
+
+    key = structure_key(scenario)
+    try:
+        hash(key)
+    except TypeError:
+        key = scenario.replace(initial_state=tuple(0.0 for _ in scenario.initial_state))
+        key = key.to_yaml()
+    if key not in _SOURCES:
+        try:
+            _SOURCES[key] = load(loop_source(scenario))
+        except Untranslatable as err:
+            raise EngineUnsupported(f"not expressible: {err}") from None
+    return _SOURCES[key]
+
+
+def stop_times(scenario: Scenario) -> np.ndarray:
+    """0, every reference switching time and the gust onset inside (0, T), and T."""
+    T = scenario.final_time
+    times = {0.0, float(T)}
+    times.update(float(s) for s in scenario.reference_command.switching_times() if 0 < s < T)
+    gust = scenario.gust
+    if gust.enabled and 0 < gust.onset_time < T:
+        times.add(float(gust.onset_time))
+    return np.array(sorted(times))
+
+
+def _fastest_entry(loop, t, z, e0) -> str:
+    xdot = np.empty_like(z)
+    loop.rhs(t, z, e0, xdot)
+    rate = np.abs(xdot) / np.maximum(1.0, np.abs(z))
+    rate = np.where(np.isfinite(rate), rate, np.inf)
+    return loop.source.entry_names[int(np.argmax(rate))]
+
+
+def simulate_compiled(
+    scenario: Scenario, parameters: EngineParameters | None = None, *, loop=None
+):
+    """Runs ``scenario`` on the compiled engine (see module docstring)."""
+    from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
+
+    parameters = EngineParameters() if parameters is None else parameters
+    loop = compiled_loop(scenario) if loop is None else loop
+    source = loop.source
+    module = loop.module
+    config = scenario.simulator
+    z0 = source.z0.copy()
+    n = scenario.model.n
+    z0[source.state_slices["plant"]] = scenario.initial_state_vector
+    z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
+    # e(0) = y(0) - y_m(0), from the signal expressions (y and y_m do not read e(0))
+    first = np.empty(module.N_SIGNALS)
+    module.signals(0.0, z0, np.zeros(source.m), first)
+    e0 = first[source.signal_slices["output"]] - first[source.signal_slices["reference_output"]]
+    final_time = float(scenario.final_time)
+    h_min = scenario.minimum_step_size or parameters.step_floor * max(1.0, final_time)
+    bound = float(scenario.divergence_bound)
+    start = time.perf_counter()
+    ts, zs, counters, status, bad = module.integrate(
+        z0,
+        e0,
+        stop_times(scenario),
+        float(config.max_step_size),
+        float(h_min),
+        float(config.accuracy),
+        float(config.accuracy),
+        bound,
+        bool(source.has_gust_guard),
+        parameters.event_tolerance * float(config.accuracy),
+        int(parameters.max_steps),
+        parameters.safety,
+        parameters.factor_min,
+        parameters.factor_max,
+        parameters.beta,
+    )
+    wall = time.perf_counter() - start
+    stacked = np.empty((ts.size, module.N_SIGNALS))
+    for k in range(ts.size):
+        module.signals(ts[k], zs[k], e0, stacked[k])
+    data = {s: stacked[:, cut].copy() for s, cut in source.signal_slices.items()}
+    evaluations, accepted, rejected, retries, guard_calls = (int(c) for c in counters)
+    message = signal = None
+    t_end = float(ts[-1])
+    if status == 1:
+        signal = source.entry_names[bad]
+        value = zs[-1, bad]
+        shown = (
+            f"{value}"
+            if not math.isfinite(value)
+            else (f"{value:.6g} (|.| > divergence_bound {bound:g})")
+        )
+        message = f"simulation diverged at t = {t_end:.6g} s: {signal} = {shown}"
+    elif status == 2:
+        signal = _fastest_entry(loop, t_end, zs[-1], e0)
+        message = (
+            f"integrator failed at t = {t_end:.6g} s in {signal}: error control wants a step "
+            f"below the minimum step size {h_min:g} s (minimum_step_size): the run is going "
+            f"unstable or is too stiff for {SCHEME}"
+        )
+    elif status == 3:
+        signal = "engine.max_steps"
+        message = (
+            f"integrator failed at t = {t_end:.6g} s in {signal}: the step budget of "
+            f"{parameters.max_steps} steps is used up"
+        )
+    result = SimulationResult(
+        scenario=scenario,
+        backend="compiled",
+        t=ts,
+        steps=accepted,
+        derivative_evaluations=evaluations,
+        wall_time_s=wall,
+        failure=message,
+        engine="compiled",
+        rejected_steps=rejected,
+        python_callbacks=0,
+        **{key: data[s] for key, s in RESULT_SIGNALS.items()},
+    )
+    result.extras.update(
+        integrator_scheme=SCHEME,
+        event_retries=retries,
+        guard_evaluations=guard_calls,
+        compile_time_s=loop.compile_time_s,
+        compiled_from_cache=loop.from_cache,
+    )
+    if message is not None:
+        result.extras.update(failure_time=t_end, failure_signal=signal)
+        raise SimulationError(message, t_end, signal, result)
+    return result
