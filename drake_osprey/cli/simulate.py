@@ -32,6 +32,13 @@ def add(sub) -> None:
         "python: the Python LeafSystems",
     )
     p.add_argument(
+        "--engine",
+        choices=("drake", "compiled"),
+        default="drake",
+        help="drake: Drake's Simulator (default); compiled: the same loop compiled with "
+        "numba (drake_osprey.engine), falls back to Drake with a note when unsupported",
+    )
+    p.add_argument(
         "--sign",
         choices=("boundary_layer", "exact"),
         default=None,
@@ -62,7 +69,7 @@ def _run_simulate(args) -> int:
 
     scenario = scenario_from_args(args)
     try:
-        result = simulate(scenario, backend=args.backend)
+        result = simulate(scenario, backend=args.backend, engine=args.engine)
         code = 0
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)

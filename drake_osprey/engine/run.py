@@ -127,6 +127,12 @@ def structure_key(scenario: Scenario):
 
 
 _SOURCES: dict = {}
+_SCENARIOS: list = []  # one scenario per loaded structure
+
+
+def loaded_structures() -> list:
+    """A scenario of every structure whose compiled code this process has loaded."""
+    return list(_SCENARIOS)
 
 
 def compiled_loop(scenario: Scenario):
@@ -144,6 +150,7 @@ def compiled_loop(scenario: Scenario):
     if key not in _SOURCES:
         try:
             _SOURCES[key] = load(loop_source(scenario))
+            _SCENARIOS.append(scenario)
         except Untranslatable as err:
             raise EngineUnsupported(f"not expressible: {err}") from None
     return _SOURCES[key]

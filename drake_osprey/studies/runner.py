@@ -168,7 +168,9 @@ def run_variation(payload: dict) -> dict:
     try:
         scenario = load_scenario(data=payload["scenario_yaml"])
         try:
-            result = simulate(scenario, backend=payload["backend"])
+            result = simulate(
+                scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
+            )
         except SimulationError as err:
             record["status"] = _FAILED
             record["error"] = f"SimulationError: {err}"
@@ -339,6 +341,7 @@ def run_study(
     resume: bool = True,
     progress: bool | None = None,
     label: str = "runs",
+    engine: str = "auto",
 ) -> StudyResult:
     """Runs ``variations`` and returns their records (in the order given).
 
@@ -350,6 +353,8 @@ def run_study(
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
     successful records found there for the same variation hash are reused instead of
     re-run. ``progress``: None shows the bar only when stderr is a terminal.
+    ``engine``: "auto" (default), "compiled" or "drake" (see
+    :mod:`drake_osprey.engine.study`; the first compiled run is checked against Drake).
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
@@ -375,6 +380,10 @@ def run_study(
                 "metrics": metrics,
             }
         )
+    from drake_osprey.engine.study import assign_engines
+
+    by_name = {v.name: v.scenario for v in variations}
+    assign_engines(todo, [by_name[p["name"]] for p in todo], engine)
     bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     def finish(record_data: dict) -> None:

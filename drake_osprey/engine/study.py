@@ -1,0 +1,133 @@
+"""The engine of each run of a study, and the first-run cross-check against Drake.
+
+:func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before
+it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
+:func:`~drake_osprey.engine.run.structure_key` (what decides the generated code); a group
+runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
+runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when
+its code is already loaded. ``"compiled"`` uses the engine for every supported group,
+``"drake"`` never. The first compiled run of every group is run on both engines, in this
+process, before anything else (:func:`cross_check`): RMS errors that differ by more than
+``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
+:class:`EngineMismatch`. The generated module is loaded here, so forked workers inherit it.
+"""
+
+from __future__ import annotations
+
+from drake_osprey.engine.run import (
+    EngineUnsupported,
+    compiled_loop,
+    note,
+    structure_key,
+    unsupported_reason,
+)
+
+__all__ = [
+    "ABSOLUTE_TOLERANCE",
+    "MIN_RUNS_TO_COMPILE",
+    "RELATIVE_TOLERANCE",
+    "STUDY_ENGINES",
+    "EngineMismatch",
+    "assign_engines",
+    "cross_check",
+]
+
+#: the engine choices of run_study
+STUDY_ENGINES = ("auto", "compiled", "drake")
+#: the first-run cross-check: relative and absolute RMS tolerance per output
+RELATIVE_TOLERANCE = 1e-3
+ABSOLUTE_TOLERANCE = 1e-6
+#: ``auto``: fewest runs of one structure worth a compilation
+MIN_RUNS_TO_COMPILE = 20
+
+
+class EngineMismatch(RuntimeError):
+    """The compiled engine's first run disagrees with the Drake path."""
+
+
+def _rms_or_failure(scenario, engine):
+    from drake_osprey.loop.simulate import SimulationError, simulate
+
+    try:
+        return simulate(scenario, engine=engine).rms_error(), None
+    except SimulationError as err:
+        return None, str(err)
+
+
+def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> dict:
+    """Runs ``scenario`` on both engines; raises :class:`EngineMismatch` when an output's
+    RMS error differs by more than the tolerances (or one engine fails and the other not).
+    Returns {output: (drake, compiled)}. ``simulate_compiled`` replaces the engine (tests)."""
+    from drake_osprey.loop.simulate import SimulationError
+
+    drake, drake_failure = _rms_or_failure(scenario, "drake")
+    if simulate_compiled is None:
+        compiled, compiled_failure = _rms_or_failure(scenario, "compiled")
+    else:
+        try:
+            compiled, compiled_failure = simulate_compiled(scenario).rms_error(), None
+        except SimulationError as err:
+            compiled, compiled_failure = None, str(err)
+    if drake_failure or compiled_failure:
+        if drake_failure and compiled_failure:
+            return {}
+        raise EngineMismatch(
+            f"engine: the compiled engine's {name} disagrees with Drake: "
+            f"drake {'failed: ' + drake_failure if drake_failure else 'ran'}, compiled "
+            f"{'failed: ' + compiled_failure if compiled_failure else 'ran'}"
+        )
+    pairs = {}
+    for output, a in drake.items():
+        b = compiled[output]
+        pairs[output] = (a, b)
+        if a is None or b is None:
+            continue
+        if abs(a - b) > max(RELATIVE_TOLERANCE * abs(a), ABSOLUTE_TOLERANCE):
+            raise EngineMismatch(
+                f"engine: the compiled engine's {name} differs from Drake in the RMS error of "
+                f"{output}: {b:.9g} vs {a:.9g} ({100 * abs(a - b) / max(abs(a), 1e-300):.3g}%"
+                f" > {100 * RELATIVE_TOLERANCE:g}% and > {ABSOLUTE_TOLERANCE:g}); run the "
+                "study with engine='drake' and report the scenario"
+            )
+    return pairs
+
+
+def assign_engines(
+    payloads, scenarios, engine: str = "auto", *, min_runs: int = MIN_RUNS_TO_COMPILE
+) -> None:
+    """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
+    first compiled run of every group."""
+    if engine not in STUDY_ENGINES:
+        raise ValueError(f"engine: must be one of {', '.join(STUDY_ENGINES)}, got {engine!r}")
+    groups: dict = {}
+    for payload, scenario in zip(payloads, scenarios):
+        payload["engine"] = "drake"
+        if engine == "drake":
+            continue
+        key = structure_key(scenario)
+        try:
+            hash(key)
+        except TypeError:
+            key = id(scenario)
+        groups.setdefault(key, []).append((payload, scenario))
+    from drake_osprey.engine import run as engine_run
+
+    for members in groups.values():
+        payload, scenario = members[0]
+        reason = unsupported_reason(scenario)
+        if reason is not None:
+            note(reason)
+            continue
+        loaded = any(
+            structure_key(s) == structure_key(scenario) for s in engine_run.loaded_structures()
+        )
+        if engine == "auto" and len(members) < min_runs and not loaded:
+            continue
+        try:
+            compiled_loop(scenario)
+        except EngineUnsupported as err:
+            note(str(err))
+            continue
+        cross_check(scenario, f"first run {payload['name']!r}")
+        for member, _ in members:
+            member["engine"] = "compiled"

@@ -1,0 +1,136 @@
+"""The compiled engine (drake_osprey.engine) against Drake: derivatives, runs, failures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+
+import drake_osprey.engine.run as engine_run
+from drake_osprey import paper_scenario, simulate
+from drake_osprey.engine.run import compiled_loop, simulate_compiled, stop_times
+from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.result import SimulationError
+
+pytest.importorskip("numba")
+
+RTOL, ATOL = 1e-3, 1e-6  # the issue's agreement: 0.1% or 1e-6 absolute
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return paper_scenario()
+
+
+@pytest.fixture(scope="module")
+def drake_run(paper):
+    return simulate(paper)
+
+
+def assert_rms_agree(a: dict, b: dict):
+    for output, value in a.items():
+        assert abs(b[output] - value) <= max(RTOL * abs(value), ATOL), (output, value, b)
+
+
+def test_rhs_equals_fused_time_derivatives(paper):
+    """The generated rhs(t, z, e0) equals the fused SymbolicVectorSystem's
+    EvalTimeDerivatives at random states, times and e(0), to 1e-12 relative."""
+    builder = DiagramBuilder()
+    loop = add_closed_loop(builder, paper, backend="fused")
+    core = loop.fused.system
+    offset = loop.fused.constant_offset
+    context = core.CreateDefaultContext()
+    compiled = compiled_loop(paper)
+    rng = np.random.default_rng(10)
+    for _ in range(20):
+        z_dev = rng.normal(scale=0.5, size=offset.size)
+        z_dev[compiled.source.state_slices["gust"]] = rng.uniform(-5, 40)  # both gust regimes
+        e0 = rng.normal(scale=0.1, size=paper.model.m)
+        t = rng.uniform(0, 20)
+        context.SetTime(t)
+        context.SetContinuousState(z_dev)
+        core.get_input_port().FixValue(context, e0)
+        expected = core.EvalTimeDerivatives(context).CopyToVector()
+        got = np.empty_like(expected)
+        compiled.rhs(t, z_dev + offset, e0, got)
+        scale = np.maximum(np.abs(expected), 1.0)
+        np.testing.assert_array_less(np.abs(got - expected) / scale, 1e-12)
+
+
+def test_paper_run_agrees_with_drake(paper, drake_run):
+    result = simulate(paper, engine="compiled")
+    assert result.engine == "compiled" and result.python_callbacks == 0
+    assert_rms_agree(drake_run.rms_error(), result.rms_error())
+    assert result.t[0] == 0.0 and result.t[-1] == paper.final_time
+    # samples at the accepted steps, every signal from the same expressions: e = y - y_m
+    np.testing.assert_allclose(result.e, result.y - result.y_m, atol=1e-12)
+    np.testing.assert_allclose(result.y, result.x @ paper.model.C_matrix.T, atol=1e-12)
+    assert result.steps + 1 == result.t.size
+    assert result.rejected_steps < drake_run.rejected_steps
+    J = drake_run.performance_index()
+    assert abs(result.performance_index() - J) <= 1e-3 * J
+
+
+def test_steps_end_at_the_switching_times(paper):
+    result = simulate_compiled(paper)
+    for t_k in paper.reference_command.switching_times():
+        assert t_k in set(result.t.tolist()), t_k
+    assert set(stop_times(paper)) <= set(result.t.tolist())
+
+
+def test_gust_end_located(paper, drake_run):
+    """The gust ends (d_g = 2H, eq. 51) at the same time on both engines; the compiled
+    engine located it by retrying a step to end there."""
+    result = simulate_compiled(paper)
+    assert result.extras["event_retries"] >= 1
+
+    def end_time(run):
+        active = np.any(run.d != 0.0, axis=1)
+        return run.t[np.flatnonzero(active)[-1]]
+
+    assert abs(end_time(result) - end_time(drake_run)) < 0.02
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_initial_states_agree(paper, seed):
+    rng = np.random.default_rng([10, seed])
+    x0 = paper.initial_state_vector + rng.uniform(-0.05, 0.05, size=paper.model.n)
+    scenario = paper.replace(initial_state=tuple(x0))
+    assert_rms_agree(
+        simulate(scenario).rms_error(), simulate(scenario, engine="compiled").rms_error()
+    )
+
+
+def test_divergence_reported_like_drake(paper):
+    scenario = paper.replace(divergence_bound=1.0)
+    failures = {}
+    for engine in ("drake", "compiled"):
+        with pytest.raises(SimulationError) as info:
+            simulate(scenario, engine=engine)
+        failures[engine] = info.value
+    drake, compiled = failures["drake"], failures["compiled"]
+    assert compiled.signal == drake.signal
+    assert str(compiled).startswith("simulation diverged at t = ")
+    assert abs(compiled.time - drake.time) < 0.05
+    assert compiled.result is not None and compiled.result.failed
+
+
+def test_fall_back_note(paper, capsys, monkeypatch):
+    monkeypatch.setattr(engine_run, "_NOTED", set())
+    result = simulate(paper, engine="compiled", customize=lambda builder, loop: None)
+    assert result.engine == "drake"
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "note: engine compiled: a customize callback adds Drake blocks; running on Drake"
+    ]
+    monkeypatch.setattr(engine_run, "numba_available", lambda: False)
+    result = simulate(paper.replace(final_time=6.0), engine="compiled")
+    assert result.engine == "drake"
+    assert "numba is not installed" in capsys.readouterr().err
+
+
+def test_bad_engine_named(paper):
+    with pytest.raises(ValueError, match=r"^engine: must be one of drake, compiled"):
+        simulate(paper, engine="numba")
+    with pytest.raises(ValueError, match=r"^engine\.safety: out of range"):
+        engine_run.EngineParameters(safety=2.0)

@@ -1,0 +1,111 @@
+"""Studies on the compiled engine: engine choice, the first-run cross-check, callbacks."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+from pydrake.systems.primitives import LinearSystem
+
+from drake_osprey import paper_scenario
+from drake_osprey.bench.callbacks import count_python_callbacks
+from drake_osprey.engine.study import EngineMismatch, cross_check
+from drake_osprey.studies.runner import Variation, run_study
+
+pytest.importorskip("numba")
+
+# the module (drake_osprey.loop re-exports the function under the same name)
+simulation = importlib.import_module("drake_osprey.loop.simulate")
+
+
+@pytest.fixture(scope="module")
+def short():
+    return paper_scenario().replace(final_time=8.0)
+
+
+def variations(scenario, count):
+    rng = np.random.default_rng(3)
+    runs = []
+    for i in range(count):
+        x0 = scenario.initial_state_vector + rng.uniform(-0.02, 0.02, scenario.model.n)
+        runs.append(Variation(f"run{i}", scenario.replace(initial_state=tuple(x0))))
+    return runs
+
+
+def perturbed(scenario):
+    """The compiled engine with e (and so its RMS) scaled by 1.002: must be caught."""
+    result = simulation.simulate_compiled(scenario)
+    return dataclasses.replace(result, e=1.002 * result.e)
+
+
+def test_cross_check_passes_and_catches_a_perturbed_engine(short):
+    pairs = cross_check(short)
+    assert set(pairs) == set(short.model.output_label(i) for i in range(short.model.m))
+    with pytest.raises(EngineMismatch, match=r"^engine: the compiled engine's first run"):
+        cross_check(short, simulate_compiled=perturbed)
+
+
+def test_study_stops_on_a_perturbed_engine(short, monkeypatch, tmp_path):
+    original = simulation.simulate_compiled
+    monkeypatch.setattr(
+        simulation,
+        "simulate_compiled",
+        lambda scenario: dataclasses.replace(r := original(scenario), e=1.002 * r.e),
+    )
+    with pytest.raises(EngineMismatch, match="differs from Drake in the RMS error"):
+        run_study(variations(short, 3), tmp_path, max_workers=1, engine="compiled")
+    assert not list(tmp_path.glob("*.json"))  # stopped before any run
+
+
+def test_study_engines(short):
+    runs = variations(short, 3)
+    compiled = run_study(runs, max_workers=1, engine="compiled")
+    drake = run_study(runs, max_workers=1, engine="drake")
+    auto = run_study(runs, max_workers=1)  # few runs of one structure: already loaded here
+    for a, b, c in zip(compiled.records, drake.records, auto.records):
+        assert a.ok and b.ok and c.ok
+        assert a.metrics["engine"] == "compiled" and b.metrics["engine"] == "drake"
+        assert c.metrics["engine"] == "compiled"  # the code is loaded in this process
+        for output, value in b.metrics["rms_error"].items():
+            assert abs(a.metrics["rms_error"][output] - value) <= max(1e-3 * value, 1e-6)
+    with pytest.raises(ValueError, match=r"^engine: must be one of auto, compiled, drake"):
+        run_study(runs, max_workers=1, engine="fast")
+
+
+def test_auto_keeps_small_uncompiled_groups_on_drake(short, monkeypatch):
+    import drake_osprey.engine.run as engine_run
+
+    monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
+    study = run_study(variations(short, 2), max_workers=1)
+    assert [r.metrics["engine"] for r in study.records] == ["drake", "drake"]
+
+
+def test_callback_counter_counts_a_monitor_per_step():
+    """A Python monitor is called once per step: the counter sees exactly those calls and
+    no others (the system is C++)."""
+    system = LinearSystem(A=[[-1.0]], B=np.zeros((1, 0)), C=[[1.0]], D=np.zeros((1, 0)))
+    simulator = Simulator(system)
+    calls = []
+
+    def monitor(context):
+        calls.append(context.get_time())
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    simulator.get_mutable_context().SetContinuousState([1.0])
+    simulator.Initialize()
+    calls.clear()  # the call at Initialize is outside AdvanceTo
+    _, callbacks, counts = count_python_callbacks(lambda: simulator.AdvanceTo(1.0))
+    assert callbacks == len(calls) > 0
+    assert list(counts) == ["monitor (test_engine_study.py)"]
+
+
+def test_callbacks_per_step_of_both_engines(short):
+    result, callbacks, _ = count_python_callbacks(simulation.simulate, short)
+    assert 0 < callbacks <= 10 * result.steps  # the default Drake path has Python guards
+    result, callbacks, _ = count_python_callbacks(simulation.simulate, short, engine="compiled")
+    assert callbacks == 0 and result.steps > 0
