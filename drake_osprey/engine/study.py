@@ -30,7 +30,11 @@ __all__ = [
     "EngineMismatch",
     "assign_engines",
     "cross_check",
+    "scenario_from_payload",
 ]
+
+#: top-level Scenario fields a compact payload may change (plain, picklable values)
+RUN_TIME_FIELDS = ("initial_state", "final_time", "divergence_bound", "seed", "metrics")
 
 #: the engine choices of run_study
 STUDY_ENGINES = ("auto", "compiled", "drake")
@@ -129,5 +133,48 @@ def assign_engines(
             note(str(err))
             continue
         cross_check(scenario, f"first run {payload['name']!r}")
-        for member, _ in members:
+        base = scenario.to_yaml()
+        for member, member_scenario in members:
             member["engine"] = "compiled"
+            changes = _run_time_changes(scenario, member_scenario)
+            if changes is not None:
+                member["scenario_base_yaml"] = base
+                member["scenario_changes"] = changes
+
+
+def _run_time_changes(base, scenario) -> dict | None:
+    """The fields of ``scenario`` that differ from ``base`` when all of them are run-time
+    fields (:data:`RUN_TIME_FIELDS`), else None."""
+    from drake_osprey.scenario.schema import SIMULATOR_CONFIG_FIELDS
+
+    for name in SIMULATOR_CONFIG_FIELDS:
+        if getattr(base.simulator, name) != getattr(scenario.simulator, name):
+            return None
+    if structure_key(base) != structure_key(scenario):
+        return None
+    if base.minimum_step_size != scenario.minimum_step_size:
+        return None
+    return {
+        name: getattr(scenario, name)
+        for name in RUN_TIME_FIELDS
+        if getattr(scenario, name) != getattr(base, name)
+    }
+
+
+_BASES: dict = {}
+
+
+def scenario_from_payload(payload: dict):
+    """The run's Scenario: from a compact payload (a base scenario's YAML, parsed once per
+    process, and the run-time fields that differ) or from the full YAML."""
+    from drake_osprey.scenario import load_scenario
+
+    base_text = payload.get("scenario_base_yaml")
+    if base_text is None:
+        return load_scenario(data=payload["scenario_yaml"])
+    if base_text not in _BASES:
+        _BASES.clear()
+        _BASES[base_text] = load_scenario(data=base_text)
+    base = _BASES[base_text]
+    changes = payload.get("scenario_changes") or {}
+    return base.replace(**changes) if changes else base

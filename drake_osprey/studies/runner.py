@@ -153,8 +153,8 @@ def run_variation(payload: dict) -> dict:
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
     metrics function. Never raises for a failing run: the error goes into the record.
     """
+    from drake_osprey.engine.study import scenario_from_payload
     from drake_osprey.loop.simulate import SimulationError, simulate
-    from drake_osprey.scenario import load_scenario
 
     start = time.perf_counter()
     record = {
@@ -166,7 +166,7 @@ def run_variation(payload: dict) -> dict:
     }
     metrics = payload["metrics"]
     try:
-        scenario = load_scenario(data=payload["scenario_yaml"])
+        scenario = scenario_from_payload(payload)  # the full YAML, or a base and changes
         try:
             result = simulate(
                 scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
