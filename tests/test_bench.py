@@ -44,7 +44,13 @@ def data(scenario):
 @pytest.fixture(scope="module")
 def report():
     return runner.run_benchmark(
-        1, final_time=SHORT, scaling_times=(SHORT,), study=False, warmup=False
+        1,
+        final_time=SHORT,
+        scaling_times=(SHORT,),
+        study=False,
+        warmup=False,
+        monte_carlo_runs=0,
+        process=False,
     )
 
 
@@ -140,6 +146,7 @@ def test_initial_error_is_y0_minus_ym0(scenario, data):
 def test_contenders_agree_on_rms(report):
     assert set(report.summaries) == {
         runner.DEFAULT,
+        runner.COMPILED,
         runner.EXACT,
         runner.PYTHON_CONTROL,
         runner.SCIPY,
@@ -154,7 +161,10 @@ def test_contenders_agree_on_rms(report):
         assert report.agrees(name)
         assert summary.evaluations > 0
     text = runner.format_report(report)
-    assert text.count("PASS") == 4 and "FAIL" not in text
+    assert text.count("PASS") == 5 and "FAIL" not in text
+    assert report.summaries[runner.COMPILED].first.notes["engine"] == "compiled"
+    callbacks = report.engine["callbacks"]
+    assert callbacks["compiled"]["callbacks"] == 0 < callbacks["drake"]["callbacks"]
 
 
 def test_disagreement_is_detected(report):

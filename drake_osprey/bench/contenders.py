@@ -88,12 +88,15 @@ def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
 # ---------------------------------------------------------------- ours
 
 
-def run_drake(scenario: Scenario, name: str = "drake_osprey (default)") -> ContenderRun:
-    """``drake_osprey.loop.simulate.simulate(scenario)``: build + simulate, default backend."""
+def run_drake(
+    scenario: Scenario, name: str = "drake_osprey (default)", engine: str = "drake"
+) -> ContenderRun:
+    """``drake_osprey.loop.simulate.simulate(scenario, engine=engine)``: build + simulate,
+    default backend (the compiled engine: generated code already loaded, see warm-up)."""
     from drake_osprey.loop.simulate import simulate
 
     start = time.perf_counter()
-    result = simulate(scenario)
+    result = simulate(scenario, engine=engine)
     wall = time.perf_counter() - start
     return ContenderRun(
         name=name,
@@ -104,6 +107,7 @@ def run_drake(scenario: Scenario, name: str = "drake_osprey (default)") -> Conte
         rms=result.rms_error(),
         samples=len(result.t),
         steps=result.steps,
+        notes={"rejected_steps": result.rejected_steps, "engine": result.engine},
     )
 
 

@@ -9,6 +9,7 @@ import platform
 
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
+    COMPILED,
     EXACT,
     FLATNESS_RTOL,
     PYTHON_CONTROL,
@@ -65,6 +66,7 @@ def format_report(report: BenchmarkReport) -> str:
     lines = []
     head = (
         ["contender", "median wall (s)", "min wall (s)", "median sim (s)", "RHS evals"]
+        + ["steps", "rejected"]
         + ["us/eval", "ratio"]
         + [f"RMS {k}" for k in outputs]
         + ["max RMS diff", "agree"]
@@ -79,6 +81,8 @@ def format_report(report: BenchmarkReport) -> str:
             f"{s.min_wall_s:.3f}",
             f"{s.sim_wall_s:.3f}",
             f"{s.evaluations}",
+            "-" if s.first.steps is None else f"{s.first.steps}",
+            _or_dash(s.first.notes.get("rejected_steps")),
             f"{s.us_per_evaluation:.1f}",
             f"{s.wall_s / ours.wall_s:.2f}",
         ]
@@ -126,12 +130,123 @@ def format_report(report: BenchmarkReport) -> str:
         "noise-free proxy for the wall-time cost."
     )
     lines.append("")
+    lines += _engine_section(report)
     lines.append("Targets:")
     lines.append("")
-    for line in _targets(report):
+    for line in _targets(report) + _engine_targets(report):
         lines.append(f"- {line}")
     lines.append("")
     return "\n".join(lines)
+
+
+def _or_dash(value) -> str:
+    return "-" if value is None else f"{value}"
+
+
+def _engine_section(report: BenchmarkReport) -> list[str]:
+    lines = []
+    callbacks = report.engine.get("callbacks")
+    if callbacks:
+        lines += [
+            "Python callbacks per run (the paper run, counted once, untimed, with "
+            "`drake_osprey.bench.callbacks.count_python_callbacks`: calls from C++ into "
+            "Python during the integration):",
+            "",
+            "| engine | callbacks | steps | per step | rejected steps | RHS evals | by callee |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for engine, c in callbacks.items():
+            callees = ", ".join(f"{k}: {v}" for k, v in c["by_callee"].items()) or "-"
+            lines.append(
+                f"| {engine} | {c['callbacks']} | {c['steps']} | {c['per_step']:.2f} | "
+                f"{_or_dash(c['rejected_steps'])} | {c['evaluations']} | {callees} |"
+            )
+        lines.append("")
+    mc = report.engine.get("monte_carlo")
+    if mc:
+        lines += [
+            f"Monte Carlo: {mc['runs']} runs of {mc['final_time']:g} s, x(0) uniform within "
+            "+-0.05 of the paper's per state, `run_study` (engine `compiled` or `drake`, "
+            "wall time including the pool, the first-run cross-check and the records), and a "
+            "plain loop calling the compiled `integrate` directly:",
+            "",
+            "| what | workers | wall (s) | per run (ms) |",
+            "|---|---|---|---|",
+            f"| plain loop over the compiled RHS | 1 | {mc['plain_loop_s']:.3f} | "
+            f"{1e3 * mc['plain_loop_s'] / mc['runs']:.2f} |",
+        ]
+        for engine in ("compiled", "drake"):
+            for workers, wall in mc.get(f"{engine}_s", {}).items():
+                lines.append(
+                    f"| run_study, engine {engine} | {workers} | {wall:.3f} | "
+                    f"{1e3 * wall / mc['runs']:.2f} |"
+                )
+        cache = "loaded from numba's cache" if mc["compiled_from_cache"] else "compiled"
+        lines += [
+            "",
+            f"One-time cost of the generated code ({cache}): {mc['compile_time_s']:.2f} s "
+            "(not in the times above).",
+            "",
+        ]
+    process = report.engine.get("process")
+    if process:
+        lines += [
+            "Whole processes (median of 3, alternating): `drake-osprey simulate --out DIR "
+            f'--no-figures` {process["simulate"]:.2f} s, `python -c "import '
+            f'pydrake.systems.analysis"` {process["import pydrake.systems.analysis"]:.2f} s '
+            f"(ratio {process['ratio']:.2f}).",
+            "",
+        ]
+    return lines
+
+
+def _engine_targets(report: BenchmarkReport) -> list[str]:
+    out = []
+    compiled = report.summaries.get(COMPILED)
+    if compiled is not None:
+        ratio = report.ours.sim_wall_s / compiled.sim_wall_s
+        diff = max(report.agreement(COMPILED).values())
+        out.append(
+            f"default Drake path vs the compiled engine, simulation only: {ratio:.0f}x, "
+            f"target <= 50x: {'met' if ratio <= 50 else 'NOT met'} (stretch 35x: "
+            f"{'met' if ratio <= 35 else 'not met'}); RMS differs by {_pct(diff)}"
+        )
+    mc = report.engine.get("monte_carlo")
+    if mc and mc.get("drake_s"):
+        for workers, wall in mc["compiled_s"].items():
+            drake = mc["drake_s"].get(workers)
+            if drake:
+                speedup = drake / wall
+                out.append(
+                    f"Monte Carlo, {workers} worker(s): compiled {speedup:.1f}x faster than the "
+                    f"Drake study runner, target >= 30x: {'met' if speedup >= 30 else 'NOT met'}"
+                )
+        for workers, wall in mc["compiled_s"].items():
+            ratio = wall / mc["plain_loop_s"]
+            out.append(
+                f"Monte Carlo, {workers} worker(s): run_study on the compiled engine {ratio:.1f}x "
+                f"the plain loop, target <= 3x: {'met' if ratio <= 3 else 'NOT met'}"
+            )
+        walls = mc["compiled_s"]
+        if 1 in walls and 2 in walls:
+            speedup = walls[1] / walls[2]
+            out.append(
+                f"Monte Carlo on the compiled engine, 2 workers vs 1: {speedup:.2f}x, target "
+                f">= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'} (see the load average above)"
+            )
+        if "max_rms_difference" in mc:
+            worst = mc["max_rms_difference"]
+            out.append(
+                f"engines on {mc['runs']} random initial states: largest RMS difference "
+                f"{_pct(worst)}, target 0.1%: {'met' if worst <= 1e-3 else 'NOT met'}"
+            )
+    process = report.engine.get("process")
+    if process:
+        out.append(
+            f"whole `drake-osprey simulate --no-figures` process: {process['ratio']:.2f}x the "
+            f"pydrake import, target <= 2.5x: {'met' if process['ratio'] <= 2.5 else 'NOT met'}"
+        )
+    return out
 
 
 def _targets(report: BenchmarkReport) -> list[str]:

@@ -26,6 +26,7 @@ from drake_osprey.bench.contenders import (
 from drake_osprey.bench.report import format_report, machine_info, results_markdown
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
+    COMPILED,
     DEFAULT,
     EXACT,
     FLATNESS_RTOL,
@@ -38,6 +39,7 @@ from drake_osprey.scenario import Scenario, paper_scenario
 
 __all__ = [
     "AGREEMENT_RTOL",
+    "COMPILED",
     "DEFAULT",
     "EXACT",
     "FLATNESS_RTOL",
@@ -68,6 +70,7 @@ def _contenders(scenario: Scenario, exact_accuracy: float):
     exact = exact_sign_scenario(scenario, exact_accuracy)
     return [
         (DEFAULT, lambda: run_drake(scenario, DEFAULT)),
+        (COMPILED, lambda: run_drake(scenario, COMPILED, engine="compiled")),
         (EXACT, lambda: run_drake(exact, EXACT)),
         (PYTHON_CONTROL, lambda: run_python_control(scenario, tolerances={"rtol": 1e-6})),
         (SCIPY, lambda: run_scipy(scenario, tolerances=PYTHON_TOLERANCES)),
@@ -83,6 +86,8 @@ def run_benchmark(
     study: bool = True,
     warmup: bool = True,
     progress=None,
+    monte_carlo_runs: int = 200,
+    process: bool = True,
 ) -> BenchmarkReport:
     """Runs every contender ``repeats`` times, alternating, and returns the report."""
     if repeats < 1:
@@ -129,6 +134,19 @@ def run_benchmark(
     if study:
         say("study runner scaling (20 runs, 1 and 2 workers)")
         report.study = study_scaling(scenario)
+    from drake_osprey.bench import engine_bench
+
+    say("Python callbacks per run (untimed, profiled)")
+    report.engine["callbacks"] = engine_bench.callbacks_per_run(scenario)
+    if monte_carlo_runs:
+        say(f"Monte Carlo: {monte_carlo_runs} random x(0), compiled and Drake, 1 and 2 workers")
+        report.engine["monte_carlo"] = engine_bench.monte_carlo(scenario, monte_carlo_runs)
+    if process:
+        import tempfile
+
+        say("whole process: drake-osprey simulate --no-figures vs import pydrake")
+        with tempfile.TemporaryDirectory() as folder:
+            report.engine["process"] = engine_bench.process_times(folder)
     return report
 
 
@@ -193,6 +211,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--skip-study", action="store_true", help="skip the study-runner scaling test"
     )
     parser.add_argument("--no-warmup", action="store_true", help="skip the untimed warm-up")
+    parser.add_argument(
+        "--monte-carlo-runs",
+        type=int,
+        default=200,
+        help="runs of the Monte Carlo row (compiled vs Drake study runner; 0 skips it)",
+    )
+    parser.add_argument(
+        "--skip-process", action="store_true", help="skip the whole-process timing"
+    )
 
 
 def run(args, command: str | None = None) -> int:
@@ -207,12 +234,16 @@ def run(args, command: str | None = None) -> int:
         return 2
     if args.repeats < 1:
         raise ValueError(f"--repeats: must be at least 1, got {args.repeats}")
+    if args.monte_carlo_runs < 0:
+        raise ValueError(f"--monte-carlo-runs: must be >= 0, got {args.monte_carlo_runs}")
     report = run_benchmark(
         args.repeats,
         final_time=args.final_time,
         scaling_times=args.scaling_times,
         study=not args.skip_study,
         warmup=not args.no_warmup,
+        monte_carlo_runs=args.monte_carlo_runs,
+        process=not args.skip_process,
         progress=lambda message: print(message, file=sys.stderr, flush=True),
     )
     report.command = command or "python -m benchmarks"

@@ -9,6 +9,7 @@ from drake_osprey.bench.contenders import ContenderRun
 
 __all__ = [
     "AGREEMENT_RTOL",
+    "COMPILED",
     "DEFAULT",
     "EXACT",
     "FLATNESS_RTOL",
@@ -25,6 +26,7 @@ FLATNESS_RTOL = 0.20
 
 DEFAULT = "drake_osprey (default)"
 EXACT = "drake_osprey (exact sign, accuracy 1e-4)"
+COMPILED = "drake_osprey (compiled engine)"
 PYTHON_CONTROL = "python-control"
 SCIPY = "scipy solve_ivp"
 
@@ -71,6 +73,7 @@ class BenchmarkReport:
     summaries: dict[str, Summary]
     scaling: dict[float, Summary]
     study: dict | None = None
+    engine: dict = field(default_factory=dict)  # callbacks, monte_carlo, process
     command: str = ""
     machine: dict = field(default_factory=dict)
 
