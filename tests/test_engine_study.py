@@ -109,3 +109,15 @@ def test_callbacks_per_step_of_both_engines(short):
     assert 0 < callbacks <= 10 * result.steps  # the default Drake path has Python guards
     result, callbacks, _ = count_python_callbacks(simulation.simulate, short, engine="compiled")
     assert callbacks == 0 and result.steps > 0
+
+
+def test_monte_carlo_row_engines_agree(short):
+    """The benchmark's Monte Carlo row on a few runs: both engines ran every run and agree
+    within 0.1% on each."""
+    from drake_osprey.bench.engine_bench import monte_carlo
+
+    row = monte_carlo(short, runs=3, workers=(1,))
+    assert row["runs"] == 3 and set(row["compiled_s"]) == set(row["drake_s"]) == {1}
+    assert "compiled_failed" not in row and "drake_failed" not in row
+    assert 0 <= row["max_rms_difference"] <= 1e-3
+    assert row["plain_loop_s"] > 0
