@@ -154,8 +154,8 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     """Target: 2 workers at least 1.7 times faster than 1 worker on ``runs`` runs.
 
     Each count runs the same ``runs`` variations (the paper scenario with different
-    seeds) through :func:`drake_osprey.studies.runner.run_study`, without a study folder; the wall
-    time includes starting the worker processes.
+    seeds) through :func:`drake_osprey.studies.runner.run_study` on the Drake engine, without a
+    study folder; the wall time includes starting the worker processes.
     """
     from drake_osprey.studies.runner import Variation, run_study
 
@@ -165,7 +165,7 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     walls = {}
     for count in workers:
         start = time.perf_counter()
-        result = run_study(variations, max_workers=count, progress=False)
+        result = run_study(variations, max_workers=count, progress=False, engine="drake")
         walls[count] = time.perf_counter() - start
         if result.failed:
             return {"available": False, "reason": f"{len(result.failed)} runs failed"}

@@ -227,6 +227,7 @@ def _warm_up(module, source: LoopSource) -> None:
     p = np.zeros(source.m)
     out = np.empty(module.N_SIGNALS)
     module.signals(0.0, z, p, out)
+    module.signals_at(np.zeros(1), z.reshape(1, -1), p)
     stops = np.array([0.0, 1e-9])
     module.integrate(
         z, p, stops, 0.1, 1e-14, 1e-5, 1e-5, 1e6, False, 1e-7, 10, 0.9, 0.2, 10.0, 0.04

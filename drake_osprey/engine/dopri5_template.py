@@ -243,3 +243,12 @@ def integrate(
                 break
     counters = np.array([evaluations, accepted, rejected, retries, guard_calls], dtype=np.int64)
     return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad
+
+
+@njit(cache=True, error_model="numpy")
+def signals_at(ts, zs, p):
+    """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
+    out = np.empty((ts.size, N_SIGNALS))
+    for k in range(ts.size):
+        signals(ts[k], zs[k], p, out[k])
+    return out

@@ -216,9 +216,7 @@ def simulate_compiled(
         parameters.beta,
     )
     wall = time.perf_counter() - start
-    stacked = np.empty((ts.size, module.N_SIGNALS))
-    for k in range(ts.size):
-        module.signals(ts[k], zs[k], e0, stacked[k])
+    stacked = module.signals_at(ts, zs, e0)
     data = {s: stacked[:, cut].copy() for s, cut in source.signal_slices.items()}
     evaluations, accepted, rejected, retries, guard_calls = (int(c) for c in counters)
     message = signal = None
