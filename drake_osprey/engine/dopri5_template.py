@@ -36,11 +36,12 @@ _E5, _E6, _E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
 
 @njit(cache=True, error_model="numpy")
 def _error_norm(err, y0, y1, rtol, atol):
-    total = 0.0
+    """Largest scaled error over the states (the max norm, as tight as the worst entry)."""
+    worst = 0.0
     for i in range(y0.size):
         scale = atol + rtol * max(abs(y0[i]), abs(y1[i]))
-        total += (err[i] / scale) ** 2
-    return math.sqrt(total / y0.size)
+        worst = max(worst, abs(err[i]) / scale)
+    return worst
 
 
 @njit(cache=True, error_model="numpy")
