@@ -129,6 +129,17 @@ def test_fall_back_note(paper, capsys, monkeypatch):
     assert "numba is not installed" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("kind", ["robust", "analytic"])
+def test_other_controllers_agree(paper, kind):
+    import dataclasses
+
+    short = paper.replace(final_time=8.0)
+    scenario = short.replace(controller=dataclasses.replace(short.controller, kind=kind))
+    result = simulate(scenario, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(scenario).rms_error(), result.rms_error())
+
+
 def test_bad_engine_named(paper):
     with pytest.raises(ValueError, match=r"^engine: must be one of drake, compiled"):
         simulate(paper, engine="numba")

@@ -152,7 +152,10 @@ def loop_source(scenario) -> LoopSource:
         "gust": gust_layout(),
     }
     for block, cut in layout.items():
-        entry_names[cut] = layouts[block].entry_names()
+        names_of_block = layouts[block].entry_names()
+        if len(names_of_block) != cut.stop - cut.start:  # another controller's layout
+            names_of_block = [f"{block} state [{i}]" for i in range(cut.stop - cut.start)]
+        entry_names[cut] = names_of_block
     return LoopSource(
         text=text,
         digest=hashlib.sha256(text.encode()).hexdigest(),

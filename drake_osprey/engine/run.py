@@ -11,6 +11,7 @@ expressions, the same divergence and failure messages (raised as
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -35,6 +36,8 @@ __all__ = [
 
 #: the engines of :func:`drake_osprey.loop.simulate.simulate`
 ENGINES = ("drake", "compiled")
+#: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
+SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic")
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -108,21 +111,32 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return "a customize callback adds Drake blocks"
     if distribution is not None:
         return "initial_state_distribution draws x(0) with Drake's RandomSource"
+    if scenario.controller.kind not in SUPPORTED_CONTROLLERS:
+        return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     return None
 
 
+#: Scenario fields that are run-time inputs of the generated code, not part of it
+RUN_TIME_FIELDS = (
+    "initial_state",
+    "final_time",
+    "simulator",
+    "divergence_bound",
+    "seed",
+    "metrics",
+    "minimum_step_size",
+)
+
+
 def structure_key(scenario: Scenario):
-    """What decides the generated code: the scenario without x(0), final time, simulator
-    settings, divergence bound and seed (those are run-time inputs)."""
-    return (
-        scenario.model,
-        scenario.gust,
-        scenario.reference_model,
-        scenario.reference_command,
-        scenario.controller,
-        scenario.weights,
+    """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
+    (x(0), final time, simulator settings, divergence bound, ...)."""
+    return tuple(
+        (f.name, getattr(scenario, f.name))
+        for f in dataclasses.fields(scenario)
+        if f.name not in RUN_TIME_FIELDS
     )
 
 

@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 #: top-level Scenario fields a compact payload may change (plain, picklable values)
-RUN_TIME_FIELDS = ("initial_state", "final_time", "divergence_bound", "seed", "metrics")
+COMPACT_FIELDS = ("initial_state", "final_time", "divergence_bound", "seed", "metrics")
 
 #: the engine choices of run_study
 STUDY_ENGINES = ("auto", "compiled", "drake")
@@ -144,7 +144,7 @@ def assign_engines(
 
 def _run_time_changes(base, scenario) -> dict | None:
     """The fields of ``scenario`` that differ from ``base`` when all of them are run-time
-    fields (:data:`RUN_TIME_FIELDS`), else None."""
+    fields (:data:`COMPACT_FIELDS`), else None."""
     from drake_osprey.scenario.schema import SIMULATOR_CONFIG_FIELDS
 
     for name in SIMULATOR_CONFIG_FIELDS:
@@ -156,7 +156,7 @@ def _run_time_changes(base, scenario) -> dict | None:
         return None
     return {
         name: getattr(scenario, name)
-        for name in RUN_TIME_FIELDS
+        for name in COMPACT_FIELDS
         if getattr(scenario, name) != getattr(base, name)
     }
 

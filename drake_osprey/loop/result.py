@@ -152,7 +152,15 @@ class SimulationResult:
             "engine": self.engine,
             "rejected_steps": self.rejected_steps,
             "python_callbacks": self.python_callbacks,
+            "step_response": self.step_metrics(),
         }
+
+    def step_metrics(self) -> list[dict]:
+        """Rise time, overshoot, 2% settling time per step segment of the reference
+        (:func:`drake_osprey.step_metrics.step_metrics`)."""
+        from drake_osprey.step_metrics import step_metrics
+
+        return step_metrics(self)
 
 
 class SimulationError(RuntimeError):

@@ -70,17 +70,30 @@ def simulate(
         scenario = scenario.replace(final_time=final_time)
     if engine not in ENGINES:
         raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
+    from drake_osprey.loop.imperfections import needs_wiring, simulate_imperfect
+
+    wiring = needs_wiring(scenario)  # imperfections, discrete-time controller (issue 11)
     if engine == "compiled":
         check_backend(backend)
         reason = unsupported_reason(
             scenario, connect=connect, customize=customize, distribution=initial_state_distribution
         )
+        if reason is None and wiring:
+            reason = "imperfections or a discrete-time controller need the Drake diagram"
         if reason is None:
             try:
                 return simulate_compiled(scenario)
             except EngineUnsupported as err:
                 reason = str(err)
         note(reason)
+    if wiring:
+        return simulate_imperfect(
+            scenario,
+            backend=backend,
+            connect=connect,
+            customize=customize,
+            initial_state_distribution=initial_state_distribution,
+        )
     builder = DiagramBuilder()
     loop = add_closed_loop(
         builder,
