@@ -154,8 +154,8 @@ def run_variation(payload: dict) -> dict:
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
     metrics function. Never raises for a failing run: the error goes into the record.
     """
+    from drake_osprey.engine.study import scenario_from_payload
     from drake_osprey.loop.simulate import SimulationError, simulate
-    from drake_osprey.scenario import load_scenario
 
     start = time.perf_counter()
     record = {
@@ -167,9 +167,11 @@ def run_variation(payload: dict) -> dict:
     }
     metrics = payload["metrics"]
     try:
-        scenario = load_scenario(data=payload["scenario_yaml"])
+        scenario = scenario_from_payload(payload)  # the full YAML, or a base and changes
         try:
-            result = simulate(scenario, backend=payload["backend"])
+            result = simulate(
+                scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
+            )
         except SimulationError as err:
             record["status"] = _FAILED
             record["error"] = f"SimulationError: {err}"
@@ -307,6 +309,7 @@ def run_study(
     resume: bool = True,
     progress: bool | None = None,
     label: str = "runs",
+    engine: str = "auto",
 ) -> StudyResult:
     """Runs ``variations`` and returns their records (in the order given).
 
@@ -318,6 +321,8 @@ def run_study(
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
     successful records found there for the same variation hash are reused instead of
     re-run. ``progress``: None picks a bar (terminal) or lines; False shows nothing.
+    ``engine``: "auto" (default), "compiled" or "drake" (see
+    :mod:`drake_osprey.engine.study`; the first compiled run is checked against Drake).
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
@@ -343,6 +348,10 @@ def run_study(
                 "metrics": metrics,
             }
         )
+    from drake_osprey.engine.study import assign_engines
+
+    by_name = {v.name: v.scenario for v in variations}
+    assign_engines(todo, [by_name[p["name"]] for p in todo], engine)
     bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     def finish(record_data: dict) -> None:
