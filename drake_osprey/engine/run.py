@@ -104,7 +104,7 @@ def note(reason: str) -> str:
 def unsupported_reason(scenario, *, connect=None, customize=None, distribution=None):
     """Why the compiled engine cannot run this case, or None."""
     if not numba_available():
-        return "numba is not installed (pip install 'drake-osprey[fast]')"
+        return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
     if connect is not None and not all(bool(v) for v in dict(connect).values()):
         return "open connections (connect=...) need the Drake diagram"
     if customize is not None:
