@@ -10,6 +10,7 @@ import contextlib
 import contextvars
 import functools
 import math
+import re
 
 import numpy as np
 
@@ -65,7 +66,11 @@ def _is_number(value) -> bool:
 
 def _number(value, path: str, *, low=None, low_open=False, what="a number") -> float:
     """Checks a finite real (not bool) scalar, optionally bounded below; returns it."""
-    if not _is_number(value) or not math.isfinite(value):
+    try:
+        finite = _is_number(value) and math.isfinite(value)
+    except OverflowError:  # an int beyond the float range
+        finite = False
+    if not finite:
         raise ValueError(f"{path}: must be {what}, got {short_repr(_given(value))}")
     if low is not None and (value <= low if low_open else value < low):
         raise ValueError(f"{path}: must be {what}, got {short_repr(_given(value))}")
@@ -137,9 +142,12 @@ def _array(rows, path: str, shape=None) -> np.ndarray:
     if depth == 2 and len({len(row) for row in rows}) > 1:
         raise ValueError(
             f"{path}: must be a matrix with rows of equal length, got row lengths "
-            f"{[len(row) for row in rows]}: {short_repr(_given(rows))}"
+            f"{short_repr([len(row) for row in rows])}: {short_repr(_given(rows))}"
         )
-    value = np.array(rows, dtype=float)
+    try:
+        value = np.array(rows, dtype=float)
+    except OverflowError:  # an int beyond the float range
+        raise ValueError(f"{path}: entries must be finite numbers (|x| < 1.8e308)") from None
     if depth == 2 and value.size == 0:
         value = value.reshape(len(rows), 0)
     if shape is not None:
@@ -178,7 +186,10 @@ def check_symmetric_positive_definite(value: np.ndarray, path: str, m: int, give
     given = value if given is None else given
     ok = value.shape == (m, m) and np.allclose(value, value.T, rtol=1e-12, atol=1e-12)
     if ok:
-        ok = bool(np.all(np.linalg.eigvalsh(0.5 * (value + value.T)) > 0))
+        try:
+            ok = bool(np.all(np.linalg.eigvalsh(0.5 * (value + value.T)) > 0))
+        except np.linalg.LinAlgError:
+            ok = False
     if not ok:
         raise ValueError(
             f"{path}: must be a symmetric positive definite {m}x{m} matrix, "
@@ -204,9 +215,30 @@ def check_hurwitz(A_m: np.ndarray, path: str) -> None:
     :func:`validation_bypassed`)."""
     if _BYPASS.get():
         return
-    worst = float(np.max(np.linalg.eigvals(A_m).real))
+    try:
+        worst = float(np.max(np.linalg.eigvals(A_m).real))
+    except np.linalg.LinAlgError as err:
+        raise ValueError(f"{path}: its eigenvalues cannot be computed ({err})") from None
     if not worst < 0:
         raise ValueError(
             f"{path}: must be Hurwitz (all eigenvalues with negative real part), "
             f"got an eigenvalue with real part {worst:.6g}"
         )
+
+
+#: the characters a name (state, input, output) may use: it becomes a CSV column, a JSON key
+#: and a figure label, so nothing that needs quoting, escaping or rendering
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9_]{1,64}$")
+
+
+def check_names(names, path: str) -> None:
+    """Raises unless every name is 1-64 letters, digits or ``_`` and no two are equal."""
+    seen = {}
+    for i, name in enumerate(names):
+        if not NAME_PATTERN.match(name):
+            raise ValueError(
+                f"{path}[{i}]: must be 1 to 64 letters, digits or _, got {short_repr(name)}"
+            )
+        if name in seen:
+            raise ValueError(f"{path}[{i}]: duplicate name {name!r} (also {path}[{seen[name]}])")
+        seen[name] = i

@@ -7,6 +7,7 @@ as fresh numpy arrays through properties.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,7 @@ from drake_osprey.scenario.checks import (
     _square,
     _strings,
     check_hurwitz,
+    check_names,
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
@@ -37,6 +39,11 @@ SIGN_MODES = ("boundary_layer", "exact")
 CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic")
 J_INPUTS = ("u_bar", "u")
 DISTANCE_RATES = ("velocity_state", "airspeed")
+#: output units appear in figure labels: a short plain text, no mathtext ($) or controls
+UNIT_PATTERN = re.compile(r"^[A-Za-z0-9_/^*.\-]{0,16}$")
+#: most reference segments over all channels: the closed loop's cost grows with their
+#: number (a witness function per switching time, evaluated every step)
+MAX_REFERENCE_SEGMENTS = 64
 
 
 @dataclass(frozen=True)
@@ -122,7 +129,36 @@ class AircraftModel:
             _strings(got, f"{path}.{name}")
             if got and len(got) != want:
                 raise ValueError(f"{path}.{name}: must have {want} entries, got {len(got)}")
+            if name != "output_units":
+                check_names(got, f"{path}.{name}")
+        for i, unit in enumerate(self.output_units):
+            if not UNIT_PATTERN.match(unit):
+                raise ValueError(
+                    f"{path}.output_units[{i}]: must be at most 16 of letters, digits and "
+                    f"_ / ^ * . -, got {short_repr(unit)}"
+                )
+        self._check_columns(path)
         return self
+
+    def _check_columns(self, path: str) -> None:
+        """The names make distinct trajectory.csv columns (e.g. no output "a_ref" beside an
+        output "a")."""
+        outputs = [self.output_label(i) for i in range(self.m)]
+        inputs = [self.input_label(i) for i in range(self.m)]
+        columns = {"t": "t"}
+        for where, names, forms in (
+            ("output_names", outputs, ("{}", "{}_ref", "e_{}", "w_hat_{}", "w_{}")),
+            ("input_names", inputs, ("u_{}", "u_star_{}")),
+        ):
+            for i, name in enumerate(names):
+                for form in forms:
+                    column = form.format(name)
+                    if column in columns:
+                        raise ValueError(
+                            f"{path}.{where}[{i}]: makes the trajectory.csv column {column!r} "
+                            f"twice (also from {columns[column]})"
+                        )
+                    columns[column] = f"{path}.{where}[{i}]"
 
     def state_label(self, i: int) -> str:
         return self.state_names[i] if self.state_names else f"x{i}"
@@ -248,6 +284,11 @@ class ReferenceSchedule:
             )
         if len(self.channels) != m:
             raise ValueError(f"{path}.channels: must have {m} channels, got {len(self.channels)}")
+        total = sum(len(c) if isinstance(c, (tuple, list)) else 0 for c in self.channels)
+        if total > MAX_REFERENCE_SEGMENTS:
+            raise ValueError(
+                f"{path}.channels: at most {MAX_REFERENCE_SEGMENTS} segments in all, got {total}"
+            )
         for i, channel in enumerate(self.channels):
             if not isinstance(channel, (tuple, list)):
                 raise ValueError(
@@ -332,6 +373,14 @@ class Weights:
             rows = getattr(self, name)
             value = _square(rows, f"{path}.{name}", m, "a symmetric positive definite")
             check_symmetric_positive_definite(value, f"{path}.{name}", m, rows)
+            with np.errstate(all="ignore"):
+                inverse = np.linalg.inv(value)
+            condition = np.linalg.cond(value)
+            if not (np.all(np.isfinite(inverse)) and condition < 1e12):
+                raise ValueError(
+                    f"{path}.{name}: must be well conditioned (condition number < 1e12, "
+                    f"finite inverse), got condition number {condition:.3g}"
+                )
         return self
 
 

@@ -10,6 +10,7 @@ Saving uses ``yaml_dump_typed``.
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 import types
 import typing
@@ -29,10 +30,51 @@ __all__ = [
 ]
 
 
+#: largest YAML text accepted (bytes); the paper scenario is about 5 KB
+MAX_YAML_BYTES = 1 << 20
+#: deepest nesting of lists and mappings accepted in a YAML document
+MAX_YAML_DEPTH = 32
+#: largest magnitude of an integer literal (anything bigger is refused, not converted)
+MAX_YAML_INT = 2**63
+
+
+def _bounded_repr(value, budget: int) -> str:
+    """repr of ``value`` that stops after about ``budget`` characters, whatever its size."""
+    if isinstance(value, str):
+        return repr(value[: budget + 2])
+    if isinstance(value, bool) or value is None:
+        return repr(value)
+    if isinstance(value, int):
+        if value.bit_length() > 3 * budget:
+            return f"<an integer of {value.bit_length()} bits>"
+        return repr(value)
+    if isinstance(value, (list, tuple, dict)):
+        items = value.items() if isinstance(value, dict) else value
+        opening, closing = {dict: "{}", tuple: "()"}.get(type(value), "[]")
+        parts, used = [], 1
+        for item in items:
+            if used > budget:
+                parts.append("...")
+                break
+            if isinstance(value, dict):
+                text = f"{_bounded_repr(item[0], budget - used)}: "
+                text += _bounded_repr(item[1], budget - used - len(text))
+            else:
+                text = _bounded_repr(item, budget - used)
+            parts.append(text)
+            used += len(text) + 2
+        return opening + ", ".join(parts) + closing
+    text = repr(value)
+    return text[: budget + 2]
+
+
 def short_repr(value, limit: int = 60) -> str:
-    """A one-line rendering of ``value``, cut to ``limit`` characters."""
-    text = repr(value) if not isinstance(value, str) else repr(value)
+    """A one-line rendering of ``value``, cut to ``limit`` characters (never renders more
+    than about ``limit`` characters of a big value, so a huge input cannot blow up a
+    message)."""
+    text = _bounded_repr(value, limit + 8)
     text = " ".join(text.split())
+    text = "".join(c if c.isprintable() else "?" for c in text)  # no terminal controls
     if len(text) <= limit:
         return text
     if text.startswith("["):
@@ -42,18 +84,24 @@ def short_repr(value, limit: int = 60) -> str:
     return text[: limit - 4] + " ..."
 
 
+#: the only strings read as numbers: non-finite values as YAML writes them (and as
+#: summary.json stores them, JSON having no infinity)
+_SPECIAL_FLOATS = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+
+
 def _float(value, path: str) -> float:
+    """A number: an int or float (no bool, no numeric string such as "20")."""
     if isinstance(value, bool):
         raise ValueError(f"{path}: must be a number, got {short_repr(value)}")
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, str):
-        text = value.strip().lower()
-        aliases = {".inf": "inf", "+.inf": "inf", "-.inf": "-inf", ".nan": "nan"}
+    if isinstance(value, int):
         try:
-            return float(aliases.get(text, text))
-        except ValueError:
-            pass
+            return float(value)
+        except OverflowError:
+            raise ValueError(f"{path}: must be a number, got {short_repr(value)}") from None
+    if isinstance(value, float):
+        return value
+    if isinstance(value, str) and value.strip().lower() in _SPECIAL_FLOATS:
+        return _SPECIAL_FLOATS[value.strip().lower()]
     raise ValueError(f"{path}: must be a number, got {short_repr(value)}")
 
 
@@ -148,22 +196,120 @@ def load_yaml(schema, *, filename: str | None = None, data: str | None = None, p
     return from_data(schema, parse_yaml(filename=filename, data=data), path)
 
 
-def parse_yaml(*, filename: str | None = None, data: str | None = None):
-    """``yaml_load_data`` with a one-line ValueError for a missing file or bad YAML."""
-    import os
+_PLAIN = "tag:drake-osprey,plain"  # an untagged plain scalar, resolved by _scalar
+_STR, _SEQ, _MAP = (f"tag:yaml.org,2002:{k}" for k in ("str", "seq", "map"))
 
-    if filename is not None and not os.path.isfile(filename):
-        raise ValueError(f"{filename}: no such scenario file")
-    if filename is not None:
-        try:
-            with open(filename, encoding="utf-8") as f:
-                data = f.read()
-        except (OSError, UnicodeDecodeError) as err:
-            raise ValueError(f"{filename}: cannot read the scenario file ({err})") from None
+
+class _YamlProblem(Exception):
+    def __init__(self, path, what, mark):
+        super().__init__(what)
+        self.path, self.what, self.mark = path, what, mark
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's parser and composer only: aliases are refused while composing (before
+    anything is expanded); untagged plain scalars keep a marker tag that :func:`_scalar`
+    resolves with the YAML 1.2 core schema; :func:`_construct` builds the data."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise _YamlProblem(
+                None,
+                f"aliases (*{short_repr(event.anchor, 30)}) are not allowed",
+                event.start_mark,
+            )
+        return super().compose_node(parent, index)
+
+    def resolve(self, kind, value, implicit):
+        if kind is yaml.ScalarNode:
+            return _PLAIN if implicit[0] else _STR
+        return super().resolve(kind, value, implicit)
+
+
+# YAML 1.2 core schema (https://yaml.org/spec/1.2.2/#1032-tag-resolution)
+_NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
+_BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
+_FLOAT = re.compile(
+    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+
+
+def _scalar(node, path: str):
+    """A scalar node's value: quoted or ``!!str`` scalars are strings; plain ones follow the
+    core schema (so ``off``, ``yes`` and ``1:30`` stay strings)."""
+    text = node.value
+    if node.tag == _STR:
+        return text
+    if node.tag != _PLAIN:
+        raise _YamlProblem(path, f"tag {short_repr(node.tag)} is not allowed", node.start_mark)
+    if _NULL.match(text):
+        return None
+    if _BOOL.match(text):
+        return text.lower() == "true"
+    if _INT.match(text):
+        value = None
+        if len(text) <= 24:
+            value = int(text, 0) if text[:2] in ("0o", "0x") else int(text)
+        if value is None or abs(value) > MAX_YAML_INT:
+            what = f"integer out of range (|n| <= 2**63), got {short_repr(text)}"
+            raise _YamlProblem(path, what, node.start_mark)
+        return value
+    if _FLOAT.match(text):
+        return float(text.lower().replace(".inf", "inf").replace(".nan", "nan"))
+    return text
+
+
+def _construct(node, path: str, depth: int):
+    """Plain Python data of a composed node: string keys only, no duplicate or merge keys,
+    no tags, at most MAX_YAML_DEPTH levels."""
+    label = path or "<root>"
+    if depth > MAX_YAML_DEPTH:
+        raise _YamlProblem(label, f"nested deeper than {MAX_YAML_DEPTH} levels", node.start_mark)
+    if isinstance(node, yaml.ScalarNode):
+        return _scalar(node, label)
+    if node.tag not in (_SEQ, _MAP):
+        raise _YamlProblem(label, f"tag {short_repr(node.tag)} is not allowed", node.start_mark)
+    if isinstance(node, yaml.SequenceNode):
+        return [_construct(v, f"{label}[{i}]", depth + 1) for i, v in enumerate(node.value)]
+    result = {}
+    for key_node, value_node in node.value:
+        key = None
+        if isinstance(key_node, yaml.ScalarNode):
+            key = _scalar(key_node, label)
+        if not isinstance(key, str):
+            got = short_repr(key) if isinstance(key_node, yaml.ScalarNode) else "a collection"
+            what = f"mapping keys must be strings, got {got}"
+            raise _YamlProblem(label, what, key_node.start_mark)
+        if key == "<<" and key_node.tag == _PLAIN:
+            raise _YamlProblem(label, "merge keys (<<) are not allowed", key_node.start_mark)
+        sub = f"{path}.{key}" if path else key
+        if key in result:
+            raise _YamlProblem(short_repr(sub, 80), "duplicate key", key_node.start_mark)
+        result[key] = _construct(value_node, sub, depth + 1)
+    return result
+
+
+def strict_yaml_data(text: str, where: str = "<yaml text>"):
+    """Parses YAML ``text`` strictly: at most :data:`MAX_YAML_BYTES`, no aliases, no tags,
+    string keys only, no duplicate keys, YAML 1.2 core scalars (``off`` and ``1:30`` are
+    strings, quoted scalars are strings). Raises a one-line ValueError naming ``where``."""
+    if len(text) > MAX_YAML_BYTES:
+        raise ValueError(f"{where}: larger than the limit of {MAX_YAML_BYTES} bytes")
+    loader = _StrictLoader(text)
     try:
-        return yaml_load_data(data=data)
-    except (RuntimeError, yaml.YAMLError) as err:
-        where = filename if filename else "<yaml text>"
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        return _construct(node, "", 0)
+    except _YamlProblem as err:
+        mark = err.mark
+        at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+        prefix = f"{err.path}: " if err.path else ""
+        raise ValueError(f"{where}: {prefix}{err.what}{at}") from None
+    except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         if getattr(err, "problem", None) and mark is not None:
             raise ValueError(
@@ -172,6 +318,43 @@ def parse_yaml(*, filename: str | None = None, data: str | None = None):
             ) from None
         detail = " ".join(str(err).split())
         raise ValueError(f"{where}: not valid YAML ({short_repr(detail, 120)})") from None
+    except RecursionError:
+        raise ValueError(f"{where}: nested deeper than {MAX_YAML_DEPTH} levels") from None
+    finally:
+        loader.dispose()
+
+
+def read_text_bounded(filename, what: str = "scenario file", limit: int = MAX_YAML_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most ``limit`` bytes; a one-line ValueError
+    otherwise (never reads more than ``limit + 1`` bytes, so a device file cannot hang it)."""
+    import os
+    import stat
+
+    try:
+        info = os.stat(filename)
+    except OSError:
+        raise ValueError(f"{filename}: no such {what}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(f"{filename}: the {what} must be a regular file")
+    try:
+        with open(filename, "rb") as f:
+            raw = f.read(limit + 1)
+    except OSError as err:
+        raise ValueError(f"{filename}: cannot read the {what} ({err.strerror})") from None
+    if len(raw) > limit:
+        raise ValueError(f"{filename}: the {what} is larger than the limit of {limit} bytes")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{filename}: cannot read the {what} ({err})") from None
+
+
+def parse_yaml(*, filename: str | None = None, data: str | None = None):
+    """Strict parsing (:func:`strict_yaml_data`) of a file or a string; one-line ValueError
+    for a missing file or bad YAML."""
+    if filename is not None:
+        data = read_text_bounded(filename)
+    return strict_yaml_data(data, filename if filename else "<yaml text>")
 
 
 _INDEX = re.compile(r"^([^\[\]]*)((?:\[\d+\])*)$")
@@ -209,9 +392,9 @@ def parse_override(text: str) -> tuple[str, object]:
     if "\n" in raw:
         raise ValueError(f"--set {path}: VALUE must be on one line")
     try:
-        value = yaml_load_data(data=f"value: {raw}")["value"]
-    except (RuntimeError, yaml.YAMLError):
-        raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from None
+        value = strict_yaml_data(f"value: {raw}", f"--set {path}")["value"]
+    except ValueError as err:
+        raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from err
     return path, value
 
 
