@@ -240,14 +240,24 @@ def test_write_run_goes_through_atomic_write(tmp_path, monkeypatch, short):
     assert "summary.json" in written and "trajectory.csv" in written
     assert sum(name.endswith(".png") for name in written) == 6
 
-    # a crash while writing the figures leaves the complete earlier files only
+    # a crash while writing the figures publishes nothing: no folder, no staging left
     def crash_on_png(path, write):
         if path.suffix == ".png":
             raise Boom("disk full")
         real(path, write)
 
-    out = tmp_path / "second"
+    parent = tmp_path / "p"
+    out = parent / "second"
     monkeypatch.setattr(outputs, "atomic_write", crash_on_png)
     with pytest.raises(Boom):
         write_run(result, out)
-    assert sorted(os.listdir(out)) == ["trajectory.csv"]
+    assert os.listdir(parent) == []
+    # ... and over a previous run, leaves that run untouched, byte for byte
+    monkeypatch.setattr(outputs, "atomic_write", real)
+    write_run(result, out, figures=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    monkeypatch.setattr(outputs, "atomic_write", crash_on_png)
+    with pytest.raises(Boom):
+        write_run(result, out)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert os.listdir(parent) == ["second"]

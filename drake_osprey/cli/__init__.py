@@ -8,7 +8,14 @@ Subcommands:
   bench      benchmark against python-control and SciPy (needs the `bench` extra)
   reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
 
-Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
+Exit codes:
+  0    success
+  1    a run failed (diverged, integrator failure, wall-clock limit); its partial
+       results are written, marked failed in summary.json
+  2    bad input, one line `error: <dotted.path>: <what is wrong>`, before anything runs
+  3    an output cannot be written, one line naming the path and the OS error
+  130  interrupted (Ctrl-C), one line; simulate writes what it has as a failed run,
+       reproduce keeps its finished run records
 """
 
 from __future__ import annotations
@@ -35,11 +42,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(text: str) -> str:
+    """Whitespace collapsed, terminal control characters replaced, length capped."""
+    text = " ".join(str(text).split())
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    return text if len(text) <= 2000 else text[:1996] + " ..."
+
+
 def main(argv=None) -> int:
+    from drake_osprey.io.files import OutputError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:
-        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        print(f"error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except OutputError as err:
+        print(f"error: {_one_line(err)}", file=sys.stderr)
+        return 3
+    except OSError as err:
+        where = err.filename if err.filename is not None else "output"
+        print(f"error: {_one_line(f'{where}: {err.strerror or err}')}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130

@@ -31,11 +31,46 @@ def add_html_flag(p) -> None:
     )
 
 
-def write_html(args, result) -> None:
-    if getattr(args, "html", None) and result is not None:
-        from drake_osprey.io.replay import write_replay_html
+def add_timeout_flag(p) -> None:
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="wall-clock limit of the run (scenario field wall_clock_limit, default 600 s); "
+        "a run that reaches it stops as a failed run (exit 1) with what it computed",
+    )
 
-        print(f"wrote {write_replay_html(result, args.html)}")
+
+def check_outputs(args, out_dir=None) -> None:
+    """Refuses (ValueError, exit 2) every output target that may not be written, before
+    anything runs: --out must be absent or a run's folder, --html absent or a regular file
+    outside --out."""
+    from pathlib import Path
+
+    from drake_osprey.io.files import check_output_dir, check_output_file
+
+    if out_dir is not None:
+        check_output_dir(out_dir, "--out")
+    html = getattr(args, "html", None)
+    if html:
+        check_output_file(html, "--html")
+        if out_dir is not None:
+            out, page = Path(out_dir).resolve(), Path(html).resolve()
+            if out == page or out in page.parents:
+                raise ValueError(f"--html {html}: must not lie inside --out {out_dir}")
+
+
+def write_html(args, result) -> None:
+    """The replay page, when --html was given and the run has at least two samples."""
+    if not getattr(args, "html", None) or result is None:
+        return
+    if len(result.t) < 2:
+        print(f"no replay written to {args.html}: the run has fewer than 2 samples")
+        return
+    from drake_osprey.io.replay import write_replay_html
+
+    print(f"wrote {write_replay_html(result, args.html)}")
 
 
 def scenario_from_args(args):
@@ -49,6 +84,7 @@ def scenario_from_args(args):
         ("controller", "controller.kind"),
         ("final_time", "final_time"),
         ("accuracy", "simulator.accuracy"),
+        ("timeout", "wall_clock_limit"),
     ):
         value = getattr(args, flag, None)
         if value is not None:

@@ -15,4 +15,20 @@ def add(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="diagrams", help="output folder (default: diagrams)")
-    p.set_defaults(run=lambda args: diagrams.main(args.out))
+    p.set_defaults(run=_run_diagram)
+
+
+def _run_diagram(args) -> int:
+    """Refuses a --out that is not a folder, or whose .dot/.svg is not a regular file."""
+    import os
+    from pathlib import Path
+
+    from drake_osprey.io import graphviz as diagrams
+    from drake_osprey.io.files import check_output_file
+
+    out = Path(args.out)
+    if os.path.lexists(out) and (out.is_symlink() or not out.is_dir()):
+        raise ValueError(f"--out {out}: must be a folder")
+    for name in ("closed_loop.dot", "closed_loop.svg"):
+        check_output_file(out / name, "--out")
+    return diagrams.main(args.out)

@@ -15,17 +15,24 @@ def add(sub) -> None:
         "it back with --scenario to repeat a run exactly.",
     )
     add_scenario_flags(p)
-    p.add_argument("--out", default=None, metavar="FILE", help="write to FILE, not stdout")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="FILE",
+        help="write to FILE (a new or regular file; '-' or no --out: stdout)",
+    )
     p.set_defaults(run=_run_scenario)
 
 
 def _run_scenario(args) -> int:
     from pathlib import Path
 
-    from drake_osprey.io.files import atomic_write
+    from drake_osprey.io.files import atomic_write, check_output_file
 
+    if args.out and args.out != "-":
+        check_output_file(args.out, "--out")
     text = scenario_from_args(args).to_yaml()
-    if args.out:
+    if args.out and args.out != "-":
         atomic_write(Path(args.out), lambda f: f.write(text.encode()))
     else:
         sys.stdout.write(text)

@@ -8,6 +8,8 @@ import sys
 from drake_osprey.cli.common import (
     add_html_flag,
     add_scenario_flags,
+    add_timeout_flag,
+    check_outputs,
     scenario_from_args,
     write_html,
 )
@@ -23,7 +25,12 @@ def add(sub) -> None:
         description=simulation.__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument(
+        "--out",
+        default="out",
+        help="output folder (default: out), published whole when the run ends; an existing "
+        "one is replaced only if it holds a previous run's files",
+    )
     p.add_argument(
         "--backend",
         choices=BACKENDS,
@@ -53,22 +60,26 @@ def add(sub) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     add_scenario_flags(p)
     add_html_flag(p)
+    add_timeout_flag(p)
     p.set_defaults(run=_run_simulate)
 
 
 def _run_simulate(args) -> int:
     from drake_osprey.io.files import format_summary, write_run
+    from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.loop.simulate import SimulationError, simulate
 
     scenario = scenario_from_args(args)
+    check_outputs(args, args.out)
     try:
         result = simulate(scenario, backend=args.backend)
         code = 0
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        result, code = err.result, 1
+        result, code = err.result, 130 if err.signal == INTERRUPTED else 1
     summary = write_run(result, args.out, figures=not args.no_figures)
     print(format_summary(summary))
     print(f"wrote {args.out}/")
-    write_html(args, result)
+    if code != 130:
+        write_html(args, result)
     return code

@@ -19,6 +19,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
 from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.limits import RunLimits
 from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
 from drake_osprey.loop.simulator import configure_simulator
 from drake_osprey.scenario import Scenario, paper_scenario
@@ -84,13 +85,17 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
     monitor = configure_simulator(simulator, loop)
     context = simulator.get_mutable_context()
     config = scenario.simulator
+    limits = RunLimits(simulator, scenario, monitor)
     start = time.perf_counter()
     message = failure_time = failure_signal = None
     try:
-        simulator.Initialize()
-        simulator.AdvanceTo(final_time)
+        with limits:
+            simulator.Initialize()
+            simulator.AdvanceTo(final_time)
     except RuntimeError as err:
-        if monitor.failure:
+        if limits.failure:
+            message, failure_signal, failure_time = limits.failure
+        elif monitor.failure:
             message = monitor.message()
             failure_signal = monitor.failure["signal"]
             failure_time = monitor.failure["time"]

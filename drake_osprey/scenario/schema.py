@@ -86,6 +86,11 @@ def _factor(model: AircraftModel) -> Lemma1Factors:
     return Lemma1Factors(*arrays)
 
 
+#: the default minimum step is max(MINIMUM_STEP_FACTOR accuracy, TIME_RESOLUTION final_time)
+MINIMUM_STEP_FACTOR = 1e-6
+TIME_RESOLUTION = 1e-14
+
+
 def default_simulator_config() -> SimulatorConfig:
     """Error-controlled RK5; accuracy chosen so a tenfold tighter run changes RMS < 0.1%."""
     return SimulatorConfig(
@@ -131,8 +136,21 @@ class Scenario:
     divergence_bound: float = 1e6  # a run stops when |state| exceeds this
     seed: int = 0
     # Smallest step the error-controlled integrator may choose (s); a run that needs a
-    # smaller one fails loudly (exit code 1). 0: Drake's own floor (about 1e-14 (1 + t)).
+    # smaller one fails loudly (exit code 1). 0: derived, see `minimum_step`.
     minimum_step_size: float = 0.0
+    # A run that takes longer (wall time, s) stops as a failed run with its partial data.
+    wall_clock_limit: float = 600.0
+
+    @property
+    def minimum_step(self) -> float:
+        """The minimum step size in use (s): ``minimum_step_size``, or when 0
+        max(1e-6 accuracy, 1e-14 final_time): 1e-4 of the witness isolation window
+        (0.01 accuracy), and above the resolution of the time (1e-11 s for the paper)."""
+        if self.minimum_step_size > 0:
+            return float(self.minimum_step_size)
+        return max(
+            MINIMUM_STEP_FACTOR * self.simulator.accuracy, TIME_RESOLUTION * self.final_time
+        )
 
     def _key(self) -> tuple:
         """The fields, with the (mutable, identity-compared) SimulatorConfig as a tuple."""
@@ -241,6 +259,13 @@ class Scenario:
                 f"minimum_step_size: must not exceed simulator.max_step_size = "
                 f"{sim.max_step_size:g}, got {h_min:g}"
             )
+        if self.minimum_step > sim.max_step_size:
+            raise ValueError(
+                f"simulator.max_step_size: must be at least the minimum step "
+                f"max({MINIMUM_STEP_FACTOR:g} accuracy, {TIME_RESOLUTION:g} final_time) = "
+                f"{self.minimum_step:g} s, got {sim.max_step_size:g}"
+            )
+        _positive(self.wall_clock_limit, "wall_clock_limit")
         # Lemma 1 needs non-vanishing leading principal minors of CB.
         if self.__dict__.get("_lemma1") is None:
             object.__setattr__(self, "_lemma1", _factor(self.model))
