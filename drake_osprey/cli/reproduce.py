@@ -18,7 +18,10 @@ def add(sub) -> None:
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument("--params", default=None, help="ReproductionParameters YAML file")
     p.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes (default: all CPUs; never more than the CPUs or the runs)",
     )
     p.add_argument(
         "--dask",
@@ -38,6 +41,10 @@ def add(sub) -> None:
 
 
 def _run_reproduce(args) -> int:
+    import os
+    from pathlib import Path
+
+    from drake_osprey.io.files import check_output_file
     from drake_osprey.studies.reproduce import (
         ReproductionParameters,
         load_parameters,
@@ -48,6 +55,11 @@ def _run_reproduce(args) -> int:
     params = load_parameters(args.params) if args.params else ReproductionParameters()
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers: must be at least 1, got {args.workers}")
+    out = Path(args.out)
+    if os.path.lexists(out) and (out.is_symlink() or not out.is_dir()):
+        raise ValueError(f"--out {out}: must be a folder (it is resumed, never replaced)")
+    if args.docs_copy:
+        check_output_file(args.docs_copy, "--docs-copy")
     client = None
     executor = None
     if args.dask:

@@ -189,10 +189,15 @@ def from_data(schema, data, path: str = ""):
     raise TypeError(f"{label}: unsupported schema {schema!r}")
 
 
-def load_yaml(schema, *, filename: str | None = None, data: str | None = None, path=""):
-    """Loads ``schema`` from a YAML file or string, strictly (see module docstring)."""
+def load_yaml(
+    schema, *, filename: str | None = None, data: str | None = None, path="", where=None
+):
+    """Loads ``schema`` from a YAML file or string, strictly (see module docstring);
+    ``where`` names a string's origin in messages (default ``<yaml text>``)."""
     if (filename is None) == (data is None):
         raise ValueError("load_yaml: give exactly one of filename= or data=")
+    if filename is None and where is not None:
+        return from_data(schema, strict_yaml_data(data, where), path)
     return from_data(schema, parse_yaml(filename=filename, data=data), path)
 
 

@@ -29,6 +29,7 @@ import hashlib
 import json
 import multiprocessing
 import os
+import re
 import sys
 import threading
 import time
@@ -42,6 +43,7 @@ import numpy as np
 from drake_osprey.io.files import atomic_write
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.yaml_io import short_repr
 
 __all__ = [
     "FORMAT_VERSION",
@@ -260,6 +262,10 @@ class StudyResult:
         raise KeyError(name)
 
 
+#: a run's name is its record's file name: safe characters only, no leading dot
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.+-]{0,99}$")
+
+
 def _check_variations(variations: Sequence[Variation]) -> None:
     """Validates every variation before any run starts (ValueError naming it)."""
     seen = set()
@@ -268,10 +274,10 @@ def _check_variations(variations: Sequence[Variation]) -> None:
         if not isinstance(variation, Variation):
             raise ValueError(f"{where}: must be a Variation, got {type(variation).__name__}")
         name = variation.name
-        if not name or any(c in name for c in '/\\:*?"<>|') or name.startswith("."):
+        if not isinstance(name, str) or not _RUN_NAME.match(name):
             raise ValueError(
-                f"{where}.name: must be a non-empty file name without path characters, "
-                f"got {name!r}"
+                f"{where}.name: must be 1 to 100 letters, digits, _ . + or - (not starting "
+                f"with . + or -), got {short_repr(name)}"
             )
         if name in seen:
             raise ValueError(f"{where}.name: duplicate name {name!r}")
@@ -305,8 +311,41 @@ def _save(out: Path | None, record: RunRecord) -> None:
     atomic_write(out / f"{record.name}.json", lambda f: f.write(text.encode()))
 
 
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def worker_count(max_workers: int | None, runs: int) -> int:
+    """Processes for ``runs`` runs: ``max_workers`` (default: all CPUs), capped at the
+    number of runs and of CPUs, at least 1."""
+    wanted = available_cpus() if max_workers is None else int(max_workers)
+    return max(1, min(wanted, runs, available_cpus()))
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: the kernel kills this worker when its parent dies (Linux
+    prctl(PR_SET_PDEATHSIG, SIGKILL)), so a killed study leaves no workers behind."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
+        pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+
+
 def default_executor(max_workers: int | None = None) -> concurrent.futures.Executor:
-    """A process pool over ``max_workers`` (default: all cores) processes.
+    """A process pool over ``max_workers`` (default: all CPUs, never more) processes that
+    die with this process.
 
     While this process runs only its main thread, workers are forked: they start at once
     with pydrake and the simulation already imported. Otherwise (a Dask client, a GUI,
@@ -324,9 +363,24 @@ def default_executor(max_workers: int | None = None) -> concurrent.futures.Execu
     if method == "forkserver":
         context.set_forkserver_preload(["drake_osprey.studies.runner"])
     return concurrent.futures.ProcessPoolExecutor(
-        max_workers=max_workers or os.cpu_count() or 1,
+        max_workers=min(max_workers or available_cpus(), available_cpus()),
         mp_context=context,
+        initializer=_die_with_parent,
     )
+
+
+def _terminate(executor) -> None:
+    """Cancels pending runs and kills the pool's worker processes (finished records are
+    already saved)."""
+    processes = list(getattr(executor, "_processes", {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        try:
+            process.kill()
+        except (OSError, ValueError):
+            pass
+    for process in processes:
+        process.join(timeout=5)
 
 
 def run_study(
@@ -343,8 +397,9 @@ def run_study(
     """Runs ``variations`` and returns their records (in the order given).
 
     ``executor``: any ``concurrent.futures.Executor`` (left open; the caller owns it).
-    Without one, ``max_workers=1`` runs in this process and anything else uses
-    :func:`default_executor` (closed at the end). ``metrics``: a picklable module-level
+    Without one, :func:`worker_count` processes (``max_workers`` capped at the number of
+    runs and of CPUs) of :func:`default_executor` (closed at the end, killed on Ctrl-C);
+    one worker runs in this process. ``metrics``: a picklable module-level
     function ``SimulationResult -> dict`` run in the worker (its name and ``version``
     attribute, not its code, enter the hash: bump ``version`` when it changes).
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
@@ -385,8 +440,8 @@ def run_study(
 
     own_executor = None
     workers = 1
-    if todo and executor is None and max_workers != 1:
-        own_executor = executor = default_executor(max_workers)
+    if todo and executor is None and worker_count(max_workers, len(todo)) > 1:
+        own_executor = executor = default_executor(worker_count(max_workers, len(todo)))
     try:
         if executor is None:
             for payload in todo:
@@ -407,6 +462,11 @@ def run_study(
                         "error": f"worker failure: {type(err).__name__}: {err}",
                     }
                 finish(record_data)
+    except BaseException:  # Ctrl-C, or a failure in this process: stop the workers now
+        if own_executor is not None:
+            _terminate(own_executor)
+            own_executor = None
+        raise
     finally:
         if own_executor is not None:
             own_executor.shutdown(wait=True, cancel_futures=True)

@@ -5,11 +5,10 @@ from __future__ import annotations
 import importlib.resources
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
-from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml
+from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml, read_text_bounded
 
 __all__ = [
     "ComparisonTable",
@@ -136,10 +135,8 @@ def load_parameters(filename: str | None = None, *, data: str | None = None):
     if (filename is None) == (data is None):
         raise ValueError("load_parameters: give exactly one of filename= or data=")
     if filename is not None:
-        try:
-            data = Path(filename).read_text(encoding="utf-8")
-        except OSError as err:
-            raise ValueError(f"--params: cannot read {filename}: {err.strerror}") from None
+        data = read_text_bounded(filename, "parameters file")
+        return load_yaml(ReproductionParameters, data=data, where=str(filename))
     return load_yaml(ReproductionParameters, data=data)
 
 
