@@ -158,3 +158,172 @@
 - name: not YAML
   yaml: "model: [\n"
   message: "<yaml text>: not valid YAML: expected the node content, but found '<stream end>' (line 2, column 1)"
+# Issue 13: YAML hardening, names, limits (messages checked by hand when added).
+- name: YAML alias
+  yaml: 'a: &x [1, 2]
+
+    model: *x
+
+    '
+  message: '<yaml text>: aliases (*x) are not allowed (line 2, column 8)'
+- name: YAML alias bomb
+  yaml: 'a: &a [x, x, x, x, x, x, x, x, x]
+
+    b: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]
+
+    c: [*b, *b, *b, *b, *b, *b, *b, *b, *b]
+
+    '
+  message: '<yaml text>: aliases (*a) are not allowed (line 2, column 8)'
+- name: YAML non-string key
+  yaml: "model:\n  1: 2\n"
+  message: '<yaml text>: model: mapping keys must be strings, got 1 (line 2, column 3)'
+- name: YAML boolean key
+  yaml: 'true: 1
+
+    '
+  message: '<yaml text>: <root>: mapping keys must be strings, got True (line 1, column 1)'
+- name: YAML null key
+  yaml: '~: 1
+
+    '
+  message: '<yaml text>: <root>: mapping keys must be strings, got None (line 1, column 1)'
+- name: YAML collection key
+  yaml: '? [a, b]
+
+    : 1
+
+    '
+  message: '<yaml text>: <root>: mapping keys must be strings, got a collection (line 1, column 3)'
+- name: YAML duplicate root key
+  yaml: 'final_time: 1
+
+    final_time: 2
+
+    '
+  message: '<yaml text>: final_time: duplicate key (line 2, column 1)'
+- name: YAML duplicate nested key
+  yaml: "gust:\n  gust_length: 1\n  gust_length: 2\n"
+  message: '<yaml text>: gust.gust_length: duplicate key (line 3, column 3)'
+- name: YAML underscore root key
+  yaml: '_template: {a: 1}
+
+    '
+  message: '_template: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit)'
+- name: YAML python tag
+  yaml: 'model: !!python/object:os.system {}
+
+    '
+  message: '<yaml text>: model: tag ''tag:yaml.org,2002:python/object:os.system'' is not allowed (line 1, column 8)'
+- name: YAML custom tag
+  yaml: 'model: !Gaussian {mean: 1}
+
+    '
+  message: '<yaml text>: model: tag ''!Gaussian'' is not allowed (line 1, column 8)'
+- name: YAML int tag
+  yaml: 'final_time: !!int 20
+
+    '
+  message: '<yaml text>: final_time: tag ''tag:yaml.org,2002:int'' is not allowed (line 1, column 13)'
+- name: YAML merge key
+  yaml: "gust:\n  <<: {gust_length: 2}\n"
+  message: '<yaml text>: gust: merge keys (<<) are not allowed (line 2, column 3)'
+- name: YAML deep nesting
+  yaml: 'a: [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]
+
+    '
+  message: '<yaml text>: a[0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0][0]: nested deeper than 32 levels (line 1, column 36)'
+- name: YAML integer of 400 digits
+  yaml: 'seed: 9999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999999
+
+    '
+  message: '<yaml text>: seed: integer out of range (|n| <= 2**63), got ''9999999999999999999999999999999999999999999999999999999 ... (line 1, column 7)'
+- name: final_time sexagesimal 1:30
+  set:
+  - final_time=1:30
+  message: 'final_time: must be a number, got ''1:30'''
+- name: gust enabled off
+  set:
+  - gust.enabled=off
+  message: 'gust.enabled: must be true or false, got ''off'''
+- name: gust enabled yes
+  set:
+  - gust.enabled=yes
+  message: 'gust.enabled: must be true or false, got ''yes'''
+- name: final_time a quoted number
+  set:
+  - final_time="20"
+  message: 'final_time: must be a number, got ''20'''
+- name: K entry an integer beyond 2**63
+  set:
+  - controller.K[0][0]=999999999999999999999999999999
+  message: 'controller.K[0][0]: integer out of range (|n| <= 2**63), got ''999999999999999999999999999999'''
+- name: alias in --set
+  set:
+  - final_time=*x
+  message: 'final_time: aliases (*x) are not allowed'
+- name: output names duplicate
+  set:
+  - model.output_names=[a, a, b, c]
+  message: 'model.output_names[1]: duplicate name ''a'' (also model.output_names[0])'
+- name: output name with a comma
+  set:
+  - model.output_names=["a,b", x, y, z]
+  message: 'model.output_names[0]: must be 1 to 64 letters, digits or _, got ''a,b'''
+- name: output name with a newline
+  set:
+  - model.output_names=["a\nb", x, y, z]
+  message: 'model.output_names[0]: must be 1 to 64 letters, digits or _, got ''a\nb'''
+- name: output name empty
+  set:
+  - model.output_names=["", x, y, z]
+  message: 'model.output_names[0]: must be 1 to 64 letters, digits or _, got '''''
+- name: output name with a terminal control sequence
+  set:
+  - model.output_names=["\e[31mred", x, y, z]
+  message: 'model.output_names[0]: must be 1 to 64 letters, digits or _, got ''\x1b[31mred'''
+- name: state name with a space
+  set:
+  - model.state_names=[v, "angle of attack", q, th, g, p, mu, phi]
+  message: 'model.state_names[1]: must be 1 to 64 letters, digits or _, got ''angle of attack'''
+- name: input names duplicate
+  set:
+  - model.input_names=[e, t, e, r]
+  message: 'model.input_names[2]: duplicate name ''e'' (also model.input_names[0])'
+- name: output names making one CSV column twice
+  set:
+  - model.output_names=[a, a_ref, b, c]
+  message: 'model.output_names[1]: makes the trajectory.csv column ''a_ref'' twice (also from model.output_names[0])'
+- name: output unit with mathtext
+  set:
+  - model.output_units=["$\\frac", m/s, rad/s, rad/s]
+  message: 'model.output_units[0]: must be at most 16 of letters, digits and _ / ^ * . -, got ''$\\frac'''
+- name: more than 64 reference segments
+  set:
+  - 'reference_command.channels[0]=[{start: 0, end: 0.5}, {start: 1, end: 1.5}, {start: 2, end: 2.5}, {start: 3, end: 3.5}, {start: 4, end: 4.5}, {start: 5, end: 5.5}, {start: 6, end: 6.5}, {start: 7, end: 7.5}, {start: 8, end: 8.5}, {start: 9, end: 9.5}, {start: 10, end: 10.5}, {start: 11, end: 11.5}, {start: 12, end: 12.5}, {start: 13, end: 13.5}, {start: 14, end: 14.5}, {start: 15, end: 15.5}, {start: 16, end: 16.5}, {start: 17, end: 17.5}, {start: 18, end: 18.5}, {start: 19, end: 19.5}, {start: 20, end: 20.5}, {start: 21, end: 21.5}, {start: 22, end: 22.5}, {start: 23, end: 23.5}, {start: 24, end: 24.5}, {start: 25, end: 25.5}, {start: 26, end: 26.5}, {start: 27, end: 27.5}, {start: 28, end: 28.5}, {start: 29, end: 29.5}, {start: 30, end: 30.5}, {start: 31, end: 31.5}, {start: 32, end: 32.5}, {start: 33, end: 33.5}, {start: 34, end: 34.5}, {start: 35, end: 35.5}, {start: 36, end: 36.5}, {start: 37, end: 37.5}, {start: 38, end: 38.5}, {start: 39, end: 39.5}, {start: 40, end: 40.5}, {start: 41, end: 41.5}, {start: 42, end: 42.5}, {start: 43, end: 43.5}, {start: 44, end: 44.5}, {start: 45, end: 45.5}, {start: 46, end: 46.5}, {start: 47, end: 47.5}, {start: 48, end: 48.5}, {start: 49, end: 49.5}, {start: 50, end: 50.5}, {start: 51, end: 51.5}, {start: 52, end: 52.5}, {start: 53, end: 53.5}, {start: 54, end: 54.5}, {start: 55, end: 55.5}, {start: 56, end: 56.5}, {start: 57, end: 57.5}, {start: 58, end: 58.5}, {start: 59, end: 59.5}, {start: 60, end: 60.5}, {start: 61, end: 61.5}, {start: 62, end: 62.5}, {start: 63, end: 63.5}, {start: 64, end: 64.5}, {start: 65, end: 65.5}, {start: 66, end: 66.5}, {start: 67, end: 67.5}, {start: 68, end: 68.5}, {start: 69, end: 69.5}]'
+  message: 'reference_command.channels: at most 64 segments in all, got 73'
+- name: R so small its inverse overflows
+  set:
+  - weights.R=[[1e-320,0,0,0],[0,1e-320,0,0],[0,0,1e-320,0],[0,0,0,1e-320]]
+  message: 'weights.R: must be well conditioned (condition number < 1e12, finite inverse), got condition number 1'
+- name: R ill conditioned
+  set:
+  - weights.R=[[1e-13,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]
+  message: 'weights.R: must be well conditioned (condition number < 1e12, finite inverse), got condition number 1e+13'
+- name: max step below the default minimum step
+  set:
+  - simulator.max_step_size=1e-300
+  message: 'simulator.max_step_size: must be at least the minimum step max(1e-06 accuracy, 1e-14 final_time) = 1e-11 s, got 1e-300'
+- name: wall clock limit zero
+  set:
+  - wall_clock_limit=0
+  message: 'wall_clock_limit: must be positive and finite, got 0.0'
+- name: wall clock limit a string
+  set:
+  - wall_clock_limit=10min
+  message: 'wall_clock_limit: must be a number, got ''10min'''
+- name: A_m entries near the float limit
+  set:
+  - reference_model.A_m[0][0]=1e308
+  - reference_model.A_m[0][1]=1e308
+  message: 'reference_model.A_m: must be Hurwitz (all eigenvalues with negative real part), got an eigenvalue with real part 1e+308'

@@ -57,6 +57,13 @@ def _cli_args(case, tmp_path):
         "unknown simulator key",
         "gust velocity index negative",
         "minimum step above maximum",
+        "YAML alias bomb",
+        "YAML duplicate root key",
+        "YAML non-string key",
+        "YAML underscore root key",
+        "gust enabled off",
+        "output name with a terminal control sequence",
+        "more than 64 reference segments",
     ],
 )
 @pytest.mark.parametrize("command", ["simulate", "scenario"])
@@ -73,7 +80,13 @@ def test_bad_scenario_through_main(name, command, tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    "name", ["beta wrong shape", "not YAML", "unknown top-level key in a file"]
+    "name",
+    [
+        "beta wrong shape",
+        "not YAML",
+        "unknown top-level key in a file",
+        "YAML integer of 400 digits",
+    ],
 )
 def test_bad_scenario_through_console(name, tmp_path):
     case = BY_NAME[name]

@@ -221,7 +221,7 @@ class _StrictLoader(yaml.SafeLoader):
             event = self.peek_event()
             raise _YamlProblem(
                 None,
-                f"aliases (*{short_repr(event.anchor, 30)}) are not allowed",
+                f"aliases (*{_short_path(event.anchor)}) are not allowed",
                 event.start_mark,
             )
         return super().compose_node(parent, index)
@@ -267,6 +267,11 @@ def _scalar(node, path: str):
     return text
 
 
+def _short_path(path: str) -> str:
+    text = short_repr(path, 100)
+    return text[1:-1] if text.startswith(("'", '"')) else text
+
+
 def _construct(node, path: str, depth: int):
     """Plain Python data of a composed node: string keys only, no duplicate or merge keys,
     no tags, at most MAX_YAML_DEPTH levels."""
@@ -292,7 +297,7 @@ def _construct(node, path: str, depth: int):
             raise _YamlProblem(label, "merge keys (<<) are not allowed", key_node.start_mark)
         sub = f"{path}.{key}" if path else key
         if key in result:
-            raise _YamlProblem(short_repr(sub, 80), "duplicate key", key_node.start_mark)
+            raise _YamlProblem(_short_path(sub), "duplicate key", key_node.start_mark)
         result[key] = _construct(value_node, sub, depth + 1)
     return result
 
@@ -303,12 +308,8 @@ def strict_yaml_data(text: str, where: str = "<yaml text>"):
     strings, quoted scalars are strings). Raises a one-line ValueError naming ``where``."""
     if len(text) > MAX_YAML_BYTES:
         raise ValueError(f"{where}: larger than the limit of {MAX_YAML_BYTES} bytes")
-    loader = _StrictLoader(text)
     try:
-        node = loader.get_single_node()
-        if node is None:
-            return None
-        return _construct(node, "", 0)
+        return _parse_strict(text)
     except _YamlProblem as err:
         mark = err.mark
         at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
@@ -325,6 +326,14 @@ def strict_yaml_data(text: str, where: str = "<yaml text>"):
         raise ValueError(f"{where}: not valid YAML ({short_repr(detail, 120)})") from None
     except RecursionError:
         raise ValueError(f"{where}: nested deeper than {MAX_YAML_DEPTH} levels") from None
+
+
+def _parse_strict(text: str):
+    """The data of YAML ``text``; raises _YamlProblem or yaml.YAMLError."""
+    loader = _StrictLoader(text)
+    try:
+        node = loader.get_single_node()
+        return None if node is None else _construct(node, "", 0)
     finally:
         loader.dispose()
 
@@ -396,10 +405,15 @@ def parse_override(text: str) -> tuple[str, object]:
     _path_tokens(path)
     if "\n" in raw:
         raise ValueError(f"--set {path}: VALUE must be on one line")
+    if len(raw) > MAX_YAML_BYTES:
+        raise ValueError(f"--set {path}: VALUE is larger than {MAX_YAML_BYTES} bytes")
     try:
-        value = strict_yaml_data(f"value: {raw}", f"--set {path}")["value"]
-    except ValueError as err:
-        raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from err
+        value = _parse_strict(f"value: {raw}")["value"]
+    except _YamlProblem as err:  # e.g. an alias, a tag, a huge integer: name the path
+        where = path + (err.path or "value")[len("value") :]
+        raise ValueError(f"{_short_path(where)}: {err.what}") from None
+    except (yaml.YAMLError, RecursionError):
+        raise ValueError(f"{path}: VALUE is not valid YAML, got {short_repr(raw)}") from None
     return path, value
 
 
