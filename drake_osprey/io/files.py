@@ -262,9 +262,10 @@ def write_run(result, out_dir, *, figures: bool = True) -> dict:
         publish_folder(staging, out)
     except OSError as err:
         shutil.rmtree(staging, ignore_errors=True)
-        if isinstance(err, OutputError):
-            raise
-        raise OutputError(out, err) from None
+        where = out
+        if isinstance(err, OutputError) and err.path.startswith(str(staging)):
+            where = out / os.path.relpath(err.path, staging)  # name the target, not the stage
+        raise OutputError(where, err) from None
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
