@@ -202,3 +202,46 @@ def test_exact_sign_run_agrees_with_boundary_layer(full):
     for name, value in paper.metrics["rms_error"].items():
         assert exact.metrics["rms_error"][name] == pytest.approx(value, rel=1e-2), name
     assert "exact signum (controller.sign = exact" in full.report.read_text()
+
+
+# Report fidelity (issue 13)
+def test_table_4_gives_both_error_definitions(full):
+    """The sum column equals the sum over outputs of RMS_i^2 (= (1/T) int e_i^2 dt), an
+    independent route through the records' RMS errors; the summary counts both ways."""
+    rows = _csv(full.out_dir / "tables" / "table_4.csv")
+    names = ["robust"] + [f"weights_Q{float(r['Q'].split()[0]):g}_R{float(r['R'].split()[0]):g}"
+                          for r in rows[1:]]  # fmt: skip
+    sum_larger = 0
+    for row, name in zip(rows, names):
+        rms = full.study[name].metrics["rms_error"]
+        total = sum(v**2 for v in rms.values())
+        np.testing.assert_allclose(float(row["ours MSE (sum)"]), total, rtol=1e-3)
+        np.testing.assert_allclose(float(row["ours MSE"]), total / len(rms), rtol=1e-3)
+        sum_larger += total > float(row["paper MSE"])
+    report = full.report.read_text()
+    assert f"as their sum, {sum_larger} of {len(rows)} are" in report
+
+
+def test_table_3_small_R_rows_are_stated_as_not_reproduced(full):
+    rows = _csv(full.out_dir / "tables" / "table_3_normalized.csv")
+    small = [r for r in rows if float(r["R"].split()[0]) < 1.0]
+    assert len(small) == 2
+    # the paper's J/J(I) rises again at the smallest R; ours (with u) keeps falling
+    paper = [float(r["paper J/J(I)"]) for r in small]
+    ours = [float(r["ours J/J(I) (u)"]) for r in small]
+    assert paper[1] > paper[0] and ours[1] < ours[0]
+    assert "R = 0.1 I and R = 0.01 I are therefore **not reproduced**" in full.report.read_text()
+
+
+def test_table_1_is_reported_at_a_converged_accuracy(full):
+    match = re.search(
+        r"Table 1 is computed at integrator accuracy (\S+), where it has converged: the paper "
+        r"scenario at accuracy (\S+) changes its max steady-state errors by at most ([0-9.e-]+) %",
+        full.report.read_text(),
+    )
+    assert match is not None
+    assert float(match.group(1)) == 1e-8 and float(match.group(2)) == 1e-9
+    assert float(match.group(3)) < 5.0
+    rows = _csv(full.out_dir / "tables" / "table_1.csv")
+    roll = next(r for r in rows if r["output"] == "Roll rate")
+    assert float(roll["ours"]) < 2e-7  # not the 1.6e-6 ripple of accuracy 1e-5

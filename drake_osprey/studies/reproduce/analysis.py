@@ -191,7 +191,19 @@ def table_3_analysis(
         "fit_error": fit_error,
         "ours_E_over_U": share,
         "unit_ratio": unit_rows[0][4] if unit_rows else float("nan"),
+        # rows with R < I, where the paper's J/J(I) and ours (with u) part ways
+        "small_R": [
+            (row[1], row[2], row[3]) for row in (t3n.rows if t3n else []) if _r_below_one(row[1])
+        ],
     }
+
+
+def _r_below_one(label: str) -> bool:
+    """True for an R label "0.1 I" below 1."""
+    try:
+        return float(label.split()[0]) < 1.0
+    except (ValueError, IndexError):
+        return False
 
 
 def table_4_analysis(tables: dict[str, Table]) -> dict:
@@ -199,7 +211,11 @@ def table_4_analysis(tables: dict[str, Table]) -> dict:
     t4 = tables["table_4"]
     mse = t4.column("ours MSE")
     paper_mse = t4.column("paper MSE")
+    total = t4.column("ours MSE (sum)")
     return {
         "ours_relative": [m / mse[0] for m in mse[1:]],
         "paper_relative": [m / paper_mse[0] for m in paper_mse[1:]],
+        "mean_larger": sum(a is not None and a > p for a, p in zip(mse, paper_mse)),
+        "sum_larger": sum(a is not None and a > p for a, p in zip(total, paper_mse)),
+        "rows": len(mse),
     }

@@ -82,9 +82,11 @@ class MonteCarloParameters:
 class ReproductionParameters:
     """Everything ``reproduce`` chooses on top of the paper scenario.
 
-    ``accuracy``: integrator accuracy of every run (None: the scenario's, 1e-5; at
-    R = 0.001 I, where the R^-1 e gain is 1000, a run at 1e-7 changed MSE and J by less
-    than 1e-5 relative). ``final_time`` (s): None keeps the scenario's 20 s.
+    ``accuracy``: integrator accuracy of every run (None: the scenario's, 1e-5). The
+    default 1e-8 is where Table 1 has converged: at 1e-5 the roll rate's max steady-state
+    error (1.6e-6) is integrator ripple; from 1e-8 on it is about 7e-8 (the report checks
+    this against a tenfold tighter run). RMS, MSE and J barely change (< 0.01%).
+    ``final_time`` (s): None keeps the scenario's 20 s.
     ``window_starts`` (s, whole seconds): the report also lists max |e| over
     [start, final_time] for these starts, to show how Table 1 depends on the window.
     ``tracking_tolerance``: a Monte Carlo run "tracks" when its max steady-state error is
@@ -95,7 +97,7 @@ class ReproductionParameters:
     """
 
     monte_carlo: MonteCarloParameters = field(default_factory=MonteCarloParameters)
-    accuracy: float | None = None
+    accuracy: float | None = 1e-8
     final_time: float | None = None
     backend: str = "fused"
     window_starts: tuple[float, ...] = (2.0, 6.0, 10.0, 15.0)

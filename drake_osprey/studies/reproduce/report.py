@@ -171,6 +171,7 @@ def reproduce(
     trends = analysis.check_trends(tables, records, params)
 
     sections = _sections(tables, study, figure_text)
+    t4 = analysis.table_4_analysis(tables)
     wall = time.perf_counter() - start
     text = render(
         "report",
@@ -178,6 +179,9 @@ def reproduce(
         tracking_tolerance=f"{params.tracking_tolerance:g}",
         **{key: "yes" if ok else "**no**" for key, ok in trends.items() if isinstance(ok, bool)},
         sections=sections,
+        t4_mean_larger=t4["mean_larger"],
+        t4_sum_larger=t4["sum_larger"],
+        t4_rows=t4["rows"],
         assumptions=_assumptions(base, params),
         parameters_yaml=parameters_yaml(params).rstrip(),
         differences=_differences(tables, records, paper, params, trends, base),
@@ -283,6 +287,43 @@ def _exact_sign_sentence(records, params: ReproductionParameters, paper_values) 
     )
 
 
+#: Table 1 converges only at tight accuracy; it is checked against a tenfold tighter run
+CONVERGENCE_FACTOR = 10.0
+
+
+def _table_1_convergence(base: Scenario, params: ReproductionParameters) -> str:
+    """Table 1's max steady-state errors of the paper scenario at the study's accuracy, a
+    tenfold tighter one and the scenario's default (three short runs)."""
+    from drake_osprey.loop.simulate import SimulationError, simulate
+    from drake_osprey.scenario import default_simulator_config
+
+    default = default_simulator_config().accuracy
+    accuracy = base.simulator.accuracy
+    values = {}
+    for acc in (accuracy, accuracy / CONVERGENCE_FACTOR, default):
+        try:
+            result = simulate(base.with_simulator(accuracy=acc), backend=params.backend)
+        except SimulationError:
+            return ""
+        values[acc] = result.summary()["max_steady_state_error"]
+    at, tighter = values[accuracy], values[accuracy / CONVERGENCE_FACTOR]
+    change = {k: abs(at[k] / tighter[k] - 1.0) for k in at if tighter[k]}
+    worst = max(change, key=change.get)
+    ripple = max(at, key=lambda k: values[default][k] / at[k] if at[k] else 0.0)
+    return render(
+        "table_1_convergence",
+        accuracy=f"{accuracy:g}",
+        tighter=f"{accuracy / CONVERGENCE_FACTOR:g}",
+        change=_fmt(100 * change[worst], ".2g"),
+        worst_output=worst,
+        value_at=_fmt(at[worst]),
+        value_tighter=_fmt(tighter[worst]),
+        default_accuracy=f"{default:g}",
+        ripple_output=ripple,
+        value_default=_fmt(values[default][ripple]),
+    )
+
+
 def _differences(
     tables: dict[str, Table],
     records,
@@ -321,8 +362,25 @@ def _differences(
     ]
     t3 = analysis.table_3_analysis(tables, records, paper)
     t4 = analysis.table_4_analysis(tables)
+    small_R = t3["small_R"]
+    not_reproduced = ""
+    if small_R:
+        not_reproduced = render(
+            "table_3_not_reproduced",
+            rows=" and ".join(f"R = {r}" for r, _, _ in small_R),
+            paper=_fmt_list([p for _, p, _ in small_R]),
+            ours=_fmt_list([o for _, _, o in small_R]),
+        )
+    m = base.model.m
+    table_4_sum = render(
+        "table_4_sum", m=m, mean_larger=t4["mean_larger"], sum_larger=t4["sum_larger"],
+        rows=t4["rows"],
+    )  # fmt: skip
     return render(
         "differences",
+        table_1_convergence=_table_1_convergence(base, params),
+        table_3_not_reproduced=not_reproduced,
+        table_4_sum=table_4_sum,
         table_1_range=_factor_range(t1.column("ratio ours/paper")),
         runs_tracking=trends["runs_tracking"],
         runs=mc.runs,

@@ -192,30 +192,37 @@ def compute_tables(
 
     robust = records["robust"]
     robust_mse = _metric(robust, "mean_squared_error")
-    rows4 = [
-        [
-            "robust",
-            "-",
-            "-",
-            tables.table_4.robust,
-            robust_mse,
-            _ratio(robust_mse, tables.table_4.robust),
-        ]
-    ]
+    m = len(robust.metrics.get("rms_error", {})) or float("nan")
+
+    def row4(kind, q, r, paper_value, mse):
+        total = mse * m if mse is not None else None  # sum over outputs instead of mean
+        return [kind, q, r, paper_value, mse, _ratio(mse, paper_value), total]
+
+    rows4 = [row4("robust", "-", "-", tables.table_4.robust, robust_mse)]
+    rows4[0].append(_ratio(rows4[0][-1], tables.table_4.robust))
     for row in tables.table_4.optimal:
         mse = _metric(records[qr_name(row.Q, row.R)], "mean_squared_error")
-        rows4.append(
-            ["optimal", f"{row.Q:g} I", f"{row.R:g} I", row.value, mse, _ratio(mse, row.value)]
-        )
+        rows4.append(row4("optimal", f"{row.Q:g} I", f"{row.R:g} I", row.value, mse))
+        rows4[-1].append(_ratio(rows4[-1][-1], row.value))
     out["table_4"] = Table(
         "table_4",
         tables.table_4.caption,
-        ["controller", "Q", "R", "paper MSE", "ours MSE", "ratio ours/paper"],
+        [
+            "controller",
+            "Q",
+            "R",
+            "paper MSE",
+            "ours MSE",
+            "ratio ours/paper",
+            "ours MSE (sum)",
+            "ratio (sum)",
+        ],
         rows4,
-        ["", "", "", ".3g", ".4g", ".3g"],
+        ["", "", "", ".3g", ".4g", ".3g", ".4g", ".3g"],
         [
             "robust: eq. (23) without the -D R^-1 e term; optimal: eq. (23) (robust optimal). "
-            "MSE = (1/T) int (1/m) |e|^2 dt over the run."
+            "ours MSE = (1/T) int (1/m) |e|^2 dt over the run (the mean over the m outputs); "
+            "ours MSE (sum) = (1/T) int |e|^2 dt (their sum). The paper does not say which."
         ],
     )
     return out
