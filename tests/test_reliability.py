@@ -308,3 +308,56 @@ def test_short_repr_of_huge_values_is_bounded():
     assert len(short_repr(10**100000)) <= 60  # repr() would raise: > 4300 digits
     assert len(short_repr("x" * 10**7)) <= 60
     assert "\x1b" not in short_repr("\x1b[2J")
+
+
+# ---------------------------------------------------------------- test hygiene
+def test_every_subprocess_a_test_starts_has_a_timeout():
+    """Static check of tests/*.py: subprocess.run/call/check_* pass timeout=; a function
+    that starts a Popen also waits on it with a timeout."""
+    import ast
+
+    missing = []
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for func in ast.walk(tree):
+            if not isinstance(func, (ast.FunctionDef, ast.Module)):
+                continue
+            calls = [n for n in ast.walk(func) if isinstance(n, ast.Call)]
+            timed = any(any(k.arg == "timeout" for k in c.keywords) for c in calls)
+            for call in calls:
+                f = call.func
+                name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
+                owner = getattr(f.value, "id", "") if isinstance(f, ast.Attribute) else ""
+                if owner != "subprocess":
+                    continue
+                if name in ("run", "call", "check_call", "check_output"):
+                    if not any(k.arg == "timeout" for k in call.keywords):
+                        missing.append(f"{path.name}:{call.lineno}")
+                elif name == "Popen" and not timed:
+                    missing.append(f"{path.name}:{call.lineno}")
+    assert missing == []
+
+
+def test_exit_codes_are_in_every_help(capsys):
+    for argv in (["--help"], ["simulate", "--help"], ["reproduce", "--help"]):
+        with pytest.raises(SystemExit):
+            main(argv)
+        text = capsys.readouterr().out
+        for code in ("  0 ", "  1 ", "  2 ", "  3 ", "  130 "):
+            assert code in text, (argv, code)
+
+
+def test_record_with_a_valid_hash_but_bad_content_is_rerun(tmp_path):
+    from drake_osprey.studies.runner import Variation, run_study
+
+    quick = load_scenario(overrides=["final_time=0.1", "metrics.steady_state_window=0.1"])
+    first = run_study([Variation("a", quick)], tmp_path, max_workers=1, progress=False)
+    path = tmp_path / "a.json"
+    data = json.loads(path.read_text())
+    for bad in ({"metrics": [1, 2]}, {"labels": "x"}, {"name": "b"}, {"wall_time_s": "1"}):
+        path.write_text(json.dumps({**data, **bad}))  # the hash still matches
+        again = run_study([Variation("a", quick)], tmp_path, max_workers=1, progress=False)
+        assert not again.records[0].resumed and again.records[0].ok
+    path.write_text(json.dumps(data))
+    assert run_study([Variation("a", quick)], tmp_path, max_workers=1).records[0].resumed
+    assert first.records[0].hash == data["hash"]

@@ -39,6 +39,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         importlib.import_module(f"drake_osprey.cli.{command}").add(sub)
+    exit_codes = __doc__[__doc__.index("Exit codes:") :]
+    for subparser in sub.choices.values():  # every subcommand's --help lists them too
+        subparser.epilog = exit_codes
+        subparser.formatter_class = argparse.RawDescriptionHelpFormatter
     return parser
 
 

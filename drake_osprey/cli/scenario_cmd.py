@@ -11,7 +11,7 @@ def add(sub) -> None:
     p = sub.add_parser(
         "scenario",
         help="print the effective scenario (after --scenario and --set) as YAML",
-        description="Print the full effective scenario as YAML: save it, edit it, and pass "
+        description="Print the full effective scenario as YAML: save it, edit it, and pass\n"
         "it back with --scenario to repeat a run exactly.",
     )
     add_scenario_flags(p)

@@ -301,7 +301,23 @@ def _load_record(path: Path, digest: str) -> RunRecord | None:
         return None
     if data.get("format") != FORMAT_VERSION or record.hash != digest or not record.ok:
         return None
+    if not _well_formed(record, path.stem):  # a valid hash does not make valid content
+        return None
     return record
+
+
+def _well_formed(record: RunRecord, name: str) -> bool:
+    """The fields of a saved record have the types a fresh record has."""
+    number = (int, float)
+    return (
+        record.name == name
+        and isinstance(record.metrics, dict)
+        and all(isinstance(k, str) for k in record.metrics)
+        and isinstance(record.labels, dict)
+        and (record.error is None or isinstance(record.error, str))
+        and isinstance(record.wall_time_s, number)
+        and not isinstance(record.wall_time_s, bool)
+    )
 
 
 def _save(out: Path | None, record: RunRecord) -> None:
