@@ -30,6 +30,7 @@ from drake_osprey.scenario.checks import (
     validation_bypassed,
     validation_is_bypassed,
 )
+from drake_osprey.scenario.imperfections import Imperfections, LqrWeights
 from drake_osprey.scenario.parameters import (
     AircraftModel,
     ControllerParameters,
@@ -140,6 +141,9 @@ class Scenario:
     minimum_step_size: float = 0.0
     # A run that takes longer (wall time, s) stops as a failed run with its partial data.
     wall_clock_limit: float = 600.0
+    # real-world imperfections (all off by default) and the LQR baseline's weights
+    imperfections: Imperfections = field(default_factory=Imperfections)
+    lqr: LqrWeights = field(default_factory=LqrWeights)
 
     @property
     def minimum_step(self) -> float:
@@ -214,6 +218,8 @@ class Scenario:
             ("weights", Weights),
             ("metrics", MetricsParameters),
             ("simulator", SimulatorConfig),
+            ("imperfections", Imperfections),
+            ("lqr", LqrWeights),
         ):
             _instance(getattr(self, name), cls, name)
         self.model.validate("model")
@@ -223,6 +229,8 @@ class Scenario:
         self.reference_command.validate(m, "reference_command")
         self.controller.validate(m, "controller")
         self.weights.validate(m, "weights")
+        self.imperfections.validate(m, self.controller.sample_rate, "imperfections")
+        self.lqr.validate("lqr")
         x0 = _array(self.initial_state, "initial_state", (n,))
         _number(self.final_time, "final_time", low=0.0, low_open=True, what="positive and finite")
         self.metrics.validate(self.final_time, "metrics")
