@@ -209,7 +209,7 @@
   yaml: '_template: {a: 1}
 
     '
-  message: '_template: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit)'
+  message: '_template: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit, imperfections, lqr)'
 - name: YAML python tag
   yaml: 'model: !!python/object:os.system {}
 

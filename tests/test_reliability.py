@@ -361,3 +361,17 @@ def test_record_with_a_valid_hash_but_bad_content_is_rerun(tmp_path):
     path.write_text(json.dumps(data))
     assert run_study([Variation("a", quick)], tmp_path, max_workers=1).records[0].resumed
     assert first.records[0].hash == data["hash"]
+
+
+def test_html_after_a_run_without_samples_is_skipped_not_an_error(tmp_path, capsys):
+    """A run that failed at t = 0 has one sample: no replay, no exit 2 (the run's own exit
+    code stands)."""
+    import argparse
+    import types
+
+    from drake_osprey.cli.common import write_html
+
+    page = tmp_path / "r.html"
+    write_html(argparse.Namespace(html=str(page)), types.SimpleNamespace(t=[0.0]))
+    assert "no replay written" in capsys.readouterr().out
+    assert not page.exists()
