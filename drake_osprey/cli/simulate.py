@@ -9,6 +9,8 @@ import sys
 from drake_osprey.cli.common import (
     add_html_flag,
     add_scenario_flags,
+    add_timeout_flag,
+    check_outputs,
     scenario_from_args,
     write_html,
 )
@@ -36,7 +38,12 @@ def add(sub) -> None:
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument(
+        "--out",
+        default="out",
+        help="output folder (default: out), published whole when the run ends; an existing "
+        "one is replaced only if it holds a previous run's files",
+    )
     p.add_argument(
         "--backend",
         choices=BACKENDS,
@@ -88,11 +95,13 @@ def add(sub) -> None:
     )
     add_scenario_flags(p)
     add_html_flag(p)
+    add_timeout_flag(p)
     p.set_defaults(run=_run_simulate)
 
 
 def _run_simulate(args) -> int:
     from drake_osprey.io.files import format_summary, write_run
+    from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.loop.simulate import SimulationError, simulate
 
     if args.sample_period is not None and not (
@@ -102,12 +111,13 @@ def _run_simulate(args) -> int:
             f"--sample-period: must be a positive number of seconds, got {args.sample_period}"
         )
     scenario = scenario_from_args(args)
+    check_outputs(args, args.out)
     try:
         result = simulate(scenario, backend=args.backend, engine=args.engine)
         code = 0
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        result, code = err.result, 1
+        result, code = err.result, 130 if err.signal == INTERRUPTED else 1
     summary = write_run(
         result,
         args.out,
@@ -117,5 +127,6 @@ def _run_simulate(args) -> int:
     )
     print(format_summary(summary))
     print(f"wrote {args.out}/")
-    write_html(args, result)
+    if code != 130:
+        write_html(args, result)
     return code
