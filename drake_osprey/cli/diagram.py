@@ -14,7 +14,6 @@ graphviz) it says so and writes only the .dot file.
 
 
 def add(sub) -> None:
-    from drake_osprey.io import graphviz as diagrams
 
     p = sub.add_parser(
         "diagram",

@@ -31,7 +31,6 @@ import json
 import multiprocessing
 import os
 import re
-import sys
 import threading
 import time
 import traceback
