@@ -279,3 +279,111 @@ def analytic_controller(a: AnalyticMatrices, model: AircraftModel, x, x_m, u_m, 
     w = a.N_solve @ (w0 - a.N @ (a.R_inv @ e))
     u_star = -a.D @ (w + a.R_inv @ e)
     return as_vector(w), as_vector(u_star)
+
+
+# ---------------------------------------------------------------- self-tuning gains (issue 12)
+#
+# The paper tunes K and beta with "the self tuning algorithm in [3] and [4]" (section 5),
+# which our copy does not contain; these laws are our choice (README, "Self-tuning"):
+# growth laws of adaptive sliding-mode / RISE-type controllers (gain rate proportional to
+# e_i^2 or |e_i|, Huang, Kuo & Chang, IEEE TSMC-B 38(2), 2008; Plestan et al., IJC 83(9),
+# 2010) made robust with a dead zone, an optional sigma-modification towards the lower
+# bound and a projection onto [lower, upper] (Ioannou & Sun, Robust Adaptive Control,
+# 1996, sections 8.4-8.5).
+
+
+def dead_zone_measure(e_i, power: int, dead_zone: float):
+    """phi(e_i) = (|e_i| - delta)^p for |e_i| > delta, else 0 (p = 1 or 2, delta >= 0).
+
+    Continuous in e_i, zero on the dead zone |e_i| <= delta."""
+    excess = where(
+        e_i > dead_zone, e_i - dead_zone, where(e_i < -dead_zone, -e_i - dead_zone, 0.0 * e_i)
+    )
+    return excess * excess if power == 2 else excess
+
+
+def project_rate(gain, rate, lower: float, upper: float):
+    """Projection onto [lower, upper]: 0 when the rate would push the gain out, else rate."""
+    outward = both(gain >= upper, rate > 0.0)
+    inward = both(gain <= lower, rate < 0.0)
+    zero = 0.0 * rate
+    return where(outward, zero, where(inward, zero, rate))
+
+
+def gain_rate(gain, e_i, gamma: float, power: int, dead_zone: float, sigma: float, lower, upper):
+    """The adaptive gain law: g_dot = Proj_[lower, upper]( gamma phi(e_i) - sigma (g - lower) ),
+    phi of :func:`dead_zone_measure`. gamma = 0 and sigma = 0 freeze the gain."""
+    if gamma == 0.0 and sigma == 0.0:
+        return 0.0 * gain + 0.0 * e_i
+    rate = gamma * dead_zone_measure(e_i, power, dead_zone) - sigma * (gain - lower)
+    return project_rate(gain, rate, lower, upper)
+
+
+def self_tuning_controller(
+    c: ControllerMatrices, y, y_m, integral_e, integral_sgn, e0, correction, k, b, lam, laws
+):
+    """Eq. (23)-(24) with diagonal gains K = diag(k), beta = diag(b), Lambda = diag(lam) that
+    are states, adapted by ``laws`` (a tuple of (gamma, power) per gain, with dead_zone,
+    sigma and bounds: :class:`SelfTuningLaws`).
+
+    w_hat = K [e - e(0) + Lambda int e] + beta int Sgn(e) + c, with the correction c chosen
+    so that w_hat_dot = K (e_dot + Lambda e) + beta Sgn(e), eq. (24) differentiated with the
+    current gains: c_dot = -K_dot [e - e(0) + Lambda int e] - K Lambda_dot int e
+    - beta_dot int Sgn(e). With frozen gains c stays 0 and this is eq. (24) exactly.
+    Returns (u, w_hat, e, d/dt int e, d/dt int Sgn(e), c_dot, k_dot, b_dot, lam_dot).
+    """
+    e = as_vector(y - y_m)
+    m = len(e)
+    a = [e[i] - e0[i] + lam[i] * integral_e[i] for i in range(m)]
+    w_hat = as_vector([k[i] * a[i] + b[i] * integral_sgn[i] + correction[i] for i in range(m)])
+    u = -c.D @ w_hat
+    if c.include_optimal_term:
+        u = u - c.D @ (c.R_inv @ e)
+    sgn_e = as_vector([sgn(ei, c.sign, c.width) for ei in e])
+    k_dot = as_vector([laws.rate("K", k[i], e[i]) for i in range(m)])
+    b_dot = as_vector([laws.rate("beta", b[i], e[i]) for i in range(m)])
+    lam_dot = as_vector([laws.rate("Lambda", lam[i], e[i]) for i in range(m)])
+    c_dot = as_vector(
+        [
+            -k_dot[i] * a[i] - k[i] * lam_dot[i] * integral_e[i] - b_dot[i] * integral_sgn[i]
+            for i in range(m)
+        ]
+    )
+    return as_vector(u), w_hat, e, e, sgn_e, c_dot, k_dot, b_dot, lam_dot
+
+
+@dataclass(frozen=True)
+class SelfTuningLaws:
+    """The constants of :func:`gain_rate` per gain ("K", "beta", "Lambda"), from
+    :class:`~drake_osprey.scenario.tuning.SelfTuningParameters`."""
+
+    gamma: dict  # gain -> gamma (0: not adapted)
+    power: dict  # gain -> 1 (|e_i|) or 2 (e_i^2)
+    bounds: dict  # gain -> (lower, upper)
+    dead_zone: float
+    sigma: float
+
+    @staticmethod
+    def from_parameters(p) -> SelfTuningLaws:
+        gamma = {"K": p.gamma_K, "beta": p.gamma_beta, "Lambda": p.gamma_Lambda}
+        if not p.adapt:
+            gamma = dict.fromkeys(gamma, 0.0)
+        return SelfTuningLaws(
+            gamma=gamma,
+            power={"K": 2, "beta": 1, "Lambda": 2},
+            bounds={
+                "K": tuple(p.K_bounds),
+                "beta": tuple(p.beta_bounds),
+                "Lambda": tuple(p.Lambda_bounds),
+            },
+            dead_zone=p.dead_zone,
+            sigma=p.sigma if p.adapt else 0.0,
+        )
+
+    def rate(self, name: str, gain, e_i):
+        """g_dot of gain ``name`` (:func:`gain_rate`)."""
+        lower, upper = self.bounds[name]
+        sigma = self.sigma if self.gamma[name] != 0.0 else 0.0
+        return gain_rate(
+            gain, e_i, self.gamma[name], self.power[name], self.dead_zone, sigma, lower, upper
+        )

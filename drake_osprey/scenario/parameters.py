@@ -28,6 +28,7 @@ from drake_osprey.scenario.checks import (
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
+from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.scenario.yaml_io import short_repr
 
 Matrix = tuple[tuple[float, ...], ...]
@@ -297,6 +298,8 @@ class ControllerParameters:
     kind: str = "robust_optimal"
     sign: str = "boundary_layer"
     boundary_layer_width: float = 1e-3  # eps, in the units of e
+    # adaptive gains (issue 12, scenario/tuning.py); None: fixed gains
+    self_tuning: SelfTuningParameters | None = None
 
     @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
@@ -307,6 +310,10 @@ class ControllerParameters:
         _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
+        if self.self_tuning is not None:
+            _instance(self.self_tuning, SelfTuningParameters, f"{path}.self_tuning")
+            self.self_tuning.validate(f"{path}.self_tuning")
+            self.self_tuning.check_initial_gains(self, path)
         return self
 
 
