@@ -41,6 +41,7 @@ from drake_osprey.systems.plant import AircraftPlant
 from drake_osprey.systems.reference_command import ReferenceCommand
 from drake_osprey.systems.reference_model import ReferenceModel
 from drake_osprey.systems.robust_controller import RobustOptimalController
+from drake_osprey.systems.self_tuning_controller import SelfTuningController, self_tuning_layout
 from drake_osprey.systems.witnesses import InitialValueLatch
 
 __all__ = [
@@ -263,7 +264,9 @@ class ClosedLoop:
         return {
             "plant": plant_layout(model),
             "reference_model": reference_model_layout(model.n),
-            "controller": controller_layout(model.m, self.initial_error_latch is None),
+            "controller": (
+                self_tuning_layout if self.scenario.controller.self_tuning else controller_layout
+            )(model.m, self.initial_error_latch is None),
             "gust": gust_layout(),
         }
 
@@ -320,9 +323,9 @@ def add_python_blocks(
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
-        "controller": RobustOptimalController(
-            factors.D, scenario.controller, scenario.weights, initial_error_input
-        ),
+        "controller": (
+            SelfTuningController if scenario.controller.self_tuning else RobustOptimalController
+        )(factors.D, scenario.controller, scenario.weights, initial_error_input),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),

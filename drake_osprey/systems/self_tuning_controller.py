@@ -1,0 +1,184 @@
+"""The robust optimal controller of eq. (23)-(24) with self-tuning diagonal gains.
+
+The paper's gains (eq. 54) come from a self-tuning add-on (refs. [3], [4], not in our
+copy); here K = diag(k), beta = diag(b) and Lambda = diag(l) are continuous states adapted
+from the tracking error by :func:`drake_osprey.equations.gain_rate` (growth with e_i^2 or
+|e_i|, dead zone, optional sigma-modification, projection onto bounds), configured by
+``controller.self_tuning`` (:class:`~drake_osprey.scenario.tuning.SelfTuningParameters`).
+w_hat is eq. (24) plus a correction state c so that w_hat_dot = K (e_dot + Lambda e) +
+beta Sgn(e) with the current gains (:func:`~drake_osprey.equations.self_tuning_controller`);
+with ``adapt: false`` the gains are frozen and the block is RobustOptimalController.
+
+Ports: the same as :class:`~drake_osprey.systems.robust_controller.RobustOptimalController`
+(inputs ``output``, ``reference_output`` [, ``initial_error``]; outputs ``control``,
+``w_hat``, ``tracking_error``) plus the output ``gains`` (3m: diag K, diag beta,
+diag Lambda). Continuous state: :func:`self_tuning_layout`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_osprey.equations import (
+    ControllerMatrices,
+    SelfTuningLaws,
+    as_vector,
+    self_tuning_controller,
+)
+from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.layout import StateLayout
+
+__all__ = ["SelfTuningController", "SelfTuningController_", "self_tuning_layout"]
+
+GAIN_GROUPS = ("K", "beta", "Lambda")
+
+
+def self_tuning_layout(m: int, with_initial_error: bool = True) -> StateLayout:
+    """[int e, int Sgn(e), e(0), c, diag K, diag beta, diag Lambda]; e(0) is left out when
+    it comes from an input."""
+    groups = (("integral_e", m), ("integral_sgn_e", m))
+    if with_initial_error:
+        groups += (("initial_error", m),)
+    groups += (("correction", m), ("K", m), ("beta", m), ("Lambda", m))
+    return StateLayout("controller state", groups)
+
+
+@TemplateSystem.define("SelfTuningController_")
+def SelfTuningController_(T):
+    class Impl(LeafSystem_[T]):
+        """Eq. (23)-(24) with adaptive diagonal gains (module docstring)."""
+
+        def _construct(
+            self,
+            D,
+            controller: ControllerParameters,
+            weights: Weights,
+            initial_error_input: bool = False,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            D = np.array(D, dtype=float)
+            m = D.shape[0]
+            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
+                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
+            if controller.self_tuning is None:
+                raise ValueError("controller.self_tuning: must be set for SelfTuningController")
+            self._args = (D, controller, weights, bool(initial_error_input))
+            self._c = ControllerMatrices.from_parameters(D, controller, weights)
+            self._laws = SelfTuningLaws.from_parameters(controller.self_tuning)
+            self._layout = self_tuning_layout(m, with_initial_error=not initial_error_input)
+            self._y = self.DeclareVectorInputPort("output", m)
+            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            initial = np.zeros(self._layout.size)
+            view = self._layout.view(initial)
+            for name in GAIN_GROUPS:
+                getattr(view, name)[:] = np.diag(getattr(self._c, name))
+            self.DeclareContinuousState(BasicVector_[T](initial))
+            depends = {self.all_input_ports_ticket(), self.xc_ticket()}
+            self._u = self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
+            self._w_hat = self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
+            self._e = self.DeclareVectorOutputPort(
+                "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
+            )
+            self._gains = self.DeclareVectorOutputPort(
+                "gains", 3 * m, self._calc_gains, {self.xc_ticket()}
+            )
+            self._e0 = None
+            if initial_error_input:
+                self._e0 = self.DeclareVectorInputPort("initial_error", m)
+            else:
+                self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def matrices(self) -> ControllerMatrices:
+            return self._c
+
+        @property
+        def laws(self) -> SelfTuningLaws:
+            return self._laws
+
+        @property
+        def state_layout(self):
+            return self._layout
+
+        def get_output_input_port(self):
+            return self._y
+
+        def get_reference_output_input_port(self):
+            return self._y_m
+
+        def get_control_output_port(self):
+            return self._u
+
+        def get_initial_error_input_port(self):
+            """e(0) (only with ``initial_error_input``)."""
+            if self._e0 is None:
+                raise RuntimeError("initial_error: this controller captures e(0) itself")
+            return self._e0
+
+        def get_w_hat_output_port(self):
+            return self._w_hat
+
+        def get_tracking_error_output_port(self):
+            return self._e
+
+        def get_gains_output_port(self):
+            """[diag K, diag beta, diag Lambda] (3m), the current gains."""
+            return self._gains
+
+        def _capture_initial_error(self, context, state):
+            """e(0) = y(0) - y_m(0) for eq. (24)."""
+            xc = context.get_continuous_state_vector().CopyToVector()
+            self._layout.view(xc).initial_error[:] = self._y.Eval(context) - self._y_m.Eval(
+                context
+            )
+            state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
+            return EventStatus.Succeeded()
+
+        def _evaluate(self, context):
+            z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
+            return self_tuning_controller(
+                self._c,
+                self._y.Eval(context),
+                self._y_m.Eval(context),
+                z.integral_e,
+                z.integral_sgn_e,
+                self._e0.Eval(context) if self._e0 is not None else z.initial_error,
+                z.correction,
+                z.K,
+                z.beta,
+                z.Lambda,
+                self._laws,
+            )
+
+        def _calc_u(self, context, output):
+            output.SetFromVector(self._evaluate(context)[0])
+
+        def _calc_w_hat(self, context, output):
+            output.SetFromVector(self._evaluate(context)[1])
+
+        def _calc_e(self, context, output):
+            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
+
+        def _calc_gains(self, context, output):
+            z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
+            output.SetFromVector(as_vector(list(z.K) + list(z.beta) + list(z.Lambda)))
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            _, _, _, de, dsgn, dc, dk, db, dl = self._evaluate(context)
+            constant = [0.0 * v for v in de] if self._e0 is None else []  # d/dt e(0) = 0
+            derivatives.get_mutable_vector().SetFromVector(
+                as_vector(
+                    list(de) + list(dsgn) + constant + list(dc) + list(dk) + list(db) + list(dl)
+                )
+            )
+
+    return Impl
+
+
+SelfTuningController = SelfTuningController_[None]
