@@ -1,0 +1,214 @@
+"""The paper's workflow (section 5): adapt the gains online until they converge, freeze
+them, re-run the scenario with the frozen gains, compare with eq. (54).
+
+:func:`self_tune` runs episodes of the scenario with ``controller.self_tuning`` set, each
+starting from the gains the last one reached, until the convergence criterion holds
+(max_i |g_dot_i| / g_i below ``convergence_tolerance`` over the last
+``convergence_window`` s of an episode, g_dot from the update law itself), then runs the
+scenario with the frozen gains and with the scenario's own gains (eq. 54).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from drake_osprey.equations import SelfTuningLaws
+from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.tuning import SelfTuningParameters
+from drake_osprey.studies.tuning.common import diag_rows, fixed_gain_scenario
+
+__all__ = ["SelfTuneResult", "gain_rates", "relative_rate", "self_tune", "write_self_tune"]
+
+
+def gain_rates(laws: SelfTuningLaws, e, gains) -> np.ndarray:
+    """g_dot (N, 3m) from the update laws at logged e (N, m) and gains (N, 3m)."""
+    m = e.shape[1]
+    out = np.zeros_like(gains)
+    for j, name in enumerate(("K", "beta", "Lambda")):
+        for i in range(m):
+            col = j * m + i
+            out[:, col] = [laws.rate(name, g, v) for g, v in zip(gains[:, col], e[:, i])]
+    return out
+
+
+def relative_rate(laws, t_e, e, t_g, gains) -> np.ndarray:
+    """max_i |g_dot_i| / g_i per logged gain sample."""
+    e_at = np.column_stack([np.interp(t_g, t_e, e[:, i]) for i in range(e.shape[1])])
+    return np.max(np.abs(gain_rates(laws, e_at, gains)) / np.abs(gains), axis=1)
+
+
+@dataclass
+class SelfTuneResult:
+    episodes: list  # [(SimulationResult, GainLog, converged, max relative rate in window)]
+    converged: bool
+    gains: np.ndarray  # final [diag K, diag beta, diag Lambda]
+    frozen: object  # SimulationResult with the frozen gains
+    paper: object  # SimulationResult with the scenario's gains (eq. 54)
+    initial_gains: np.ndarray
+
+
+def self_tune(
+    scenario: Scenario,
+    *,
+    initial_K: float | None = 50.0,
+    initial_beta: float | None = 10.0,
+    max_episodes: int = 4,
+    backend: str = "fused",
+) -> SelfTuneResult:
+    """See module docstring. ``initial_K``/``initial_beta``: the starting gains (times I;
+    None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults."""
+    from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
+
+    if max_episodes < 1:
+        raise ValueError(f"max_episodes: must be a positive integer, got {max_episodes}")
+    params = scenario.controller.self_tuning or SelfTuningParameters()
+    params = dataclasses.replace(params, adapt=True)
+    m = scenario.model.m
+    controller = scenario.controller
+    changes = {"self_tuning": params}
+    if initial_K is not None:
+        changes["K"] = diag_rows([initial_K] * m)
+    if initial_beta is not None:
+        changes["beta"] = diag_rows([initial_beta] * m)
+    start = scenario.replace(controller=dataclasses.replace(controller, **changes))
+    initial = gains_of(start.controller)
+    laws = SelfTuningLaws.from_parameters(params)
+    episodes, converged, current = [], False, start
+    for _ in range(max_episodes):
+        result, log = simulate_with_gains(current, backend)
+        rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
+        window = log.t >= log.t[-1] - params.convergence_window
+        worst = float(np.max(rate[window]))
+        converged = worst < params.convergence_tolerance
+        episodes.append((result, log, converged, worst))
+        gains = log.final()
+        if converged:
+            break
+        current = fixed_gain_scenario(current, gains).replace(
+            controller=dataclasses.replace(
+                fixed_gain_scenario(current, gains).controller, self_tuning=params
+            )
+        )
+    from drake_osprey.loop import simulate
+
+    frozen = simulate(fixed_gain_scenario(scenario, gains), backend=backend)
+    paper = simulate(
+        scenario.replace(controller=dataclasses.replace(controller, self_tuning=None)),
+        backend=backend,
+    )
+    return SelfTuneResult(episodes, converged, gains, frozen, paper, initial)
+
+
+def write_self_tune(result: SelfTuneResult, out_dir, command: str, params=None) -> Path:
+    """gains.png, self_tuning.md, tuned_gains.yaml, tuned_scenario.yaml, self_tuning.json."""
+    from drake_osprey.io.files import write_json
+    from drake_osprey.scenario.yaml_io import dump_yaml
+    from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
+    from drake_osprey.studies.tuning.figures import plot_gains
+    from drake_osprey.studies.tuning.runs import GainLog, gains_of
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paper = result.paper
+    scenario = paper.scenario
+    params = params or SelfTuningParameters()
+    m = scenario.model.m
+    names = paper.output_names
+    # the episodes' gain logs end to end
+    t, g, offset = [], [], 0.0
+    for _, log, _, _ in result.episodes:
+        t.append(log.t + offset)
+        g.append(log.gains)
+        offset += log.t[-1]
+    log = GainLog(np.concatenate(t), np.concatenate(g), m)
+    reference = gains_of(scenario.controller)
+    plot_gains(log, names, reference).savefig(out / "gains.png", dpi=110)
+    rows = []
+    for j, gain in enumerate(("K", "beta", "Lambda")):
+        for i, name in enumerate(names):
+            k = j * m + i
+            rows.append(
+                [
+                    f"{gain} ({name})",
+                    fmt(result.initial_gains[k]),
+                    fmt(result.gains[k]),
+                    fmt(reference[k]),
+                ]
+            )
+    gain_table = markdown_table(["gain", "start", "converged (frozen)", "eq. (54)"], rows)
+    metric_rows = []
+    for label, run in (("frozen self-tuned", result.frozen), ("eq. (54)", paper)):
+        rms = run.rms_error()
+        metric_rows.append(
+            [
+                label,
+                *[fmt(rms[n]) for n in names],
+                fmt(run.mean_squared_error()),
+                fmt(run.performance_index()),
+            ]
+        )
+    metric_table = markdown_table(
+        ["gains", *[f"RMS e ({n})" for n in names], "MSE", "J"], metric_rows
+    )
+    episodes = [
+        {
+            "episode": k + 1,
+            "converged": c,
+            "max_relative_rate_in_window": w,
+            "final_gains": lg.final().tolist(),
+        }
+        for k, (_, lg, c, w) in enumerate(result.episodes)
+    ]
+    verdict = (
+        f"the criterion held in episode {len(result.episodes)} (max relative rate "
+        f"{result.episodes[-1][3]:.3g} 1/s)."
+        if result.converged
+        else f"the criterion did not hold within {len(result.episodes)} episodes (last max "
+        f"relative rate {result.episodes[-1][3]:.3g} 1/s): the gains are not converged."
+    )
+    text = render(
+        "self_tuning.md",
+        command=command,
+        dead_zone=params.dead_zone,
+        gamma_K=params.gamma_K,
+        gamma_beta=params.gamma_beta,
+        K_bounds=list(params.K_bounds),
+        beta_bounds=list(params.beta_bounds),
+        initial_K=fmt(result.initial_gains[0]),
+        initial_beta=fmt(result.initial_gains[m]),
+        tolerance=params.convergence_tolerance,
+        window=params.convergence_window,
+        final_time=scenario.final_time,
+        converged_text=verdict,
+        gain_table=gain_table,
+        metric_table=metric_table,
+    )
+    (out / "self_tuning.md").write_text(text, encoding="utf-8")
+    from pydrake.common.yaml import yaml_dump
+
+    (out / "tuned_gains.yaml").write_text(yaml_dump(gains_fragment(result.frozen.scenario)))
+    (out / "tuned_scenario.yaml").write_text(dump_yaml(result.frozen.scenario))
+    write_json(
+        out / "self_tuning.json",
+        {
+            "converged": result.converged,
+            "episodes": episodes,
+            "gains": result.gains.tolist(),
+            "eq54_gains": reference.tolist(),
+            "frozen": {
+                "rms_error": result.frozen.rms_error(),
+                "J": result.frozen.performance_index(),
+                "mean_squared_error": result.frozen.mean_squared_error(),
+            },
+            "eq54": {
+                "rms_error": paper.rms_error(),
+                "J": paper.performance_index(),
+                "mean_squared_error": paper.mean_squared_error(),
+            },
+        },
+    )
+    return out / "self_tuning.md"
