@@ -7,6 +7,8 @@ Subcommands:
   diagram    write the closed loop's Graphviz source (and SVG when `dot` is installed)
   bench      benchmark against python-control and SciPy (needs the `bench` extra)
   reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
+  self-tune  adapt the gains online until they converge, freeze them, re-run (section 5)
+  tune       search gains with CMA-ES over Monte Carlo draws for objective and constraints
 
 Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
 """
@@ -20,7 +22,7 @@ import sys
 __all__ = ["main", "build_parser"]
 
 #: subcommand modules, in --help order; each has add(subparsers)
-COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd")
+COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd", "self_tune", "tune")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,84 @@
+"""`drake-osprey self-tune`: the paper's workflow, adapt the gains online, freeze, re-run."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+from drake_osprey.cli.common import add_scenario_flags
+
+DESCRIPTION = """\
+The paper's workflow (section 5): run the scenario with self-tuning gains
+(controller.self_tuning, defaults unless set) starting from K = initial-K I and
+beta = initial-beta I, repeat the run from the gains reached until they converge
+(max_i |g_dot_i| / g_i < convergence_tolerance over the last convergence_window s),
+freeze them, re-run the scenario with the frozen gains, and compare with the scenario's
+own gains (eq. 54). Writes into --out: self_tuning.md, gains.png (K(t), beta(t)),
+tuned_gains.yaml (a `controller:` fragment), tuned_scenario.yaml (use with --scenario),
+self_tuning.json. Exit code 1 when the gains did not converge.
+
+Example: drake-osprey self-tune --out st --set controller.self_tuning.gamma_K=5000
+"""
+
+
+def add(sub) -> None:
+    from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
+
+    p = sub.add_parser(
+        "self-tune",
+        help="adapt the gains online until they converge, freeze them, re-run (section 5)",
+        description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", default="self_tuning", help="output folder (default: self_tuning)")
+    p.add_argument("--initial-K", type=float, default=50.0, help="starting K_ii (default 50)")
+    p.add_argument(
+        "--initial-beta", type=float, default=10.0, help="starting beta_ii (default 10)"
+    )
+    p.add_argument(
+        "--max-episodes", type=int, default=4, help="runs until convergence (default 4)"
+    )
+    p.add_argument("--backend", choices=BACKENDS, default=DEFAULT_BACKEND)
+    add_scenario_flags(p)
+    p.set_defaults(run=_run)
+
+
+def _run(args) -> int:
+    from drake_osprey.cli.common import scenario_from_args
+    from drake_osprey.scenario.tuning import SelfTuningParameters
+
+    scenario = scenario_from_args(args)
+    for flag in ("initial_K", "initial_beta"):
+        value = getattr(args, flag)
+        if not value > 0:
+            raise ValueError(f"{flag}: must be positive, got {value}")
+    if args.max_episodes < 1:
+        raise ValueError(f"max_episodes: must be a positive integer, got {args.max_episodes}")
+    params = scenario.controller.self_tuning or SelfTuningParameters()
+    for flag, name in (("initial_K", "K_bounds"), ("initial_beta", "beta_bounds")):
+        lower, upper = getattr(params, name)
+        if not lower <= getattr(args, flag) <= upper:
+            raise ValueError(
+                f"{flag}: must lie in controller.self_tuning.{name} [{lower:g}, {upper:g}], "
+                f"got {getattr(args, flag):g}"
+            )
+    from drake_osprey.loop.result import SimulationError
+    from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
+
+    try:
+        result = self_tune(
+            scenario,
+            initial_K=args.initial_K,
+            initial_beta=args.initial_beta,
+            max_episodes=args.max_episodes,
+            backend=args.backend,
+        )
+    except SimulationError as err:
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 1
+    command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    report = write_self_tune(result, args.out, command, params)
+    print(f"converged: {result.converged} after {len(result.episodes)} episode(s)")
+    print(f"wrote {report}")
+    return 0 if result.converged else 1

@@ -1,0 +1,170 @@
+"""Writes the outputs of ``drake-osprey tune``: tuned_gains.yaml (a ``controller:``
+fragment), tuned_scenario.yaml (a full scenario for ``--scenario``), tuning.md (from
+``templates/tuning.md``), objective_history.png, tuning.json."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
+from drake_osprey.studies.tuning.search import CONSTRAINTS, VALIDATION_SEED_OFFSET, TuneResult
+
+__all__ = ["write_tune"]
+
+
+def _gain_rows(tuned, base):
+    m = tuned.model.m
+    names = [tuned.model.output_label(i) for i in range(m)]
+    rows = []
+    for gain in ("K", "beta", "Lambda"):
+        for i in range(m):
+            rows.append(
+                [
+                    f"{gain} ({names[i]})",
+                    fmt(getattr(tuned.controller, gain)[i][i]),
+                    fmt(getattr(base.controller, gain)[i][i]),
+                ]
+            )
+    rows.append(
+        [
+            "boundary-layer width",
+            fmt(tuned.controller.boundary_layer_width),
+            fmt(base.controller.boundary_layer_width),
+        ]
+    )
+    return rows
+
+
+def _constraint_text(params) -> str:
+    parts = ["the run finishes"]
+    for field in CONSTRAINTS:
+        limit = getattr(params, field)
+        if limit is not None:
+            parts.append(f"{field} = {limit:g}")
+    return ", ".join(parts)
+
+
+def write_tune(result: TuneResult, out_dir, command: str) -> Path:
+    import cma
+    from pydrake.common.yaml import yaml_dump
+
+    from drake_osprey.io.files import write_json
+    from drake_osprey.scenario.yaml_io import dump_yaml
+    from drake_osprey.studies.tuning.figures import plot_objective_history
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    p = result.params
+    plot_objective_history(result.history).savefig(out / "objective_history.png", dpi=110)
+    (out / "tuned_gains.yaml").write_text(yaml_dump(gains_fragment(result.best)))
+    (out / "tuned_scenario.yaml").write_text(dump_yaml(result.best))
+    final_time = result.base.final_time
+    rows = []
+    meets = {}
+    for label, key, summary in (
+        ("tuned", "tuned", result.validation_tuned),
+        ("eq. (54)", "base", result.validation_base),
+    ):
+        per = [_score_one(r, p, final_time) for r in result.validation_records[key]]
+        meets[key] = sum(s.feasible for s in per)
+        rows.append(
+            [
+                label,
+                fmt(summary.objective),
+                f"{meets[key]}/{len(per)}",
+                *[fmt(summary.worst[metric]) for metric in CONSTRAINTS.values()],
+            ]
+        )
+    header = [
+        "gains",
+        f"objective ({p.objective}, mean)",
+        "draws meeting the spec",
+        *[f"worst {metric}" for metric in CONSTRAINTS.values()],
+    ]
+    n = len(result.validation_records["tuned"])
+    if not result.found_feasible:
+        verdict = (
+            "No candidate met every constraint on the search draws: the gains reported "
+            "are the least infeasible found, not a solution."
+        )
+    else:
+        t, b = result.validation_tuned.objective, result.validation_base.objective
+        margin = (
+            ""
+            if (t is None or b is None)
+            else (
+                f" Objective on the held-out draws: tuned {t:.4g}, eq. (54) {b:.4g} "
+                f"(tuned/eq. 54 = {t / b:.3g})."
+            )
+        )
+        verdict = (
+            f"Tuned gains meet the specification on {meets['tuned']}/{n} held-out draws, "
+            f"eq. (54)'s on {meets['base']}/{n}.{margin}"
+        )
+    free = [c for c in p.box(result.base.model.m) if c[2] < c[3]]
+    objective_text = {
+        "ise": "int_0^T e^T Q e dt",
+        "J_u": "J of eq. (11)-(12) with the applied u",
+        "settling_time": f"the settling time into |e_i| <= {p.settling_band:g}",
+    }
+    text = render(
+        "tuning.md",
+        command=command,
+        cma_version=cma.__version__,
+        dimension=len(free),
+        coordinates=", ".join(
+            f"{g}{'' if i < 0 else f'[{i}]'} in [{lo:g}, {hi:g}]" for g, i, lo, hi in free
+        ),
+        seed=p.seed,
+        evaluations=len(result.history),
+        population=p.population,
+        search_draws=p.search_draws,
+        objective_text=objective_text[p.objective] + f" over T = {final_time:g} s",
+        constraints=_constraint_text(p),
+        backend="fused (search)",
+        resumed_text=f"{result.resumed_runs} runs were reused from an earlier invocation."
+        if result.resumed_runs
+        else "",
+        gain_table=markdown_table(
+            ["gain", "tuned", "eq. (54)"], _gain_rows(result.best, result.base)
+        ),
+        validation_draws=n,
+        validation_seed=p.seed + VALIDATION_SEED_OFFSET,
+        validation_table=markdown_table(header, rows),
+        verdict=verdict,
+    )
+    (out / "tuning.md").write_text(text, encoding="utf-8")
+    write_json(
+        out / "tuning.json",
+        {
+            "found_feasible": result.found_feasible,
+            "best_search": _plain_score(result.best_score),
+            "eq54_search": _plain_score(result.baseline_search),
+            "held_out": {
+                "tuned": _plain_score(result.validation_tuned),
+                "eq54": _plain_score(result.validation_base),
+                "draws_meeting_spec": meets,
+                "draws": n,
+            },
+            "history": result.history,
+            "resumed_runs": result.resumed_runs,
+            "wall_time_s": result.wall_time_s,
+        },
+    )
+    return out / "tuning.md"
+
+
+def _score_one(record, params, final_time):
+    from drake_osprey.studies.tuning.search import score
+
+    return score([record], params, final_time)
+
+
+def _plain_score(s) -> dict:
+    return {
+        "objective": s.objective,
+        "violation": s.violation,
+        "failed_runs": s.failed_runs,
+        "feasible": s.feasible,
+        "worst": {k: float(v) for k, v in s.worst.items()},
+    }
