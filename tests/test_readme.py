@@ -16,7 +16,7 @@ def _composition_example() -> str:
 
 def test_composition_example_runs_and_tracks(capsys):
     code = _composition_example()
-    assert "connect={\"control\": False}" in code and "configure_simulator" in code
+    assert 'connect={"control": False}' in code and "configure_simulator" in code
     namespace: dict = {}
     exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
     scenario, context, loop, log = (namespace[k] for k in ("scenario", "context", "loop", "log"))

@@ -210,11 +210,11 @@ def _evaluate(candidates, x0s, params, folder, prefix, backend, max_workers, fin
 
 
 def search_scenario(scenario: Scenario, params: TuningParameters) -> Scenario:
-    """The scenario the search runs: ``tuning.final_time`` (the steady-state window
-    shortened to a quarter of it when it would not fit), fixed gains."""
+    """The scenario the search runs: ``tuning.final_time``, fixed gains; the steady-state
+    window becomes the last quarter of the run when it is longer than half of it."""
     final_time = scenario.final_time if params.final_time is None else params.final_time
     window = scenario.metrics.steady_state_window
-    if window > final_time:
+    if window > 0.5 * final_time:
         window = 0.25 * final_time
     return scenario.replace(
         final_time=final_time,

@@ -77,6 +77,10 @@ def self_tune(
     start = scenario.replace(controller=dataclasses.replace(controller, **changes))
     initial = gains_of(start.controller)
     laws = SelfTuningLaws.from_parameters(params)
+    lower, upper = (
+        np.repeat([params.K_bounds[j], params.beta_bounds[j], params.Lambda_bounds[j]], m)
+        for j in (0, 1)
+    )
     episodes, converged, current = [], False, start
     for _ in range(max_episodes):
         result, log = simulate_with_gains(current, backend)
@@ -85,7 +89,8 @@ def self_tune(
         worst = float(np.max(rate[window]))
         converged = worst < params.convergence_tolerance
         episodes.append((result, log, converged, worst))
-        gains = log.final()
+        # the projection holds the bounds to within one integrator step: clip the overshoot
+        gains = np.clip(log.final(), lower, upper)
         if converged:
             break
         current = fixed_gain_scenario(current, gains).replace(

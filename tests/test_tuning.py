@@ -1,0 +1,166 @@
+"""Offline tuning (issue 12): du/dt against finite differences, the search box and the
+scoring, `tune --quick` end to end with a resumed re-run, bad inputs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drake_osprey.cli import main
+from drake_osprey.scenario import load_scenario
+from drake_osprey.scenario.tuning import TuningParameters
+from drake_osprey.studies.runner import RunRecord
+from drake_osprey.studies.tuning.search import decode, encode, score
+
+
+def test_control_rate_against_finite_differences(paper):
+    """The exact du/dt (eq. 23-24 differentiated) against central differences of the
+    logged u on a finely stepped run."""
+    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.studies.tuning.runs import control_rate
+
+    import dataclasses
+
+    metrics = dataclasses.replace(paper.metrics, steady_state_window=0.5)
+    s = paper.replace(final_time=1.0, metrics=metrics)
+    s = s.with_simulator(max_step_size=1e-3, accuracy=1e-8)
+    r = simulate(s)
+    u_dot = control_rate(r)
+    dt = np.diff(r.t)
+    fd = np.diff(r.u, axis=0) / dt[:, None]
+    mid = 0.5 * (u_dot[1:] + u_dot[:-1])
+    scale = np.max(np.abs(u_dot), axis=0)
+    assert np.max(np.abs(fd - mid) / scale) < 0.02
+
+
+def test_decode_maps_the_unit_box_to_the_bounds_on_a_log_scale(paper):
+    p = TuningParameters(K_bounds=(10.0, 1000.0), beta_bounds=(5.0, 5.0))
+    lo = decode(np.zeros(3), paper, p).controller
+    hi = decode(np.ones(3), paper, p).controller
+    mid = decode(np.full(3, 0.5), paper, p).controller
+    assert lo.K[1][1] == pytest.approx(10.0) and hi.K[2][2] == pytest.approx(1000.0)
+    assert mid.K[0][0] == pytest.approx(100.0)  # geometric mean
+    assert lo.beta[3][3] == hi.beta[0][0] == 5.0  # fixed coordinate
+    assert hi.boundary_layer_width == pytest.approx(1e-2)
+    assert mid.self_tuning is None
+    # encode is decode's inverse inside the box
+    z = np.array([0.2, 0.7, 0.4])
+    np.testing.assert_allclose(encode(decode(z, paper, p), p), z, atol=1e-12)
+
+
+def _record(ok=True, du=100.0, ss=0.001, ise=0.5, final_time=5.0):
+    metrics = {
+        "ise": ise,
+        "final_time": final_time,
+        "rms_error": [0.01] * 4,
+        "max_steady_state_error": [ss] * 4,
+        "peak_abs_u": [1.0] * 4,
+        "peak_abs_du_dt": [du, 1.0, 1.0, 1.0],
+    }
+    return RunRecord(name="r", hash="h", status="ok" if ok else "failed", metrics=metrics)
+
+
+def test_score_feasibility_and_violation():
+    p = TuningParameters(max_abs_du_dt=200.0, max_steady_state=0.01)
+    good = score([_record(), _record(ise=1.5)], p, 5.0)
+    assert good.feasible and good.objective == pytest.approx(1.0)
+    bad = score([_record(du=300.0), _record(ss=0.02)], p, 5.0)
+    assert not bad.feasible
+    assert bad.violation == pytest.approx(0.5 + 1.0)
+    assert bad.fitness > 10 > good.fitness
+    stopped = score([_record(final_time=2.0)], p, 5.0)  # a run that did not finish
+    assert stopped.failed_runs == 1 and stopped.objective is None
+
+
+def test_tune_quick_end_to_end_and_resume(tmp_path):
+    out = tmp_path / "tune"
+    cmd = [
+        sys.executable,
+        "-m",
+        "drake_osprey.cli",
+        "tune",
+        "--quick",
+        "--out",
+        str(out),
+        "--set",
+        "tuning.max_abs_du_dt=400",
+        "--workers",
+        "2",
+    ]
+    first = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert first.returncode in (0, 1), first.stderr
+    report = json.loads((out / "tuning.json").read_text())
+    assert len(report["history"]) == 8
+    assert report["held_out"]["draws"] == 2
+    text = (out / "tuning.md").read_text()
+    assert "eq. (54)" in text and "objective_history.png" in text
+    assert (out / "objective_history.png").stat().st_size > 1000
+    runs = len(list((out / "evaluations").glob("*.json"))) + len(
+        list((out / "validation").glob("*.json"))
+    )
+    assert runs == (1 + 8) * 2 + 2 * 2
+    # the fragment merges into the paper scenario; the full scenario loads
+    tuned = load_scenario(str(out / "tuned_scenario.yaml"))
+    from pydrake.common.yaml import yaml_load_data
+
+    gains = yaml_load_data(data=(out / "tuned_gains.yaml").read_text())["controller"]
+    merged = load_scenario(overrides=[(f"controller.{k}", v) for k, v in gains.items()])
+    assert merged.controller.K == tuned.controller.K
+    second = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert second.returncode == first.returncode
+    again = json.loads((out / "tuning.json").read_text())
+    assert again["resumed_runs"] == runs  # every evaluation reused
+    assert again["history"] == report["history"]
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        (
+            [
+                "tuning.K_bounds=[3,3]",
+                "tuning.beta_bounds=[1,1]",
+                "tuning.Lambda_bounds=[2,2]",
+                "tuning.width_bounds=[0.001,0.001]",
+            ],
+            "error: tuning: the search box is empty",
+        ),
+        (["tuning.beta_bounds=[50,10]"], "error: tuning.beta_bounds: lower bound 50 is above"),
+        (["tuning.max_evaluations=0"], "error: tuning.max_evaluations: must be an integer"),
+        (["tuning.population=-3"], "error: tuning.population: must be an integer"),
+        (["tuning.objective=speed"], "error: tuning.objective: must be one of"),
+        (["tuning.max_abs_du_dt=-1"], "error: tuning.max_abs_du_dt: must be positive"),
+    ],
+)
+def test_tune_bad_input(tmp_path, capsys, override, message):
+    argv = ["tune", "--out", str(tmp_path / "t")]
+    for o in override:
+        argv += ["--set", o]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(message) and err.count("\n") == 1
+    assert not (tmp_path / "t").exists()  # nothing ran
+
+
+def test_tune_bad_input_exit_code(tmp_path):
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "drake_osprey.cli",
+            "tune",
+            "--out",
+            str(tmp_path / "t"),
+            "--set",
+            "tuning.objective=bogus",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("error: tuning.objective:")
