@@ -20,10 +20,10 @@ from drake_osprey.studies.tuning.search import decode, encode, score
 def test_control_rate_against_finite_differences(paper):
     """The exact du/dt (eq. 23-24 differentiated) against central differences of the
     logged u on a finely stepped run."""
+    import dataclasses
+
     from drake_osprey.loop.simulate import simulate
     from drake_osprey.studies.tuning.runs import control_rate
-
-    import dataclasses
 
     metrics = dataclasses.replace(paper.metrics, steady_state_window=0.5)
     s = paper.replace(final_time=1.0, metrics=metrics)
