@@ -36,7 +36,7 @@
   message: "controller.boundary_layer_width: must be positive and finite, got -0.001"
 - name: unknown controller key
   set: ["controller.gain=3"]
-  message: "controller.gain: unknown key (known keys: K, beta, Lambda, kind, sign, boundary_layer_width)"
+  message: "controller.gain: unknown key (known keys: K, beta, Lambda, kind, sign, boundary_layer_width, self_tuning)"
 - name: R not positive definite
   set: ["weights.R[0][0]=-1"]
   message: "weights.R: must be a symmetric positive definite 4x4 matrix, got [[-1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, ...]"
