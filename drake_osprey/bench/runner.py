@@ -26,6 +26,7 @@ from drake_osprey.bench.contenders import (
 from drake_osprey.bench.report import format_report, machine_info, results_markdown
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
+    COMPILED,
     DEFAULT,
     EXACT,
     FLATNESS_RTOL,
@@ -38,6 +39,7 @@ from drake_osprey.scenario import Scenario, paper_scenario
 
 __all__ = [
     "AGREEMENT_RTOL",
+    "COMPILED",
     "DEFAULT",
     "EXACT",
     "FLATNESS_RTOL",
@@ -46,6 +48,7 @@ __all__ = [
     "BenchmarkReport",
     "Summary",
     "add_arguments",
+    "check_targets",
     "format_report",
     "machine_info",
     "main",
@@ -68,6 +71,7 @@ def _contenders(scenario: Scenario, exact_accuracy: float):
     exact = exact_sign_scenario(scenario, exact_accuracy)
     return [
         (DEFAULT, lambda: run_drake(scenario, DEFAULT)),
+        (COMPILED, lambda: run_drake(scenario, COMPILED, engine="compiled")),
         (EXACT, lambda: run_drake(exact, EXACT)),
         (PYTHON_CONTROL, lambda: run_python_control(scenario, tolerances={"rtol": 1e-6})),
         (SCIPY, lambda: run_scipy(scenario, tolerances=PYTHON_TOLERANCES)),
@@ -83,6 +87,8 @@ def run_benchmark(
     study: bool = True,
     warmup: bool = True,
     progress=None,
+    monte_carlo_runs: int = 200,
+    process: bool = True,
 ) -> BenchmarkReport:
     """Runs every contender ``repeats`` times, alternating, and returns the report."""
     if repeats < 1:
@@ -129,6 +135,19 @@ def run_benchmark(
     if study:
         say("study runner scaling (20 runs, 1 and 2 workers)")
         report.study = study_scaling(scenario)
+    from drake_osprey.bench import engine_bench
+
+    say("Python callbacks per run (untimed, profiled)")
+    report.engine["callbacks"] = engine_bench.callbacks_per_run(scenario)
+    if monte_carlo_runs:
+        say(f"Monte Carlo: {monte_carlo_runs} random x(0), compiled and Drake, 1 and 2 workers")
+        report.engine["monte_carlo"] = engine_bench.monte_carlo(scenario, monte_carlo_runs)
+    if process:
+        import tempfile
+
+        say("whole process: drake-osprey simulate --no-figures vs import pydrake")
+        with tempfile.TemporaryDirectory() as folder:
+            report.engine["process"] = engine_bench.process_times(folder)
     return report
 
 
@@ -136,8 +155,8 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     """Target: 2 workers at least 1.7 times faster than 1 worker on ``runs`` runs.
 
     Each count runs the same ``runs`` variations (the paper scenario with different
-    seeds) through :func:`drake_osprey.studies.runner.run_study`, without a study folder; the wall
-    time includes starting the worker processes.
+    seeds) through :func:`drake_osprey.studies.runner.run_study` on the Drake engine, without a
+    study folder; the wall time includes starting the worker processes.
     """
     from drake_osprey.studies.runner import Variation, run_study
 
@@ -147,7 +166,7 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
     walls = {}
     for count in workers:
         start = time.perf_counter()
-        result = run_study(variations, max_workers=count, progress=False)
+        result = run_study(variations, max_workers=count, progress=False, engine="drake")
         walls[count] = time.perf_counter() - start
         if result.failed:
             return {"available": False, "reason": f"{len(result.failed)} runs failed"}
@@ -159,6 +178,44 @@ def study_scaling(scenario: Scenario, runs: int = 20, workers=(1, 2)) -> dict:
         "speedup": speedup,
         "target_met": speedup >= 1.7,
     }
+
+
+def check_targets(report: BenchmarkReport) -> dict[str, bool]:
+    """Target name -> met, for the targets the report holds (those format_report prints).
+
+    Default run at least 10x faster than python-control by median wall time, with every RMS
+    error within 0.1% of python-control's; exact signum at accuracy 1e-4 within 3 s of median
+    wall time; cost per simulated second flat within FLATNESS_RTOL over the scaling times;
+    the study runner's 2-worker speedup at least 1.7x.
+    """
+    targets = {}
+    ours = report.ours
+    pc = report.summaries.get(PYTHON_CONTROL)
+    if pc is not None:
+        targets["speedup vs python-control >= 10x"] = pc.wall_s / ours.wall_s >= 10
+        diff = max(report.agreement(PYTHON_CONTROL).values())
+        targets["RMS within 0.1% of python-control"] = diff <= 1e-3
+    exact = report.summaries.get(EXACT)
+    if exact is not None:
+        targets["exact signum at accuracy 1e-4 <= 3 s"] = exact.wall_s <= 3.0
+    if len(report.scaling) > 1:
+        targets[f"cost per simulated second within {100 * FLATNESS_RTOL:g}%"] = (
+            report.scaling_flat()
+        )
+    study = report.study
+    if study is not None and study.get("available"):
+        targets["study runner speedup >= 1.7x"] = bool(study["target_met"])
+    return targets
+
+
+def check_exit_code(report: BenchmarkReport, check: bool, stream=None) -> int:
+    """0, or 1 (naming each on ``stream``) when ``check`` and a target is missed."""
+    if not check:
+        return 0
+    missed = [name for name, met in check_targets(report).items() if not met]
+    for name in missed:
+        print(f"FAIL: target not met: {name}", file=stream or sys.stderr)
+    return 1 if missed else 0
 
 
 # ---------------------------------------------------------------- command line
@@ -193,27 +250,51 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--skip-study", action="store_true", help="skip the study-runner scaling test"
     )
     parser.add_argument("--no-warmup", action="store_true", help="skip the untimed warm-up")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="exit with code 1 when a speed target is missed (always when a contender's "
+        "RMS errors disagree)",
+    )
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress messages (the report is printed)"
+    )
+    parser.add_argument(
+        "--monte-carlo-runs",
+        type=int,
+        default=200,
+        help="runs of the Monte Carlo row (compiled vs Drake study runner; 0 skips it)",
+    )
+    parser.add_argument(
+        "--skip-process", action="store_true", help="skip the whole-process timing"
+    )
 
 
 def run(args, command: str | None = None) -> int:
-    """Runs the benchmark from parsed arguments. Exit 1 when a contender disagrees."""
+    """Runs the benchmark from parsed arguments. Exit 1 when a contender disagrees, or with
+    ``--check`` when a target is missed."""
     missing = [name for name in ("control", "scipy") if not _importable(name)]
     if missing:
-        print(
-            f"error: the benchmark needs {', '.join(missing)}: "
-            'pip install -e ".[bench]" (from the repository root)',
-            file=sys.stderr,
-        )
+        from drake_osprey.cli.common import install_hint
+
+        hint = install_hint("bench", ["control>=0.10", "scipy"])
+        print(f"error: the benchmark needs {', '.join(missing)}: {hint}", file=sys.stderr)
         return 2
     if args.repeats < 1:
         raise ValueError(f"--repeats: must be at least 1, got {args.repeats}")
+    if args.monte_carlo_runs < 0:
+        raise ValueError(f"--monte-carlo-runs: must be >= 0, got {args.monte_carlo_runs}")
     report = run_benchmark(
         args.repeats,
         final_time=args.final_time,
         scaling_times=args.scaling_times,
         study=not args.skip_study,
         warmup=not args.no_warmup,
-        progress=lambda message: print(message, file=sys.stderr, flush=True),
+        monte_carlo_runs=args.monte_carlo_runs,
+        process=not args.skip_process,
+        progress=None
+        if getattr(args, "quiet", False)
+        else (lambda message: print(message, file=sys.stderr, flush=True)),
     )
     report.command = command or "python -m benchmarks"
     report.machine = machine_info()
@@ -229,7 +310,7 @@ def run(args, command: str | None = None) -> int:
         failing = [name for name in report.summaries if not report.agrees(name)]
         print(f"FAIL: RMS disagreement for {', '.join(failing)}", file=sys.stderr)
         return 1
-    return 0
+    return check_exit_code(report, getattr(args, "check", False))
 
 
 def _importable(name: str) -> bool:
@@ -241,7 +322,7 @@ def _importable(name: str) -> bool:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks",
-        description=__import__("drake_osprey.bench", fromlist=["__doc__"]).__doc__,
+        description=__import__("drake_osprey.cli.bench", fromlist=["DESCRIPTION"]).DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_arguments(parser)

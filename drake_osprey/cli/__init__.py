@@ -1,16 +1,7 @@
-"""drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
+"""The ``drake-osprey`` command: one module per subcommand, each with ``add(subparsers)``.
 
-Subcommands:
-  simulate   run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
-             summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
-  scenario   print the effective scenario (same --scenario/--set) as YAML
-  diagram    write the closed loop's Graphviz source (and SVG when `dot` is installed)
-  bench      benchmark against python-control and SciPy (needs the `bench` extra)
-  reproduce  regenerate the paper's Figures 1-6 and Tables 1-4 with a report
-  self-tune  adapt the gains online until they converge, freeze them, re-run (section 5)
-  tune       search gains with CMA-ES over Monte Carlo draws for objective and constraints
-
-Exit codes: 0 success, 1 a run failed (diverged, integrator failure), 2 bad input.
+``main(argv)`` parses and runs; ``build_parser()`` gives the parser; the exit codes are in
+:data:`DESCRIPTION`.
 """
 
 from __future__ import annotations
@@ -19,29 +10,87 @@ import argparse
 import importlib
 import sys
 
+from drake_osprey import __version__
+
 __all__ = ["main", "build_parser"]
 
+#: the top-level --help text (plain text for a terminal)
+DESCRIPTION = """drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
+
+Subcommands:
+  simulate    run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
+              summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
+  scenario    print the effective scenario (same --scenario/--set) as YAML
+  diagram     write the closed loop's Graphviz source (and SVG when Graphviz's dot is installed)
+  bench       benchmark against python-control and SciPy (needs python-control and SciPy)
+  reproduce   regenerate the paper's Figures 1-6 and Tables 1-4 with a report
+  robustness  sweep imperfections (sampling, delay, noise, saturation, model error) and
+              find where the tracking specification stops holding
+
+Exit codes:
+  0    success
+  1    a run failed (diverged, integrator failure, wall-clock limit); its partial
+       results are written, marked failed in summary.json
+  2    bad input, one line `error: <dotted.path>: <what is wrong>`, before anything runs
+  3    an output cannot be written, one line naming the path and the OS error
+  130  interrupted (Ctrl-C), one line; simulate writes what it has as a failed run,
+       reproduce keeps its finished run records
+"""
+
 #: subcommand modules, in --help order; each has add(subparsers)
-COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd", "self_tune", "tune")
+COMMANDS = (
+    "simulate",
+    "diagram",
+    "bench",
+    "reproduce",
+    "scenario_cmd",
+    "robustness",
+    "self_tune",
+    "tune",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-osprey",
-        description=__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         importlib.import_module(f"drake_osprey.cli.{command}").add(sub)
+    exit_codes = DESCRIPTION[DESCRIPTION.index("Exit codes:") :]
+    for subparser in sub.choices.values():  # every subcommand's --help lists them too
+        subparser.epilog = exit_codes
+        subparser.formatter_class = argparse.RawDescriptionHelpFormatter
     return parser
 
 
+def _one_line(text: str) -> str:
+    """Whitespace collapsed, terminal control characters replaced, length capped."""
+    text = " ".join(str(text).split())
+    text = "".join(c if c.isprintable() else "?" for c in text)
+    return text if len(text) <= 2000 else text[:1996] + " ..."
+
+
 def main(argv=None) -> int:
+    from drake_osprey.io.files import OutputError
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:
-        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        print(f"error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except OutputError as err:
+        print(f"error: {_one_line(err)}", file=sys.stderr)
+        return 3
+    except OSError as err:
+        where = err.filename if err.filename is not None else "output"
+        print(f"error: {_one_line(f'{where}: {err.strerror or err}')}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130

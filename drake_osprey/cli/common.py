@@ -31,11 +31,46 @@ def add_html_flag(p) -> None:
     )
 
 
-def write_html(args, result) -> None:
-    if getattr(args, "html", None) and result is not None:
-        from drake_osprey.io.replay import write_replay_html
+def add_timeout_flag(p) -> None:
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="wall-clock limit of the run (scenario field wall_clock_limit, default 600 s); "
+        "a run that reaches it stops as a failed run (exit 1) with what it computed",
+    )
 
-        print(f"wrote {write_replay_html(result, args.html)}")
+
+def check_outputs(args, out_dir=None) -> None:
+    """Refuses (ValueError, exit 2) every output target that may not be written, before
+    anything runs: --out must be absent or a run's folder, --html absent or a regular file
+    outside --out."""
+    from pathlib import Path
+
+    from drake_osprey.io.files import check_output_dir, check_output_file
+
+    if out_dir is not None:
+        check_output_dir(out_dir, "--out")
+    html = getattr(args, "html", None)
+    if html:
+        check_output_file(html, "--html")
+        if out_dir is not None:
+            out, page = Path(out_dir).resolve(), Path(html).resolve()
+            if out == page or out in page.parents:
+                raise ValueError(f"--html {html}: must not lie inside --out {out_dir}")
+
+
+def write_html(args, result) -> None:
+    """The replay page, when --html was given and the run has at least two samples."""
+    if not getattr(args, "html", None) or result is None:
+        return
+    if len(result.t) < 2:
+        print(f"no replay written to {args.html}: the run has fewer than 2 samples")
+        return
+    from drake_osprey.io.replay import write_replay_html
+
+    print(f"wrote {write_replay_html(result, args.html)}")
 
 
 def scenario_from_args(args):
@@ -49,8 +84,37 @@ def scenario_from_args(args):
         ("controller", "controller.kind"),
         ("final_time", "final_time"),
         ("accuracy", "simulator.accuracy"),
+        ("timeout", "wall_clock_limit"),
     ):
         value = getattr(args, flag, None)
         if value is not None:
             overrides.append((path, value))
     return load_scenario(getattr(args, "scenario", None), overrides=overrides)
+
+
+def install_hint(extra: str, packages) -> str:
+    """The pip command that installs ``packages`` for how this package was installed.
+
+    An editable install (a checkout) gets ``pip install -e "<checkout>[extra]"``; a wheel,
+    an sdist or a plain source tree on PYTHONPATH gets the packages by name.
+    """
+    import importlib.metadata
+    import json
+    from pathlib import Path
+    from urllib.parse import unquote, urlparse
+
+    by_name = "pip install " + " ".join(
+        f'"{p}"' if any(c in p for c in "<>=") else p for p in packages
+    )
+    try:
+        text = importlib.metadata.distribution("drake-osprey").read_text("direct_url.json")
+        info = json.loads(text) if text else {}
+    except (importlib.metadata.PackageNotFoundError, ValueError):
+        return by_name
+    if not info.get("dir_info", {}).get("editable"):
+        return by_name
+    checkout = Path(unquote(urlparse(info.get("url", "")).path))
+    here = Path(__file__).resolve().parents[2]
+    if checkout.resolve() != here:
+        return by_name  # another checkout is installed; this one runs from PYTHONPATH
+    return f'pip install -e "{checkout}[{extra}]"'

@@ -185,8 +185,6 @@ class ClosedLoop:
             )
         raise KeyError(f"unknown connection {name!r}; connections: {list(CONNECTIONS)}")
 
-    port = get_output_port  # short alias
-
     def get_control_output_port(self):
         """u of the controller that drives the plant (eq. 23, or eq. 9 for analytic)."""
         return self.get_output_port("control")
@@ -264,11 +262,18 @@ class ClosedLoop:
         return {
             "plant": plant_layout(model),
             "reference_model": reference_model_layout(model.n),
-            "controller": (
-                self_tuning_layout if self.scenario.controller.self_tuning else controller_layout
-            )(model.m, self.initial_error_latch is None),
+            "controller": self._controller_layout(),
             "gust": gust_layout(),
         }
+
+    def _controller_layout(self):
+        if self.scenario.controller.kind == "lqr":
+            from drake_osprey.systems.lqr_controller import lqr_layout
+
+            return lqr_layout(self.scenario.model.m)
+        if self.scenario.controller.self_tuning is not None:
+            return self_tuning_layout(self.scenario.model.m, self.initial_error_latch is None)
+        return controller_layout(self.scenario.model.m, self.initial_error_latch is None)
 
     # ------------------------------------------------------------------ logging
     def add_loggers(self, builder: DiagramBuilder) -> None:
@@ -312,20 +317,23 @@ def add_python_blocks(
     name=lambda s: s,
     initial_state_input=False,
     initial_error_input=False,
+    design: Scenario | None = None,
 ):
     """The Python LeafSystems of the loop, wired in ``builder`` except the open
     connections. Returns (blocks, outputs, inputs, seen): each open connection gets a
     ``PassThrough`` whose input is the one port standing for all its consumers; ``seen``
-    maps each connection to the output port its consumers read."""
+    maps each connection to the output port its consumers read. ``design``: the scenario
+    the controllers are designed on (D of Lemma 1, the LQR model); default ``scenario``."""
     model = scenario.model
     n = model.n
-    factors = scenario.lemma1
+    factors = scenario.lemma1  # the true plant's, for the analytic (full-knowledge) controller
+    design = scenario if design is None else design
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
         "controller": (
             SelfTuningController if scenario.controller.self_tuning else RobustOptimalController
-        )(factors.D, scenario.controller, scenario.weights, initial_error_input),
+        )(design.lemma1.D, scenario.controller, scenario.weights, initial_error_input),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),
@@ -335,7 +343,16 @@ def add_python_blocks(
     selector = np.zeros((1, n))
     selector[0, scenario.gust.velocity_index] = 1.0
     blocks["velocity_selector"] = MatrixGain(selector)
+    if scenario.controller.kind == "lqr":  # the model-based baseline (issue 11)
+        from drake_osprey.systems.lqr_controller import LqrController, lqr_design
+
+        gains = lqr_design(design.model, scenario.lqr)
+        blocks["controller"] = LqrController(gains.K_x, gains.K_z, initial_error_input)
     blocks = {key: builder.AddNamedSystem(name(key), system) for key, system in blocks.items()}
+    if scenario.controller.kind == "lqr":
+        builder.Connect(
+            blocks["plant"].GetOutputPort("state"), blocks["controller"].GetInputPort("state")
+        )
 
     def out(block, port):
         return blocks[block].GetOutputPort(port)
@@ -389,6 +406,7 @@ def add_closed_loop(
     backend: str = DEFAULT_BACKEND,
     connect: Mapping[str, bool] | None = None,
     initial_state_distribution: InitialStateDistribution | None = None,
+    design: Scenario | None = None,
     prefix: str = "",
 ) -> ClosedLoop:
     """Adds the closed loop of eq. (1)-(4), (23)-(24), (51)-(53) to ``builder``.
@@ -398,7 +416,9 @@ def add_closed_loop(
     the analytic controller (eq. 8, 9) reads x, x_m, u_m, d and drives the plant instead
     when ``scenario.controller.kind == "analytic"``. ``connect`` maps connection names
     (:data:`CONNECTIONS`) to False to leave them open. ``backend``: "fused" (default, one
-    C++ system) or "python" (the LeafSystems). Simulate with a plain ``Simulator`` after
+    C++ system) or "python" (the LeafSystems). ``design``: the scenario the controllers are
+    designed on (Lemma 1's D, the LQR model) when the plant differs from it (parametric
+    uncertainty); default ``scenario``. Simulate with a plain ``Simulator`` after
     :func:`~drake_osprey.loop.simulator.configure_simulator`.
     """
     check_backend(backend)
@@ -411,7 +431,7 @@ def add_closed_loop(
         from drake_osprey.loop.fused import add_fused_loop
 
         return add_fused_loop(
-            builder, scenario, connections, initial_state_distribution, prefix=prefix
+            builder, scenario, connections, initial_state_distribution, design, prefix=prefix
         )
 
     def name(base: str) -> str:
@@ -419,7 +439,7 @@ def add_closed_loop(
 
     random_x0 = initial_state_distribution is not None
     blocks, outputs, inputs, seen = add_python_blocks(
-        builder, scenario, connections, name, random_x0, random_x0
+        builder, scenario, connections, name, random_x0, random_x0, design
     )
     latch = e0_latch = None
     if random_x0:

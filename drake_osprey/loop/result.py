@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_osprey.equations import u_bar
+from drake_osprey.loop.result_access import ResultAccessMixin
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
@@ -34,7 +35,7 @@ RESULT_SIGNALS = {
 
 
 @dataclass
-class SimulationResult:
+class SimulationResult(ResultAccessMixin):
     """Named signals of one run, sampled at the integrator's steps.
 
     Arrays are time-major: ``t`` has shape (N,), every signal (N, size). ``x`` is the
@@ -62,6 +63,9 @@ class SimulationResult:
     wall_time_s: float
     failure: str | None = None
     extras: dict = field(default_factory=dict)
+    engine: str = "drake"  # "drake" or "compiled" (drake_osprey.engine)
+    rejected_steps: int | None = None  # steps rejected by error control
+    python_callbacks: int | None = None  # Python calls from the integration loop, if counted
 
     @property
     def failed(self) -> bool:
@@ -138,7 +142,7 @@ class SimulationResult:
             "final_time": float(self.t[-1]) if self.t.size else 0.0,
             "wall_time_s": self.wall_time_s,
             "integrator": {
-                "scheme": sim.integration_scheme,
+                "scheme": self.extras.get("integrator_scheme", sim.integration_scheme),
                 "accuracy": sim.accuracy,
                 "max_step_size": sim.max_step_size,
                 "use_error_control": sim.use_error_control,
@@ -146,7 +150,18 @@ class SimulationResult:
             },
             "steps": self.steps,
             "derivative_evaluations": self.derivative_evaluations,
+            "engine": self.engine,
+            "rejected_steps": self.rejected_steps,
+            "python_callbacks": self.python_callbacks,
+            "step_response": self.step_metrics(),
         }
+
+    def step_metrics(self) -> list[dict]:
+        """Rise time, overshoot, 2% settling time per step segment of the reference
+        (:func:`drake_osprey.step_metrics.step_metrics`)."""
+        from drake_osprey.step_metrics import step_metrics
+
+        return step_metrics(self)
 
 
 class SimulationError(RuntimeError):

@@ -30,6 +30,7 @@ from drake_osprey.scenario.checks import (
     validation_bypassed,
     validation_is_bypassed,
 )
+from drake_osprey.scenario.imperfections import Imperfections, LqrWeights
 from drake_osprey.scenario.parameters import (
     AircraftModel,
     ControllerParameters,
@@ -86,6 +87,11 @@ def _factor(model: AircraftModel) -> Lemma1Factors:
     return Lemma1Factors(*arrays)
 
 
+#: the default minimum step is max(MINIMUM_STEP_FACTOR accuracy, TIME_RESOLUTION final_time)
+MINIMUM_STEP_FACTOR = 1e-6
+TIME_RESOLUTION = 1e-14
+
+
 def default_simulator_config() -> SimulatorConfig:
     """Error-controlled RK5; accuracy chosen so a tenfold tighter run changes RMS < 0.1%."""
     return SimulatorConfig(
@@ -131,8 +137,24 @@ class Scenario:
     divergence_bound: float = 1e6  # a run stops when |state| exceeds this
     seed: int = 0
     # Smallest step the error-controlled integrator may choose (s); a run that needs a
-    # smaller one fails loudly (exit code 1). 0: Drake's own floor (about 1e-14 (1 + t)).
+    # smaller one fails loudly (exit code 1). 0: derived, see `minimum_step`.
     minimum_step_size: float = 0.0
+    # A run that takes longer (wall time, s) stops as a failed run with its partial data.
+    wall_clock_limit: float = 600.0
+    # real-world imperfections (all off by default) and the LQR baseline's weights
+    imperfections: Imperfections = field(default_factory=Imperfections)
+    lqr: LqrWeights = field(default_factory=LqrWeights)
+
+    @property
+    def minimum_step(self) -> float:
+        """The minimum step size in use (s): ``minimum_step_size``, or when 0
+        max(1e-6 accuracy, 1e-14 final_time): 1e-4 of the witness isolation window
+        (0.01 accuracy), and above the resolution of the time (1e-11 s for the paper)."""
+        if self.minimum_step_size > 0:
+            return float(self.minimum_step_size)
+        return max(
+            MINIMUM_STEP_FACTOR * self.simulator.accuracy, TIME_RESOLUTION * self.final_time
+        )
 
     def _key(self) -> tuple:
         """The fields, with the (mutable, identity-compared) SimulatorConfig as a tuple."""
@@ -196,6 +218,8 @@ class Scenario:
             ("weights", Weights),
             ("metrics", MetricsParameters),
             ("simulator", SimulatorConfig),
+            ("imperfections", Imperfections),
+            ("lqr", LqrWeights),
         ):
             _instance(getattr(self, name), cls, name)
         self.model.validate("model")
@@ -205,6 +229,8 @@ class Scenario:
         self.reference_command.validate(m, "reference_command")
         self.controller.validate(m, "controller")
         self.weights.validate(m, "weights")
+        self.imperfections.validate(m, self.controller.sample_rate, "imperfections")
+        self.lqr.validate("lqr")
         x0 = _array(self.initial_state, "initial_state", (n,))
         _number(self.final_time, "final_time", low=0.0, low_open=True, what="positive and finite")
         self.metrics.validate(self.final_time, "metrics")
@@ -241,6 +267,13 @@ class Scenario:
                 f"minimum_step_size: must not exceed simulator.max_step_size = "
                 f"{sim.max_step_size:g}, got {h_min:g}"
             )
+        if self.minimum_step > sim.max_step_size:
+            raise ValueError(
+                f"simulator.max_step_size: must be at least the minimum step "
+                f"max({MINIMUM_STEP_FACTOR:g} accuracy, {TIME_RESOLUTION:g} final_time) = "
+                f"{self.minimum_step:g} s, got {sim.max_step_size:g}"
+            )
+        _positive(self.wall_clock_limit, "wall_clock_limit")
         # Lemma 1 needs non-vanishing leading principal minors of CB.
         if self.__dict__.get("_lemma1") is None:
             object.__setattr__(self, "_lemma1", _factor(self.model))

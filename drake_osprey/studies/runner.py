@@ -18,7 +18,8 @@
   ``out_dir/<name>.json``; a run that fails (diverges, raises) is recorded with its error
   and the others are kept; calling :func:`run_study` again on the same folder skips every
   run whose file holds a successful result for the same variation hash (resume);
-- a progress bar on stderr for batches of several runs, only when stderr is a terminal.
+- progress on stderr (:class:`~drake_osprey.studies.progress.ProgressBar`): a tqdm bar on a
+  terminal, one line per finished run otherwise, nothing with ``progress=False``.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import hashlib
 import json
 import multiprocessing
 import os
-import sys
+import re
 import threading
 import time
 import traceback
@@ -42,6 +43,8 @@ import numpy as np
 from drake_osprey.io.files import atomic_write
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.studies.progress import ProgressBar
 
 __all__ = [
     "FORMAT_VERSION",
@@ -153,8 +156,8 @@ def run_variation(payload: dict) -> dict:
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
     metrics function. Never raises for a failing run: the error goes into the record.
     """
+    from drake_osprey.engine.study import scenario_from_payload
     from drake_osprey.loop.simulate import SimulationError, simulate
-    from drake_osprey.scenario import load_scenario
 
     start = time.perf_counter()
     record = {
@@ -166,9 +169,11 @@ def run_variation(payload: dict) -> dict:
     }
     metrics = payload["metrics"]
     try:
-        scenario = load_scenario(data=payload["scenario_yaml"])
+        scenario = scenario_from_payload(payload)  # the full YAML, or a base and changes
         try:
-            result = simulate(scenario, backend=payload["backend"])
+            result = simulate(
+                scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
+            )
         except SimulationError as err:
             record["status"] = _FAILED
             record["error"] = f"SimulationError: {err}"
@@ -200,39 +205,6 @@ def _plain(value):
     return value
 
 
-class ProgressBar:
-    """A one-line progress bar on ``stream`` (stderr); silent unless it is a terminal."""
-
-    def __init__(self, total: int, label: str = "runs", stream=None, enabled: bool | None = None):
-        self.total = total
-        self.label = label
-        self.stream = sys.stderr if stream is None else stream
-        if enabled is None:
-            isatty = getattr(self.stream, "isatty", None)
-            enabled = bool(isatty and isatty()) and total > 1
-        self.enabled = enabled
-        self.done = 0
-        self.failed = 0
-        self.start = time.perf_counter()
-
-    def update(self, ok: bool = True) -> None:
-        self.done += 1
-        self.failed += 0 if ok else 1
-        if not self.enabled:
-            return
-        width = 30
-        filled = int(width * self.done / max(self.total, 1))
-        elapsed = time.perf_counter() - self.start
-        failed = f", {self.failed} failed" if self.failed else ""
-        self.stream.write(
-            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-            f"{self.done}/{self.total}{failed} {elapsed:6.1f} s"
-        )
-        if self.done >= self.total:
-            self.stream.write("\n")
-        self.stream.flush()
-
-
 @dataclass
 class StudyResult:
     """The records of a study, in the order of its variations."""
@@ -260,6 +232,10 @@ class StudyResult:
         raise KeyError(name)
 
 
+#: a run's name is its record's file name: safe characters only, no leading dot
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.+-]{0,99}$")
+
+
 def _check_variations(variations: Sequence[Variation]) -> None:
     """Validates every variation before any run starts (ValueError naming it)."""
     seen = set()
@@ -268,10 +244,10 @@ def _check_variations(variations: Sequence[Variation]) -> None:
         if not isinstance(variation, Variation):
             raise ValueError(f"{where}: must be a Variation, got {type(variation).__name__}")
         name = variation.name
-        if not name or any(c in name for c in '/\\:*?"<>|') or name.startswith("."):
+        if not isinstance(name, str) or not _RUN_NAME.match(name):
             raise ValueError(
-                f"{where}.name: must be a non-empty file name without path characters, "
-                f"got {name!r}"
+                f"{where}.name: must be 1 to 100 letters, digits, _ . + or - (not starting "
+                f"with . + or -), got {short_repr(name)}"
             )
         if name in seen:
             raise ValueError(f"{where}.name: duplicate name {name!r}")
@@ -295,7 +271,23 @@ def _load_record(path: Path, digest: str) -> RunRecord | None:
         return None
     if data.get("format") != FORMAT_VERSION or record.hash != digest or not record.ok:
         return None
+    if not _well_formed(record, path.stem):  # a valid hash does not make valid content
+        return None
     return record
+
+
+def _well_formed(record: RunRecord, name: str) -> bool:
+    """The fields of a saved record have the types a fresh record has."""
+    number = (int, float)
+    return (
+        record.name == name
+        and isinstance(record.metrics, dict)
+        and all(isinstance(k, str) for k in record.metrics)
+        and isinstance(record.labels, dict)
+        and (record.error is None or isinstance(record.error, str))
+        and isinstance(record.wall_time_s, number)
+        and not isinstance(record.wall_time_s, bool)
+    )
 
 
 def _save(out: Path | None, record: RunRecord) -> None:
@@ -305,8 +297,41 @@ def _save(out: Path | None, record: RunRecord) -> None:
     atomic_write(out / f"{record.name}.json", lambda f: f.write(text.encode()))
 
 
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def worker_count(max_workers: int | None, runs: int) -> int:
+    """Processes for ``runs`` runs: ``max_workers`` (default: all CPUs), capped at the
+    number of runs and of CPUs, at least 1."""
+    wanted = available_cpus() if max_workers is None else int(max_workers)
+    return max(1, min(wanted, runs, available_cpus()))
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: the kernel kills this worker when its parent dies (Linux
+    prctl(PR_SET_PDEATHSIG, SIGKILL)), so a killed study leaves no workers behind."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
+        pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+
+
 def default_executor(max_workers: int | None = None) -> concurrent.futures.Executor:
-    """A process pool over ``max_workers`` (default: all cores) processes.
+    """A process pool over ``max_workers`` (default: all CPUs, never more) processes that
+    die with this process.
 
     While this process runs only its main thread, workers are forked: they start at once
     with pydrake and the simulation already imported. Otherwise (a Dask client, a GUI,
@@ -324,9 +349,24 @@ def default_executor(max_workers: int | None = None) -> concurrent.futures.Execu
     if method == "forkserver":
         context.set_forkserver_preload(["drake_osprey.studies.runner"])
     return concurrent.futures.ProcessPoolExecutor(
-        max_workers=max_workers or os.cpu_count() or 1,
+        max_workers=min(max_workers or available_cpus(), available_cpus()),
         mp_context=context,
+        initializer=_die_with_parent,
     )
+
+
+def _terminate(executor) -> None:
+    """Cancels pending runs and kills the pool's worker processes (finished records are
+    already saved)."""
+    processes = list(getattr(executor, "_processes", {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        try:
+            process.kill()
+        except (OSError, ValueError):
+            pass
+    for process in processes:
+        process.join(timeout=5)
 
 
 def run_study(
@@ -339,17 +379,21 @@ def run_study(
     resume: bool = True,
     progress: bool | None = None,
     label: str = "runs",
+    engine: str = "auto",
 ) -> StudyResult:
     """Runs ``variations`` and returns their records (in the order given).
 
     ``executor``: any ``concurrent.futures.Executor`` (left open; the caller owns it).
-    Without one, ``max_workers=1`` runs in this process and anything else uses
-    :func:`default_executor` (closed at the end). ``metrics``: a picklable module-level
+    Without one, :func:`worker_count` processes (``max_workers`` capped at the number of
+    runs and of CPUs) of :func:`default_executor` (closed at the end, killed on Ctrl-C);
+    one worker runs in this process. ``metrics``: a picklable module-level
     function ``SimulationResult -> dict`` run in the worker (its name and ``version``
     attribute, not its code, enter the hash: bump ``version`` when it changes).
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
     successful records found there for the same variation hash are reused instead of
-    re-run. ``progress``: None shows the bar only when stderr is a terminal.
+    re-run. ``progress``: None picks a bar (terminal) or lines; False shows nothing.
+    ``engine``: "auto" (default), "compiled" or "drake" (see
+    :mod:`drake_osprey.engine.study`; the first compiled run is checked against Drake).
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
@@ -375,18 +419,22 @@ def run_study(
                 "metrics": metrics,
             }
         )
+    from drake_osprey.engine.study import assign_engines
+
+    by_name = {v.name: v.scenario for v in variations}
+    assign_engines(todo, [by_name[p["name"]] for p in todo], engine)
     bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     def finish(record_data: dict) -> None:
         record = RunRecord(**record_data)
         records[record.name] = record
         _save(out, record)
-        bar.update(record.ok)
+        bar.update(record.ok, record.name)
 
     own_executor = None
     workers = 1
-    if todo and executor is None and max_workers != 1:
-        own_executor = executor = default_executor(max_workers)
+    if todo and executor is None and worker_count(max_workers, len(todo)) > 1:
+        own_executor = executor = default_executor(worker_count(max_workers, len(todo)))
     try:
         if executor is None:
             for payload in todo:
@@ -407,6 +455,11 @@ def run_study(
                         "error": f"worker failure: {type(err).__name__}: {err}",
                     }
                 finish(record_data)
+    except BaseException:  # Ctrl-C, or a failure in this process: stop the workers now
+        if own_executor is not None:
+            _terminate(own_executor)
+            own_executor = None
+        raise
     finally:
         if own_executor is not None:
             own_executor.shutdown(wait=True, cancel_futures=True)
