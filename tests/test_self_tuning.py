@@ -297,3 +297,8 @@ def test_self_tune_command(tmp_path):
     )
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and bad.stderr.startswith("error: initial_K:")
+
+
+def test_self_tuning_needs_the_continuous_robust_controller():
+    with pytest.raises(ValueError, match=r"^controller.self_tuning: needs the continuous-time"):
+        load_scenario(overrides=["controller.self_tuning.adapt=true", "controller.kind=analytic"])

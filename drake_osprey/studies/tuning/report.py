@@ -121,7 +121,6 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
         search_draws=p.search_draws,
         objective_text=objective_text[p.objective] + f" over T = {final_time:g} s",
         constraints=_constraint_text(p),
-        backend="fused (search)",
         resumed_text=f"{result.resumed_runs} runs were reused from an earlier invocation."
         if result.resumed_runs
         else "",

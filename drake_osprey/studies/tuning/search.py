@@ -196,10 +196,19 @@ def _variations(prefix, scenarios_x0, backend):
     return out
 
 
-def _evaluate(candidates, x0s, params, folder, prefix, backend, max_workers, final_time):
+def _evaluate(
+    candidates, x0s, params, folder, prefix, backend, max_workers, final_time, engine="auto"
+):
+    """``engine``: run_study's ("auto": the compiled study engine where it supports the
+    scenario; "drake": the Drake simulation)."""
     variations = _variations(prefix, [(c, x0s) for c in candidates], backend)
     study = run_study(
-        variations, folder, metrics=tuning_metrics, max_workers=max_workers, label=prefix
+        variations,
+        folder,
+        metrics=tuning_metrics,
+        max_workers=max_workers,
+        label=prefix,
+        engine=engine,
     )
     per = len(x0s)
     scores = [
@@ -332,6 +341,7 @@ def tune(
         validation_backend,
         max_workers,
         final_time,
+        engine="drake",
     )
     resumed += reused
     records = run_study(
@@ -341,6 +351,7 @@ def tune(
         out / "validation",
         metrics=tuning_metrics,
         max_workers=1,
+        engine="drake",
     ).records  # all reused: the records themselves, for the report
     n = len(held_out_x0)
     return TuneResult(
