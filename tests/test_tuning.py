@@ -14,7 +14,7 @@ from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
 from drake_osprey.scenario.tuning import TuningParameters
 from drake_osprey.studies.runner import RunRecord
-from drake_osprey.studies.tuning.search import decode, encode, score
+from drake_osprey.studies.tuning.gain_search import decode, encode, score
 
 
 def test_control_rate_against_finite_differences(paper):

@@ -31,7 +31,7 @@ Exit codes:
   0    success
   1    a run failed (diverged, integrator failure, wall-clock limit); its partial
        results are written, marked failed in summary.json
-  2    bad input, one line `error: <dotted.path>: <what is wrong>`, before anything runs
+  2    bad input, one line "error: <dotted.path>: <what is wrong>", before anything runs
   3    an output cannot be written, one line naming the path and the OS error
   130  interrupted (Ctrl-C), one line; simulate writes what it has as a failed run,
        reproduce keeps its finished run records

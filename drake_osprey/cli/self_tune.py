@@ -15,7 +15,7 @@ beta = initial-beta I, repeat the run from the gains reached until they converge
 (max_i |g_dot_i| / g_i < convergence_tolerance over the last convergence_window s),
 freeze them, re-run the scenario with the frozen gains, and compare with the scenario's
 own gains (eq. 54). Writes into --out: self_tuning.md, gains.png (K(t), beta(t)),
-tuned_gains.yaml (a `controller:` fragment), tuned_scenario.yaml (use with --scenario),
+tuned_gains.yaml (a controller: fragment), tuned_scenario.yaml (use with --scenario),
 self_tuning.json. Exit code 1 when the gains did not converge.
 
 Example: drake-osprey self-tune --out st --set controller.self_tuning.gamma_K=5000

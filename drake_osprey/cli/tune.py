@@ -10,9 +10,9 @@ from drake_osprey.cli.common import add_scenario_flags
 
 DESCRIPTION = """\
 Search the diagonal gains K, beta, Lambda and the boundary-layer width of eq. (23)-(24)
-with CMA-ES (the `cma` package), minimising an objective over seeded Monte Carlo draws of
+with CMA-ES (the cma package), minimising an objective over seeded Monte Carlo draws of
 x(0) subject to constraints, then re-check the best gains on held-out draws on the Drake
-LeafSystems. Writes into --out: tuned_gains.yaml (a `controller:` fragment),
+LeafSystems. Writes into --out: tuned_gains.yaml (a controller: fragment),
 tuned_scenario.yaml (use with --scenario), tuning.md, objective_history.png, tuning.json,
 and every run under evaluations/ and validation/ (a re-run on the same folder reuses them).
 
@@ -108,10 +108,10 @@ def _run(args) -> int:
         import cma  # noqa: F401
     except ImportError:
         raise ValueError(
-            "tune: needs the `cma` package (pip install 'drake-osprey[tune]')"
+            "tune: needs the cma package (pip install 'drake-osprey[tune]')"
         ) from None
+    from drake_osprey.studies.tuning.gain_search import tune
     from drake_osprey.studies.tuning.report import write_tune
-    from drake_osprey.studies.tuning.search import tune
 
     result = tune(
         scenario,

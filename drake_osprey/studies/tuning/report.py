@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
-from drake_osprey.studies.tuning.search import CONSTRAINTS, VALIDATION_SEED_OFFSET, TuneResult
+from drake_osprey.studies.tuning.gain_search import CONSTRAINTS, VALIDATION_SEED_OFFSET, TuneResult
 
 __all__ = ["write_tune"]
 
@@ -154,7 +154,7 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
 
 
 def _score_one(record, params, final_time):
-    from drake_osprey.studies.tuning.search import score
+    from drake_osprey.studies.tuning.gain_search import score
 
     return score([record], params, final_time)
 
