@@ -38,7 +38,16 @@ Exit codes:
 """
 
 #: subcommand modules, in --help order; each has add(subparsers)
-COMMANDS = ("simulate", "diagram", "bench", "reproduce", "scenario_cmd", "robustness")
+COMMANDS = (
+    "simulate",
+    "diagram",
+    "bench",
+    "reproduce",
+    "scenario_cmd",
+    "robustness",
+    "self_tune",
+    "tune",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

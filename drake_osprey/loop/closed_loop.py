@@ -41,6 +41,7 @@ from drake_osprey.systems.plant import AircraftPlant
 from drake_osprey.systems.reference_command import ReferenceCommand
 from drake_osprey.systems.reference_model import ReferenceModel
 from drake_osprey.systems.robust_controller import RobustOptimalController
+from drake_osprey.systems.self_tuning_controller import SelfTuningController, self_tuning_layout
 from drake_osprey.systems.witnesses import InitialValueLatch
 
 __all__ = [
@@ -270,6 +271,8 @@ class ClosedLoop:
             from drake_osprey.systems.lqr_controller import lqr_layout
 
             return lqr_layout(self.scenario.model.m)
+        if self.scenario.controller.self_tuning is not None:
+            return self_tuning_layout(self.scenario.model.m, self.initial_error_latch is None)
         return controller_layout(self.scenario.model.m, self.initial_error_latch is None)
 
     # ------------------------------------------------------------------ logging
@@ -328,9 +331,9 @@ def add_python_blocks(
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
-        "controller": RobustOptimalController(
-            design.lemma1.D, scenario.controller, scenario.weights, initial_error_input
-        ),
+        "controller": (
+            SelfTuningController if scenario.controller.self_tuning else RobustOptimalController
+        )(design.lemma1.D, scenario.controller, scenario.weights, initial_error_input),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),

@@ -30,6 +30,7 @@ from drake_osprey.scenario.checks import (
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
+from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.scenario.yaml_io import short_repr
 
 Matrix = tuple[tuple[float, ...], ...]
@@ -341,6 +342,8 @@ class ControllerParameters:
     # f_s (Hz) of the discrete-time controller (eq. 23-25 discretised, see
     # drake_osprey.systems.discrete_controller); None: continuous time
     sample_rate: float | None = None
+    # adaptive gains (issue 12, scenario/tuning.py); None: fixed gains
+    self_tuning: SelfTuningParameters | None = None
 
     @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
@@ -357,6 +360,15 @@ class ControllerParameters:
                 raise ValueError(
                     f"{path}.sample_rate: the discrete-time controller is robust_optimal or "
                     f"robust only, got kind {self.kind!r} (use null)"
+                )
+        if self.self_tuning is not None:
+            _instance(self.self_tuning, SelfTuningParameters, f"{path}.self_tuning")
+            self.self_tuning.validate(f"{path}.self_tuning")
+            self.self_tuning.check_initial_gains(self, path)
+            if self.kind not in ("robust_optimal", "robust") or self.sample_rate is not None:
+                raise ValueError(
+                    f"{path}.self_tuning: needs the continuous-time robust_optimal or robust "
+                    f"controller (kind {self.kind!r}, sample_rate {self.sample_rate}); use null"
                 )
         return self
 
