@@ -29,9 +29,12 @@ from drake_osprey.systems import (  # noqa: E402
     AircraftPlant,
     AnalyticOptimalController,
     DiscreteGust,
+    DiscreteRobustController,
+    LqrController,
     ReferenceCommand,
     ReferenceModel,
     RobustOptimalController,
+    SelfTuningController,
 )
 
 __all__ = [
@@ -42,6 +45,9 @@ __all__ = [
     "AnalyticOptimalController",
     "ClosedLoop",
     "DiscreteGust",
+    "DiscreteRobustController",
+    "LqrController",
+    "SelfTuningController",
     "InitialStateDistribution",
     "K_from_eq25",
     "ReferenceCommand",
