@@ -103,14 +103,19 @@ def _function_name(function: Callable) -> str:
     return f"{function.__module__}.{function.__qualname__}{suffix}"
 
 
-def variation_hash(variation: Variation, metrics: Callable = default_metrics) -> str:
-    """SHA-256 of everything that decides a run's record: scenario, backend, metrics."""
+def variation_hash(
+    variation: Variation, metrics: Callable = default_metrics, scenario_yaml: str | None = None
+) -> str:
+    """SHA-256 of everything that decides a run's record: scenario, backend, metrics.
+    ``scenario_yaml``: the scenario's YAML when the caller has it (dumping costs ~15 ms)."""
+    if scenario_yaml is None:
+        scenario_yaml = variation.scenario.to_yaml()
     text = "\n".join(
         [
             f"format {FORMAT_VERSION}",
             f"backend {variation.backend}",
             f"metrics {_function_name(metrics)}",
-            variation.scenario.to_yaml(),
+            scenario_yaml,
         ]
     )
     return hashlib.sha256(text.encode()).hexdigest()
@@ -403,7 +408,8 @@ def run_study(
     records: dict[str, RunRecord] = {}
     todo: list[dict] = []
     for variation in variations:
-        digest = variation_hash(variation, metrics)
+        scenario_yaml = variation.scenario.to_yaml()  # once: hash and payload
+        digest = variation_hash(variation, metrics, scenario_yaml)
         if resume and out is not None:
             previous = _load_record(out / f"{variation.name}.json", digest)
             if previous is not None:
@@ -415,7 +421,7 @@ def run_study(
                 "hash": digest,
                 "backend": variation.backend,
                 "labels": tuple(variation.labels),
-                "scenario_yaml": variation.scenario.to_yaml(),
+                "scenario_yaml": scenario_yaml,
                 "metrics": metrics,
             }
         )
