@@ -27,15 +27,10 @@ def add(sub) -> None:
 
 def _run_diagram(args) -> int:
     """Refuses a --out that is not a folder, or whose .dot/.svg is not a regular file."""
-    import os
-    from pathlib import Path
-
     from drake_osprey.io import graphviz as diagrams
-    from drake_osprey.io.files import check_output_file
+    from drake_osprey.io.files import check_output_file, check_study_dir
 
-    out = Path(args.out)
-    if os.path.lexists(out) and (out.is_symlink() or not out.is_dir()):
-        raise ValueError(f"--out {out}: must be a folder")
+    out = check_study_dir(args.out)
     for name in ("closed_loop.dot", "closed_loop.svg"):
         check_output_file(out / name, "--out")
     return diagrams.main(args.out)

@@ -57,10 +57,7 @@ def add(sub) -> None:
 
 
 def _run_reproduce(args) -> int:
-    import os
-    from pathlib import Path
-
-    from drake_osprey.io.files import check_output_file
+    from drake_osprey.io.files import check_output_file, check_study_dir
     from drake_osprey.studies.reproduce import (
         ReproductionParameters,
         load_parameters,
@@ -71,9 +68,7 @@ def _run_reproduce(args) -> int:
     params = load_parameters(args.params) if args.params else ReproductionParameters()
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers: must be at least 1, got {args.workers}")
-    out = Path(args.out)
-    if os.path.lexists(out) and (out.is_symlink() or not out.is_dir()):
-        raise ValueError(f"--out {out}: must be a folder (it is resumed, never replaced)")
+    check_study_dir(args.out)
     if args.docs_copy:
         check_output_file(args.docs_copy, "--docs-copy")
     client = None

@@ -32,7 +32,10 @@ def add(sub) -> None:
 def _run(args) -> int:
     import dataclasses
 
+    from drake_osprey.io.files import check_study_dir
     from drake_osprey.studies.robustness import FULL, QUICK, run_robustness
+
+    check_study_dir(args.out)
 
     params = QUICK if args.quick else FULL
     changes = {

@@ -46,7 +46,10 @@ def add(sub) -> None:
 
 def _run(args) -> int:
     from drake_osprey.cli.common import scenario_from_args
+    from drake_osprey.io.files import check_study_dir
     from drake_osprey.scenario.tuning import SelfTuningParameters
+
+    check_study_dir(args.out)
 
     scenario = scenario_from_args(args)
     for flag in ("initial_K", "initial_beta"):

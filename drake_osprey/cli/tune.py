@@ -98,7 +98,9 @@ def _split_overrides(args) -> None:
 
 def _run(args) -> int:
     from drake_osprey.cli.common import scenario_from_args
+    from drake_osprey.io.files import check_study_dir
 
+    check_study_dir(args.out)
     _split_overrides(args)
     params = tuning_from_args(args)
     scenario = scenario_from_args(args)

@@ -100,6 +100,30 @@ def _check_parent(path: Path, where: str) -> None:
         raise ValueError(f"{where}: {parent} is not a folder")
 
 
+def write_text(path, text: str) -> None:
+    """UTF-8 ``text`` written atomically, only over nothing or a regular file."""
+    atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
+
+
+def check_study_dir(path, label: str = "--out") -> Path:
+    """Raises ValueError unless ``path`` does not exist or is a real folder (not a symlink,
+    file, FIFO or device): a study folder is resumed, never replaced; returns it as a Path."""
+    path = Path(path)
+    where = f"{label} {path}"
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        _check_parent(path, where)
+        return path
+    except OSError as err:
+        raise ValueError(f"{where}: cannot be used as an output ({err.strerror})") from None
+    if not stat.S_ISDIR(mode):
+        raise ValueError(
+            f"{where}: is {_describe(mode)}, not a folder (it is resumed, never replaced)"
+        )
+    return path
+
+
 def check_output_dir(path, label: str | None = None) -> Path:
     """Raises ValueError unless ``path`` does not exist, or is a folder (not a symlink, not
     the current folder or one of its ancestors) holding only a run's files (:data:`RUN_FILE`,

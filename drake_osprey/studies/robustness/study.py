@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.io.files import atomic_write
+from drake_osprey.io.files import write_text
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
@@ -224,10 +224,6 @@ def _g(value) -> str:
     return "n/a" if value is None else f"{value:.4g}"
 
 
-def _write_text(path: Path, text: str) -> None:
-    atomic_write(path, lambda f: f.write(text.encode()))
-
-
 def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
     fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
               "failing", "runs", "sign_pattern_changes"]  # fmt: skip
@@ -236,7 +232,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
     writer.writeheader()
     for row in rows:
         writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in row.items()})
-    _write_text(out / "envelope.csv", buffer.getvalue())
+    write_text(out / "envelope.csv", buffer.getvalue())
     lines = [
         "| controller | imperfection | boundary | bracket [passes, fails] | unit | runs |",
         "|---|---|---|---|---|---|",
@@ -248,7 +244,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
             f"| {r['runs']} |"
         )
     table = "\n".join(lines) + "\n"
-    _write_text(out / "envelope.md", table)
+    write_text(out / "envelope.md", table)
     sentences = []
     verbs = {
         "sample_rate": "minimum sample rate",
@@ -307,7 +303,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
         sentences="\n".join(sentences),
         skipped="\n".join(skipped) or "- none",
     )
-    _write_text(out / "report.md", report)
+    write_text(out / "report.md", report)
     if figures:
         from drake_osprey.studies.robustness.figures import curves_figure
 

@@ -48,7 +48,7 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     import cma
     from pydrake.common.yaml import yaml_dump
 
-    from drake_osprey.io.files import write_json
+    from drake_osprey.io.files import write_json, write_text
     from drake_osprey.scenario.yaml_io import dump_yaml
     from drake_osprey.studies.tuning.figures import plot_objective_history
 
@@ -56,8 +56,8 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     p = result.params
     plot_objective_history(result.history).savefig(out / "objective_history.png", dpi=110)
-    (out / "tuned_gains.yaml").write_text(yaml_dump(gains_fragment(result.best)))
-    (out / "tuned_scenario.yaml").write_text(dump_yaml(result.best))
+    write_text(out / "tuned_gains.yaml", yaml_dump(gains_fragment(result.best)))
+    write_text(out / "tuned_scenario.yaml", dump_yaml(result.best))
     final_time = result.base.final_time
     rows = []
     meets = {}
@@ -132,7 +132,7 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
         validation_table=markdown_table(header, rows),
         verdict=verdict,
     )
-    (out / "tuning.md").write_text(text, encoding="utf-8")
+    write_text(out / "tuning.md", text)
     write_json(
         out / "tuning.json",
         {

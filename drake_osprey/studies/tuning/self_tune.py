@@ -110,7 +110,7 @@ def self_tune(
 
 def write_self_tune(result: SelfTuneResult, out_dir, command: str, params=None) -> Path:
     """gains.png, self_tuning.md, tuned_gains.yaml, tuned_scenario.yaml, self_tuning.json."""
-    from drake_osprey.io.files import write_json
+    from drake_osprey.io.files import write_json, write_text
     from drake_osprey.scenario.yaml_io import dump_yaml
     from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
     from drake_osprey.studies.tuning.figures import plot_gains
@@ -192,11 +192,11 @@ def write_self_tune(result: SelfTuneResult, out_dir, command: str, params=None) 
         gain_table=gain_table,
         metric_table=metric_table,
     )
-    (out / "self_tuning.md").write_text(text, encoding="utf-8")
+    write_text(out / "self_tuning.md", text)
     from pydrake.common.yaml import yaml_dump
 
-    (out / "tuned_gains.yaml").write_text(yaml_dump(gains_fragment(result.frozen.scenario)))
-    (out / "tuned_scenario.yaml").write_text(dump_yaml(result.frozen.scenario))
+    write_text(out / "tuned_gains.yaml", yaml_dump(gains_fragment(result.frozen.scenario)))
+    write_text(out / "tuned_scenario.yaml", dump_yaml(result.frozen.scenario))
     write_json(
         out / "self_tuning.json",
         {
