@@ -105,22 +105,26 @@ def write_text(path, text: str) -> None:
     atomic_write(Path(path), lambda f: f.write(text.encode("utf-8")))
 
 
-def check_study_dir(path, label: str = "--out") -> Path:
-    """Raises ValueError unless ``path`` does not exist or is a real folder (not a symlink,
-    file, FIFO or device): a study folder is resumed, never replaced; returns it as a Path."""
-    path = Path(path)
-    where = f"{label} {path}"
+def _existing_folder(path: Path, where: str, why: str = "") -> bool:
+    """False when ``path`` does not exist (its nearest existing ancestor a folder), True
+    when it is a real folder; else a ValueError (a symlink, file, FIFO or device)."""
     try:
         mode = os.lstat(path).st_mode
     except FileNotFoundError:
         _check_parent(path, where)
-        return path
+        return False
     except OSError as err:
         raise ValueError(f"{where}: cannot be used as an output ({err.strerror})") from None
     if not stat.S_ISDIR(mode):
-        raise ValueError(
-            f"{where}: is {_describe(mode)}, not a folder (it is resumed, never replaced)"
-        )
+        raise ValueError(f"{where}: is {_describe(mode)}, not a folder{why}")
+    return True
+
+
+def check_study_dir(path, label: str = "--out") -> Path:
+    """Raises ValueError unless ``path`` does not exist or is a real folder (not a symlink,
+    file, FIFO or device): a study folder is resumed, never replaced; returns it as a Path."""
+    path = Path(path)
+    _existing_folder(path, f"{label} {path}", " (it is resumed, never replaced)")
     return path
 
 
@@ -130,15 +134,8 @@ def check_output_dir(path, label: str | None = None) -> Path:
     regular files); returns it as a Path."""
     path = Path(path)
     where = f"{label} {path}" if label else str(path)
-    try:
-        mode = os.lstat(path).st_mode
-    except FileNotFoundError:
-        _check_parent(path, where)
+    if not _existing_folder(path, where):
         return path
-    except OSError as err:
-        raise ValueError(f"{where}: cannot be used as an output ({err.strerror})") from None
-    if not stat.S_ISDIR(mode):
-        raise ValueError(f"{where}: is {_describe(mode)}, not a folder")
     resolved, cwd = path.resolve(), Path.cwd().resolve()
     if resolved == cwd or resolved in cwd.parents:
         raise ValueError(f"{where}: is the current folder or one of its parents")
