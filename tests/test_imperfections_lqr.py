@@ -50,11 +50,14 @@ def test_lqr_block_evaluates_its_law():
 
 
 def test_lqr_loop_tracks_on_both_backends():
-    s = load_scenario(overrides=[("controller.kind", "lqr")])
+    # At the default accuracy 1e-5 the LQR loop's RMS errors are not converged (roll rate
+    # 0.00644 there, 0.00629 at 1e-9) and the backends' step sequences differ by up to 0.3%
+    # (more under drake 1.42); compared where both have converged (1e-9: within 2e-5).
+    s = load_scenario(overrides=[("controller.kind", "lqr"), ("simulator.accuracy", 1e-9)])
     fused = osp.simulate(s)
     python = osp.simulate(s, backend="python")
     for name, value in fused.rms_error().items():
-        assert value == pytest.approx(python.rms_error()[name], rel=2e-3)
+        assert value == pytest.approx(python.rms_error()[name], rel=2e-4)
     assert max(fused.max_steady_state_error().values()) < 1e-3
 
 
