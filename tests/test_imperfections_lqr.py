@@ -51,13 +51,14 @@ def test_lqr_block_evaluates_its_law():
 
 def test_lqr_loop_tracks_on_both_backends():
     # At the default accuracy 1e-5 the LQR loop's RMS errors are not converged (roll rate
-    # 0.00644 there, 0.00629 at 1e-9) and the backends' step sequences differ by up to 0.3%
-    # (more under drake 1.42); compared where both have converged (1e-9: within 2e-5).
+    # 0.00644 there, 0.00629 at 1e-9) and the backends' step sequences differ by up to 0.3%;
+    # compared at 1e-9, where they agree within 2e-5 on drake 1.51.1 and 2.5e-4 on the
+    # lowest supported drake, 1.42.0 (pitch rate): 1e-3 leaves a 4x margin on both.
     s = load_scenario(overrides=[("controller.kind", "lqr"), ("simulator.accuracy", 1e-9)])
     fused = osp.simulate(s)
     python = osp.simulate(s, backend="python")
     for name, value in fused.rms_error().items():
-        assert value == pytest.approx(python.rms_error()[name], rel=2e-4)
+        assert value == pytest.approx(python.rms_error()[name], rel=1e-3)
     assert max(fused.max_steady_state_error().values()) < 1e-3
 
 
