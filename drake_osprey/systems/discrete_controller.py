@@ -24,6 +24,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = [
@@ -50,7 +51,7 @@ def discrete_controller_layout(m: int) -> StateLayout:
 
 @TemplateSystem.define("DiscreteRobustController_")
 def DiscreteRobustController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24) sampled at ``sample_rate`` (Hz), integrals by forward Euler."""
 
         def _construct(
@@ -96,19 +97,6 @@ def DiscreteRobustController_(T):
         @property
         def sample_period(self) -> float:
             return self._h
-
-        @property
-        def state_layout(self) -> StateLayout:
-            return self._layout
-
-        def get_output_input_port(self):
-            return self._y
-
-        def get_reference_output_input_port(self):
-            return self._y_m
-
-        def get_control_output_port(self):
-            return self.GetOutputPort("control")
 
         def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance):
             u, w_hat, e, de, dsgn = robust_controller(

@@ -31,6 +31,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.equations import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.scenario.imperfections import LqrWeights
+from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = ["LqrController", "LqrController_", "LqrDesign", "lqr_design", "lqr_layout"]
@@ -73,7 +74,7 @@ def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
 
 @TemplateSystem.define("LqrController_")
 def LqrController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], ControllerPorts):
         """u = -K_x x - K_z int e (module docstring)."""
 
         def _construct(self, K_x, K_z, initial_error_input: bool = False, converter=None):
@@ -105,34 +106,13 @@ def LqrController_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
-        @property
-        def state_layout(self) -> StateLayout:
-            return self._layout
-
         def get_state_input_port(self):
             return self._x
-
-        def get_output_input_port(self):
-            return self._y
-
-        def get_reference_output_input_port(self):
-            return self._y_m
-
-        def get_control_output_port(self):
-            return self.GetOutputPort("control")
-
-        def get_initial_error_input_port(self):
-            if self._e0 is None:
-                raise RuntimeError("initial_error: this controller has no such input")
-            return self._e0
 
         def _calc_u(self, context, output):
             z = context.get_continuous_state_vector().CopyToVector()
             x = self._x.Eval(context)
             output.SetFromVector(as_vector(-(self._K_x @ x) - self._K_z @ z))
-
-        def _calc_e(self, context, output):
-            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             e = self._y.Eval(context) - self._y_m.Eval(context)

@@ -17,11 +17,12 @@ known after other initialization events (a drawn x(0)), where a latch captures i
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import controller_layout
 
 __all__ = ["RobustOptimalController", "RobustOptimalController_"]
@@ -29,7 +30,7 @@ __all__ = ["RobustOptimalController", "RobustOptimalController_"]
 
 @TemplateSystem.define("RobustOptimalController_")
 def RobustOptimalController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""
 
         def _construct(
@@ -52,9 +53,9 @@ def RobustOptimalController_(T):
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
             self.DeclareContinuousState(self._layout.size)
             depends = {self.all_input_ports_ticket(), self.xc_ticket()}
-            self._u = self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
-            self._w_hat = self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
-            self._e = self.DeclareVectorOutputPort(
+            self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
+            self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
+            self.DeclareVectorOutputPort(
                 "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
             )
             self._e0 = None
@@ -69,40 +70,6 @@ def RobustOptimalController_(T):
         @property
         def matrices(self) -> ControllerMatrices:
             return self._c
-
-        @property
-        def state_layout(self):
-            return self._layout
-
-        def get_output_input_port(self):
-            return self._y
-
-        def get_reference_output_input_port(self):
-            return self._y_m
-
-        def get_control_output_port(self):
-            return self._u
-
-        def get_initial_error_input_port(self):
-            """e(0) (only with ``initial_error_input``)."""
-            if self._e0 is None:
-                raise RuntimeError("initial_error: this controller captures e(0) itself")
-            return self._e0
-
-        def get_w_hat_output_port(self):
-            return self._w_hat
-
-        def get_tracking_error_output_port(self):
-            return self._e
-
-        def _capture_initial_error(self, context, state):
-            """e(0) = y(0) - y_m(0) for eq. (24)."""
-            xc = context.get_continuous_state_vector().CopyToVector()
-            self._layout.view(xc).initial_error[:] = self._y.Eval(context) - self._y_m.Eval(
-                context
-            )
-            state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
-            return EventStatus.Succeeded()
 
         def _evaluate(self, context):
             z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
@@ -120,9 +87,6 @@ def RobustOptimalController_(T):
 
         def _calc_w_hat(self, context, output):
             output.SetFromVector(self._evaluate(context)[1])
-
-        def _calc_e(self, context, output):
-            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             _, _, _, de, dsgn = self._evaluate(context)

@@ -18,7 +18,7 @@ diag Lambda). Continuous state: :func:`self_tuning_layout`.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import (
@@ -28,6 +28,7 @@ from drake_osprey.equations import (
     self_tuning_controller,
 )
 from drake_osprey.scenario import ControllerParameters, Weights
+from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = ["SelfTuningController", "SelfTuningController_", "self_tuning_layout"]
@@ -47,7 +48,7 @@ def self_tuning_layout(m: int, with_initial_error: bool = True) -> StateLayout:
 
 @TemplateSystem.define("SelfTuningController_")
 def SelfTuningController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24) with adaptive diagonal gains (module docstring)."""
 
         def _construct(
@@ -77,9 +78,9 @@ def SelfTuningController_(T):
                 getattr(view, name)[:] = np.diag(getattr(self._c, name))
             self.DeclareContinuousState(BasicVector_[T](initial))
             depends = {self.all_input_ports_ticket(), self.xc_ticket()}
-            self._u = self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
-            self._w_hat = self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
-            self._e = self.DeclareVectorOutputPort(
+            self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
+            self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
+            self.DeclareVectorOutputPort(
                 "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
             )
             self._gains = self.DeclareVectorOutputPort(
@@ -102,43 +103,9 @@ def SelfTuningController_(T):
         def laws(self) -> SelfTuningLaws:
             return self._laws
 
-        @property
-        def state_layout(self):
-            return self._layout
-
-        def get_output_input_port(self):
-            return self._y
-
-        def get_reference_output_input_port(self):
-            return self._y_m
-
-        def get_control_output_port(self):
-            return self._u
-
-        def get_initial_error_input_port(self):
-            """e(0) (only with ``initial_error_input``)."""
-            if self._e0 is None:
-                raise RuntimeError("initial_error: this controller captures e(0) itself")
-            return self._e0
-
-        def get_w_hat_output_port(self):
-            return self._w_hat
-
-        def get_tracking_error_output_port(self):
-            return self._e
-
         def get_gains_output_port(self):
             """[diag K, diag beta, diag Lambda] (3m), the current gains."""
             return self._gains
-
-        def _capture_initial_error(self, context, state):
-            """e(0) = y(0) - y_m(0) for eq. (24)."""
-            xc = context.get_continuous_state_vector().CopyToVector()
-            self._layout.view(xc).initial_error[:] = self._y.Eval(context) - self._y_m.Eval(
-                context
-            )
-            state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
-            return EventStatus.Succeeded()
 
         def _evaluate(self, context):
             z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
@@ -161,9 +128,6 @@ def SelfTuningController_(T):
 
         def _calc_w_hat(self, context, output):
             output.SetFromVector(self._evaluate(context)[1])
-
-        def _calc_e(self, context, output):
-            output.SetFromVector(as_vector(self._y.Eval(context) - self._y_m.Eval(context)))
 
         def _calc_gains(self, context, output):
             z = self._layout.view(context.get_continuous_state_vector().CopyToVector())

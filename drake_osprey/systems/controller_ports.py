@@ -1,0 +1,67 @@
+"""What every controller block of the loop shares: its ports and how it gets e(0).
+
+The robust, self-tuning, discrete-time and LQR controllers all read ``output`` (y) and
+``reference_output`` (y_m) and write ``control`` (u), ``w_hat`` and ``tracking_error``
+(e = y - y_m), so the loop can swap one for another (``controller.kind``). This mixin gives
+them one set of Drake-style accessors (by port name, so each block declares its ports as it
+needs) and, for the continuous ones whose state layout has ``initial_error``, the
+initialization event that captures e(0) = y(0) - y_m(0) of eq. (24).
+"""
+
+from __future__ import annotations
+
+from pydrake.systems.framework import EventStatus
+
+from drake_osprey.equations import as_vector
+
+__all__ = ["ControllerPorts"]
+
+
+class ControllerPorts:
+    """Mixin for a controller LeafSystem (see module docstring); needs ``self._layout``."""
+
+    @property
+    def state_layout(self):
+        """The block's state layout (:mod:`drake_osprey.systems.layout`)."""
+        return self._layout
+
+    def get_output_input_port(self):
+        """y, the measured output (m)."""
+        return self.GetInputPort("output")
+
+    def get_reference_output_input_port(self):
+        """y_m, the reference model's output (m)."""
+        return self.GetInputPort("reference_output")
+
+    def get_control_output_port(self):
+        """u, the control (m)."""
+        return self.GetOutputPort("control")
+
+    def get_w_hat_output_port(self):
+        """w_hat, the uncertainty estimate of eq. (24) (m)."""
+        return self.GetOutputPort("w_hat")
+
+    def get_tracking_error_output_port(self):
+        """e = y - y_m (m)."""
+        return self.GetOutputPort("tracking_error")
+
+    def get_initial_error_input_port(self):
+        """e(0), when the block reads it as an input (``initial_error_input``)."""
+        if not self.HasInputPort("initial_error"):
+            raise RuntimeError("initial_error: this controller has no initial_error input")
+        return self.GetInputPort("initial_error")
+
+    def _tracking_error(self, context):
+        return self.get_output_input_port().Eval(context) - (
+            self.get_reference_output_input_port().Eval(context)
+        )
+
+    def _calc_e(self, context, output):
+        output.SetFromVector(as_vector(self._tracking_error(context)))
+
+    def _capture_initial_error(self, context, state):
+        """Initialization event: e(0) = y(0) - y_m(0) into the state's ``initial_error``."""
+        xc = context.get_continuous_state_vector().CopyToVector()
+        self._layout.view(xc).initial_error[:] = self._tracking_error(context)
+        state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
+        return EventStatus.Succeeded()
