@@ -33,14 +33,11 @@ from drake_osprey.scenario import Scenario, paper_scenario
 
 __all__ = [
     "BACKENDS",
-    "SIGNALS",
     "SimulationError",
     "SimulationResult",
     "simulate",
     "simulate_diagram",
 ]
-
-SIGNALS = RESULT_SIGNALS
 
 
 def simulate(
