@@ -50,7 +50,7 @@ def both(c1, c2):
 
 
 def in_window(t, start: float, end: float):
-    """start <= t < end, with infinite bounds dropped."""
+    """start <= t < end, with infinite bounds dropped; t, start and end in s."""
     lower = True if start == -math.inf else (t >= start)
     upper = True if end == math.inf else (t < end)
     return both(lower, upper)
@@ -80,7 +80,9 @@ def as_vector(values) -> np.ndarray:
 
 
 def state_disturbance(model: AircraftModel, x) -> np.ndarray:
-    """f1(x) of eq. (50): the sum of the model's coefficient * sin(x[state_index]) terms."""
+    """f1(x) of eq. (50): the sum of the model's coefficient * sin(x[state_index]) terms. x: n
+    entries [state units]; returns n entries [state units/s] (a part of xdot).
+    """
     f = [0.0 * x[0] for _ in range(model.n)]
     for term in model.disturbance_terms:
         f[term.row] = f[term.row] + term.coefficient * sin(x[term.state_index])
@@ -88,7 +90,10 @@ def state_disturbance(model: AircraftModel, x) -> np.ndarray:
 
 
 def plant_derivatives(A, B, model: AircraftModel, x, u, d) -> np.ndarray:
-    """Eq. (1): xdot = A x + f1(x) + B u + d, with d the time-dependent part (the gust)."""
+    """Eq. (1): xdot = A x + f1(x) + B u + d, with d the time-dependent part (the gust). x: n
+    entries [state units], u: m entries [input units], d: n entries [state units/s]; returns
+    xdot [state units/s].
+    """
     return as_vector(A @ x + state_disturbance(model, x) + B @ u + d)
 
 
@@ -96,13 +101,14 @@ def plant_derivatives(A, B, model: AircraftModel, x, u, d) -> np.ndarray:
 
 
 def gust_is_active(gust: GustParameters, t, distance):
-    """True while the gust integrates: t >= t1 and d_g < 2H."""
+    """True while the gust integrates: t >= t1 and d_g < 2H (t in s, d_g in the unit of H)."""
     return both(t >= gust.onset_time, distance < 2.0 * gust.gust_length)
 
 
 def gust_distance_rate(gust: GustParameters, t, distance, velocity):
-    """d(d_g)/dt: v (or V0 + v) while the gust is active, else 0 (eq. 51, d_g = int v dt);
-    always 0 for a disabled gust."""
+    """d(d_g)/dt [m/s]: v (or V0 + v) while the gust is active, else 0 (eq. 51, d_g = int v dt);
+    always 0 for a disabled gust. t in s, velocity v in m/s.
+    """
     if not gust.enabled:
         return 0.0 * velocity
     rate = velocity + gust.entry_velocity if gust.distance_rate == "airspeed" else velocity
@@ -110,7 +116,7 @@ def gust_distance_rate(gust: GustParameters, t, distance, velocity):
 
 
 def gust_onset_guard(gust: GustParameters, t):
-    """Witness guard of the gust onset: crosses zero at t = t1."""
+    """Witness guard of the gust onset [s]: t - t1, crosses zero at t = t1."""
     return t - gust.onset_time
 
 
@@ -120,7 +126,9 @@ def gust_end_guard(gust: GustParameters, distance):
 
 
 def gust_profile(gust: GustParameters, t, distance):
-    """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1."""
+    """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1 [s]
+    (dimensionless: U_ds and V0 are both speeds).
+    """
     H = gust.gust_length
     value = (
         gust.design_gust_velocity / (2.0 * gust.entry_velocity) * (1.0 - cos(np.pi * distance / H))
@@ -130,7 +138,9 @@ def gust_profile(gust: GustParameters, t, distance):
 
 
 def gust_disturbance(gust: GustParameters, t, distance) -> np.ndarray:
-    """g of eq. (51) as an n-vector: gust_profile times the direction vector."""
+    """g of eq. (51) as an n-vector [state units/s]: gust_profile times the direction vector, at
+    time t [s] and distance penetrated d_g.
+    """
     if not gust.enabled:
         return as_vector([0.0 * distance for _ in gust.direction])
     scale = gust_profile(gust, t, distance)
@@ -141,7 +151,9 @@ def gust_disturbance(gust: GustParameters, t, distance) -> np.ndarray:
 
 
 def reference_command(schedule: ReferenceSchedule, t) -> np.ndarray:
-    """u_m(t) of eq. (53): per channel, the sum of its active segments."""
+    """u_m(t) of eq. (53) at time t [s]: per channel, the sum of its active segments (m entries,
+    the reference model's input units).
+    """
     out = []
     for channel in schedule.channels:
         total = 0.0 * t
@@ -188,6 +200,9 @@ class ControllerMatrices:
 
     @staticmethod
     def from_parameters(D, controller: ControllerParameters, weights: Weights):
+        """The matrices from the scenario's parameters: D = diag(+-1) of Lemma 1, R^-1 of the
+        weights, K, beta, Lambda and the Sgn mode of the controller parameters.
+        """
         return ControllerMatrices(
             D=np.array(D, dtype=float),
             R_inv=np.linalg.inv(weights.R_matrix),
@@ -203,7 +218,8 @@ class ControllerMatrices:
 def robust_controller(c: ControllerMatrices, y, y_m, integral_e, integral_sgn, e0):
     """Eq. (23)-(24). Returns (u, w_hat, e, d/dt integral_e, d/dt integral_sgn).
 
-    w_hat = K [e - e(0) + Lambda int e] + beta int Sgn(e);  u = -D w_hat - D R^-1 e.
+    w_hat = K [e - e(0) + Lambda int e] + beta int Sgn(e); u = -D w_hat - D R^-1 e. y, y_m, e0:
+    m entries [output units]; u: m entries [input units].
     """
     e = as_vector(y - y_m)
     w_hat = as_vector(c.K @ (e - e0 + c.Lambda @ integral_e) + c.beta @ integral_sgn)
@@ -215,8 +231,9 @@ def robust_controller(c: ControllerMatrices, y, y_m, integral_e, integral_sgn, e
 
 
 def u_bar(R_inv, e):
-    """The auxiliary input of eq. (19), u_bar = -R^-1 e, for e of shape (m,) or time-major
-    (N, m): what J of eq. (12) weighs with R."""
+    """The auxiliary input of eq. (19), u_bar = -R^-1 e, for e [output units] of shape (m,) or
+    time-major (N, m): what J of eq. (12) weighs with R.
+    """
     return -np.asarray(e) @ np.asarray(R_inv).T
 
 
@@ -270,8 +287,9 @@ class AnalyticMatrices:
 def analytic_controller(a: AnalyticMatrices, model: AircraftModel, x, x_m, u_m, d):
     """Eq. (8) solved for w with u = u* of eq. (9), (19). Returns (w, u*).
 
-    w = w0 + D (U - I) u, u = -D (w + R^-1 e), w0 = M C (A x + f - A_m x_m - B_m u_m),
-    so (I + N) w = w0 - N R^-1 e with N = D (U - I) D strictly upper triangular.
+    w = w0 + D (U - I) u, u = -D (w + R^-1 e), w0 = M C (A x + f - A_m x_m - B_m u_m), so (I +
+    N) w = w0 - N R^-1 e with N = D (U - I) D strictly upper triangular. x, x_m: n entries
+    [state units]; u_m: m entries; d: n entries [state units/s]; u*: m entries [input units].
     """
     f = state_disturbance(model, x) + d
     e = a.C @ x - a.C @ x_m

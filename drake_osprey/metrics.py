@@ -18,14 +18,18 @@ __all__ = [
 
 
 def time_integral(t, values) -> np.ndarray:
-    """Trapezoidal integral over t of ``values`` (samples along axis 0)."""
+    """Trapezoidal integral over t [s] of ``values`` (samples along axis 0): the values' unit times
+    s.
+    """
     t = np.asarray(t, dtype=float)
     values = np.asarray(values, dtype=float)
     return np.trapezoid(values, t, axis=0)
 
 
 def rms_error(t, e) -> np.ndarray:
-    """Per output: sqrt( (1/T) int_0^T e_i(t)^2 dt )."""
+    """Per output: sqrt( (1/T) int_0^T e_i(t)^2 dt ), t in s, e (N, m) and the result in output
+    units.
+    """
     duration = float(t[-1] - t[0])
     return np.sqrt(time_integral(t, np.asarray(e) ** 2) / duration)
 
@@ -38,16 +42,19 @@ def max_steady_state_error(t, e, window: float) -> np.ndarray:
 
 
 def mean_squared_error(t, e) -> float:
-    """(1/T) int_0^T (1/m) |e(t)|^2 dt: the mean over time and outputs of e_i^2 (Table 4)."""
+    """(1/T) int_0^T (1/m) |e(t)|^2 dt: the mean over time and outputs of e_i^2 (Table 4); t in s,
+    the result in output units squared.
+    """
     e = np.asarray(e)
     duration = float(t[-1] - t[0])
     return float(time_integral(t, np.mean(e**2, axis=1)) / duration)
 
 
 def performance_index(t, e, v, Q, R) -> float:
-    """Eq. (11)-(12) on [t_0, t_end]: int 1/2 e^T Q e + 1/2 v^T R v dt.
+    """Eq. (11)-(12) on [t_0, t_end]: int 1/2 e^T Q e + 1/2 v^T R v dt, t in s.
 
-    ``v`` is the input the index weighs: u_bar = -R^-1 e (eq. 19) or the applied u.
+    ``v`` is the input the index weighs: u_bar = -R^-1 e (eq. 19) or the applied u. The unit of
+    J is that of the weighted squares times s (dimensionless for the paper's Q, R).
     """
     e = np.asarray(e)
     v = np.asarray(v)

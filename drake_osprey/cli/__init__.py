@@ -51,6 +51,9 @@ COMMANDS = (
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The drake-osprey argument parser: --version and one subcommand per module of
+    drake_osprey.cli.
+    """
     parser = argparse.ArgumentParser(
         prog="drake-osprey",
         description=DESCRIPTION,
@@ -75,6 +78,10 @@ def _one_line(text: str) -> str:
 
 
 def main(argv=None) -> int:
+    """The drake-osprey command: parses ``argv`` (default sys.argv[1:]), runs the subcommand and
+    returns its exit code (0 ok, 1 failed run, 2 bad input with a one-line error,
+    3 an output that cannot be written, 130 interrupted).
+    """
     from drake_osprey.io.files import OutputError
 
     parser = build_parser()

@@ -23,6 +23,7 @@ def add_scenario_flags(p) -> None:
 
 
 def add_html_flag(p) -> None:
+    """Adds --html FILE (a self-contained 3D replay page) to the subcommand parser ``p``."""
     p.add_argument(
         "--html",
         default=None,
@@ -32,6 +33,7 @@ def add_html_flag(p) -> None:
 
 
 def add_timeout_flag(p) -> None:
+    """Adds --timeout SECONDS (the run's wall-clock limit, s) to the subcommand parser ``p``."""
     p.add_argument(
         "--timeout",
         type=float,

@@ -14,6 +14,7 @@ graphviz) it says so and writes only the .dot file.
 
 
 def add(sub) -> None:
+    """Adds the diagram subcommand to the subparsers ``sub``."""
 
     p = sub.add_parser(
         "diagram",

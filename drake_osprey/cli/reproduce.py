@@ -21,6 +21,7 @@ Exit codes: 0 success, 1 a run of the study failed, 2 bad input.
 
 
 def add(sub) -> None:
+    """Adds the reproduce subcommand to the subparsers ``sub``."""
 
     p = sub.add_parser(
         "reproduce",

@@ -8,6 +8,7 @@ from drake_osprey.cli.common import add_scenario_flags, scenario_from_args
 
 
 def add(sub) -> None:
+    """Adds the scenario subcommand to the subparsers ``sub``."""
     p = sub.add_parser(
         "scenario",
         help="print the effective scenario (after --scenario and --set) as YAML",

@@ -154,6 +154,10 @@ def run(scenario: Scenario | None = None, *, backend: str = DEFAULT_BACKEND) -> 
 
 
 def main() -> int:
+    """Prints the longitudinal subsystem, its Lemma 1 factors, and the RMS (output units) and
+    steady-state errors of its closed-loop run; returns the exit code 0 (``python -m
+    drake_osprey.examples.longitudinal``).
+    """
     scenario = longitudinal_scenario()
     model = scenario.model
     S, D, U = scenario.lemma1  # its own Lemma 1 factorisation, of C_lon B_lon

@@ -49,6 +49,9 @@ class NoiseSaturationParameters:
     seed: int = 0
 
     def validate(self, m: int, path: str = "example") -> None:
+        """Checks m entries of noise_std (>= 0, output units) and control_limits (> 0, input units)
+        and a positive noise_period in s; ValueError naming the field otherwise.
+        """
         for name in ("noise_std", "control_limits"):
             values = getattr(self, name)
             if len(values) != m:
@@ -136,6 +139,10 @@ def run(
 
 
 def main() -> int:
+    """Runs the paper scenario with noise and saturation, saturation only and neither, and prints
+    the steady-state errors (output units) and the seconds at the limit; returns the exit code 0
+    (``python -m drake_osprey.examples.sensor_noise_saturation``).
+    """
     scenario = paper_scenario()
     parameters = NoiseSaturationParameters()
     model = scenario.model

@@ -237,6 +237,10 @@ def trajectory_columns(result) -> tuple[list[str], np.ndarray]:
 
 
 def write_csv(path: Path, header, data) -> None:
+    """Writes a CSV file atomically: one header line of column names, then ``data`` (rows x
+    columns) with 10 significant digits.
+    """
+
     def write(f):
         f.write((",".join(header) + "\n").encode())
         np.savetxt(f, data, delimiter=",", fmt="%.10g")

@@ -60,6 +60,9 @@ class AircraftShape:
     tail_color: tuple[float, float, float, float] = (0.8, 0.25, 0.2, 1.0)
 
     def validate(self, path: str = "shape") -> None:
+        """Raises ValueError naming the field (``shape.wingspan``) unless every size is positive
+        and finite, the positions are finite and every colour is 4 numbers in [0, 1].
+        """
         for name in (
             "fuselage_length",
             "fuselage_diameter",
@@ -96,6 +99,10 @@ class ReplayParameters:
     shape: AircraftShape = AircraftShape()
 
     def validate(self, n: int, path: str = "replay") -> None:
+        """Raises ValueError naming the field unless the frame rate is positive, the state indices
+        are in [0, n), the altitude is finite and the camera is a 3-vector away from its target;
+        then checks the shape.
+        """
         fps = self.frames_per_second
         if not (math.isfinite(fps) and fps > 0):
             raise ValueError(f"{path}.frames_per_second: must be positive, got {fps}")
@@ -122,9 +129,10 @@ def aircraft_rotation(theta: float, phi: float, psi: float) -> RotationMatrix:
 def attitude_frames(t, x, parameters: ReplayParameters | None = None):
     """Resamples a run to the replay's frame rate.
 
-    ``t`` (N,) are the run's sample times, ``x`` (N, n) the plant states. Returns
-    (frame_times, theta, phi, psi), each of shape (F,), with frame_times = t[0] + k / fps
-    up to t[-1]; psi = int r dt by the trapezoidal rule on the original samples.
+    ``t`` (N,) are the run's sample times [s], ``x`` (N, n) the plant states [state units].
+    Returns (frame_times, theta, phi, psi), each of shape (F,), frame_times in s and the angles
+    in rad, with frame_times = t[0] + k / fps up to t[-1]; psi = int r dt by the trapezoidal
+    rule on the original samples.
     """
     parameters = ReplayParameters() if parameters is None else parameters
     t = np.asarray(t, dtype=float)
@@ -182,8 +190,9 @@ def _add_aircraft(meshcat: Meshcat, shape: AircraftShape) -> None:
 
 
 def replay_html(t, x, parameters: ReplayParameters | None = None) -> str:
-    """The self-contained replay page for sample times ``t`` (N,) and plant states ``x``
-    (N, n); see the module docstring."""
+    """The self-contained replay page for sample times ``t`` (N,) [s] and plant states ``x`` (N, n)
+    [state units]; see the module docstring.
+    """
     parameters = ReplayParameters() if parameters is None else parameters
     frame_times, theta, phi, psi = attitude_frames(t, x, parameters)
     meshcat = Meshcat()

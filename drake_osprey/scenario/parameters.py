@@ -88,18 +88,24 @@ class AircraftModel:
 
     @property
     def A_matrix(self) -> np.ndarray:
+        """A of eq. (1) as an n x n float array (xdot in state units/s per state unit)."""
         return np.array(self.A, dtype=float)
 
     @property
     def B_matrix(self) -> np.ndarray:
+        """B of eq. (1) as an n x m float array."""
         return np.array(self.B, dtype=float)
 
     @property
     def C_matrix(self) -> np.ndarray:
+        """C of eq. (2) as an m x n float array (y = C x)."""
         return np.array(self.C, dtype=float)
 
     @_checked
     def validate(self, path: str = "model") -> AircraftModel:
+        """Checks the model once (shapes of A, B, C with 0 < m < n, the disturbance terms' indices,
+        names and units) and returns it; ValueError with the field's path otherwise.
+        """
         A = _array(self.A, f"{path}.A", (None, None))
         n = A.shape[0]
         if A.shape != (n, n) or n == 0:
@@ -162,12 +168,15 @@ class AircraftModel:
                     columns[column] = f"{path}.{where}[{i}]"
 
     def state_label(self, i: int) -> str:
+        """The name of state i (its name, else x<i>), for logs, CSV columns and messages."""
         return self.state_names[i] if self.state_names else f"x{i}"
 
     def input_label(self, i: int) -> str:
+        """The name of input i (its name, else u<i>), for CSV columns and figure labels."""
         return self.input_names[i] if self.input_names else f"u{i}"
 
     def output_label(self, i: int) -> str:
+        """The name of output i (its name, else y<i>), for CSV columns and figure labels."""
         return self.output_names[i] if self.output_names else f"y{i}"
 
 
@@ -192,10 +201,17 @@ class GustParameters:
 
     @property
     def direction_vector(self) -> np.ndarray:
+        """The gust's direction of eq. (51) as an n-vector of floats (multiplies the dimensionless
+        profile).
+        """
         return np.array(self.direction, dtype=float)
 
     @_checked
     def validate(self, n: int, path: str = "gust") -> GustParameters:
+        """Checks the gust (positive U_ds, H, V0; an n-vector direction; a state index; onset time
+        t1 >= 0 s; the distance rate) and returns it; ValueError with the field's path
+        otherwise.
+        """
         for name in ("design_gust_velocity", "gust_length", "entry_velocity"):
             _positive(getattr(self, name), f"{path}.{name}")
         _array(self.direction, f"{path}.direction", (n,))
@@ -219,17 +235,23 @@ class ReferenceModelParameters:
 
     @property
     def A_m_matrix(self) -> np.ndarray:
+        """A_m of eq. (3) as an n x n float array (Hurwitz)."""
         return np.array(self.A_m, dtype=float)
 
     @property
     def B_m_matrix(self) -> np.ndarray:
+        """B_m of eq. (3) as an n x m float array."""
         return np.array(self.B_m, dtype=float)
 
     def initial_state_vector(self, n: int) -> np.ndarray:
+        """x_m(0) as an n-vector of floats [state units] (zeros when not given)."""
         return np.array(self.initial_state, dtype=float) if self.initial_state else np.zeros(n)
 
     @_checked
     def validate(self, n: int, m: int, path: str = "reference_model") -> ReferenceModelParameters:
+        """Checks the shapes of A_m (n x n, Hurwitz), B_m (n x m) and x_m(0) (n) and returns the
+        parameters; ValueError with the field's path otherwise.
+        """
         A_m = _array(self.A_m, f"{path}.A_m", (n, n))
         _array(self.B_m, f"{path}.B_m", (n, m))
         check_hurwitz(A_m, f"{path}.A_m")
@@ -268,7 +290,9 @@ class ReferenceSchedule:
         return tuple(sorted(times))
 
     def evaluate(self, t: float) -> np.ndarray:
-        """u_m(t) for a float time (numpy reference implementation of eq. 53)."""
+        """u_m(t) for a float time t [s] (numpy reference implementation of eq. 53): m entries, the
+        reference model's input units.
+        """
         out = np.zeros(len(self.channels))
         for i, channel in enumerate(self.channels):
             for seg in channel:
@@ -278,6 +302,10 @@ class ReferenceSchedule:
 
     @_checked
     def validate(self, m: int, path: str = "reference_command") -> ReferenceSchedule:
+        """Checks m channels of segments (finite offset, amplitude, frequency in rad/s and phase in
+        rad; 0 <= start < end in s, starts increasing; at most MAX_REFERENCE_SEGMENTS in all)
+        and returns the schedule; ValueError with the field's path otherwise.
+        """
         if not isinstance(self.channels, (tuple, list)):
             raise ValueError(
                 f"{path}.channels: must be a list of {m} channels, got "
@@ -347,6 +375,10 @@ class ControllerParameters:
 
     @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
+        """Checks K, beta, Lambda (positive diagonal m x m), kind, sign, the boundary-layer width
+        eps (> 0, output units), the sample rate f_s (> 0 Hz, robust kinds only) and the self-
+        tuning options, and returns the parameters; ValueError with the field's path otherwise.
+        """
         for name in ("K", "beta", "Lambda"):
             rows = getattr(self, name)
             value = _square(rows, f"{path}.{name}", m, "a positive diagonal")
@@ -383,14 +415,20 @@ class Weights:
 
     @property
     def Q_matrix(self) -> np.ndarray:
+        """Q of eq. (12) as an m x m float array."""
         return np.array(self.Q, dtype=float)
 
     @property
     def R_matrix(self) -> np.ndarray:
+        """R of eq. (12) as an m x m float array."""
         return np.array(self.R, dtype=float)
 
     @_checked
     def validate(self, m: int, path: str = "weights") -> Weights:
+        """Checks that Q and R are m x m, symmetric positive definite and well conditioned
+        (condition number < 1e12), and returns the weights; ValueError with the field's path
+        otherwise.
+        """
         for name in ("Q", "R"):
             rows = getattr(self, name)
             value = _square(rows, f"{path}.{name}", m, "a symmetric positive definite")
@@ -421,6 +459,9 @@ class MetricsParameters:
 
     @_checked
     def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
+        """Checks the steady-state window (0 < window <= final_time, both in s) and J_input, and
+        returns the parameters; ValueError with the field's path otherwise.
+        """
         w = self.steady_state_window
         if not (_is_number(w) and math.isfinite(w) and 0 < w <= final_time):
             raise ValueError(

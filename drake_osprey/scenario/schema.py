@@ -281,6 +281,7 @@ class Scenario:
 
     @property
     def initial_state_vector(self) -> np.ndarray:
+        """x(0) as an n-vector of floats [state units]."""
         return np.array(self.initial_state, dtype=float)
 
     def replace(self, **changes) -> Scenario:
@@ -303,6 +304,7 @@ class Scenario:
         return dataclasses.replace(self, simulator=config)
 
     def to_yaml(self) -> str:
+        """The scenario as YAML text that ``load_scenario`` reads back to an equal scenario."""
         return dump_yaml(self)
 
 

@@ -56,24 +56,37 @@ def AnalyticOptimalController_(T):
 
         @property
         def matrices(self) -> AnalyticMatrices:
+            """The matrices of eq. (8), (9), (19) (Lemma 1's S, D, U of C B and the Riccati
+            solution), computed once at construction.
+            """
             return self._a
 
         def get_state_input_port(self):
+            """x, the plant's state: n entries [state units]."""
             return self._x
 
         def get_reference_state_input_port(self):
+            """x_m, the reference model's state of eq. (3): n entries [state units]."""
             return self._x_m
 
         def get_reference_command_input_port(self):
+            """u_m, the reference command of eq. (53): m entries [input units of the reference
+            model].
+            """
             return self._u_m
 
         def get_disturbance_input_port(self):
+            """d, the time-dependent disturbance of eq. (1): n entries [state units/s]."""
             return self._d
 
         def get_w_output_port(self):
+            """w of eq. (8), the term the robust controller's w_hat estimates: m entries [input
+            units, as D^-1 u].
+            """
             return self._w
 
         def get_optimal_control_output_port(self):
+            """u* = -D (w + R^-1 e) of eq. (9): m entries [input units; the paper states none]."""
             return self._u_star
 
         def _evaluate(self, context):
@@ -96,3 +109,8 @@ def AnalyticOptimalController_(T):
 
 
 AnalyticOptimalController = AnalyticOptimalController_[None]
+# TemplateSystem does not keep the decorated function's docstring
+AnalyticOptimalController_.__doc__ = """The analytic optimal controller of eq. (8), (9), (19) for a
+scalar type T (float, AutoDiffXd, Expression): ``AnalyticOptimalController_[T](model, reference,
+weights, lemma1=None)``; ``AnalyticOptimalController`` is the float one.
+"""

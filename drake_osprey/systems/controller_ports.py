@@ -26,27 +26,33 @@ class ControllerPorts:
         return self._layout
 
     def get_output_input_port(self):
-        """y, the measured output (m)."""
+        """y, the measured output of eq. (2): m entries [output units: rad/s or m/s for the paper's
+        model].
+        """
         return self.GetInputPort("output")
 
     def get_reference_output_input_port(self):
-        """y_m, the reference model's output (m)."""
+        """y_m, the reference model's output of eq. (4): m entries [output units]."""
         return self.GetInputPort("reference_output")
 
     def get_control_output_port(self):
-        """u, the control (m)."""
+        """u, the control of eq. (23): m entries [input units; the paper states none]."""
         return self.GetOutputPort("control")
 
     def get_w_hat_output_port(self):
-        """w_hat, the uncertainty estimate of eq. (24) (m)."""
+        """w_hat, the uncertainty estimate of eq. (24): m entries [input units, as D^-1 u: u = -D
+        (w_hat + R^-1 e)].
+        """
         return self.GetOutputPort("w_hat")
 
     def get_tracking_error_output_port(self):
-        """e = y - y_m (m)."""
+        """e = y - y_m, the output tracking error: m entries [output units]."""
         return self.GetOutputPort("tracking_error")
 
     def get_initial_error_input_port(self):
-        """e(0), when the block reads it as an input (``initial_error_input``)."""
+        """e(0) = y(0) - y_m(0), when the block reads it as an input (``initial_error_input``): m
+        entries [output units]. Raises RuntimeError when the block has no such input.
+        """
         if not self.HasInputPort("initial_error"):
             raise RuntimeError("initial_error: this controller has no initial_error input")
         return self.GetInputPort("initial_error")

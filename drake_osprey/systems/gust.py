@@ -51,12 +51,17 @@ def DiscreteGust_(T):
 
         @property
         def parameters(self) -> GustParameters:
+            """The gust's parameters (eq. 51: onset t1 [s], length H, U_ds, V0)."""
             return self._gust
 
         def get_velocity_input_port(self):
+            """v, the aircraft's velocity perturbation that drives d_g: 1 entry [m/s]."""
             return self._velocity
 
         def get_disturbance_output_port(self):
+            """g, the gust disturbance of eq. (51) times the direction vector, added to xdot: n
+            entries [state units/s].
+            """
             return self._output
 
         def _distance(self, context):
@@ -68,6 +73,9 @@ def DiscreteGust_(T):
             return self._counter.guard_evaluations
 
         def DoGetWitnessFunctions(self, context):
+            """Drake override: the witnesses still to fire (onset at t1 [s], end at d_g = 2H), so
+            guards that have fired cost nothing.
+            """
             return pending_gust_witnesses(
                 self._gust,
                 time_as_float(context),
@@ -89,3 +97,7 @@ def DiscreteGust_(T):
 
 
 DiscreteGust = DiscreteGust_[None]
+# TemplateSystem does not keep the decorated function's docstring
+DiscreteGust_.__doc__ = """The 1-cos discrete gust of eq. (51) for a scalar type T (float,
+AutoDiffXd, Expression): ``DiscreteGust_[T](gust, n)``; ``DiscreteGust`` is the float one.
+"""

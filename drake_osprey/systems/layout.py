@@ -31,6 +31,7 @@ class StateLayout:
 
     @property
     def size(self) -> int:
+        """The state vector's length: the sum of the groups' sizes."""
         return sum(size for _, size in self.groups)
 
     def slice(self, name: str) -> slice:
@@ -44,6 +45,7 @@ class StateLayout:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The groups' names, in order."""
         return tuple(name for name, _ in self.groups)
 
     def view(self, vector) -> SimpleNamespace:

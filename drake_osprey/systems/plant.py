@@ -72,23 +72,33 @@ def AircraftPlant_(T):
 
         @property
         def model(self) -> AircraftModel:
+            """The aircraft model (A, B, C, f1 of eq. 50) this plant simulates."""
             return self._model
 
         def get_control_input_port(self):
+            """u, the control of eq. (1): m entries [input units; the paper states none]."""
             return self._control
 
         def get_disturbance_input_port(self):
+            """d, the time-dependent disturbance added to xdot in eq. (1) (the gust of eq. 51): n
+            entries [state units/s].
+            """
             return self._disturbance
 
         def get_output_port_y(self):
-            """y = C x (the measured output)."""
+            """y = C x, the measured output of eq. (2): m entries [output units: rad/s or m/s for
+            the paper's model].
+            """
             return self._output
 
         def get_state_output_port(self):
+            """x, the aircraft state of eq. (1): n entries [state units, ``model.state_names``]."""
             return self._state
 
         def get_initial_state_input_port(self):
-            """x(0), copied into x at initialization (only with ``initial_state_input``)."""
+            """x(0), copied into x at initialization (only with ``initial_state_input``): n entries
+            [state units]. Raises RuntimeError when the plant has no such input.
+            """
             if self._x0_input is None:
                 raise RuntimeError("initial_state: this plant has no initial_state input")
             return self._x0_input
@@ -99,7 +109,7 @@ def AircraftPlant_(T):
             return EventStatus.Succeeded()
 
         def set_initial_state(self, context, x0):
-            """Sets x in ``context`` (this system's context)."""
+            """Sets x in ``context`` (this system's context) to ``x0``: n entries [state units]."""
             context.SetContinuousState(np.asarray(x0, dtype=float))
 
         def _calc_output(self, context, output):
@@ -118,3 +128,8 @@ def AircraftPlant_(T):
 
 
 AircraftPlant = AircraftPlant_[None]
+# TemplateSystem does not keep the decorated function's docstring
+AircraftPlant_.__doc__ = """The aircraft plant of eq. (1)-(2) for a scalar type T (float,
+AutoDiffXd, Expression): ``AircraftPlant_[T](model, initial_state=None,
+initial_state_input=False)``; ``AircraftPlant`` is the float one.
+"""

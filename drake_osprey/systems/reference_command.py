@@ -45,10 +45,12 @@ def ReferenceCommand_(T):
 
         @property
         def schedule(self) -> ReferenceSchedule:
+            """The piecewise schedule of eq. (53) the block evaluates."""
             return self._schedule
 
         @property
         def switching_times(self) -> tuple[float, ...]:
+            """Every finite segment boundary of the schedule, sorted [s]: the witnesses' times."""
             return self._times
 
         @property
@@ -57,9 +59,15 @@ def ReferenceCommand_(T):
             return self._counter.guard_evaluations
 
         def get_reference_command_output_port(self):
+            """u_m(t), the reference command of eq. (53): m entries [input units of the reference
+            model].
+            """
             return self._output
 
         def DoGetWitnessFunctions(self, context):
+            """Drake override: the witnesses of the switching times still ahead of the context's
+            time [s].
+            """
             return pending_after(self._times, self._witnesses, time_as_float(context))
 
         def _calc(self, context, output):
@@ -69,3 +77,7 @@ def ReferenceCommand_(T):
 
 
 ReferenceCommand = ReferenceCommand_[None]
+# TemplateSystem does not keep the decorated function's docstring
+ReferenceCommand_.__doc__ = """The reference command u_m(t) of eq. (53) for a scalar type T (float,
+AutoDiffXd, Expression): ``ReferenceCommand_[T](schedule)``; ``ReferenceCommand`` is the float one.
+"""

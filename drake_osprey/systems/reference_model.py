@@ -48,12 +48,17 @@ def ReferenceModel_(T):
             Impl._construct(self, other._parameters, other._C, converter=converter)
 
         def get_reference_command_input_port(self):
+            """u_m, the reference command of eq. (53): m entries [input units of the reference
+            model].
+            """
             return self._command
 
         def get_reference_output_port(self):
+            """y_m = C x_m of eq. (4): m entries [output units]."""
             return self._output
 
         def get_reference_state_output_port(self):
+            """x_m, the reference model's state of eq. (3): n entries [state units]."""
             return self._state
 
         def _calc_output(self, context, output):
@@ -71,3 +76,8 @@ def ReferenceModel_(T):
 
 
 ReferenceModel = ReferenceModel_[None]
+# TemplateSystem does not keep the decorated function's docstring
+ReferenceModel_.__doc__ = """The reference model of eq. (3)-(4) for a scalar type T (float,
+AutoDiffXd, Expression): ``ReferenceModel_[T](parameters, C)``; ``ReferenceModel`` is the float
+one.
+"""

@@ -69,6 +69,9 @@ def RobustOptimalController_(T):
 
         @property
         def matrices(self) -> ControllerMatrices:
+            """What the controller may know (D of Lemma 1, R^-1, K, beta, Lambda; not A, B, f),
+            computed once at construction.
+            """
             return self._c
 
         def _evaluate(self, context):
@@ -99,3 +102,9 @@ def RobustOptimalController_(T):
 
 
 RobustOptimalController = RobustOptimalController_[None]
+# TemplateSystem does not keep the decorated function's docstring
+RobustOptimalController_.__doc__ = """The robust optimal controller of eq. (23)-(25) for a scalar
+type T (float, AutoDiffXd, Expression): ``RobustOptimalController_[T](D, controller, weights,
+initial_error_input=False)``, D = diag(+-1) of Lemma 1; ``RobustOptimalController`` is the float
+one.
+"""

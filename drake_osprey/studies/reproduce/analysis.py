@@ -57,7 +57,9 @@ def window_table(
     params: ReproductionParameters,
     final_time: float,
 ) -> Table:
-    """Mean over Monte Carlo runs of max |e| over [start, T], per window start."""
+    """Mean over Monte Carlo runs of max |e| over [start, T], per window start (T = final_time, s;
+    |e| in output units): how Table 1's numbers depend on the window the paper does not state.
+    """
     mc_ok = monte_carlo_records(records, params, ok=True)
     rows = [["paper (window not given)"] + [row.value for row in tables.table_1.rows]]
     for start in params.window_starts:

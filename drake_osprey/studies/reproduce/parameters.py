@@ -52,6 +52,10 @@ class MonteCarloParameters:
     decimals: int = 6
 
     def validate(self, n: int, final_time: float, path: str = "monte_carlo") -> None:
+        """Checks the Monte Carlo options against a state of n entries and a run of final_time s
+        (runs >= 1, the distribution, n finite half-widths >= 0 in state units, 0 <
+        steady_state_window <= final_time s, decimals); ValueError naming the field otherwise.
+        """
         if not (isinstance(self.runs, int) and self.runs >= 1):
             raise ValueError(f"{path}.runs: must be a positive integer, got {self.runs!r}")
         if self.distribution not in DISTRIBUTIONS:
@@ -105,6 +109,11 @@ class ReproductionParameters:
     exact_sign_accuracy: float = 1e-4
 
     def validate(self, scenario: Scenario) -> ReproductionParameters:
+        """Checks the study's options against scenario (positive accuracy and final time in s, the
+        backend, window starts whole seconds in [0, final_time), the exact-sign accuracy, the
+        tracking tolerance, the Monte Carlo options) and returns them; ValueError naming the
+        field otherwise.
+        """
         if self.accuracy is not None and not (math.isfinite(self.accuracy) and self.accuracy > 0):
             raise ValueError(f"accuracy: must be positive, got {self.accuracy}")
         if self.final_time is not None and not (
@@ -153,6 +162,10 @@ def parameters_yaml(params: ReproductionParameters) -> str:
 
 @dataclass(frozen=True)
 class OutputValue:
+    """One published value per output (Tables 1-2): the output, the paper's label and the value
+    (output units).
+    """
+
     output: str  # an output name of the model (model.output_names)
     label: str  # as the paper writes it
     value: float
@@ -160,6 +173,10 @@ class OutputValue:
 
 @dataclass(frozen=True)
 class OutputTable:
+    """A published table with one value per output (Tables 1-2): caption, quantity, the number of
+    runs the paper averages, rows.
+    """
+
     caption: str
     quantity: str
     runs: int
@@ -168,6 +185,8 @@ class OutputTable:
 
 @dataclass(frozen=True)
 class WeightedValue:
+    """One published value for a (Q, R) = (Q I_m, R I_m) pair (Tables 3-4)."""
+
     Q: float  # Q = Q I_m
     R: float  # R = R I_m
     value: float
@@ -175,6 +194,8 @@ class WeightedValue:
 
 @dataclass(frozen=True)
 class WeightTable:
+    """A published table with one value per (Q, R) pair (Table 3): caption, quantity, rows."""
+
     caption: str
     quantity: str
     rows: tuple[WeightedValue, ...]
@@ -182,6 +203,10 @@ class WeightTable:
 
 @dataclass(frozen=True)
 class ComparisonTable:
+    """The published robust-versus-robust-optimal table (Table 4): the robust controller's value
+    and the optimal one per (Q, R) pair.
+    """
+
     caption: str
     quantity: str
     robust: float

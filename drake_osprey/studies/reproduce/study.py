@@ -25,7 +25,9 @@ __all__ = [
 
 
 def monte_carlo_initial_states(x0, mc: MonteCarloParameters) -> list[tuple[float, ...]]:
-    """x(0) of every Monte Carlo run: run i uses only ``run_rng(mc.seed, i)``."""
+    """x(0) of every Monte Carlo run (n entries each, state units, around ``x0`` [state units]):
+    run i uses only ``run_rng(mc.seed, i)``.
+    """
     x0 = np.asarray(x0, dtype=float)
     h = np.asarray(mc.half_widths, dtype=float)
     states = []
@@ -48,6 +50,7 @@ def _weights(q: float, r: float, m: int) -> Weights:
 
 
 def qr_name(q: float, r: float) -> str:
+    """The run name of the (Q, R) = (q I, r I) pair, e.g. ``weights_Q10_R0.1``."""
     return f"weights_Q{q:g}_R{r:g}"
 
 

@@ -32,10 +32,15 @@ class Table:
     notes: list[str] = field(default_factory=list)
 
     def column(self, name: str) -> list:
+        """The values of column name, one per row."""
         i = self.columns.index(name)
         return [row[i] for row in self.rows]
 
     def to_markdown(self) -> str:
+        """The table as Markdown: floats rounded with the column's format (n/a for NaN), then the
+        notes.
+        """
+
         def cell(value, spec):
             if isinstance(value, float):
                 return "n/a" if math.isnan(value) else format(value, spec or ".4g")
@@ -50,6 +55,7 @@ class Table:
         return "\n".join(lines)
 
     def to_csv(self) -> str:
+        """The table as CSV with every float at full precision (repr), no notes."""
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(self.columns)
