@@ -165,7 +165,7 @@ def reference_command(schedule: ReferenceSchedule, t) -> np.ndarray:
 
 
 def reference_model_derivatives(A_m, B_m, x_m, u_m) -> np.ndarray:
-    """Eq. (3): xdot_m = A_m x_m + B_m u_m."""
+    """Eq. (3): xdot_m = A_m x_m + B_m u_m, x_m: n entries [state units], returns state units/s."""
     return as_vector(A_m @ x_m + B_m @ u_m)
 
 

@@ -16,7 +16,8 @@ Rules:
   ``get_output_port_<signal>``) names its signal's size (``m entries``, ``2 entries``, ...; or
   ``abstract value``) and a unit of :data:`UNITS`;
 - a function or method with a parameter of :data:`PHYSICAL_PARAMETERS` (a time, a state, an
-  output, an input, a rate) names a unit of :data:`UNITS`.
+  output, an input, a rate), or whose name says it returns one (:data:`PHYSICAL_RESULT_RE`:
+  ``switching_times``, ``rms_error``, ``plant_derivatives``), names a unit of :data:`UNITS`.
 
 Units of the model's signals depend on the aircraft model (``AircraftModel.output_units``;
 the paper's outputs are rad/s and m/s, its inputs have no stated unit), so ``output units``,
@@ -91,6 +92,11 @@ PHYSICAL_PARAMETERS = frozenset(
         "d",
     }
 )
+
+
+#: names of functions and methods that return a physical quantity: a time or times (s), a
+#: period (s), state derivatives (state units/s), an error (output units)
+PHYSICAL_RESULT_RE = re.compile(r"(?:^|_)(?:times?|period|seconds|derivatives|errors?)$")
 
 
 def _public_modules():
@@ -230,6 +236,8 @@ def _problems():
             physical = sorted(_parameters(func) & PHYSICAL_PARAMETERS)
             if physical and not UNIT_RE.search(doc):
                 problems.append(f"{where}: takes {', '.join(physical)} but names no unit of UNITS")
+            elif PHYSICAL_RESULT_RE.search(short) and not UNIT_RE.search(doc):
+                problems.append(f"{where}: returns a physical quantity but names no unit of UNITS")
     return problems
 
 

@@ -280,7 +280,7 @@ class ReferenceSchedule:
     channels: tuple[tuple[Segment, ...], ...]
 
     def switching_times(self) -> tuple[float, ...]:
-        """Sorted finite segment boundaries after t = 0, where u_m may jump."""
+        """Sorted finite segment boundaries after t = 0, where u_m may jump [s]."""
         times = set()
         for channel in self.channels:
             for seg in channel:
