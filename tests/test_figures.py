@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from drake_osprey.io.figures import PAPER_FIGURES, paper_figures
+from drake_osprey.io.figures import (
+    DEFAULT_FIGURE_STYLE,
+    FIGURE_STYLES,
+    PAPER_FIGURES,
+    paper_figures,
+)
 
 
 def _vertical_lines(ax) -> list[float]:
@@ -83,5 +88,40 @@ def test_paper_style_keeps_the_single_axis(paper_result):
 
 
 def test_bad_style(paper_result):
-    with pytest.raises(ValueError, match="^figure_style: must be one of channels, paper"):
+    with pytest.raises(ValueError, match="^figure_style: must be one of panels, paper"):
         paper_figures(paper_result, style="fancy")
+    from drake_osprey.io.files import write_run
+
+    with pytest.raises(ValueError, match="^figure_style: must be one of panels, paper"):
+        write_run(paper_result, "never-written", figure_style="channels")
+
+
+def _channels(result, filename: str) -> int:
+    """How many channels a figure shows: one output (Figures 1-4), m errors or m inputs."""
+    return 1 if filename in PAPER_FIGURES else result.scenario.model.m
+
+
+@pytest.mark.parametrize("style", FIGURE_STYLES)
+def test_each_figure_has_one_axis_per_channel_or_one_axis(paper_result, style):
+    figures = paper_figures(paper_result, style=style)
+    assert len(figures) == 6
+    for filename, fig in figures.items():
+        expected = _channels(paper_result, filename) if style == "panels" else 1
+        assert len(fig.axes) == expected, (filename, style)
+        for ax in fig.axes:
+            assert ax.get_lines(), (filename, style)  # every axis draws data
+
+
+def test_simulate_and_reproduce_offer_the_same_figure_styles():
+    from drake_osprey.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    options = {}
+    for name in ("simulate", "reproduce"):
+        action = next(
+            a for a in sub.choices[name]._actions if "--figure-style" in a.option_strings
+        )
+        options[name] = (tuple(action.choices), action.default)
+    assert options["simulate"] == options["reproduce"] == (FIGURE_STYLES, DEFAULT_FIGURE_STYLE)
+    assert DEFAULT_FIGURE_STYLE == "panels" and set(FIGURE_STYLES) == {"panels", "paper"}

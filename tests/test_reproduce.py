@@ -139,6 +139,33 @@ def test_cli_resumes_the_finished_study(full, capsys):
     assert "13 reused from a previous run" in full.report.read_text()
 
 
+@pytest.mark.parametrize("style", ["paper", "panels"])
+def test_cli_figure_style_reaches_the_paper_run_figures(full, style, monkeypatch, capsys):
+    import drake_osprey.io.figures as figures
+
+    drawn = {}
+    original = figures.paper_figures
+
+    def spy(result, style="panels"):
+        out = original(result, style)
+        drawn.update({name: len(fig.axes) for name, fig in out.items()})
+        drawn["style"] = style
+        return out
+
+    monkeypatch.setattr(figures, "paper_figures", spy)
+    code = main(["reproduce", "--out", str(full.out_dir), "--quiet", "--figure-style", style])
+    capsys.readouterr()
+    assert code == 0
+    from drake_osprey.io.figures import PAPER_FIGURES
+
+    m = paper_scenario().model.m
+    assert drawn.pop("style") == style
+    written = sorted(p.name for p in (full.out_dir / "paper_run").glob("figure_*.png"))
+    assert sorted(drawn) == written and len(written) == 6
+    for name, axes in drawn.items():  # one axis (paper), one per channel (panels)
+        assert axes == (1 if style == "paper" or name in PAPER_FIGURES else m), name
+
+
 def test_tables_identical_with_one_and_two_workers(tmp_path):
     params = ReproductionParameters(
         final_time=3.0,

@@ -22,6 +22,19 @@ def add_scenario_flags(p) -> None:
     )
 
 
+def add_figure_style_flag(p) -> None:
+    """--figure-style {panels,paper} (simulate, reproduce): the layout of Figures 1-6."""
+    from drake_osprey.io.figures import DEFAULT_FIGURE_STYLE, FIGURE_STYLES
+
+    p.add_argument(
+        "--figure-style",
+        choices=FIGURE_STYLES,
+        default=DEFAULT_FIGURE_STYLE,
+        help="panels: one panel per channel with its unit, switching times marked "
+        "(default); paper: every channel of a figure on one axis, as in the paper",
+    )
+
+
 def add_html_flag(p) -> None:
     """Adds --html FILE (a self-contained 3D replay page) to the subcommand parser ``p``."""
     p.add_argument(

@@ -5,10 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
+from drake_osprey.cli.common import add_figure_style_flag
+
 DESCRIPTION = """\
 Regenerate the paper's Figures 1-6 and Tables 1-4 (section 5) and write a report that puts
 the paper's numbers and ours side by side. Writes into --out:
-  paper_run/        Figures 1-6, trajectory.csv and summary.json of the paper scenario
+  paper_run/        Figures 1-6 (--figure-style), trajectory.csv and summary.json of the
+                    paper scenario
   tables/           table_*.md and .csv: the paper's value, ours, and their ratio
   runs/             one JSON record per simulation of the study (resumed on a rerun)
   report.md         figures, tables, every assumption, where and why the numbers differ
@@ -44,6 +47,7 @@ def add(sub) -> None:
         help="run the study on a Dask scheduler at ADDRESS (needs the 'dask' extra)",
     )
     p.add_argument("--fresh", action="store_true", help="re-run every run (no resume)")
+    add_figure_style_flag(p)
     p.add_argument("--no-progress", action="store_true", help="never show a progress bar")
     p.add_argument(
         "--quiet", action="store_true", help="no progress output (same as --no-progress)"
@@ -93,6 +97,7 @@ def _run_reproduce(args) -> int:
             max_workers=args.workers,
             resume=not args.fresh,
             progress=False if args.no_progress or args.quiet else None,
+            figure_style=args.figure_style,
         )
     finally:
         if client is not None:

@@ -7,6 +7,7 @@ import math
 import sys
 
 from drake_osprey.cli.common import (
+    add_figure_style_flag,
     add_html_flag,
     add_scenario_flags,
     add_timeout_flag,
@@ -78,13 +79,7 @@ def add(sub) -> None:
         help="integrator accuracy (default: the scenario's, 1e-5)",
     )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument(
-        "--figure-style",
-        choices=("channels", "paper"),
-        default="channels",
-        help="channels: one panel per channel with its unit, switching times marked "
-        "(default); paper: every channel of a figure on one axis, as in the paper",
-    )
+    add_figure_style_flag(p)
     p.add_argument(
         "--sample-period",
         type=float,

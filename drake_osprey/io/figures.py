@@ -1,14 +1,16 @@
 """The paper's Figures 1-6 from a :class:`~drake_osprey.loop.result.SimulationResult`.
 
-Two styles:
+Two styles (``--figure-style`` of ``simulate`` and ``reproduce``):
 
-- ``"channels"`` (default): one panel per channel, each with its own y axis and unit, a
+- ``"panels"`` (default): one panel per channel, each with its own y axis and unit, a
   shared time axis, and the reference command's switching times marked (dotted vertical
   lines). Figures 1-4 have one channel each (reference dashed, actual solid); Figure 5 has
   one panel per output error on a symmetric-log axis (8 decades), Figure 6 one per input.
 - ``"paper"``: the paper's layout, every channel of a figure on one axis.
 
-Every function returns a matplotlib Figure and never calls ``plt.show()``. Input units
+Every function returns a matplotlib Figure and never calls ``plt.show()``; matplotlib is
+imported only when a figure is drawn, so the command line can read :data:`FIGURE_STYLES`
+cheaply. Input units
 are not part of the model (the paper does not state them), so Figure 6's panels are
 labelled with the input's name only.
 """
@@ -16,11 +18,13 @@ labelled with the input's name only.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-from matplotlib.figure import Figure
-from matplotlib.ticker import NullLocator
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = [
+    "DEFAULT_FIGURE_STYLE",
     "FIGURE_STYLES",
     "PAPER_FIGURES",
     "plot_output",
@@ -31,7 +35,9 @@ __all__ = [
 ]
 
 #: the layouts paper_figures draws: one panel per channel, or the paper's single axis
-FIGURE_STYLES = ("channels", "paper")
+FIGURE_STYLES = ("panels", "paper")
+#: the default layout: one panel per channel with its unit, switching times marked
+DEFAULT_FIGURE_STYLE = "panels"
 
 #: file name -> output plotted (Figures 1-4 of the paper), in the paper's order
 PAPER_FIGURES = {
@@ -76,9 +82,15 @@ def _mark_switches(ax, times, label: bool) -> None:
         ax.axvline(s, label="switching time" if label and k == 0 else None, **_SWITCH_STYLE)
 
 
+def _figure(**kwargs) -> Figure:
+    from matplotlib.figure import Figure  # matplotlib only when drawing (about 0.5 s)
+
+    return Figure(**kwargs)
+
+
 def _panels(count: int, title: str) -> tuple[Figure, list]:
     """A figure of ``count`` stacked panels sharing the time axis."""
-    fig = Figure(figsize=(6.4, 1.2 + 1.5 * count), layout="constrained")
+    fig = _figure(figsize=(6.4, 1.2 + 1.5 * count), layout="constrained")
     axes = fig.subplots(count, 1, sharex=True, squeeze=False)[:, 0].tolist()
     fig.suptitle(title)
     for ax in axes:
@@ -87,20 +99,20 @@ def _panels(count: int, title: str) -> tuple[Figure, list]:
     return fig, axes
 
 
-def plot_output(result, name: str, style: str = "channels") -> Figure:
+def plot_output(result, name: str, style: str = DEFAULT_FIGURE_STYLE) -> Figure:
     """Reference (dashed) and actual (solid) output ``name``, as in Figures 1-4.
 
-    ``style`` "channels" also marks the switching times; "paper" is the paper's plain axis.
+    ``style`` "panels" also marks the switching times; "paper" is the paper's plain axis.
     Time in s, the output in its unit (``model.output_units``).
     """
     _check_style(style)
     i = result.output_names.index(name)
     unit = _output_unit(result, i)
-    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
+    fig = _figure(figsize=(6.4, 3.6), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(result.t, result.y[:, i], "-", color="tab:blue", label="actual")
     ax.plot(result.t, result.y_m[:, i], "--", color="tab:orange", label="reference", zorder=3)
-    if style == "channels":
+    if style == "panels":
         _mark_switches(ax, switching_times(result), label=True)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(_with_unit(_label(name), unit))
@@ -112,7 +124,7 @@ def plot_output(result, name: str, style: str = "channels") -> Figure:
 
 def _plot_columns_paper(result, values, names, symbol: str, title: str) -> Figure:
     """The paper's style: one line per column of ``values`` on one axis."""
-    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
+    fig = _figure(figsize=(6.4, 3.6), layout="constrained")
     ax = fig.add_subplot()
     for i, name in enumerate(names):
         ax.plot(result.t, values[:, i], label=f"{symbol} ({_label(name)})")
@@ -146,6 +158,8 @@ def _plot_columns_panels(
             ax.set_yscale("symlog", linthresh=10.0 ** (top - ERROR_DECADES))
             decades = [10.0**k for k in range(top, top - ERROR_DECADES, -4)]
             ax.set_yticks(sorted([-d for d in decades] + [0.0] + decades))
+            from matplotlib.ticker import NullLocator
+
             ax.yaxis.set_minor_locator(NullLocator())
         _mark_switches(ax, times, label=False)
         ax.set_ylabel(_with_unit(f"{symbol} {_label(name)}", units[i]), fontsize="small")
@@ -155,10 +169,10 @@ def _plot_columns_panels(
     return fig
 
 
-def plot_tracking_error(result, style: str = "channels") -> Figure:
+def plot_tracking_error(result, style: str = DEFAULT_FIGURE_STYLE) -> Figure:
     """The output tracking error e(t) = y - y_m (output units), as in Figure 5.
 
-    "channels": one panel per output on a symmetric-log axis (the transient's 1 m/s and the
+    "panels": one panel per output on a symmetric-log axis (the transient's 1 m/s and the
     steady-state errors of 1e-9 to 1e-5 on one panel); "paper": one linear axis.
     """
     title = "The output tracking error e(t)"
@@ -171,7 +185,7 @@ def plot_tracking_error(result, style: str = "channels") -> Figure:
     )
 
 
-def plot_control_input(result, style: str = "channels") -> Figure:
+def plot_control_input(result, style: str = DEFAULT_FIGURE_STYLE) -> Figure:
     """The control input u(t), as in Figure 6 (the model's input units, not stated)."""
     title = "The control input u(t)"
     if _check_style(style) == "paper":
@@ -180,10 +194,10 @@ def plot_control_input(result, style: str = "channels") -> Figure:
     return _plot_columns_panels(result, result.u, result.input_names, units, "u", title)
 
 
-def paper_figures(result, style: str = "channels") -> dict[str, Figure]:
+def paper_figures(result, style: str = DEFAULT_FIGURE_STYLE) -> dict[str, Figure]:
     """File name -> Figure for Figures 1-6 (outputs the model lacks are skipped).
 
-    ``style``: "channels" (one panel per channel, switching times marked) or "paper".
+    ``style``: "panels" (one panel per channel, switching times marked) or "paper".
     """
     _check_style(style)
     figures = {

@@ -277,7 +277,7 @@ def write_run(
     *,
     figures: bool = True,
     sample_period: float | None = None,
-    figure_style: str = "channels",
+    figure_style: str = "panels",  # drake_osprey.io.figures.DEFAULT_FIGURE_STYLE
 ) -> dict:
     """Writes figures, trajectory.csv and summary.json as the folder ``out_dir`` and returns
     the summary. The folder is built in a staging folder beside it and published whole
@@ -285,9 +285,15 @@ def write_run(
 
     ``sample_period`` (s): trajectory.csv on that uniform grid (linear interpolation of the
     step log, see ``SimulationResult.resample``) instead of at the integrator's steps; the
-    summary's metrics stay those of the step log. ``figure_style``: "channels" (one panel
+    summary's metrics stay those of the step log. ``figure_style``: "panels" (one panel
     per channel) or "paper" (one axis per figure, as in the paper).
     """
+    from drake_osprey.io.figures import FIGURE_STYLES  # no matplotlib import
+
+    if figure_style not in FIGURE_STYLES:
+        raise ValueError(
+            f"figure_style: must be one of {', '.join(FIGURE_STYLES)}, got {figure_style!r}"
+        )
     out = check_output_dir(out_dir)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)

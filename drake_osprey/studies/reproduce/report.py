@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from string import Template
 
+from drake_osprey.io.figures import DEFAULT_FIGURE_STYLE, FIGURE_STYLES
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.reproduce import analysis
 from drake_osprey.studies.reproduce.parameters import (
@@ -118,12 +119,15 @@ def reproduce(
     resume: bool = True,
     progress: bool | None = None,
     figures: bool = True,
+    figure_style: str = DEFAULT_FIGURE_STYLE,
 ) -> Reproduction:
     """Runs the study, writes tables, figures and ``report.md`` into ``out_dir``.
 
     ``scenario``: the base scenario (default the paper's); ``executor``/``max_workers``:
     see :func:`drake_osprey.studies.runner.run_study`; ``resume``: reuse finished runs found in
-    ``out_dir/runs``.
+    ``out_dir/runs``; ``figures``: draw Figures 1-6 of the paper run, in ``figure_style``
+    "panels" (one panel per channel, switching times marked) or "paper" (one axis each, as
+    in the paper; :mod:`drake_osprey.io.figures`).
     """
     from drake_osprey.io.files import format_summary, write_run
     from drake_osprey.loop.simulate import SimulationError, simulate
@@ -132,6 +136,10 @@ def reproduce(
     params = ReproductionParameters() if params is None else params
     scenario = paper_scenario() if scenario is None else scenario
     params.validate(scenario)
+    if figure_style not in FIGURE_STYLES:  # before any run
+        raise ValueError(
+            f"figure_style: must be one of {', '.join(FIGURE_STYLES)}, got {figure_style!r}"
+        )
     paper = paper_tables()
     variations = build_variations(scenario, params, paper)
     out = Path(out_dir)
@@ -156,7 +164,7 @@ def reproduce(
             result = simulate(base, backend=params.backend)
         except SimulationError as err:
             result = err.result
-        summary = write_run(result, out / "paper_run", figures=True)
+        summary = write_run(result, out / "paper_run", figures=True, figure_style=figure_style)
         figure_text = format_summary(summary)
 
     tables = compute_tables(records, paper, params)
