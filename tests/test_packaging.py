@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import importlib.metadata
 import json
+import os
 import re
 import subprocess
 import sys
@@ -132,8 +133,26 @@ def test_drake_is_a_range_that_holds_the_installed_drake(pyproject):
     assert ".ci/constraints-lowest.txt" in (ROOT / ".ci/run").read_text()
 
 
+def test_ci_runs_the_readme_command_then_the_wheel_from_outside_the_checkout():
+    text = (ROOT / ".ci/run").read_text()
+    readme = (ROOT / "README.md").read_text()
+    first, second = text.split("deactivate", 1)
+    # the first run is the README's test command, editable
+    assert 'pip install -e ".[test]" && python -m pytest' in first
+    assert 'pip install -e ".[test]" && python -m pytest' in readme
+    # the second: a wheel, installed with the constraints, tests run from an empty folder
+    assert "pip install -e" not in second
+    assert "pip wheel --no-deps" in second and 'pip install "$wheel[test]"' in second
+    assert "PIP_CONSTRAINT=" in second and 'cd "$(mktemp -d)"' in second
+    assert 'DRAKE_OSPREY_EXPECT_INSTALLED=1 python -m pytest "$REPO/tests"' in second
+
+
 def test_license_py_typed_and_package_data(pyproject):
-    assert pyproject["project"]["license"] == {"text": "BSD-3-Clause"}
+    # an SPDX expression (PEP 639): setuptools deprecates the {text = ...} table and the
+    # licence classifiers, and stops building them after 2027-02-18
+    assert pyproject["project"]["license"] == "BSD-3-Clause"
+    assert pyproject["project"]["license-files"] == ["LICENSE"]
+    assert not [c for c in pyproject["project"]["classifiers"] if c.startswith("License ::")]
     text = (ROOT / "LICENSE").read_text()
     assert text.startswith("BSD 3-Clause License")
     assert "Neither the name of the copyright holder" in text  # the third clause
@@ -155,13 +174,21 @@ def test_citation_names_the_paper_and_its_authors():
     assert "Output tracking control of an aircraft subject to additive state dependent" in readme
 
 
-def test_version_flag():
+def _same_package_env() -> dict:
+    """The environment of a subprocess that imports the drake_osprey this test imported
+    (the checkout, or site-packages when installed from a wheel)."""
+    path = [str(PACKAGE.parent)] + [p for p in [os.environ.get("PYTHONPATH")] if p]
+    return dict(os.environ, PYTHONPATH=os.pathsep.join(path))
+
+
+def test_version_flag(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "drake_osprey.cli", "--version"],
         capture_output=True,
         text=True,
         timeout=120,
-        cwd=ROOT,
+        cwd=tmp_path,  # not the checkout: python -m would import the source tree from it
+        env=_same_package_env(),
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == f"drake-osprey {drake_osprey.__version__}"
@@ -249,3 +276,37 @@ def test_install_hint_fits_the_installation(monkeypatch):
     elsewhere = Dist({"url": "file:///elsewhere", "dir_info": {"editable": True}})
     monkeypatch.setattr(importlib.metadata, "distribution", lambda name: elsewhere)
     assert install_hint("bench", ["scipy"]) == "pip install scipy"
+
+
+def _is_relative_to(path: Path, other: Path) -> bool:
+    try:
+        path.relative_to(other)
+        return True
+    except ValueError:
+        return False
+
+
+@pytest.mark.skipif(
+    os.environ.get("DRAKE_OSPREY_EXPECT_INSTALLED") != "1",
+    reason="DRAKE_OSPREY_EXPECT_INSTALLED=1 is set by .ci/run's wheel run only",
+)
+def test_the_installed_wheel_is_the_package_under_test():
+    """.ci/run's second run: drake_osprey comes from site-packages (the wheel), not from
+    the checkout and not from an editable install; its data files came with it."""
+    import sysconfig
+
+    where = PACKAGE
+    print(f"drake_osprey imported from {where}")
+    site = {Path(sysconfig.get_paths()[key]).resolve() for key in ("purelib", "platlib")}
+    assert any(_is_relative_to(where, s) for s in site), (where, site)
+    # (the venv may live inside the checkout, as .ci/run's .venv does)
+    assert where != (ROOT / "drake_osprey").resolve(), f"{where} is the checkout's source"
+    dist = importlib.metadata.distribution("drake-osprey")
+    direct = dist.read_text("direct_url.json")
+    if direct:
+        assert not json.loads(direct).get("dir_info", {}).get("editable", False), direct
+    for name in ("py.typed", "scenario/data/paper_scenario.yaml"):
+        assert (where / name).is_file(), name
+    assert importlib.metadata.version("drake-osprey") == drake_osprey.__version__
+    assert dist.metadata["License-Expression"] == "BSD-3-Clause"
+    assert any(Path(f).name == "LICENSE" for f in dist.files or ()), "LICENSE not shipped"
