@@ -164,6 +164,10 @@ def test_cli_figure_style_reaches_the_paper_run_figures(full, style, monkeypatch
     assert sorted(drawn) == written and len(written) == 6
     for name, axes in drawn.items():  # one axis (paper), one per channel (panels)
         assert axes == (1 if style == "paper" or name in PAPER_FIGURES else m), name
+    # the report says which layout its figures have
+    from drake_osprey.studies.reproduce.report import FIGURE_LAYOUTS
+
+    assert FIGURE_LAYOUTS[style] in full.report.read_text()
 
 
 def test_tables_identical_with_one_and_two_workers(tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -44,6 +45,12 @@ def test_names_and_values_are_those_of_the_csv(paper_result, tmp_path):
     for k, name in enumerate(header):
         # the CSV holds 10 significant digits
         np.testing.assert_allclose(data[:, k], paper_result[name], rtol=1e-9, atol=1e-300)
+    # summary.json's per-output entries use the same names (the outputs' columns)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    outputs = list(paper_result.output_names)
+    assert outputs == list(header[1 : 1 + len(outputs)])
+    for key in ("rms_error", "max_steady_state_error"):
+        assert list(summary[key]) == outputs, key
 
 
 def test_structured_array(paper_result):

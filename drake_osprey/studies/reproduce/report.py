@@ -58,6 +58,18 @@ FIGURE_CAPTIONS = {
     "figure_6_control_input.png": "Figure 6: the control input u(t)",
 }
 
+#: the figures' layout, said above them in the report (``figure_style``)
+FIGURE_LAYOUTS = {
+    "panels": (
+        "One panel per channel with its unit, on a shared time axis; dotted vertical lines "
+        "mark the reference command's switching times (eq. 53). Figure 5's panels have a "
+        "symmetric-log axis, so the steady-state errors stay visible beside e(0); the paper "
+        "gives no unit for Figure 6's inputs. `--figure-style paper` draws the paper's "
+        "layout."
+    ),
+    "paper": "The paper's layout: every channel of a figure on one axis (`--figure-style paper`).",
+}
+
 #: the report's tables in order, with their headings (absent tables are skipped)
 TABLE_HEADINGS = {
     "table_1": "## Table 1",
@@ -178,7 +190,7 @@ def reproduce(
         _write_text(out / "tables" / f"{table.key}.csv", table.to_csv())
     trends = analysis.check_trends(tables, records, params)
 
-    sections = _sections(tables, study, figure_text)
+    sections = _sections(tables, study, figure_text, figure_style)
     t4 = analysis.table_4_analysis(tables)
     wall = time.perf_counter() - start
     text = render(
@@ -205,9 +217,9 @@ def reproduce(
     return Reproduction(out, tables, trends, study, report, wall)
 
 
-def _sections(tables: dict[str, Table], study, figure_text: str | None) -> str:
-    """Failed runs, figures (when ``figure_text`` is not None) and tables, each ending in a
-    blank line."""
+def _sections(tables: dict[str, Table], study, figure_text: str | None, figure_style: str) -> str:
+    """Failed runs, figures (when ``figure_text`` is not None, drawn in ``figure_style``) and
+    tables, each ending in a blank line."""
     blocks = []
     if study.failed:
         runs = [
@@ -220,6 +232,7 @@ def _sections(tables: dict[str, Table], study, figure_text: str | None) -> str:
             render(
                 "figures",
                 figures="\n\n".join(figures),
+                layout=FIGURE_LAYOUTS[figure_style],
                 paper_run=f"```\n{figure_text}\n```",
             )
         )
