@@ -8,6 +8,7 @@ defined in that module (``__module__``), so re-exports are checked once, where t
 
 Rules:
 
+- a module needs a docstring that says what it holds (more than its own name);
 - a class needs its own docstring (not a base class's, not the signature a dataclass or a
   NamedTuple writes when there is none); a function or method needs a docstring; a method
   that overrides a documented base method (Drake's ``DoCalcTimeDerivatives``) may inherit it
@@ -207,6 +208,9 @@ def _problems():
     """``module:qualname: what is missing`` for every offender."""
     problems = []
     for module in _public_modules():
+        doc = (module.__doc__ or "").strip()
+        if len(doc.split()) < 3:
+            problems.append(f"{module.__name__}: module docstring missing or only a name")
         for qual, kind, obj in _members(module):
             where = f"{module.__name__}:{qual}"
             if kind == "class":
