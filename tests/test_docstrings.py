@@ -205,43 +205,47 @@ def _parameters(func) -> set[str]:
 
 
 def _problems():
-    """``module:qualname: what is missing`` for every offender."""
+    """``module:qualname: what is missing`` for every offender of the package."""
+    return [p for module in _public_modules() for p in _module_problems(module)]
+
+
+def _module_problems(module):
+    """``module:qualname: what is missing`` for every offender of ``module``."""
     problems = []
-    for module in _public_modules():
-        doc = (module.__doc__ or "").strip()
-        if len(doc.split()) < 3:
-            problems.append(f"{module.__name__}: module docstring missing or only a name")
-        for qual, kind, obj in _members(module):
-            where = f"{module.__name__}:{qual}"
-            if kind == "class":
-                if _auto_doc(obj):
-                    problems.append(f"{where}: class without a docstring")
-                continue
-            if kind == "template":
-                if not (obj.__doc__ or "").strip():
-                    problems.append(f"{where}: template without a docstring")
-                continue
-            if kind in ("method", "property"):
-                cls, name, func = obj
-                doc = _method_doc(cls, name, func)
-            else:
-                name, func = qual, obj
-                doc = func.__doc__
-            if not (doc or "").strip():
-                problems.append(f"{where}: no docstring")
-                continue
-            short = name.rsplit(".", 1)[-1]
-            if PORT_ACCESSOR_RE.match(short):
-                if not SIZE_RE.search(doc):
-                    problems.append(f"{where}: port accessor names no size ('m entries')")
-                if not UNIT_RE.search(doc):
-                    problems.append(f"{where}: port accessor names no unit of UNITS")
-                continue
-            physical = sorted(_parameters(func) & PHYSICAL_PARAMETERS)
-            if physical and not UNIT_RE.search(doc):
-                problems.append(f"{where}: takes {', '.join(physical)} but names no unit of UNITS")
-            elif PHYSICAL_RESULT_RE.search(short) and not UNIT_RE.search(doc):
-                problems.append(f"{where}: returns a physical quantity but names no unit of UNITS")
+    doc = (module.__doc__ or "").strip()
+    if len(doc.split()) < 3:
+        problems.append(f"{module.__name__}: module docstring missing or only a name")
+    for qual, kind, obj in _members(module):
+        where = f"{module.__name__}:{qual}"
+        if kind == "class":
+            if _auto_doc(obj):
+                problems.append(f"{where}: class without a docstring")
+            continue
+        if kind == "template":
+            if not (obj.__doc__ or "").strip():
+                problems.append(f"{where}: template without a docstring")
+            continue
+        if kind in ("method", "property"):
+            cls, name, func = obj
+            doc = _method_doc(cls, name, func)
+        else:
+            name, func = qual, obj
+            doc = func.__doc__
+        if not (doc or "").strip():
+            problems.append(f"{where}: no docstring")
+            continue
+        short = name.rsplit(".", 1)[-1]
+        if PORT_ACCESSOR_RE.match(short):
+            if not SIZE_RE.search(doc):
+                problems.append(f"{where}: port accessor names no size ('m entries')")
+            if not UNIT_RE.search(doc):
+                problems.append(f"{where}: port accessor names no unit of UNITS")
+            continue
+        physical = sorted(_parameters(func) & PHYSICAL_PARAMETERS)
+        if physical and not UNIT_RE.search(doc):
+            problems.append(f"{where}: takes {', '.join(physical)} but names no unit of UNITS")
+        elif PHYSICAL_RESULT_RE.search(short) and not UNIT_RE.search(doc):
+            problems.append(f"{where}: returns a physical quantity but names no unit of UNITS")
     return problems
 
 
@@ -261,6 +265,66 @@ def test_scan_sees_runtime_classes_and_their_methods():
     # the class TemplateSystem made at import (AircraftPlant = AircraftPlant_[None])
     assert members["AircraftPlant"] == "class"
     assert members["AircraftPlant.get_output_port_y"] == "method"
+
+
+_SYNTHETIC = '''
+"""A module the scan must fault, once per rule."""
+import dataclasses
+
+
+def undocumented():
+    pass
+
+
+def takes_time(t):
+    """Something at time t."""
+
+
+def takes_time_with_unit(t):
+    """Something at time t [s]."""
+
+
+def switching_times():
+    """Where the reference jumps."""
+
+
+@dataclasses.dataclass
+class Plain:
+    x: float
+
+
+class Block:
+    """A block."""
+
+    def get_state_output_port(self):
+        """x, the state."""
+
+    def get_control_input_port(self):
+        """u: m entries [input units]."""
+
+    @property
+    def gain(self):
+        pass
+'''
+
+
+def test_the_scan_faults_each_rule(tmp_path, monkeypatch):
+    (tmp_path / "synthetic_docstrings.py").write_text(_SYNTHETIC)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("synthetic_docstrings")
+    found = sorted(_module_problems(module))
+    assert found == sorted(
+        f"synthetic_docstrings:{p}"
+        for p in (
+            "Block.gain: no docstring",
+            "Block.get_state_output_port: port accessor names no size ('m entries')",
+            "Block.get_state_output_port: port accessor names no unit of UNITS",
+            "Plain: class without a docstring",
+            "switching_times: returns a physical quantity but names no unit of UNITS",
+            "takes_time: takes t but names no unit of UNITS",
+            "undocumented: no docstring",
+        )
+    )
 
 
 def test_every_public_object_has_a_docstring_with_units():
