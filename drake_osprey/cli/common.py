@@ -22,7 +22,21 @@ def add_scenario_flags(p) -> None:
     )
 
 
+def add_figure_style_flag(p) -> None:
+    """--figure-style {panels,paper} (simulate, reproduce): the layout of Figures 1-6."""
+    from drake_osprey.io.figures import DEFAULT_FIGURE_STYLE, FIGURE_STYLES
+
+    p.add_argument(
+        "--figure-style",
+        choices=FIGURE_STYLES,
+        default=DEFAULT_FIGURE_STYLE,
+        help="panels: one panel per channel with its unit, switching times marked "
+        "(default); paper: every channel of a figure on one axis, as in the paper",
+    )
+
+
 def add_html_flag(p) -> None:
+    """Adds --html FILE (a self-contained 3D replay page) to the subcommand parser ``p``."""
     p.add_argument(
         "--html",
         default=None,
@@ -32,6 +46,7 @@ def add_html_flag(p) -> None:
 
 
 def add_timeout_flag(p) -> None:
+    """Adds --timeout SECONDS (the run's wall-clock limit, s) to the subcommand parser ``p``."""
     p.add_argument(
         "--timeout",
         type=float,

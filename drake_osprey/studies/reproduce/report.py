@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from string import Template
 
+from drake_osprey.io.figures import DEFAULT_FIGURE_STYLE, FIGURE_STYLES
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.reproduce import analysis
 from drake_osprey.studies.reproduce.parameters import (
@@ -55,6 +56,18 @@ FIGURE_CAPTIONS = {
     "figure_4_yaw_rate.png": "Figure 4: the reference yaw rate (dashed) and the actual",
     "figure_5_tracking_error.png": "Figure 5: the output tracking error e(t)",
     "figure_6_control_input.png": "Figure 6: the control input u(t)",
+}
+
+#: the figures' layout, said above them in the report (``figure_style``)
+FIGURE_LAYOUTS = {
+    "panels": (
+        "One panel per channel with its unit, on a shared time axis; dotted vertical lines "
+        "mark the reference command's switching times (eq. 53). Figure 5's panels have a "
+        "symmetric-log axis, so the steady-state errors stay visible beside e(0); the paper "
+        "gives no unit for Figure 6's inputs. `--figure-style paper` draws the paper's "
+        "layout."
+    ),
+    "paper": "The paper's layout: every channel of a figure on one axis (`--figure-style paper`).",
 }
 
 #: the report's tables in order, with their headings (absent tables are skipped)
@@ -118,12 +131,15 @@ def reproduce(
     resume: bool = True,
     progress: bool | None = None,
     figures: bool = True,
+    figure_style: str = DEFAULT_FIGURE_STYLE,
 ) -> Reproduction:
     """Runs the study, writes tables, figures and ``report.md`` into ``out_dir``.
 
     ``scenario``: the base scenario (default the paper's); ``executor``/``max_workers``:
     see :func:`drake_osprey.studies.runner.run_study`; ``resume``: reuse finished runs found in
-    ``out_dir/runs``.
+    ``out_dir/runs``; ``figures``: draw Figures 1-6 of the paper run, in ``figure_style``
+    "panels" (one panel per channel, switching times marked) or "paper" (one axis each, as
+    in the paper; :mod:`drake_osprey.io.figures`).
     """
     from drake_osprey.io.files import format_summary, write_run
     from drake_osprey.loop.simulate import SimulationError, simulate
@@ -132,6 +148,10 @@ def reproduce(
     params = ReproductionParameters() if params is None else params
     scenario = paper_scenario() if scenario is None else scenario
     params.validate(scenario)
+    if figure_style not in FIGURE_STYLES:  # before any run
+        raise ValueError(
+            f"figure_style: must be one of {', '.join(FIGURE_STYLES)}, got {figure_style!r}"
+        )
     paper = paper_tables()
     variations = build_variations(scenario, params, paper)
     out = Path(out_dir)
@@ -156,7 +176,7 @@ def reproduce(
             result = simulate(base, backend=params.backend)
         except SimulationError as err:
             result = err.result
-        summary = write_run(result, out / "paper_run", figures=True)
+        summary = write_run(result, out / "paper_run", figures=True, figure_style=figure_style)
         figure_text = format_summary(summary)
 
     tables = compute_tables(records, paper, params)
@@ -170,7 +190,7 @@ def reproduce(
         _write_text(out / "tables" / f"{table.key}.csv", table.to_csv())
     trends = analysis.check_trends(tables, records, params)
 
-    sections = _sections(tables, study, figure_text)
+    sections = _sections(tables, study, figure_text, figure_style)
     t4 = analysis.table_4_analysis(tables)
     wall = time.perf_counter() - start
     text = render(
@@ -197,9 +217,9 @@ def reproduce(
     return Reproduction(out, tables, trends, study, report, wall)
 
 
-def _sections(tables: dict[str, Table], study, figure_text: str | None) -> str:
-    """Failed runs, figures (when ``figure_text`` is not None) and tables, each ending in a
-    blank line."""
+def _sections(tables: dict[str, Table], study, figure_text: str | None, figure_style: str) -> str:
+    """Failed runs, figures (when ``figure_text`` is not None, drawn in ``figure_style``) and
+    tables, each ending in a blank line."""
     blocks = []
     if study.failed:
         runs = [
@@ -212,6 +232,7 @@ def _sections(tables: dict[str, Table], study, figure_text: str | None) -> str:
             render(
                 "figures",
                 figures="\n\n".join(figures),
+                layout=FIGURE_LAYOUTS[figure_style],
                 paper_run=f"```\n{figure_text}\n```",
             )
         )
