@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+import drake_osprey
 from drake_osprey.cli import main
 from drake_osprey.io import files
 from drake_osprey.io.files import check_output_dir, check_output_file
@@ -29,7 +30,7 @@ CLI = [sys.executable, "-m", "drake_osprey.cli"]
 
 
 def _env():
-    return dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    return dict(os.environ, PYTHONPATH=str(Path(drake_osprey.__file__).resolve().parents[1]))
 
 
 # ---------------------------------------------------------------- output targets

@@ -13,12 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
+import drake_osprey
+
 CLI = [sys.executable, "-m", "drake_osprey.cli", "simulate"]
 FIGURES = 6
 
 
 def _env():
-    return dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    return dict(os.environ, PYTHONPATH=str(Path(drake_osprey.__file__).resolve().parents[1]))
 
 
 def _args(out: Path, final_time: float):
