@@ -79,10 +79,19 @@ def _rms(t, e, names) -> dict[str, float]:
     return dict(zip(names, map(float, values)))
 
 
+#: the scheme of the exact-signum contender: on the chattering exact signum RK5 needs
+#: far fewer steps than the default RK3 (measured at accuracy 1e-4: 157,626 evaluations
+#: and 1.4 s CPU against RK3's 230,313 and 2.8 s)
+EXACT_SIGN_SCHEME = "runge_kutta5"
+
+
 def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
-    """The same scenario with the exact signum of eq. (24) at the given accuracy."""
+    """The same scenario with the exact signum of eq. (24) at the given accuracy, on
+    :data:`EXACT_SIGN_SCHEME`."""
     controller = dataclasses.replace(scenario.controller, sign="exact")
-    return scenario.replace(controller=controller).with_simulator(accuracy=accuracy)
+    return scenario.replace(controller=controller).with_simulator(
+        accuracy=accuracy, integration_scheme=EXACT_SIGN_SCHEME
+    )
 
 
 # ---------------------------------------------------------------- ours

@@ -8,7 +8,7 @@ import sys
 DESCRIPTION = """\
 Benchmark our closed loop against the same closed loop written for python-control and for
 SciPy, on the paper scenario, in one process, alternating the contenders:
-  1. our default settings (fused backend, RK5, accuracy 1e-5, boundary layer);
+  1. our default settings (fused backend, RK3, accuracy 1e-5, boundary layer);
   2. the same with the exact signum of eq. (24) at accuracy 1e-4;
   3. python-control blocks joined by control.interconnect (solve_ivp RK45, rtol 1e-6);
   4. one SciPy solve_ivp right-hand side (RK45, rtol 1e-6, atol 1e-9);

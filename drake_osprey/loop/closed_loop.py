@@ -143,7 +143,8 @@ class ClosedLoop:
     system: Diagram | None = None  # fused: the Diagram that stands for the blocks
     initial_state_distribution: InitialStateDistribution | None = None
     # backend internals: how to log, name the state and write initial conditions
-    log_sources: list = field(default_factory=list)  # [(OutputPort, {signal: slice})]
+    # [(OutputPort, {signal: slice} or derive(t, logged values, root_context) -> signals)]
+    log_sources: list = field(default_factory=list)
     loggers: list = field(default_factory=list)
     fused: object = None  # drake_osprey.loop.fused.FusedInternals
     initial_error_latch: object = None  # holds e(0) when the controller reads it as input
@@ -294,6 +295,9 @@ class ClosedLoop:
             values = log.data().T
             if t is None:
                 t = log.sample_times().copy()
+            if callable(cuts):  # signals computed from the logged values after the run
+                data.update(cuts(log.sample_times(), values, root_context))
+                continue
             for signal, cut in cuts.items():
                 data[signal] = values[:, cut].copy()
         return t, data
@@ -408,6 +412,7 @@ def add_closed_loop(
     initial_state_distribution: InitialStateDistribution | None = None,
     design: Scenario | None = None,
     prefix: str = "",
+    signal_ports: bool = True,
 ) -> ClosedLoop:
     """Adds the closed loop of eq. (1)-(4), (23)-(24), (51)-(53) to ``builder``.
 
@@ -418,8 +423,11 @@ def add_closed_loop(
     (:data:`CONNECTIONS`) to False to leave them open. ``backend``: "fused" (default, one
     C++ system) or "python" (the LeafSystems). ``design``: the scenario the controllers are
     designed on (Lemma 1's D, the LQR model) when the plant differs from it (parametric
-    uncertainty); default ``scenario``. Simulate with a plain ``Simulator`` after
-    :func:`~drake_osprey.loop.simulator.configure_simulator`.
+    uncertainty); default ``scenario``. ``signal_ports=False`` (``fused`` only, what
+    :func:`~drake_osprey.loop.simulate.simulate` uses when nothing is wired in): the
+    loop may omit its signal output ports, so that no signal is evaluated during a run
+    (the loggers still give every signal, computed after the run). Simulate with a
+    plain ``Simulator`` after :func:`~drake_osprey.loop.simulator.configure_simulator`.
     """
     check_backend(backend)
     if not isinstance(scenario, Scenario):
@@ -431,7 +439,13 @@ def add_closed_loop(
         from drake_osprey.loop.fused import add_fused_loop
 
         return add_fused_loop(
-            builder, scenario, connections, initial_state_distribution, design, prefix=prefix
+            builder,
+            scenario,
+            connections,
+            initial_state_distribution,
+            design,
+            prefix=prefix,
+            lean=not signal_ports,
         )
 
     def name(base: str) -> str:

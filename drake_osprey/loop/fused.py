@@ -37,6 +37,7 @@ from drake_osprey.loop.closed_loop import (
     add_initial_state_source,
     add_python_blocks,
 )
+from drake_osprey.loop.readout import NumpyReadout, Untranslatable
 from drake_osprey.scenario import Scenario
 from drake_osprey.systems.witnesses import (
     GustWitnesses,
@@ -55,6 +56,7 @@ class FusedInternals:
     state_slices: dict  # block name -> slice of z'
     constant_offset: np.ndarray  # z(0) (its x(0) entries come from a latch when drawn)
     initial_state_latch: InitialValueLatch | None
+    inert_states: int = 0  # the stateless readouts' inert states (always zero)
 
     def offset(self, root_context) -> np.ndarray:
         """z(0) for this run: z = z' + offset."""
@@ -131,8 +133,16 @@ def _stateless(time, inputs, outputs, name):
     )
 
 
-def add_fused_loop(builder, scenario: Scenario, connections, distribution, design=None, prefix=""):
-    """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`."""
+def add_fused_loop(
+    builder, scenario: Scenario, connections, distribution, design=None, prefix="", lean=False
+):
+    """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`.
+
+    ``lean``: no signal output ports (for :func:`~drake_osprey.loop.simulate.simulate`
+    without ``customize``): just the core, its witnesses and the e(0) latch, so no
+    readout is evaluated during the run (the signals come from the logged z' after it).
+    Applies to a closed loop with a fixed x(0) whose signals translate; otherwise the
+    full loop is built."""
     python_diagram, blocks = _python_diagram(scenario, connections, design)
     state_slices = _state_layout(python_diagram, blocks)
     model = scenario.model
@@ -172,9 +182,28 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, desig
     latched = [("initial_error", e0)] + ([("initial_state", x0)] if x0 is not None else [])
     core_inputs = latched + [(c, v) for c, v in open_vars.items()]
     groups = _signal_groups(signals, open_vars)
-    # The core's output: z' and, with no open input, every signal too.
-    core_signals = groups.pop(frozenset()) if not open_vars else []
-    core_out = [("raw_state", z_dev)] + [(s, signals[s]) for s in core_signals]
+    # The core's output is z' only: reading d_g (the gust witness) or the state for the
+    # logger then costs no signal evaluation. The signals are separate stateless systems
+    # (evaluated only when a port is read); those that read no open input are computed
+    # after the run from the same expressions (readout.NumpyReadout), not logged.
+    core_out = [("raw_state", z_dev)]
+    derived = None
+    if frozenset() in groups:
+        parameters = [("e0", e0)] + ([("x0", x0)] if x0 is not None else [])
+        closed = {s: signals[s] for s in groups[frozenset()]}
+        try:
+            derived = NumpyReadout(t, z_dev, parameters, closed)
+        except Untranslatable:
+            derived = None
+    if lean and not open_vars and x0 is None and derived is not None:
+        lean_loop = _lean_loop(
+            inner, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived
+        )
+        if lean_loop is not None:
+            diagram = inner.Build()
+            diagram.set_name(name("osprey_closed_loop_fused"))
+            diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
+            return lean_loop(diagram, connections)
     core = inner.AddNamedSystem(
         "closed_loop_cpp",
         SymbolicVectorSystem(
@@ -207,7 +236,10 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, desig
             start += len(values)
         stacked = "signals" if k == 0 else f"signals_{k}"
         inner.ExportOutput(system.get_output_port(), stacked)
-        log_sources.append((stacked, {s: c for s, c in cuts.items() if s in SIGNALS}))
+        logged = {s: c for s, c in cuts.items() if s in SIGNALS}
+        if derived is not None and set(logged) <= set(derived.slices):
+            continue  # computed after the run from the logged z'
+        log_sources.append((stacked, logged))
 
     # latches, open inputs, witnesses
     e0_latch = inner.AddNamedSystem("initial_error_latch", InitialValueLatch(m))
@@ -253,7 +285,11 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, desig
     diagram = inner.Build()
     diagram.set_name(name("osprey_closed_loop_fused"))
     diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
-    internals = FusedInternals(core, state_slices, np.array(z0, dtype=float), x0_latch)
+    internals = FusedInternals(
+        core, state_slices, np.array(z0, dtype=float), x0_latch, len(systems) - 1
+    )
+    if derived is not None:
+        log_sources.insert(0, ("signals", _Derive(derived, e0_latch, x0_latch)))
     return ClosedLoop(
         scenario=scenario,
         backend="fused",
@@ -267,6 +303,73 @@ def add_fused_loop(builder, scenario: Scenario, connections, distribution, desig
         initial_error_latch=e0_latch,
         initial_state_latch=x0_latch,
     )
+
+
+def _lean_loop(inner, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived):
+    """The lean fused loop in ``inner`` (see :func:`add_fused_loop`); returns a function
+    (diagram, connections) -> ClosedLoop, or None when e(0) = y(0) - y_m(0) is not affine
+    in z' (then the caller builds the full loop)."""
+    from pydrake.symbolic import DecomposeAffineExpressions
+    from pydrake.systems.primitives import AffineSystem
+
+    with np.errstate(invalid="ignore"):
+        error = np.asarray(signals["output"]) - np.asarray(signals["reference_output"])
+    try:
+        D, y0 = DecomposeAffineExpressions(error, z_dev)
+    except RuntimeError:
+        return None
+    m = len(e0)
+    core = inner.AddNamedSystem(
+        "closed_loop_cpp",
+        SymbolicVectorSystem(time=t, state=z_dev, input=e0, dynamics=derivatives, output=z_dev),
+    )
+    # e(0) = y(0) - y_m(0) from z' (C++, stateless: evaluated only at Initialize)
+    error_of_state = inner.AddNamedSystem("initial_error_of_state", AffineSystem(D=D, y0=y0))
+    e0_latch = inner.AddNamedSystem("initial_error_latch", InitialValueLatch(m))
+    inner.Connect(core.get_output_port(), error_of_state.get_input_port())
+    inner.Connect(error_of_state.get_output_port(), e0_latch.GetInputPort("plus"))
+    inner.Connect(e0_latch.GetOutputPort("value"), core.get_input_port())
+    inner.AddNamedSystem(
+        "reference_command_witnesses",
+        SwitchingTimeWitnesses(scenario.reference_command.switching_times()),
+    )
+    gust = inner.AddNamedSystem(
+        "gust_witnesses", GustWitnesses(scenario.gust, len(z_dev), state_slices["gust"].start)
+    )
+    inner.Connect(core.get_output_port(), gust.GetInputPort("state"))
+    inner.ExportOutput(core.get_output_port(), "raw_state")
+
+    def finish(diagram, connections):
+        internals = FusedInternals(core, state_slices, np.array(z0, dtype=float), None, 0)
+        return ClosedLoop(
+            scenario=scenario,
+            backend="fused",
+            connections=connections,
+            outputs={},
+            inputs={},
+            system=diagram,
+            log_sources=[(diagram.GetOutputPort("raw_state"), _Derive(derived, e0_latch, None))],
+            fused=internals,
+            initial_error_latch=e0_latch,
+        )
+
+    return finish
+
+
+class _Derive:
+    """Log reader: the signals from the logged z' samples, e(0) and x(0) of the run."""
+
+    def __init__(self, readout, e0_latch, x0_latch):
+        self.readout = readout
+        self.latches = [("e0", e0_latch)] + ([("x0", x0_latch)] if x0_latch else [])
+
+    def __call__(self, t, z, root_context) -> dict:
+        """{signal: samples x entries} at the logged times ``t`` (s) and states ``z``."""
+        values = {
+            name: latch.get_value(latch.GetMyContextFromRoot(root_context))
+            for name, latch in self.latches
+        }
+        return self.readout.evaluate(t, z, **values)
 
 
 def _stack(outs):

@@ -10,6 +10,7 @@ that a collapsing step is an integrator failure instead of a step that shrinks f
 
 from __future__ import annotations
 
+import math
 import signal
 import threading
 import time
@@ -24,6 +25,11 @@ INTERRUPTED = "interrupted"
 #: this many consecutive steps shorter than the minimum step are a collapsed step size
 #: (Drake's own check misses a NaN error estimate; a few short steps near an event are fine)
 COLLAPSED_STEPS = 100
+#: the wall-clock limit is read every this many steps (a clock read costs about 1 us; a
+#: step of the default run about 40 us, so the limit is overshot by well under 1 ms)
+CLOCK_EVERY = 16
+
+_SUCCEEDED = EventStatus.Succeeded()
 
 
 class RunLimits:
@@ -36,12 +42,14 @@ class RunLimits:
         self.limit = float(scenario.wall_clock_limit)
         self.failure = None
         self._inner = monitor
+        self._quick = getattr(monitor, "quick", None)
         self._interrupted = False
         self._previous_handler = None
         self._deadline = None
         self.minimum_step = float(scenario.minimum_step)
-        self._last_time = None
+        self._last_time = -math.inf
         self._tiny_steps = 0
+        self._calls = 0
         integrator = simulator.get_mutable_integrator()
         if scenario.simulator.use_error_control:
             integrator.set_requested_minimum_step_size(scenario.minimum_step)
@@ -49,16 +57,27 @@ class RunLimits:
         simulator.set_monitor(self)
 
     def __call__(self, root_context):
-        if self._inner is not None:
-            status = self._inner(root_context)
+        """The per-step monitor: the divergence test (the inner monitor's ``quick``
+        test when it has one, its full test only when that one cannot tell) and the
+        step-size count on every step, the clock every :data:`CLOCK_EVERY` steps."""
+        self._calls += 1
+        inner = self._inner
+        if inner is not None and not (self._quick is not None and self._quick(root_context)):
+            status = inner(root_context)
             if status.severity() == EventStatus.Severity.kFailed:
                 return status
         now = root_context.get_time()
-        if self._last_time is not None and now - self._last_time < self.minimum_step:
+        if now - self._last_time < self.minimum_step:
             self._tiny_steps += 1
         else:
             self._tiny_steps = 0
         self._last_time = now
+        if (
+            self._calls % CLOCK_EVERY
+            and not self._interrupted
+            and self._tiny_steps < COLLAPSED_STEPS
+        ):
+            return _SUCCEEDED
         if self._interrupted:
             self.failure = (f"interrupted (SIGINT) at t = {now:.6g} s", INTERRUPTED, now)
         elif time.perf_counter() > self._deadline:
@@ -82,6 +101,14 @@ class RunLimits:
         if self.failure is not None:
             return EventStatus.Failed(self.simulator.get_system(), self.failure[0])
         return EventStatus.Succeeded()
+
+    def final_check(self, root_context) -> None:
+        """The divergence test on the final state (the monitor runs it only every
+        DIVERGENCE_EVERY steps); raises RuntimeError when it fails."""
+        if self._inner is not None:
+            status = self._inner(root_context)
+            if status.severity() == EventStatus.Severity.kFailed:
+                raise RuntimeError(status.message())
 
     def _on_sigint(self, signum, frame):
         if self._interrupted:  # the second Ctrl-C: stop at once

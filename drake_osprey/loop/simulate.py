@@ -99,6 +99,7 @@ def simulate(
         backend=backend,
         connect=connect,
         initial_state_distribution=initial_state_distribution,
+        signal_ports=customize is not None,  # nobody reads them otherwise
     )
     if customize is not None:
         customize(builder, loop)
@@ -127,6 +128,7 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
         with limits:
             simulator.Initialize()
             simulator.AdvanceTo(final_time)
+            limits.final_check(context)
     except RuntimeError as err:
         if limits.failure:
             message, failure_signal, failure_time = limits.failure

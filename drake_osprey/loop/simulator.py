@@ -64,6 +64,15 @@ class DivergenceMonitor:
         self.bound = float(bound)
         self.names, self._fused_at = state_entry_names(diagram, loop)
         self._offset = None
+        self._offset_peak = 0.0
+        # the quick test applies when the fused core holds every non-inert state
+        self._quick_core = None
+        if len(self._fused_at) == 1:
+            core = loop.fused.system
+            if diagram.num_continuous_states() == core.num_continuous_states() + getattr(
+                loop.fused, "inert_states", -1
+            ):
+                self._quick_core = core
         self.failure: dict = {}
 
     def state(self, root_context) -> np.ndarray:
@@ -75,8 +84,20 @@ class DivergenceMonitor:
                 self._offset = np.zeros_like(x)
                 for cut, fused in self._fused_at:
                     self._offset[cut] = fused.offset(root_context)
+                self._offset_peak = float(np.max(np.abs(self._offset), initial=0.0))
             x += self._offset
         return x
+
+    def quick(self, root_context) -> bool:
+        """True when the state is certainly finite and within the bound (a sufficient
+        test, about 3 us against 10 us for :meth:`__call__`): on the fused loop alone,
+        max |z'| + max |z(0)| <= bound read from the core's own state vector (the
+        readouts' inert states are always zero). False means "run the full test"."""
+        fused = self._quick_core
+        if fused is None or self._offset is None:
+            return False
+        raw = fused.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+        return np.abs(raw.CopyToVector()).max() + self._offset_peak <= self.bound
 
     def __call__(self, root_context):
         x = self.state(root_context)

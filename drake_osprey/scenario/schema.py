@@ -93,11 +93,13 @@ TIME_RESOLUTION = 1e-14
 
 
 def default_simulator_config() -> SimulatorConfig:
-    """Error-controlled RK5; accuracy chosen so a tenfold tighter run changes RMS < 0.1%."""
+    """Error-controlled RK3, accuracy 1e-5, maximum step 0.05 s: chosen by measurement
+    (README, Speed): RMS errors within 0.01% of an accuracy-1e-8 run at the fewest
+    derivative evaluations of Drake's error-controlled schemes."""
     return SimulatorConfig(
-        integration_scheme="runge_kutta5",
+        integration_scheme="runge_kutta3",
         accuracy=1e-5,
-        max_step_size=0.1,
+        max_step_size=0.05,
         use_error_control=True,
         publish_every_time_step=False,
     )

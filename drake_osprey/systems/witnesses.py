@@ -51,6 +51,11 @@ def _re_ask(context, event, state):
     return EventStatus.Succeeded()
 
 
+def _open_window(context, state):
+    """No-op periodic unrestricted update: a switching window opens, ask again."""
+    return EventStatus.Succeeded()
+
+
 def as_float(value) -> float:
     """A float, AutoDiffXd or constant Expression as a float (used only to pick witnesses)."""
     for attr in ("value", "Evaluate"):
@@ -131,16 +136,43 @@ def pending_gust_witnesses(gust, t: float, distance: float, onset, end):
     return witnesses
 
 
+#: a switching time's witness is offered from t_k - SWITCH_WINDOW on (s); a no-op
+#: unrestricted update at that time makes Drake ask for the witnesses again
+SWITCH_WINDOW = 0.1
+#: period of those one-shot updates (s): far beyond any run, so each fires once
+_ONCE = 1e12
+
+
+def windowed(times, witnesses, t: float, window: float = SWITCH_WINDOW):
+    """The witnesses whose switching time t_k is ahead of ``t`` but no further than
+    ``window``: t < t_k <= t + window (times sorted). Outside these windows no switching
+    guard is evaluated at all (a Python call per guard and step otherwise)."""
+    slack = 1e-12 * (1.0 + abs(t))
+    start = bisect.bisect_right(times, t)
+    stop = bisect.bisect_right(times, t + window + slack)
+    return witnesses[start:stop]
+
+
 @TemplateSystem.define("SwitchingTimeWitnesses_")
 def SwitchingTimeWitnesses_(T):
     class Impl(LeafSystem_[T]):
-        """One witness function per switching time t_k (guard t - t_k), no ports."""
+        """One witness function per switching time t_k (guard t - t_k), no ports.
+
+        Each witness is offered only in the window (t_k - SWITCH_WINDOW, t_k]
+        (:func:`windowed`); a one-shot no-op unrestricted update at t_k - SWITCH_WINDOW
+        makes Drake ask for the witnesses when a window opens, and the witness's own
+        no-op update when it has fired."""
 
         def _construct(self, times, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             self._counter = GuardCounter()
             self._times = tuple(sorted(float(t) for t in times))
             self._witnesses = make_switch_witnesses(self, self._counter, self._times, T)
+            for t_switch in self._times:
+                if t_switch - SWITCH_WINDOW > 0.0:
+                    self.DeclarePeriodicUnrestrictedUpdateEvent(
+                        _ONCE, t_switch - SWITCH_WINDOW, _open_window
+                    )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._times, converter=converter)
@@ -150,7 +182,7 @@ def SwitchingTimeWitnesses_(T):
             return self._counter.guard_evaluations
 
         def DoGetWitnessFunctions(self, context):
-            return pending_after(self._times, self._witnesses, time_as_float(context))
+            return windowed(self._times, self._witnesses, time_as_float(context))
 
     return Impl
 

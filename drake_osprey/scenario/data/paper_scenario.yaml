@@ -114,10 +114,10 @@ metrics:
   steady_state_window: 5.0      # assumption: last 5 s
   J_input: u_bar                # eq. (12) as written
 simulator:
-  # error-controlled RK5: fewest steps on the chattering exact signum (see README, Speed)
-  integration_scheme: runge_kutta5
+  # error-controlled RK3 (chosen by measurement, see README, Speed)
+  integration_scheme: runge_kutta3
   accuracy: 1.0e-5
-  max_step_size: 0.1
+  max_step_size: 0.05
   use_error_control: true
   publish_every_time_step: false
 divergence_bound: 1.0e6
