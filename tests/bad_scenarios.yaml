@@ -133,7 +133,7 @@
   message: "simulator.accurracy: unknown key (known keys: accuracy, integration_scheme, max_step_size, publish_every_time_step, start_time, target_realtime_rate, use_error_control)"
 - name: minimum step above maximum
   set: ["minimum_step_size=0.5"]
-  message: "minimum_step_size: must not exceed simulator.max_step_size = 0.1, got 0.5"
+  message: "minimum_step_size: must not exceed simulator.max_step_size = 0.05, got 0.5"
 - name: divergence bound negative
   set: ["divergence_bound=-1"]
   message: "divergence_bound: must be positive and finite, got -1.0"

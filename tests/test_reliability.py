@@ -160,9 +160,15 @@ def test_timeout_stops_a_long_run_as_a_failed_run(tmp_path):
 
 def test_collapsing_step_is_a_clean_integrator_failure():
     """A[0][0] = 1e308 makes the derivative overflow: the step collapses (Drake's own check
-    misses a NaN error estimate) and the run fails naming time and signal."""
+    misses a NaN error estimate) and the run fails naming time and signal. On RK5: RK3's
+    own minimum-step check catches this one (a clean failure too, tested below)."""
     bad = load_scenario(
-        overrides=["model.A[0][0]=1e308", "final_time=1e-3", "metrics.steady_state_window=1e-3"]
+        overrides=[
+            "model.A[0][0]=1e308",
+            "final_time=1e-3",
+            "metrics.steady_state_window=1e-3",
+            "simulator.integration_scheme=runge_kutta5",
+        ]
     )
     with pytest.raises(SimulationError) as info:
         simulate(bad)

@@ -96,11 +96,31 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
     return pairs
 
 
+def cross_check_task(scenario_yaml: str, name: str) -> str | None:
+    """Worker entry point of a deferred cross-check: None when the engines agree on the
+    scenario, else the :class:`EngineMismatch` message."""
+    from drake_osprey.scenario import load_scenario
+
+    try:
+        cross_check(load_scenario(data=scenario_yaml), name)
+    except EngineMismatch as err:
+        return str(err)
+    return None
+
+
 def assign_engines(
-    payloads, scenarios, engine: str = "auto", *, min_runs: int = MIN_RUNS_TO_COMPILE
-) -> None:
+    payloads,
+    scenarios,
+    engine: str = "auto",
+    *,
+    min_runs: int = MIN_RUNS_TO_COMPILE,
+    defer_checks: bool = False,
+) -> list:
     """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
-    first compiled run of every group."""
+    first compiled run of every group. With ``defer_checks`` the checks are not run but
+    returned as [(scenario YAML, name)] for :func:`cross_check_task`: the caller runs them
+    next to the compiled runs and publishes no compiled record before they pass."""
+    checks = []
     if engine not in STUDY_ENGINES:
         raise ValueError(f"engine: must be one of {', '.join(STUDY_ENGINES)}, got {engine!r}")
     groups: dict = {}
@@ -132,14 +152,18 @@ def assign_engines(
         except EngineUnsupported as err:
             note(str(err))
             continue
-        cross_check(scenario, f"first run {payload['name']!r}")
         base = scenario.to_yaml()
+        if defer_checks:
+            checks.append((base, f"first run {payload['name']!r}"))
+        else:
+            cross_check(scenario, f"first run {payload['name']!r}")
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)
             if changes is not None:
                 member["scenario_base_yaml"] = base
                 member["scenario_changes"] = changes
+    return checks
 
 
 def _run_time_changes(base, scenario) -> dict | None:
@@ -177,4 +201,15 @@ def scenario_from_payload(payload: dict):
         _BASES[base_text] = load_scenario(data=base_text)
     base = _BASES[base_text]
     changes = payload.get("scenario_changes") or {}
-    return base.replace(**changes) if changes else base
+    if not changes:
+        return base
+    # The calling process validated this very scenario (run_study checks every
+    # variation), and only run-time fields differ from the validated base: no second
+    # check (about 1 ms of a 3 ms run); the Lemma 1 factors are the base's (same model).
+    from drake_osprey.scenario.checks import validation_bypassed
+
+    with validation_bypassed():
+        scenario = base.replace(**changes)
+    object.__setattr__(scenario, "_lemma1", base.lemma1)
+    object.__setattr__(scenario, "_validated", True)
+    return scenario

@@ -53,6 +53,7 @@ __all__ = [
     "StudyResult",
     "default_metrics",
     "run_rng",
+    "run_batch",
     "run_variation",
     "run_study",
     "variation_hash",
@@ -91,8 +92,9 @@ class Variation:
 def default_metrics(result) -> dict:
     """The summary a worker sends back: ``SimulationResult.summary()`` plus both J's."""
     summary = result.summary()
-    summary["J_u_bar"] = result.performance_index("u_bar")
-    summary["J_u"] = result.performance_index("u")
+    for J_input in ("u_bar", "u"):  # the summary's J is one of them already
+        same = summary.get("J_input") == J_input and summary.get("J") is not None
+        summary[f"J_{J_input}"] = summary["J"] if same else result.performance_index(J_input)
     return summary
 
 
@@ -103,19 +105,29 @@ def _function_name(function: Callable) -> str:
     return f"{function.__module__}.{function.__qualname__}{suffix}"
 
 
+def scenario_digest_text(scenario: Scenario) -> str:
+    """The text a variation's hash is taken of: the scenario's ``repr`` (a frozen
+    dataclass tree of floats, tuples and strings; ``repr`` round-trips every float, and
+    costs about 0.2 ms against about 15 ms for its YAML), or its YAML when the ``repr``
+    could be abridged (a numpy array in a field)."""
+    text = repr(scenario)
+    if "array(" in text or "..." in text:
+        return scenario.to_yaml()
+    return text
+
+
 def variation_hash(
     variation: Variation, metrics: Callable = default_metrics, scenario_yaml: str | None = None
 ) -> str:
-    """SHA-256 of everything that decides a run's record: scenario, backend, metrics.
-    ``scenario_yaml``: the scenario's YAML when the caller has it (dumping costs ~15 ms)."""
-    if scenario_yaml is None:
-        scenario_yaml = variation.scenario.to_yaml()
+    """SHA-256 of everything that decides a run's record: scenario
+    (:func:`scenario_digest_text`), backend, metrics. ``scenario_yaml`` is accepted for
+    compatibility and ignored."""
     text = "\n".join(
         [
             f"format {FORMAT_VERSION}",
             f"backend {variation.backend}",
             f"metrics {_function_name(metrics)}",
-            scenario_yaml,
+            scenario_digest_text(variation.scenario),
         ]
     )
     return hashlib.sha256(text.encode()).hexdigest()
@@ -195,6 +207,27 @@ def run_variation(payload: dict) -> dict:
         record["error"] = f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=8)}"
     record["wall_time_s"] = time.perf_counter() - start
     return record
+
+
+#: compiled runs (a few ms each) go to a worker in chunks of at most this many, so that
+#: one submission's overhead (pickling, a pipe round trip) is shared; Drake runs
+#: (hundreds of ms) go one by one
+COMPILED_CHUNK = 25
+
+
+def run_batch(payloads: list[dict]) -> list[dict]:
+    """Worker entry point for several runs: :func:`run_variation` on each, in order."""
+    return [run_variation(payload) for payload in payloads]
+
+
+def _chunks(todo: list[dict], workers: int) -> list[list[dict]]:
+    """Drake runs one per chunk; compiled runs in chunks of at most COMPILED_CHUNK, at
+    least four chunks per worker (so a slow chunk does not leave a worker idle)."""
+    compiled = [p for p in todo if p.get("engine") == "compiled"]
+    chunks = [[p] for p in todo if p.get("engine") != "compiled"]
+    size = max(1, min(COMPILED_CHUNK, -(-len(compiled) // (4 * workers))))
+    chunks += [compiled[i : i + size] for i in range(0, len(compiled), size)]
+    return chunks
 
 
 def _plain(value):
@@ -408,8 +441,7 @@ def run_study(
     records: dict[str, RunRecord] = {}
     todo: list[dict] = []
     for variation in variations:
-        scenario_yaml = variation.scenario.to_yaml()  # once: hash and payload
-        digest = variation_hash(variation, metrics, scenario_yaml)
+        digest = variation_hash(variation, metrics)
         if resume and out is not None:
             previous = _load_record(out / f"{variation.name}.json", digest)
             if previous is not None:
@@ -421,21 +453,36 @@ def run_study(
                 "hash": digest,
                 "backend": variation.backend,
                 "labels": tuple(variation.labels),
-                "scenario_yaml": scenario_yaml,
                 "metrics": metrics,
             }
         )
-    from drake_osprey.engine.study import assign_engines
+    from drake_osprey.engine.study import EngineMismatch, assign_engines, cross_check_task
 
     by_name = {v.name: v.scenario for v in variations}
-    assign_engines(todo, [by_name[p["name"]] for p in todo], engine)
+    pool_wanted = executor is not None or worker_count(max_workers, len(todo)) > 1
+    # With workers, the first-run cross-checks run in the pool next to the compiled runs
+    # (a Drake run is most of a compiled study's serial time); compiled records are held
+    # back until every check has passed.
+    checks = assign_engines(
+        todo, [by_name[p["name"]] for p in todo], engine, defer_checks=pool_wanted
+    )
+    for payload in todo:  # the full YAML only where no compact form was assigned
+        if "scenario_base_yaml" not in payload:
+            payload["scenario_yaml"] = by_name[payload["name"]].to_yaml()
     bar = ProgressBar(len(todo), label=label, enabled=progress)
 
-    def finish(record_data: dict) -> None:
+    held: list[dict] = []  # compiled records waiting for the cross-checks
+
+    def finish(record_data: dict, engine_of_run: str = "drake") -> None:
+        if engine_of_run == "compiled" and pending_checks:
+            held.append(record_data)
+            return
         record = RunRecord(**record_data)
         records[record.name] = record
         _save(out, record)
         bar.update(record.ok, record.name)
+
+    pending_checks = set()
 
     own_executor = None
     workers = 1
@@ -447,20 +494,42 @@ def run_study(
                 finish(run_variation(payload))
         else:
             workers = getattr(executor, "_max_workers", None) or max_workers or 0
-            futures = {executor.submit(run_variation, payload): payload for payload in todo}
+            futures = {}
+            for base_yaml, check_name in checks:
+                future = executor.submit(cross_check_task, base_yaml, check_name)
+                futures[future] = None
+                pending_checks.add(future)
+            futures.update(
+                (executor.submit(run_batch, chunk), chunk)
+                for chunk in _chunks(todo, max(int(workers or 1), 1))
+            )
             for future in concurrent.futures.as_completed(futures):
-                payload = futures[future]
+                chunk = futures[future]
+                if chunk is None:  # a cross-check
+                    mismatch = future.result()
+                    if mismatch is not None:
+                        raise EngineMismatch(mismatch)
+                    pending_checks.discard(future)
+                    if not pending_checks:
+                        for record_data in held:
+                            finish(record_data)
+                        held.clear()
+                    continue
                 try:
-                    record_data = future.result()
+                    batch = future.result()
                 except Exception as err:  # the worker itself died (killed, out of memory)
-                    record_data = {
-                        "name": payload["name"],
-                        "hash": payload["hash"],
-                        "labels": dict(payload["labels"]),
-                        "status": _FAILED,
-                        "error": f"worker failure: {type(err).__name__}: {err}",
-                    }
-                finish(record_data)
+                    batch = [
+                        {
+                            "name": payload["name"],
+                            "hash": payload["hash"],
+                            "labels": dict(payload["labels"]),
+                            "status": _FAILED,
+                            "error": f"worker failure: {type(err).__name__}: {err}",
+                        }
+                        for payload in chunk
+                    ]
+                for payload, record_data in zip(chunk, batch):
+                    finish(record_data, payload.get("engine", "drake"))
     except BaseException:  # Ctrl-C, or a failure in this process: stop the workers now
         if own_executor is not None:
             _terminate(own_executor)
