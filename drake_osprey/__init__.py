@@ -8,6 +8,7 @@ closed loop; :func:`add_closed_loop` adds it to your own ``DiagramBuilder`` and
 
 __version__ = "0.1.0"
 
+import drake_osprey._import_speed  # noqa: E402, F401  (before any template system)
 from drake_osprey.equations import K_from_eq25, u_bar  # noqa: E402
 from drake_osprey.lemma1 import sdu_factorize  # noqa: E402
 from drake_osprey.loop import (  # noqa: E402
