@@ -121,3 +121,34 @@ def test_monte_carlo_row_engines_agree(short):
     assert "compiled_failed" not in row and "drake_failed" not in row
     assert 0 <= row["max_rms_difference"] <= 1e-3
     assert row["plain_loop_s"] > 0
+
+
+def _failing_check(scenario_yaml, name):
+    """A deferred cross-check that reports a mismatch (runs in a forked worker)."""
+    return f"engine: the compiled engine's {name} differs from Drake (test)"
+
+
+def test_pool_study_defers_the_check_and_publishes_nothing_on_a_mismatch(
+    short, monkeypatch, tmp_path
+):
+    """With workers the first-run check runs in the pool next to the compiled runs; a
+    mismatch stops the study and no compiled record is written."""
+    import drake_osprey.engine.study as engine_study
+    from drake_osprey.studies.runner import available_cpus
+
+    if available_cpus() < 2:
+        pytest.skip("needs two CPUs for a worker pool")
+    monkeypatch.setattr(engine_study, "cross_check_task", _failing_check)
+    with pytest.raises(EngineMismatch, match=r"differs from Drake \(test\)"):
+        run_study(variations(short, 4), tmp_path, max_workers=2, engine="compiled")
+    assert not list(tmp_path.glob("*.json"))
+
+
+def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
+    """The deferred check passes and 2 workers give the records of 1 worker."""
+    runs = variations(short, 4)
+    one = run_study(runs, max_workers=1, engine="compiled", progress=False)
+    two = run_study(runs, max_workers=2, engine="compiled", progress=False)
+    assert [r.name for r in two.records] == [r.name for r in one.records]
+    for a, b in zip(one.records, two.records):
+        assert a.ok and b.ok and a.metrics["rms_error"] == b.metrics["rms_error"]

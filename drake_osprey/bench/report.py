@@ -200,16 +200,50 @@ def _engine_section(report: BenchmarkReport) -> list[str]:
     return lines
 
 
-def _engine_targets(report: BenchmarkReport) -> list[str]:
+#: issue 10: Python callbacks per integrator step on the default Drake run ("about one")
+CALLBACKS_PER_STEP_TARGET = 1.2
+
+
+def engine_targets(report: BenchmarkReport) -> list[tuple[str, bool, str]]:
+    """Issue 10's targets the report holds: [(name, met, sentence)], for ``--check``
+    (:func:`drake_osprey.bench.runner.check_targets`) and the report's target list."""
     out = []
+
+    def met(flag) -> str:
+        return "met" if flag else "NOT met"
+
     compiled = report.summaries.get(COMPILED)
     if compiled is not None:
         ratio = report.ours.sim_wall_s / compiled.sim_wall_s
         diff = max(report.agreement(COMPILED).values())
         out.append(
-            f"default Drake path vs the compiled engine, simulation only: {ratio:.0f}x, "
-            f"target <= 50x: {'met' if ratio <= 50 else 'NOT met'} (stretch 35x: "
-            f"{'met' if ratio <= 35 else 'not met'}); RMS differs by {_pct(diff)}"
+            (
+                "default Drake path <= 50x the compiled engine",
+                ratio <= 50,
+                f"default Drake path vs the compiled engine, simulation only: {ratio:.0f}x, "
+                f"target <= 50x: {met(ratio <= 50)} (stretch 35x: "
+                f"{'met' if ratio <= 35 else 'not met'}); RMS differs by {_pct(diff)}",
+            )
+        )
+        out.append(
+            (
+                "engines agree within 0.1% on the paper run",
+                diff <= 1e-3,
+                f"engines on the paper run: RMS differs by {_pct(diff)}, target 0.1%: "
+                f"{met(diff <= 1e-3)}",
+            )
+        )
+    callbacks = (report.engine.get("callbacks") or {}).get("drake")
+    if callbacks:
+        per_step = callbacks["per_step"]
+        ok = per_step <= CALLBACKS_PER_STEP_TARGET
+        out.append(
+            (
+                f"Drake path Python callbacks per step <= {CALLBACKS_PER_STEP_TARGET:g}",
+                ok,
+                f"Drake path: {per_step:.2f} Python callbacks per integrator step, target "
+                f"about one (<= {CALLBACKS_PER_STEP_TARGET:g}): {met(ok)}",
+            )
         )
     mc = report.engine.get("monte_carlo")
     if mc and mc.get("drake_s"):
@@ -218,35 +252,61 @@ def _engine_targets(report: BenchmarkReport) -> list[str]:
             if drake:
                 speedup = drake / wall
                 out.append(
-                    f"Monte Carlo, {workers} worker(s): compiled {speedup:.1f}x faster than the "
-                    f"Drake study runner, target >= 30x: {'met' if speedup >= 30 else 'NOT met'}"
+                    (
+                        f"Monte Carlo {workers} worker(s): compiled >= 30x the Drake runner",
+                        speedup >= 30,
+                        f"Monte Carlo, {workers} worker(s): compiled {speedup:.1f}x faster than "
+                        f"the Drake study runner, target >= 30x: {met(speedup >= 30)}",
+                    )
                 )
+    if mc:
         for workers, wall in mc["compiled_s"].items():
             ratio = wall / mc["plain_loop_s"]
             out.append(
-                f"Monte Carlo, {workers} worker(s): run_study on the compiled engine {ratio:.1f}x "
-                f"the plain loop, target <= 3x: {'met' if ratio <= 3 else 'NOT met'}"
+                (
+                    f"Monte Carlo {workers} worker(s): compiled run_study <= 3x the plain loop",
+                    ratio <= 3,
+                    f"Monte Carlo, {workers} worker(s): run_study on the compiled engine "
+                    f"{ratio:.1f}x the plain loop, target <= 3x: {met(ratio <= 3)}",
+                )
             )
         walls = mc["compiled_s"]
         if 1 in walls and 2 in walls:
             speedup = walls[1] / walls[2]
             out.append(
-                f"Monte Carlo on the compiled engine, 2 workers vs 1: {speedup:.2f}x, target "
-                f">= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'} (see the load average above)"
+                (
+                    "Monte Carlo compiled: 2 workers >= 1.7x faster than 1",
+                    speedup >= 1.7,
+                    f"Monte Carlo on the compiled engine, 2 workers vs 1: {speedup:.2f}x, "
+                    f"target >= 1.7x: {met(speedup >= 1.7)} (see the load average above)",
+                )
             )
         if "max_rms_difference" in mc:
             worst = mc["max_rms_difference"]
             out.append(
-                f"engines on {mc['runs']} random initial states: largest RMS difference "
-                f"{_pct(worst)}, target 0.1%: {'met' if worst <= 1e-3 else 'NOT met'}"
+                (
+                    "engines agree within 0.1% on the random initial states",
+                    worst <= 1e-3,
+                    f"engines on {mc['runs']} random initial states: largest RMS difference "
+                    f"{_pct(worst)}, target 0.1%: {met(worst <= 1e-3)}",
+                )
             )
     process = report.engine.get("process")
     if process:
+        ratio = process["ratio"]
         out.append(
-            f"whole `drake-osprey simulate --no-figures` process: {process['ratio']:.2f}x the "
-            f"pydrake import, target <= 2.5x: {'met' if process['ratio'] <= 2.5 else 'NOT met'}"
+            (
+                "simulate --no-figures process <= 2.5x the pydrake import",
+                ratio <= 2.5,
+                f"whole `drake-osprey simulate --no-figures` process: {ratio:.2f}x the "
+                f"pydrake import, target <= 2.5x: {met(ratio <= 2.5)}",
+            )
         )
     return out
+
+
+def _engine_targets(report: BenchmarkReport) -> list[str]:
+    return [sentence for _, _, sentence in engine_targets(report)]
 
 
 def _targets(report: BenchmarkReport) -> list[str]:

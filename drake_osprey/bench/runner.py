@@ -186,7 +186,10 @@ def check_targets(report: BenchmarkReport) -> dict[str, bool]:
     Default run at least 10x faster than python-control by median wall time, with every RMS
     error within 0.1% of python-control's; exact signum at accuracy 1e-4 within 3 s of median
     wall time; cost per simulated second flat within FLATNESS_RTOL over the scaling times;
-    the study runner's 2-worker speedup at least 1.7x.
+    the study runner's 2-worker speedup at least 1.7x; and issue 10's targets
+    (:func:`drake_osprey.bench.report.engine_targets`): Drake path within 50x of the
+    compiled engine, about one Python callback per step, the Monte Carlo ratios, engine
+    agreement, the whole ``simulate`` process within 2.5x of the pydrake import.
     """
     targets = {}
     ours = report.ours
@@ -205,6 +208,10 @@ def check_targets(report: BenchmarkReport) -> dict[str, bool]:
     study = report.study
     if study is not None and study.get("available"):
         targets["study runner speedup >= 1.7x"] = bool(study["target_met"])
+    from drake_osprey.bench.report import engine_targets
+
+    for name, met, _ in engine_targets(report):  # issue 10
+        targets[name] = bool(met)
     return targets
 
 
