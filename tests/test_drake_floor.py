@@ -103,3 +103,13 @@ def test_default_run_python_callbacks_per_step():
     per_step = callbacks / result.steps
     assert 1.0 <= per_step <= 2.5, (per_step, counts)
     assert result.rejected_steps is not None and result.derivative_evaluations > 0
+
+
+def test_summary_counts_the_python_callbacks_the_profiler_sees():
+    """summary.json's python_callbacks on the default Drake path (the systems' own
+    counters) equals the count of calls from C++ into Python seen by sys.setprofile."""
+    short = with_final_time(PAPER, 4.0)
+    result, callbacks, counts = count_python_callbacks(simulate, short)
+    assert result.summary()["python_callbacks"] == callbacks, counts
+    python_backend = simulate(short, backend="python")
+    assert python_backend.python_callbacks is None  # its blocks do not count theirs

@@ -102,6 +102,11 @@ class RunLimits:
             return EventStatus.Failed(self.simulator.get_system(), self.failure[0])
         return EventStatus.Succeeded()
 
+    @property
+    def calls(self) -> int:
+        """Calls of this monitor so far (each a Python callback from the simulator)."""
+        return self._calls
+
     def final_check(self, root_context) -> None:
         """The divergence test on the final state (the monitor runs it only every
         DIVERGENCE_EVERY steps); raises RuntimeError when it fails."""

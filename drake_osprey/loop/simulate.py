@@ -124,9 +124,11 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
     limits = RunLimits(simulator, scenario, monitor)
     start = time.perf_counter()
     message = failure_time = failure_signal = None
+    before = None
     try:
         with limits:
             simulator.Initialize()
+            before = _python_calls(diagram, limits)
             simulator.AdvanceTo(final_time)
             limits.final_check(context)
     except RuntimeError as err:
@@ -153,6 +155,8 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
             message = f"integrator failed at t = {now:.6g} s in {failure_signal}: {detail}"
             failure_time = now
     wall = time.perf_counter() - start
+    after = _python_calls(diagram, limits)
+    callbacks = after - before if before is not None and after is not None else None
     integrator = simulator.get_integrator()
     t, data = loop.collect(context)
     result = SimulationResult(
@@ -164,9 +168,27 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
         wall_time_s=wall,
         failure=message,
         rejected_steps=integrator.get_num_step_shrinkages_from_error_control(),
+        python_callbacks=callbacks,
         **{key: data[signal] for key, signal in RESULT_SIGNALS.items()},
     )
     if message is not None:
         result.extras.update(failure_time=failure_time, failure_signal=failure_signal)
         raise SimulationError(message, failure_time, failure_signal, result)
     return result
+
+
+def _python_calls(diagram, limits) -> int | None:
+    """Python callbacks made so far by the simulator's monitor and the diagram's Python
+    systems (each counts its own: ``python_calls``), or None when a Python system of the
+    diagram does not count them (a user's block, the ``python`` backend's blocks)."""
+    from drake_osprey.loop.simulator import _leaves
+
+    total = limits.calls
+    for system in _leaves(diagram):
+        if type(system).__module__.startswith("pydrake."):
+            continue  # C++: no Python callback
+        calls = getattr(system, "python_calls", None)
+        if calls is None:
+            return None
+        total += calls
+    return total

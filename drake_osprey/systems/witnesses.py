@@ -75,6 +75,21 @@ class GuardCounter:
 
     def __init__(self):
         self.guard_evaluations = 0
+        self.other_calls = 0  # witness queries and no-op events (Python callbacks too)
+
+    @property
+    def python_calls(self) -> int:
+        """Every Python callback counted: guards, witness queries, no-op events."""
+        return self.guard_evaluations + self.other_calls
+
+    def counted(self, function):
+        """``function`` with each call counted in ``other_calls``."""
+
+        def call(*args):
+            self.other_calls += 1
+            return function(*args)
+
+        return call
 
     def guarded(self, guard):
         def wrapped(context):
@@ -91,7 +106,7 @@ def _witness(system, counter, name, guard, T):
         name,
         WitnessFunctionDirection.kNegativeThenNonNegative,
         counter.guarded(guard),
-        UnrestrictedUpdateEvent_[T](_re_ask),
+        UnrestrictedUpdateEvent_[T](counter.counted(_re_ask)),
     )
 
 
@@ -171,7 +186,7 @@ def SwitchingTimeWitnesses_(T):
             for t_switch in self._times:
                 if t_switch - SWITCH_WINDOW > 0.0:
                     self.DeclarePeriodicUnrestrictedUpdateEvent(
-                        _ONCE, t_switch - SWITCH_WINDOW, _open_window
+                        _ONCE, t_switch - SWITCH_WINDOW, self._counter.counted(_open_window)
                     )
 
         def _construct_copy(self, other, converter=None):
@@ -181,7 +196,13 @@ def SwitchingTimeWitnesses_(T):
         def guard_evaluations(self) -> int:
             return self._counter.guard_evaluations
 
+        @property
+        def python_calls(self) -> int:
+            """Python callbacks so far: guards, witness queries, no-op events."""
+            return self._counter.python_calls
+
         def DoGetWitnessFunctions(self, context):
+            self._counter.other_calls += 1
             return windowed(self._times, self._witnesses, time_as_float(context))
 
     return Impl
@@ -214,10 +235,16 @@ def GustWitnesses_(T):
         def guard_evaluations(self) -> int:
             return self._counter.guard_evaluations
 
+        @property
+        def python_calls(self) -> int:
+            """Python callbacks so far: guards, witness queries, no-op events."""
+            return self._counter.python_calls
+
         def _distance(self, context):
             return self._state.Eval(context)[self._index]
 
         def DoGetWitnessFunctions(self, context):
+            self._counter.other_calls += 1
             if not self._gust.enabled:
                 return []
             return pending_gust_witnesses(
@@ -265,6 +292,12 @@ def InitialValueLatch_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._size, other._first, converter=converter)
+
+        @property
+        def python_calls(self) -> int:
+            """0: its events run in ``Initialize``, its output is a C++ state port, so
+            it makes no Python callback while the simulator advances."""
+            return 0
 
         def get_value(self, context):
             """The latched value (this system's context)."""
