@@ -51,7 +51,7 @@ def measure(repeats: int = 2) -> tuple[dict, list[dict]]:
         try:
             runs = [simulate(scenario) for _ in range(repeats)]
         except SimulationError as err:
-            row["failure"] = " ".join(str(err).split())[:80]
+            row["failure"] = " ".join(str(err).split())[:80].replace("|", "\\|")
             rows.append(row)
             continue
         result = runs[0]

@@ -261,7 +261,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--check",
         action="store_true",
         help="exit with code 1 when a speed target is missed (always when a contender's "
-        "RMS errors disagree)",
+        "RMS errors disagree); the targets include issue 10's: Drake path within 50x of "
+        "the compiled engine, about one Python callback per step, the Monte Carlo ratios, "
+        "engine agreement, the whole simulate process within 2.5x of the pydrake import",
     )
     parser.add_argument(
         "--quiet", action="store_true", help="no progress messages (the report is printed)"
