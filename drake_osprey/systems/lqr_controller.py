@@ -24,7 +24,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.controllers import LinearQuadraticRegulator
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
@@ -66,6 +65,9 @@ def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
     B_aug = np.vstack([Bk, np.zeros((m, m))])
     Q = np.diag([weights.state_weight] * k + [weights.integral_weight] * m)
     R = weights.input_weight * np.eye(m)
+    # imported here: pydrake.systems.controllers pulls in multibody (0.13 s per process)
+    from pydrake.systems.controllers import LinearQuadraticRegulator
+
     K, S = LinearQuadraticRegulator(A_aug, B_aug, Q, R)
     K_x = np.zeros((m, n))
     K_x[:, list(kept)] = K[:, :k]
