@@ -30,7 +30,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_data
 
 __all__ = [
     "OutputError",
@@ -312,15 +311,29 @@ def _umask() -> int:
     return umask
 
 
+def _scenario_data(scenario) -> dict:
+    """The scenario as plain data with sorted keys: what loading its YAML gives
+    (``yaml_load_data(data=scenario.to_yaml())``), without the text round trip through
+    pydrake's pure-Python YAML (about 0.14 s of a ``simulate`` process)."""
+    from drake_osprey.scenario.yaml_io import _plain
+
+    def ordered(value):
+        if isinstance(value, dict):
+            return {key: ordered(value[key]) for key in sorted(value)}
+        if isinstance(value, list):
+            return [ordered(v) for v in value]
+        return value
+
+    return ordered(_plain(scenario))
+
+
 def _write_run_files(
     result, out: Path, figures: bool, sample_period: float | None, figure_style: str
 ) -> dict:
     summary = result.summary()
     # The effective scenario, loadable with yaml_io.from_data(Scenario, summary["scenario"])
     # (infinite segment ends are written ".inf", as in YAML).
-    summary["scenario"] = _finite_or_none(
-        yaml_load_data(data=result.scenario.to_yaml()), _yaml_special
-    )
+    summary["scenario"] = _finite_or_none(_scenario_data(result.scenario), _yaml_special)
     summary["trajectory_sample_period"] = sample_period
     table = result if sample_period is None else result.resample(sample_period)
     header, data = trajectory_columns(table)
