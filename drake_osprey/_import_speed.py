@@ -23,9 +23,9 @@ def install() -> None:
     from pydrake.common import cpp_template
     from pydrake.systems import scalar_conversion
 
-    original = cpp_template._get_module_from_stack
-    if getattr(original, "_drake_osprey_fast", False):
-        return
+    original = getattr(cpp_template, "_get_module_from_stack", None)
+    if original is None or getattr(original, "_drake_osprey_fast", False):
+        return  # another pydrake layout (then nothing is changed), or installed already
 
     def get_module_from_stack(frame=2):
         # inspect.stack()[frame][0] is sys._getframe(frame) seen from this function
@@ -37,7 +37,8 @@ def install() -> None:
 
     get_module_from_stack._drake_osprey_fast = True
     cpp_template._get_module_from_stack = get_module_from_stack
-    scalar_conversion._get_module_from_stack = get_module_from_stack
+    if hasattr(scalar_conversion, "_get_module_from_stack"):
+        scalar_conversion._get_module_from_stack = get_module_from_stack
 
 
 install()
