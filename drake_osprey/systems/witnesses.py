@@ -51,6 +51,11 @@ def _re_ask(context, event, state):
     return EventStatus.Succeeded()
 
 
+def _open_window(context, state):
+    """No-op periodic unrestricted update: a switching window opens, ask again."""
+    return EventStatus.Succeeded()
+
+
 def as_float(value) -> float:
     """A float, AutoDiffXd or constant Expression as a float (used only to pick witnesses)."""
     for attr in ("value", "Evaluate"):
@@ -70,6 +75,21 @@ class GuardCounter:
 
     def __init__(self):
         self.guard_evaluations = 0
+        self.other_calls = 0  # witness queries and no-op events (Python callbacks too)
+
+    @property
+    def python_calls(self) -> int:
+        """Every Python callback counted: guards, witness queries, no-op events."""
+        return self.guard_evaluations + self.other_calls
+
+    def counted(self, function):
+        """``function`` with each call counted in ``other_calls``."""
+
+        def call(*args):
+            self.other_calls += 1
+            return function(*args)
+
+        return call
 
     def guarded(self, guard):
         def wrapped(context):
@@ -86,7 +106,7 @@ def _witness(system, counter, name, guard, T):
         name,
         WitnessFunctionDirection.kNegativeThenNonNegative,
         counter.guarded(guard),
-        UnrestrictedUpdateEvent_[T](_re_ask),
+        UnrestrictedUpdateEvent_[T](counter.counted(_re_ask)),
     )
 
 
@@ -131,16 +151,43 @@ def pending_gust_witnesses(gust, t: float, distance: float, onset, end):
     return witnesses
 
 
+#: a switching time's witness is offered from t_k - SWITCH_WINDOW on (s); a no-op
+#: unrestricted update at that time makes Drake ask for the witnesses again
+SWITCH_WINDOW = 0.1
+#: period of those one-shot updates (s): far beyond any run, so each fires once
+_ONCE = 1e12
+
+
+def windowed(times, witnesses, t: float, window: float = SWITCH_WINDOW):
+    """The witnesses whose switching time t_k is ahead of ``t`` but no further than
+    ``window``: t < t_k <= t + window (times sorted). Outside these windows no switching
+    guard is evaluated at all (a Python call per guard and step otherwise)."""
+    slack = 1e-12 * (1.0 + abs(t))
+    start = bisect.bisect_right(times, t)
+    stop = bisect.bisect_right(times, t + window + slack)
+    return witnesses[start:stop]
+
+
 @TemplateSystem.define("SwitchingTimeWitnesses_")
 def SwitchingTimeWitnesses_(T):
     class Impl(LeafSystem_[T]):
-        """One witness function per switching time t_k (guard t - t_k), no ports."""
+        """One witness function per switching time t_k (guard t - t_k), no ports.
+
+        Each witness is offered only in the window (t_k - SWITCH_WINDOW, t_k]
+        (:func:`windowed`); a one-shot no-op unrestricted update at t_k - SWITCH_WINDOW
+        makes Drake ask for the witnesses when a window opens, and the witness's own
+        no-op update when it has fired."""
 
         def _construct(self, times, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             self._counter = GuardCounter()
             self._times = tuple(sorted(float(t) for t in times))
             self._witnesses = make_switch_witnesses(self, self._counter, self._times, T)
+            for t_switch in self._times:
+                if t_switch - SWITCH_WINDOW > 0.0:
+                    self.DeclarePeriodicUnrestrictedUpdateEvent(
+                        _ONCE, t_switch - SWITCH_WINDOW, self._counter.counted(_open_window)
+                    )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._times, converter=converter)
@@ -149,8 +196,14 @@ def SwitchingTimeWitnesses_(T):
         def guard_evaluations(self) -> int:
             return self._counter.guard_evaluations
 
+        @property
+        def python_calls(self) -> int:
+            """Python callbacks so far: guards, witness queries, no-op events."""
+            return self._counter.python_calls
+
         def DoGetWitnessFunctions(self, context):
-            return pending_after(self._times, self._witnesses, time_as_float(context))
+            self._counter.other_calls += 1
+            return windowed(self._times, self._witnesses, time_as_float(context))
 
     return Impl
 
@@ -182,10 +235,16 @@ def GustWitnesses_(T):
         def guard_evaluations(self) -> int:
             return self._counter.guard_evaluations
 
+        @property
+        def python_calls(self) -> int:
+            """Python callbacks so far: guards, witness queries, no-op events."""
+            return self._counter.python_calls
+
         def _distance(self, context):
             return self._state.Eval(context)[self._index]
 
         def DoGetWitnessFunctions(self, context):
+            self._counter.other_calls += 1
             if not self._gust.enabled:
                 return []
             return pending_gust_witnesses(
@@ -233,6 +292,12 @@ def InitialValueLatch_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._size, other._first, converter=converter)
+
+        @property
+        def python_calls(self) -> int:
+            """0: its events run in ``Initialize``, its output is a C++ state port, so
+            it makes no Python callback while the simulator advances."""
+            return 0
 
         def get_value(self, context):
             """The latched value (this system's context)."""
