@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass, field
 
 from drake_osprey.loop.backends import BACKENDS
-from drake_osprey.scenario import Scenario
+from drake_osprey.scenario import INTEGRATION_SCHEMES, Scenario
 from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml, read_text_bounded
 
 __all__ = [
@@ -98,6 +98,9 @@ class ReproductionParameters:
     ``exact_sign_accuracy``: accuracy of one extra run of the paper scenario with the
     paper's exact signum (its chattering makes tighter accuracies costly: at 1e-5 it takes
     about 90,000 RK5 steps), compared in the report with the boundary-layer default.
+    ``integration_scheme``: the scheme of every run of the study (None: the scenario's).
+    RK5, not the scenario default RK3: at the study's accuracy 1e-8 the paper run took 0.41 s
+    on RK5 against 0.87 s on RK3, and the exact-sign run 1.4 s against 2.8 s (issue 10).
     """
 
     monte_carlo: MonteCarloParameters = field(default_factory=MonteCarloParameters)
@@ -107,6 +110,7 @@ class ReproductionParameters:
     window_starts: tuple[float, ...] = (2.0, 6.0, 10.0, 15.0)
     tracking_tolerance: float = 1e-3
     exact_sign_accuracy: float = 1e-4
+    integration_scheme: str | None = "runge_kutta5"
 
     def validate(self, scenario: Scenario) -> ReproductionParameters:
         """Checks the study's options against scenario (positive accuracy and final time in s, the
@@ -134,6 +138,12 @@ class ReproductionParameters:
         acc = self.exact_sign_accuracy
         if not (math.isfinite(acc) and acc > 0):
             raise ValueError(f"exact_sign_accuracy: must be positive, got {acc}")
+        scheme = self.integration_scheme
+        if scheme is not None and scheme not in INTEGRATION_SCHEMES:
+            raise ValueError(
+                f"integration_scheme: must be one of {', '.join(INTEGRATION_SCHEMES)}, "
+                f"got {scheme!r}"
+            )
         tol = self.tracking_tolerance
         if not (math.isfinite(tol) and tol > 0):
             raise ValueError(f"tracking_tolerance: must be positive, got {tol}")

@@ -55,8 +55,8 @@ def qr_name(q: float, r: float) -> str:
 
 
 def base_scenario(scenario: Scenario, params: ReproductionParameters) -> Scenario:
-    """The scenario every run starts from: final time, accuracy and the steady-state
-    window of the parameters applied."""
+    """The scenario every run starts from: final time, accuracy, integration scheme and the
+    steady-state window of the parameters applied."""
     window = params.monte_carlo.steady_state_window
     metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
     scenario = scenario.replace(metrics=metrics)
@@ -64,6 +64,8 @@ def base_scenario(scenario: Scenario, params: ReproductionParameters) -> Scenari
         scenario = scenario.replace(final_time=params.final_time)
     if params.accuracy is not None:
         scenario = scenario.with_simulator(accuracy=params.accuracy)
+    if params.integration_scheme is not None:
+        scenario = scenario.with_simulator(integration_scheme=params.integration_scheme)
     return scenario
 
 
