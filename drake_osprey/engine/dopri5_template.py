@@ -9,6 +9,16 @@ before it, so the switch takes effect on the step after), and the gust-end guard
 (negative then non-negative) located by bisection on the cubic Hermite interpolant of the
 step and the step retried to end there. Status: 0 ok, 1 diverged, 2 step below the floor,
 3 step budget used up.
+
+Discrete-time parts (the sampled controller, ``DiscreteTimeDelay`` buffers, the held
+sensor noise) are entries of the same state vector with zero derivative, so the
+integrator leaves them exactly as they are. ``kinds[i]`` says what happens at stop i
+(bit 1: the discrete update ``update`` of the generated module, Drake's
+``EvalUniquePeriodicDiscreteUpdate``; bit 2: the next row of ``table`` becomes the held
+noise sample), in Drake's order (unrestricted updates, the noise, before discrete ones),
+after the sample at that time is recorded (Drake logs at the end of a step, before the
+next step's updates); nothing happens at the final stop (``AdvanceTo`` ends there).
+Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's monitor.
 """
 
 import math
@@ -32,6 +42,19 @@ _B1, _B3, _B4, _B5, _B6 = (
 )
 _E1, _E3, _E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
 _E5, _E6, _E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
+_C = np.array([0.0, _C2, _C3, _C4, _C5, 1.0, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A21, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A31, _A32, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A41, _A42, _A43, 0.0, 0.0, 0.0, 0.0],
+        [_A51, _A52, _A53, _A54, 0.0, 0.0, 0.0],
+        [_A61, _A62, _A63, _A64, _A65, 0.0, 0.0],
+        [_B1, 0.0, _B3, _B4, _B5, _B6, 0.0],
+    ]
+)
+_E = np.array([_E1, 0.0, _E3, _E4, _E5, _E6, _E7])
 
 
 @njit(cache=True, error_model="numpy")
@@ -58,10 +81,68 @@ def _hermite(theta, h, y0, y1, f0, f1, out):
 
 
 @njit(cache=True, error_model="numpy")
+def _events(t, y, p, kind, table, row, scratch):
+    """The updates due at stop time t (module docstring); returns the next table row."""
+    if kind & 2:
+        for i in range(N_NOISE):
+            y[NOISE_START + i] = table[row, i]
+        row += 1
+    if kind & 1:
+        update(t, y, p, scratch)
+        for i in range(DISCRETE_START, DISCRETE_START + N_DISCRETE):
+            y[i] = scratch[i]
+    return row
+
+
+@njit(cache=True, error_model="numpy")
 def integrate(
     z0,
     p,
     stops,
+    h_max,
+    h_min,
+    rtol,
+    atol,
+    bound,
+    guard_on,
+    event_tol,
+    max_steps,
+    safety,
+    fac_min,
+    fac_max,
+    beta,
+):
+    """:func:`integrate_events` without updates at the stops (the continuous loop)."""
+    return integrate_events(
+        z0,
+        p,
+        stops,
+        np.zeros(stops.size, dtype=np.int64),
+        np.zeros((1, 1)),
+        z0.size - N_DISCRETE - N_NOISE,
+        h_max,
+        h_min,
+        rtol,
+        atol,
+        bound,
+        guard_on,
+        event_tol,
+        max_steps,
+        safety,
+        fac_min,
+        fac_max,
+        beta,
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_events(
+    z0,
+    p,
+    stops,
+    kinds,
+    table,
+    n_cont,
     h_max,
     h_min,
     rtol,
@@ -87,13 +168,9 @@ def integrate(
     ts[0] = t
     zs[0, :] = y
     count = 1
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    k5 = np.empty(n)
-    k6 = np.empty(n)
-    k7 = np.empty(n)
+    K = np.empty((7, n))
+    k1 = K[0]
+    k7 = K[6]
     tmp = np.empty(n)
     y1 = np.empty(n)
     err = np.empty(n)
@@ -105,6 +182,9 @@ def integrate(
     guard_calls = 0
     status = 0
     bad = -1
+    row = 1  # table row 0 is the sample held before t = 0 (the caller put it in z0)
+    if stops.size > 1 and kinds[0] != 0:
+        row = _events(t, y, p, kinds[0], table, row, tmp)
     rhs(t, y, p, k1)
     evaluations += 1
     # initial step (Hairer's heuristic, simplified)
@@ -137,38 +217,30 @@ def integrate(
             break
         steps += 1
         h = min(h, h_max)
+        h_natural = h
         at_stop = False
         if t + 1.01 * h >= t_end:
             h = t_end - t
             at_stop = True
         t_cap = np.nextafter(t_end, -np.inf) if at_stop else t + h
+        # stages 2-7 through one call site of rhs (seven inlined copies of a large rhs
+        # made the compilation several times slower); stage 7 is at the new solution y1
+        for stage in range(1, 7):
+            for i in range(n):
+                acc = 0.0
+                for j in range(stage):
+                    acc += _A[stage, j] * K[j, i]
+                tmp[i] = y[i] + h * acc
+            if stage == 6:
+                for i in range(n):
+                    y1[i] = tmp[i]
+            rhs(min(t + _C[stage] * h, t_cap), tmp, p, K[stage])
         for i in range(n):
-            tmp[i] = y[i] + h * _A21 * k1[i]
-        rhs(min(t + _C2 * h, t_cap), tmp, p, k2)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
-        rhs(min(t + _C3 * h, t_cap), tmp, p, k3)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
-        rhs(min(t + _C4 * h, t_cap), tmp, p, k4)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
-        rhs(min(t + _C5 * h, t_cap), tmp, p, k5)
-        for i in range(n):
-            tmp[i] = y[i] + h * (
-                _A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i]
-            )
-        rhs(t_cap, tmp, p, k6)
-        for i in range(n):
-            y1[i] = y[i] + h * (
-                _B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i]
-            )
-        rhs(t_cap, y1, p, k7)
+            acc = 0.0
+            for j in range(7):
+                acc += _E[j] * K[j, i]
+            err[i] = h * acc
         evaluations += 6
-        for i in range(n):
-            err[i] = h * (
-                _E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * k7[i]
-            )
         norm = _error_norm(err, y, y1, rtol, atol)
         if not math.isfinite(norm):
             norm = 1e10
@@ -199,7 +271,11 @@ def integrate(
             t = t_new
             for i in range(n):
                 y[i] = y1[i]
-            if at_stop or fired:
+            kind = 0
+            if at_stop and segment < stops.size - 1:
+                kind = kinds[segment]
+            # with updates due, k1 comes after them (below, once the sample is recorded)
+            if kind == 0 and (at_stop or fired):
                 rhs(t, y, p, k1)  # a new regime starts here: no first-same-as-last
                 evaluations += 1
             else:
@@ -216,7 +292,11 @@ def integrate(
             ts[count] = t
             zs[count, :] = y
             count += 1
-            for i in range(n):
+            if kind != 0:
+                row = _events(t, y, p, kind, table, row, tmp)
+                rhs(t, y, p, k1)
+                evaluations += 1
+            for i in range(n_cont):
                 if not (abs(y[i]) <= bound):
                     bad = i
                     break
@@ -231,6 +311,8 @@ def integrate(
             if last_rejected:
                 factor = min(factor, 1.0)
             h = h * factor
+            if at_stop:  # a step cut short to end at a stop says little about the next
+                h = max(h, min(h_natural, h_max))
             err_old = max(norm, 1e-4)
             last_rejected = False
             if at_stop:

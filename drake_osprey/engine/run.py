@@ -26,6 +26,8 @@ __all__ = [
     "EngineParameters",
     "EngineUnsupported",
     "compiled_loop",
+    "event_times",
+    "noise_table",
     "note",
     "numba_available",
     "simulate_compiled",
@@ -37,7 +39,7 @@ __all__ = [
 #: the engines of :func:`drake_osprey.loop.simulate.simulate`
 ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
-SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic")
+SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -115,7 +117,15 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
+    if scenario.controller.self_tuning is not None and _wired(scenario):
+        return "the self-tuning controller with imperfections is not checked on the engine"
     return None
+
+
+def _wired(scenario) -> bool:
+    from drake_osprey.loop.imperfections import needs_wiring
+
+    return needs_wiring(scenario)
 
 
 #: Scenario fields that are run-time inputs of the generated code, not part of it
@@ -132,12 +142,22 @@ RUN_TIME_FIELDS = (
 
 def structure_key(scenario: Scenario):
     """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
-    (x(0), final time, simulator settings, divergence bound, ...)."""
-    return tuple(
-        (f.name, getattr(scenario, f.name))
-        for f in dataclasses.fields(scenario)
-        if f.name not in RUN_TIME_FIELDS
-    )
+    (x(0), final time, simulator settings, divergence bound, ...) and the noise seed (the
+    held noise is a run-time table, :func:`noise_table`). x(0) is part of it when the
+    measurement delay is a Pade approximation (its initial state is the steady state of
+    y(0) = C x(0), written into the block's default state)."""
+    imperfections = scenario.imperfections
+    key = []
+    for f in dataclasses.fields(scenario):
+        if f.name in RUN_TIME_FIELDS:
+            continue
+        value = getattr(scenario, f.name)
+        if f.name == "imperfections":
+            value = dataclasses.replace(value, noise_seed=0)
+        key.append((f.name, value))
+    if imperfections.measurement_delay and scenario.controller.sample_rate is None:
+        key.append(("initial_state", scenario.initial_state))
+    return tuple(key)
 
 
 _SOURCES: dict = {}
@@ -181,6 +201,58 @@ def stop_times(scenario: Scenario) -> np.ndarray:
     return np.array(sorted(times))
 
 
+def _periodic(period: float, final_time: float) -> list[float]:
+    """Drake's periodic event times in [0, T): k * period (offset 0), as Drake computes
+    them (``offset + k * period`` in double)."""
+    count = int(math.ceil(final_time / period)) + 1
+    return [k * period for k in range(count) if k * period < final_time]
+
+
+def event_times(scenario: Scenario, source) -> tuple[np.ndarray, np.ndarray]:
+    """(stops, kinds): :func:`stop_times` plus every sample time of the discrete update
+    (kind bit 1) and of the held noise (bit 2) in [0, T) (``dopri5_template.py``)."""
+    T = float(scenario.final_time)
+    kinds = dict.fromkeys(stop_times(scenario).tolist(), 0)
+    if source.sample_period is not None:
+        for time_k in _periodic(source.sample_period, T):
+            kinds[time_k] = kinds.get(time_k, 0) | 1
+    if source.noise_period is not None:
+        for time_j in _periodic(source.noise_period, T):
+            kinds[time_j] = kinds.get(time_j, 0) | 2
+    stops = np.array(sorted(kinds))
+    return stops, np.array([kinds[t] for t in stops], dtype=np.int64)
+
+
+def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarray:
+    """The held sensor-noise samples of a run (rows of m, before ``noise_std``): row 0 the
+    one drawn by ``SetRandomContext`` (seen at initialization), row j + 1 the one drawn at
+    t = j / noise_rate. They come from Drake itself: the same ``RandomSource`` as
+    :func:`~drake_osprey.loop.imperfections.add_imperfect_loop`, seeded the same way
+    (``RandomGenerator(noise_seed)``), simulated alone (C++ only, a few ms)."""
+    from pydrake.common import RandomDistribution, RandomGenerator
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput, RandomSource
+
+    imperfections = scenario.imperfections
+    T = float(scenario.final_time if final_time is None else final_time)
+    m = scenario.model.m
+    builder = DiagramBuilder()
+    period = 1.0 / imperfections.noise_rate
+    source = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, m, period))
+    logger = LogVectorOutput(source.get_output_port(), builder)  # at every event
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    generator = RandomGenerator(int(imperfections.noise_seed))
+    source.SetRandomContext(source.GetMyMutableContextFromRoot(context), generator)
+    simulator.Initialize()
+    rows = len(_periodic(period, T)) + 1
+    simulator.AdvanceTo(rows * period)
+    data = logger.FindLog(context).data().T
+    return np.ascontiguousarray(data[:rows], dtype=float)
+
+
 def _fastest_entry(loop, t, z, e0) -> str:
     xdot = np.empty_like(z)
     loop.rhs(t, z, e0, xdot)
@@ -204,18 +276,37 @@ def simulate_compiled(
     n = scenario.model.n
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
     z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
-    # e(0) = y(0) - y_m(0), from the signal expressions (y and y_m do not read e(0))
-    first = np.empty(module.N_SIGNALS)
-    module.signals(0.0, z0, np.zeros(source.m), first)
-    e0 = first[source.signal_slices["output"]] - first[source.signal_slices["reference_output"]]
+    if source.imperfect:
+        e0 = np.zeros(source.m)  # unused: e(0) is state, set by the initialization events
+        table = np.zeros((1, 1))
+        if source.noise_period is not None:
+            table = noise_table(scenario)
+            z0[source.noise_slice] = table[0]
+        before = z0
+        z0 = np.empty_like(before)
+        module.initialize(0.0, before, e0, z0)
+        stops, kinds = event_times(scenario, source)
+    else:
+        # e(0) = y(0) - y_m(0), from the signal expressions (y and y_m do not read e(0))
+        first = np.empty(module.N_SIGNALS)
+        module.signals(0.0, z0, np.zeros(source.m), first)
+        e0 = (
+            first[source.signal_slices["output"]] - first[source.signal_slices["reference_output"]]
+        )
+        stops = stop_times(scenario)
+        kinds = np.zeros(stops.size, dtype=np.int64)
+        table = np.zeros((1, 1))
     final_time = float(scenario.final_time)
     h_min = scenario.minimum_step_size or parameters.step_floor * max(1.0, final_time)
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
-    ts, zs, counters, status, bad = module.integrate(
+    ts, zs, counters, status, bad = module.integrate_events(
         z0,
         e0,
-        stop_times(scenario),
+        stops,
+        kinds,
+        table,
+        int(source.integrated),
         float(config.max_step_size),
         float(h_min),
         float(config.accuracy),

@@ -76,8 +76,6 @@ def simulate(
         reason = unsupported_reason(
             scenario, connect=connect, customize=customize, distribution=initial_state_distribution
         )
-        if reason is None and wiring:
-            reason = "imperfections or a discrete-time controller need the Drake diagram"
         if reason is None:
             try:
                 return simulate_compiled(scenario)
