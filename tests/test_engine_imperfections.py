@@ -18,7 +18,14 @@ from pydrake.systems.analysis import Simulator
 
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.build import imperfect_diagram
-from drake_osprey.engine.run import compiled_loop, event_times, unsupported_reason
+from drake_osprey.engine.run import (
+    compiled_loop,
+    event_times,
+    noise_table,
+    structure_key,
+    unsupported_reason,
+)
+from drake_osprey.scenario.imperfections import Imperfections
 
 pytest.importorskip("numba")
 
@@ -31,12 +38,54 @@ def _short(scenario):
     return scenario.replace(final_time=FINAL_TIME, metrics=metrics)
 
 
+#: actuator limits (the robustness study's base: elevator, throttle, aileron, rudder)
+SATURATION = (1.0, 100.0, 1.0, 14.0)
+RATE_LIMIT = (10.0, 1000.0, 10.0, 140.0)
+
+
 @pytest.fixture(scope="module")
 def discrete():
-    """The robust optimal controller sampled at 1 kHz (eq. 23-24 by forward Euler)."""
+    """The robust optimal controller sampled at 1 kHz (eq. 23-24 by forward Euler), y
+    delayed one sample (DiscreteTimeDelay), held sensor noise at 1 kHz, saturation: one
+    structure (one compilation) for items 1, 2 (discrete), 3 (saturation) and 4."""
     paper = paper_scenario()
     return _short(
-        paper.replace(controller=dataclasses.replace(paper.controller, sample_rate=1000.0))
+        paper.replace(
+            controller=dataclasses.replace(paper.controller, sample_rate=1000.0),
+            imperfections=Imperfections(
+                measurement_delay=1e-3, noise_std=(1e-4,) * 4, noise_seed=5, saturation=SATURATION
+            ),
+        )
+    )
+
+
+@pytest.fixture(scope="module")
+def continuous():
+    """The continuous controller with Pade delays on y and u, saturation, the actuator
+    (lag and rate limit), perturbed A, B and a stronger gust."""
+    paper = paper_scenario()
+    imperfections = Imperfections(
+        measurement_delay=1e-3,
+        input_delay=1e-3,
+        saturation=SATURATION,
+        rate_limit=RATE_LIMIT,
+        actuator_time_constant=5e-3,
+        parameter_uncertainty=0.3,
+        parameter_seed=2,
+        gust_factor=3.0,
+    )
+    return _short(paper.replace(imperfections=imperfections))
+
+
+@pytest.fixture(scope="module")
+def lqr():
+    """The LQR baseline (controller.kind: lqr) with a Pade input delay and saturation."""
+    paper = paper_scenario()
+    return _short(
+        paper.replace(
+            controller=dataclasses.replace(paper.controller, kind="lqr"),
+            imperfections=Imperfections(input_delay=4e-3, saturation=SATURATION),
+        )
     )
 
 
@@ -97,7 +146,7 @@ def _check_against_diagram(scenario, seed):
             np.testing.assert_array_less(np.abs(got[cut] - expected) / scale, 1e-12)
 
 
-def _check_initialization(scenario, noise=None):
+def _check_initialization(scenario):
     """The generated initialize equals Drake's initialization events (Simulator.Initialize
     on the same Diagram): e(0), and u(0) of eq. (23) for the discrete-time controller."""
     compiled = compiled_loop(scenario)
@@ -106,7 +155,8 @@ def _check_initialization(scenario, noise=None):
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     z = source.z0.copy()
-    if noise is not None:
+    if source.noise_slice is not None:
+        noise = noise_table(scenario)[0]
         z[source.noise_slice] = noise
         diagram.GetInputPort("noise").FixValue(context, noise)
     simulator.Initialize()
@@ -122,6 +172,7 @@ def test_discrete_controller_is_supported(discrete):
     assert unsupported_reason(discrete) is None
     source = compiled_loop(discrete).source
     assert source.sample_period == 1.0 / 1000.0  # Drake's unique periodic update
+    assert source.noise_period == 1.0 / 1000.0
 
 
 def test_discrete_rhs_and_update_equal_drake(discrete):
@@ -153,3 +204,43 @@ def test_discrete_run_agrees_with_drake(discrete):
     theirs_index = {t: i for i, t in enumerate(drake.t.tolist())}
     theirs = drake.u[[theirs_index[t] for t in common]]
     np.testing.assert_allclose(ours, theirs, rtol=1e-3, atol=1e-6 * np.abs(theirs).max())
+
+
+def test_noise_seed_is_a_run_time_input(discrete):
+    """Another seed: the same compiled module (structure_key), another noise sequence,
+    and again Drake's run."""
+    other = discrete.replace(
+        imperfections=dataclasses.replace(discrete.imperfections, noise_seed=6)
+    )
+    assert structure_key(other) == structure_key(discrete)
+    assert compiled_loop(other) is compiled_loop(discrete)
+    assert not np.array_equal(noise_table(other), noise_table(discrete))
+    result = simulate(other, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(other, engine="drake").rms_error(), result.rms_error())
+    assert result.rms_error() != simulate(discrete, engine="compiled").rms_error()
+
+
+def test_continuous_imperfections_equal_drake(continuous):
+    """Pade delays, saturation, actuator lag and rate limit, perturbed A, B, gust factor:
+    derivatives at random states (1e-12) and the run (0.1%)."""
+    assert unsupported_reason(continuous) is None
+    _check_against_diagram(continuous, seed=12)
+    _check_initialization(continuous)
+    result = simulate(continuous, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(continuous, engine="drake").rms_error(), result.rms_error())
+
+
+def test_lqr_with_imperfections_equals_drake(lqr):
+    assert unsupported_reason(lqr) is None
+    _check_against_diagram(lqr, seed=13)
+    result = simulate(lqr, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(lqr, engine="drake").rms_error(), result.rms_error())
+
+
+def test_still_unsupported_falls_back(discrete):
+    """What the engine does not run says so in one line and runs on Drake."""
+    fixed = discrete.with_simulator(use_error_control=False)
+    assert "fixed steps" in unsupported_reason(fixed)
