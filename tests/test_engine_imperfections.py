@@ -79,14 +79,15 @@ def continuous():
 
 @pytest.fixture(scope="module")
 def lqr():
-    """The LQR baseline (controller.kind: lqr) with a Pade input delay and saturation."""
+    """The LQR baseline (controller.kind: lqr) with a Pade input delay and saturation, at
+    the accuracy where its RMS has converged (LQR_ACCURACY)."""
     paper = paper_scenario()
     return _short(
         paper.replace(
             controller=dataclasses.replace(paper.controller, kind="lqr"),
             imperfections=Imperfections(input_delay=4e-3, saturation=SATURATION),
         )
-    )
+    ).with_simulator(accuracy=1e-9)
 
 
 def assert_rms_agree(a: dict, b: dict):
@@ -240,7 +241,15 @@ def test_lqr_with_imperfections_equals_drake(lqr):
     assert_rms_agree(simulate(lqr, engine="drake").rms_error(), result.rms_error())
 
 
-def test_still_unsupported_falls_back(discrete):
-    """What the engine does not run says so in one line and runs on Drake."""
-    fixed = discrete.with_simulator(use_error_control=False)
-    assert "fixed steps" in unsupported_reason(fixed)
+def test_plain_lqr_equals_drake(lqr):
+    plain = lqr.replace(imperfections=Imperfections())
+    assert unsupported_reason(plain) is None
+    result = simulate(plain, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(plain, engine="drake").rms_error(), result.rms_error())
+
+
+def test_still_unsupported_says_why(discrete, lqr):
+    """What the engine does not run gets a one-line reason (and runs on Drake)."""
+    assert "fixed steps" in unsupported_reason(discrete.with_simulator(use_error_control=False))
+    assert "accuracy" in unsupported_reason(lqr.with_simulator(accuracy=1e-5))

@@ -40,6 +40,9 @@ __all__ = [
 ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
+#: the coarsest accuracy the LQR loop runs at on the engine: its integral gain (weight 1e6)
+#: makes the RMS converge slowly (at 1e-5 both engines were 0.5-2.4% off their 1e-9 values)
+LQR_ACCURACY = 1e-8
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -117,6 +120,11 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
+    if scenario.controller.kind == "lqr" and scenario.simulator.accuracy > LQR_ACCURACY:
+        return (
+            f"controller.kind 'lqr' needs simulator.accuracy <= {LQR_ACCURACY:g} on the engine "
+            "(coarser, neither engine's RMS has converged to 0.1%)"
+        )
     if scenario.controller.self_tuning is not None and _wired(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
     return None

@@ -152,6 +152,8 @@ def _run_time_changes(base, scenario) -> dict | None:
             return None
     if structure_key(base) != structure_key(scenario):
         return None
+    if base.imperfections != scenario.imperfections:  # e.g. the noise seed: not compact
+        return None
     if base.minimum_step_size != scenario.minimum_step_size:
         return None
     return {
