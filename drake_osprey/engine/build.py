@@ -6,9 +6,14 @@ backend converts, :func:`drake_osprey.loop.fused._python_diagram`), converts it 
 :data:`~drake_osprey.loop.closed_loop.SIGNALS` on symbolic time t, state z (the blocks'
 own state, not a deviation) and e(0), and writes them as numba functions ``rhs``,
 ``signals`` and ``guard`` (the gust end, :func:`drake_osprey.equations.gust_end_guard` on
-the symbolic d_g), followed by the integrator (``dopri5_template.py``). :func:`load` writes
-the module into the cache folder under the SHA-256 of its text and imports it; numba
-caches the machine code next to it (``cache=True``), so a second process only loads it.
+the symbolic d_g). A scenario with imperfections or a discrete-time controller goes to
+:func:`imperfect_loop_source`: the Drake path's own imperfect Diagram
+(:func:`imperfect_diagram`), whose discrete update (``update``) and initialization events
+(``initialize``) are generated the same way. The integrator (``dopri5_template.py``) is
+compiled once per machine and takes these functions as first-class functions, so a new
+structure compiles only its own code. :func:`load` writes the module into the cache folder
+under the SHA-256 of its text and imports it; numba caches the machine code next to it
+(``cache=True``), so a second process only loads it.
 """
 
 from __future__ import annotations
@@ -35,8 +40,6 @@ __all__ = [
     "load",
     "loop_source",
 ]
-
-_TEMPLATE = Path(__file__).with_name("dopri5_template.py")
 
 
 def cache_dir() -> Path:
@@ -82,7 +85,7 @@ def _function(name: str, writer: SourceWriter, outputs: list[str], doc: str, sta
     body = [f"    {line}" for line in writer.lines]
     body += [f"    out[{start + i}] = {text}" for i, text in enumerate(outputs)]
     return [
-        '@njit(cache=True, error_model="numpy")',
+        '@njit(LOOP_SIGNATURE, cache=True, error_model="numpy")',
         f"def {name}(t, z, p, out):",
         f'    """{doc}"""',
         *(body or ["    pass"]),
@@ -106,6 +109,9 @@ def _module_text(
         "import numpy as np",
         "from numba import njit",
         "",
+        "from drake_osprey.engine import dopri5_template as _dopri5",
+        "from drake_osprey.engine.dopri5_template import GUARD_SIGNATURE, LOOP_SIGNATURE",
+        "",
         *constants,
         "",
         "",
@@ -118,7 +124,7 @@ def _module_text(
             *update[2:],
         ),
         *_function("initialize", *initialize[:2], "z after Drake's initialization events."),
-        '@njit(cache=True, error_model="numpy")',
+        '@njit(GUARD_SIGNATURE, cache=True, error_model="numpy")',
         "def guard(t, z, p):",
         '    """The gust-end guard d_g - 2H (eq. 51)."""',
         *[f"    {line}" for line in guard_writer.lines],
@@ -126,9 +132,34 @@ def _module_text(
         "",
         "",
     ]
-    template = _TEMPLATE.read_text(encoding="utf-8")
-    template = template.split("from numba import njit\n", 1)[1]
-    return "\n".join(lines) + template
+    return "\n".join(lines) + _WRAPPERS
+
+
+#: the generated module's entry points: the integrator of ``dopri5_template.py`` (compiled
+#: once per machine) called with this module's functions
+_WRAPPERS = '''
+def integrate_events(z0, p, stops, kinds, table, n_cont, *settings):
+    """dopri5_template.integrate_events with this loop's functions; ``settings``: h_max,
+    h_min, rtol, atol, bound, guard_on, event_tol, max_steps, safety, fac_min, fac_max,
+    beta."""
+    layout = np.array([n_cont, DISCRETE_START, N_DISCRETE, NOISE_START, N_NOISE])
+    return _dopri5.integrate_events(
+        rhs, guard, update, z0, p, stops, kinds, table, layout.astype(np.int64), *settings
+    )
+
+
+def integrate(z0, p, stops, *settings):
+    """integrate_events without updates at the stops (the continuous loop)."""
+    stops = np.ascontiguousarray(stops, dtype=float)
+    kinds = np.zeros(stops.size, dtype=np.int64)
+    n_cont = N_STATE - N_DISCRETE - N_NOISE
+    return integrate_events(z0, p, stops, kinds, np.zeros((1, 1)), n_cont, *settings)
+
+
+def signals_at(ts, zs, p):
+    """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
+    return _dopri5.signals_at(signals, N_SIGNALS, ts, zs, p)
+'''
 
 
 def _identity(names: dict, variables) -> tuple:
@@ -451,7 +482,7 @@ def load(source: LoopSource, directory: Path | None = None) -> CompiledLoop:
     start = time.perf_counter()
     if not path.exists() or path.read_text(encoding="utf-8") != source.text:
         _write_atomic(path, source.text)
-    cached = any((directory / "__pycache__").glob(f"{name}.integrate_events-*.nbi"))
+    cached = any((directory / "__pycache__").glob(f"{name}.rhs-*.nbi"))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module

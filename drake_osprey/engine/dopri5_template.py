@@ -1,6 +1,7 @@
-# ruff: noqa: F821
-"""The compiled engine's integrator: not imported, its text is appended to the generated
-module (after ``rhs``, ``guard``), so numba compiles and caches it with the right-hand side.
+"""The compiled engine's integrator, compiled once per machine (numba's cache) for every
+loop: the generated module's ``rhs``, ``guard``, ``update`` and ``signals`` come in as
+first-class functions (numba ``FunctionType`` of :data:`LOOP_SIGNATURE` and
+:data:`GUARD_SIGNATURE`), so a new structure compiles only its own functions.
 
 Dormand-Prince 5(4) (Hairer, Norsett, Wanner, Solving ODEs I, II.5) with PI step control
 (II.4, eq. 4.13'), steps ending exactly at every stop time (the reference switching times,
@@ -24,7 +25,41 @@ Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's m
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+
+#: (t, z, p, out) -> None: rhs, update, initialize and signals of a generated module
+LOOP_SIGNATURE = types.void(
+    types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
+)
+#: (t, z, p) -> the gust-end guard
+GUARD_SIGNATURE = types.float64(types.float64, types.float64[::1], types.float64[::1])
+_LOOP = types.FunctionType(LOOP_SIGNATURE)
+_GUARD = types.FunctionType(GUARD_SIGNATURE)
+_F, _I = types.float64, types.int64
+_VECTOR, _MATRIX = types.float64[::1], types.float64[:, ::1]
+_INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I))(
+    _LOOP,
+    _GUARD,
+    _LOOP,
+    _VECTOR,
+    _VECTOR,
+    _VECTOR,
+    types.int64[::1],
+    _MATRIX,
+    types.int64[::1],
+    _F,
+    _F,
+    _F,
+    _F,
+    _F,
+    types.boolean,
+    _F,
+    _I,
+    _F,
+    _F,
+    _F,
+    _F,
+)
 
 _C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
 _A21 = 1.0 / 5.0
@@ -81,68 +116,31 @@ def _hermite(theta, h, y0, y1, f0, f1, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _events(t, y, p, kind, table, row, scratch):
-    """The updates due at stop time t (module docstring); returns the next table row."""
+def _events(update, t, y, p, kind, table, row, scratch, layout):
+    """The updates due at stop time t (module docstring); returns the next table row.
+    ``layout``: [n_cont, discrete start, discrete size, noise start, noise size]."""
     if kind & 2:
-        for i in range(N_NOISE):
-            y[NOISE_START + i] = table[row, i]
+        for i in range(layout[4]):
+            y[layout[3] + i] = table[row, i]
         row += 1
     if kind & 1:
         update(t, y, p, scratch)
-        for i in range(DISCRETE_START, DISCRETE_START + N_DISCRETE):
+        for i in range(layout[1], layout[1] + layout[2]):
             y[i] = scratch[i]
     return row
 
 
-@njit(cache=True, error_model="numpy")
-def integrate(
-    z0,
-    p,
-    stops,
-    h_max,
-    h_min,
-    rtol,
-    atol,
-    bound,
-    guard_on,
-    event_tol,
-    max_steps,
-    safety,
-    fac_min,
-    fac_max,
-    beta,
-):
-    """:func:`integrate_events` without updates at the stops (the continuous loop)."""
-    return integrate_events(
-        z0,
-        p,
-        stops,
-        np.zeros(stops.size, dtype=np.int64),
-        np.zeros((1, 1)),
-        z0.size - N_DISCRETE - N_NOISE,
-        h_max,
-        h_min,
-        rtol,
-        atol,
-        bound,
-        guard_on,
-        event_tol,
-        max_steps,
-        safety,
-        fac_min,
-        fac_max,
-        beta,
-    )
-
-
-@njit(cache=True, error_model="numpy")
+@njit(_INTEGRATE, cache=True, error_model="numpy")
 def integrate_events(
+    rhs,
+    guard,
+    update,
     z0,
     p,
     stops,
     kinds,
     table,
-    n_cont,
+    layout,
     h_max,
     h_min,
     rtol,
@@ -184,7 +182,7 @@ def integrate_events(
     bad = -1
     row = 1  # table row 0 is the sample held before t = 0 (the caller put it in z0)
     if stops.size > 1 and kinds[0] != 0:
-        row = _events(t, y, p, kinds[0], table, row, tmp)
+        row = _events(update, t, y, p, kinds[0], table, row, tmp, layout)
     rhs(t, y, p, k1)
     evaluations += 1
     # initial step (Hairer's heuristic, simplified)
@@ -293,10 +291,10 @@ def integrate_events(
             zs[count, :] = y
             count += 1
             if kind != 0:
-                row = _events(t, y, p, kind, table, row, tmp)
+                row = _events(update, t, y, p, kind, table, row, tmp, layout)
                 rhs(t, y, p, k1)
                 evaluations += 1
-            for i in range(n_cont):
+            for i in range(layout[0]):
                 if not (abs(y[i]) <= bound):
                     bad = i
                     break
@@ -328,10 +326,10 @@ def integrate_events(
     return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad
 
 
-@njit(cache=True, error_model="numpy")
-def signals_at(ts, zs, p):
+@njit(_MATRIX(_LOOP, _I, _VECTOR, _MATRIX, _VECTOR), cache=True, error_model="numpy")
+def signals_at(signals, n_signals, ts, zs, p):
     """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
-    out = np.empty((ts.size, N_SIGNALS))
+    out = np.empty((ts.size, n_signals))
     for k in range(ts.size):
         signals(ts[k], zs[k], p, out[k])
     return out

@@ -258,7 +258,7 @@ def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarr
     rows = len(_periodic(period, T)) + 1
     simulator.AdvanceTo(rows * period)
     data = logger.FindLog(context).data().T
-    return np.ascontiguousarray(data[:rows], dtype=float)
+    return np.array(data[:rows], dtype=float, order="C")  # a writable copy
 
 
 def _fastest_entry(loop, t, z, e0) -> str:
