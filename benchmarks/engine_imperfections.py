@@ -8,7 +8,10 @@ after the other in this process; the compile (or numba cache load) happens befor
 clock starts and is printed apart. Wall times are whole ``simulate`` calls (the engine's
 include its noise table and result; Drake's its Diagram build).
 
-Run: ``python -m benchmarks.engine_imperfections`` (about 30 s; prints a Markdown table).
+A second table: the LQR baseline's RMS on a 4 s paper run at accuracy 1e-5 and 1e-9 on
+both engines (why the engine runs LQR only at accuracy <= ``LQR_ACCURACY``).
+
+Run: ``python -m benchmarks.engine_imperfections`` (about 40 s; prints Markdown tables).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import dataclasses
 import time
 
 from drake_osprey import paper_scenario, simulate
-from drake_osprey.engine.run import compiled_loop
+from drake_osprey.engine.run import compiled_loop, simulate_compiled
 from drake_osprey.loop.result import SimulationError
 from drake_osprey.scenario.imperfections import Imperfections
 
@@ -73,7 +76,33 @@ def main() -> int:
             f"| {label} | {drake_s:.3f} | {engine_s:.4f} | {drake_s / engine_s:.0f}x | "
             f"{drake.steps}/{engine.steps} | {diff:.1e} | {compile_s:.1f} | {outcome} |"
         )
+    lqr_convergence()
     return 0
+
+
+def lqr_convergence() -> None:
+    """RMS per output of the LQR baseline (4 s) on both engines at two accuracies; the
+    engine is called directly, past its accuracy refusal."""
+    paper = paper_scenario()
+    metrics = dataclasses.replace(paper.metrics, steady_state_window=4.0)
+    lqr = paper.replace(
+        controller=dataclasses.replace(paper.controller, kind="lqr"),
+        final_time=4.0,
+        metrics=metrics,
+    )
+    print()
+    print("| LQR, 4 s | accuracy | " + " | ".join(paper.model.output_names) + " |")
+    print("|---|---|" + "---|" * paper.model.m)
+    for accuracy in (1e-5, 1e-9):
+        scenario = lqr.with_simulator(accuracy=accuracy)
+        runs = {"Drake": simulate(scenario, engine="drake"), "engine": simulate_compiled(scenario)}
+        for label, result in runs.items():
+            rms = result.rms_error()
+            print(
+                f"| {label} | {accuracy:g} | "
+                + " | ".join(f"{v:.6g}" for v in rms.values())
+                + " |"
+            )
 
 
 if __name__ == "__main__":

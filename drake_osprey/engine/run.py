@@ -41,7 +41,8 @@ ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
 #: the coarsest accuracy the LQR loop runs at on the engine: its integral gain (weight 1e6)
-#: makes the RMS converge slowly (at 1e-5 both engines were 0.5-2.4% off their 1e-9 values)
+#: makes the RMS converge slowly (at 1e-5 the two engines were up to 4.7% off their 1e-9
+#: values and 2.4% apart; at 1e-9 within 2.1e-4: benchmarks/engine_imperfections.py)
 LQR_ACCURACY = 1e-8
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
