@@ -311,39 +311,13 @@ def _owner_slices(diagram) -> dict:
     return slices
 
 
-def imperfect_loop_source(scenario) -> LoopSource:
-    """The generated source of the imperfect loop (:func:`imperfect_diagram`): the time
-    derivatives, the periodic discrete update (``EvalUniquePeriodicDiscreteUpdate``: the
-    discrete-time controller of eq. 23-24 and the ``DiscreteTimeDelay`` buffers), the
-    initialization events (``ExecuteInitializationEvents``: e(0), u(0)) and every logged
-    signal, all evaluated on the converted Diagram's symbolic context."""
+def _evaluate_symbolic(diagram, N, nc, groups, nn, readout):
+    """The converted Diagram evaluated on symbolic t and z = [continuous, discrete groups,
+    noise]: (z, t, derivatives, {exported port: values}, discrete update, z after the
+    initialization events)."""
     from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 
-    from drake_osprey.equations import gust_end_guard
-
-    diagram, wired, readout = imperfect_diagram(scenario)
-    default = diagram.CreateDefaultContext()
-    if default.num_abstract_states():
-        raise Untranslatable("the imperfect loop has abstract state")
-    nc = default.num_continuous_states()
-    groups = [
-        default.get_discrete_state(g).size() for g in range(default.num_discrete_state_groups())
-    ]
     nd = sum(groups)
-    nn = scenario.model.m if wired.noise_sources else 0
-    period = None
-    if nd:
-        attribute = diagram.GetUniquePeriodicDiscreteUpdateAttribute()
-        if attribute is None or attribute.offset_sec() != 0.0:
-            raise Untranslatable("the discrete updates are not one periodic event at offset 0")
-        period = float(attribute.period_sec())
-    N = nc + nd + nn
-    z0 = np.zeros(N)
-    z0[:nc] = default.get_continuous_state_vector().CopyToVector()
-    start = nc
-    for g, size in enumerate(groups):
-        z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
-        start += size
     symbolic = diagram.ToSymbolic()
     context = symbolic.CreateDefaultContext()
     z = MakeVectorVariable(N, "z")
@@ -371,6 +345,48 @@ def imperfect_loop_source(scenario) -> LoopSource:
         for g in range(len(groups)):
             init += list(initial.get_discrete_state(g).CopyToVector())
         init += list(z[nc + nd :])
+    return z, t, derivatives, outputs, updated, init
+
+
+def imperfect_loop_source(scenario) -> LoopSource:
+    """The generated source of the imperfect loop (:func:`imperfect_diagram`): the time
+    derivatives, the periodic discrete update (``EvalUniquePeriodicDiscreteUpdate``: the
+    discrete-time controller of eq. 23-24 and the ``DiscreteTimeDelay`` buffers), the
+    initialization events (``ExecuteInitializationEvents``: e(0), u(0)) and every logged
+    signal, all evaluated on the converted Diagram's symbolic context."""
+    from pydrake.symbolic import Expression
+
+    from drake_osprey.equations import gust_end_guard
+
+    diagram, wired, readout = imperfect_diagram(scenario)
+    default = diagram.CreateDefaultContext()
+    if default.num_abstract_states():
+        raise Untranslatable("the imperfect loop has abstract state")
+    nc = default.num_continuous_states()
+    groups = [
+        default.get_discrete_state(g).size() for g in range(default.num_discrete_state_groups())
+    ]
+    nd = sum(groups)
+    nn = scenario.model.m if wired.noise_sources else 0
+    period = None
+    if nd:
+        attribute = diagram.GetUniquePeriodicDiscreteUpdateAttribute()
+        if attribute is None or attribute.offset_sec() != 0.0:
+            raise Untranslatable("the discrete updates are not one periodic event at offset 0")
+        period = float(attribute.period_sec())
+    N = nc + nd + nn
+    z0 = np.zeros(N)
+    z0[:nc] = default.get_continuous_state_vector().CopyToVector()
+    start = nc
+    for g, size in enumerate(groups):
+        z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
+        start += size
+    try:
+        z, t, derivatives, outputs, updated, init = _evaluate_symbolic(
+            diagram, N, nc, groups, nn, readout
+        )
+    except (RuntimeError, TypeError, AttributeError) as err:  # a block that does not convert
+        raise Untranslatable(" ".join(str(err).split())[:160]) from None
     names = {v.get_id(): f"z[{i}]" for i, v in enumerate(z)}
     names[t.get_id()] = "t"
     rhs = SourceWriter(names)
