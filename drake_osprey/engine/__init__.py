@@ -4,7 +4,10 @@ The right-hand side, the signals and the gust guard are generated from the Pytho
 ``ToSymbolic()`` form (:mod:`drake_osprey.engine.build`), never written by hand; the
 integrator is an adaptive Dormand-Prince 5(4) with PI step control whose steps end at the
 reference switching times and the gust onset, with the gust end located as an event.
-``simulate(scenario, engine="compiled")`` uses it; studies use it by default
+Imperfections and the discrete-time controller run on it too: the Drake path's imperfect
+Diagram is converted the same way, with its periodic discrete update and initialization
+events, and the seeded sensor noise comes in as a table drawn by Drake's own
+``RandomSource``. ``simulate(scenario, engine="compiled")`` uses it; studies use it by default
 (:func:`drake_osprey.engine.study.study_engines`). Needs numba (the ``fast`` extra);
 without it every run falls back to Drake with a one-line note.
 """

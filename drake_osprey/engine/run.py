@@ -2,9 +2,12 @@
 
 The closed loop's right-hand side, signals and gust guard come from
 :mod:`drake_osprey.engine.build` (generated from the Python blocks' ``ToSymbolic()``
-form); the integrator is the adaptive Dormand-Prince 5(4) of ``dopri5_template.py``. The
-result is the same :class:`~drake_osprey.loop.result.SimulationResult` as the Drake path:
-samples at the accepted steps, every signal evaluated afterwards from the same
+form; with imperfections or a discrete-time controller, from the Drake path's imperfect
+Diagram, with its discrete update at every sample time and the held noise of
+:func:`noise_table`); the integrator is the adaptive Dormand-Prince 5(4) of
+``dopri5_template.py``. The result is the same
+:class:`~drake_osprey.loop.result.SimulationResult` as the Drake path: samples at the
+accepted steps, every signal evaluated afterwards from the same
 expressions, the same divergence and failure messages (raised as
 :class:`~drake_osprey.loop.result.SimulationError` with the partial result).
 """
