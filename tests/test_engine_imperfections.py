@@ -19,6 +19,7 @@ from pydrake.systems.analysis import Simulator
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.build import imperfect_diagram
 from drake_osprey.engine.run import (
+    RATE_LIMIT_ACCURACY,
     compiled_loop,
     event_times,
     noise_table,
@@ -62,7 +63,8 @@ def discrete():
 @pytest.fixture(scope="module")
 def continuous():
     """The continuous controller with Pade delays on y and u, saturation, the actuator
-    (lag and rate limit), perturbed A, B and a stronger gust."""
+    (lag and rate limit), perturbed A, B and a stronger gust; 1 s at the accuracy a rate
+    limit needs (RATE_LIMIT_ACCURACY: coarser, Drake's RMS has not converged)."""
     paper = paper_scenario()
     imperfections = Imperfections(
         measurement_delay=1e-3,
@@ -74,7 +76,10 @@ def continuous():
         parameter_seed=2,
         gust_factor=3.0,
     )
-    return _short(paper.replace(imperfections=imperfections))
+    metrics = dataclasses.replace(paper.metrics, steady_state_window=0.5)
+    return paper.replace(
+        imperfections=imperfections, final_time=1.0, metrics=metrics
+    ).with_simulator(accuracy=RATE_LIMIT_ACCURACY)
 
 
 @pytest.fixture(scope="module")
@@ -253,3 +258,7 @@ def test_still_unsupported_says_why(discrete, lqr):
     """What the engine does not run gets a one-line reason (and runs on Drake)."""
     assert "fixed steps" in unsupported_reason(discrete.with_simulator(use_error_control=False))
     assert "accuracy" in unsupported_reason(lqr.with_simulator(accuracy=1e-5))
+    rate_limited = discrete.replace(
+        imperfections=dataclasses.replace(discrete.imperfections, rate_limit=RATE_LIMIT)
+    )
+    assert "rate_limit" in unsupported_reason(rate_limited)

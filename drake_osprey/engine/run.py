@@ -47,6 +47,11 @@ SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
 #: makes the RMS converge slowly (at 1e-5 the two engines were up to 4.7% off their 1e-9
 #: values and 2.4% apart; at 1e-9 within 2.1e-4: benchmarks/engine_imperfections.py)
 LQR_ACCURACY = 1e-8
+#: the coarsest accuracy a rate-limited actuator runs at on the engine: the clipped rate
+#: makes Drake's RMS converge slowly (3 s run at 1e-5: Drake 1.51 1.9e-3 and the engine
+#: 3.2e-4 off the engine's RMS at 1e-10, Drake 1.42 1.4% off the engine; at 1e-7 (1 s) the
+#: engines agree to 2e-5 on 1.51 and 1.6e-4 on 1.42)
+RATE_LIMIT_ACCURACY = 1e-7
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -128,6 +133,12 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return (
             f"controller.kind 'lqr' needs simulator.accuracy <= {LQR_ACCURACY:g} on the engine "
             "(coarser, neither engine's RMS has converged to 0.1%)"
+        )
+    rate_limited = bool(scenario.imperfections.rate_limit)
+    if rate_limited and scenario.simulator.accuracy > RATE_LIMIT_ACCURACY:
+        return (
+            f"imperfections.rate_limit needs simulator.accuracy <= {RATE_LIMIT_ACCURACY:g} on "
+            "the engine (coarser, Drake's RMS has not converged to 0.1%)"
         )
     if scenario.controller.self_tuning is not None and _wired(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
