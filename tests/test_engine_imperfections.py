@@ -262,3 +262,29 @@ def test_still_unsupported_says_why(discrete, lqr):
         imperfections=dataclasses.replace(discrete.imperfections, rate_limit=RATE_LIMIT)
     )
     assert "rate_limit" in unsupported_reason(rate_limited)
+
+
+def test_study_sends_each_run_its_own_noise_seed(discrete):
+    """Runs that differ only in the noise seed share one compiled module in a study, and
+    each run gets its own seed (its RMS is Drake's for that seed), not the group's first."""
+    from drake_osprey.studies.runner import Variation, run_study
+
+    seeds = (5, 7)
+    runs = [
+        Variation(
+            f"seed{seed}",
+            discrete.replace(
+                imperfections=dataclasses.replace(discrete.imperfections, noise_seed=seed)
+            ),
+        )
+        for seed in seeds
+    ]
+    study = run_study(runs, max_workers=1, engine="compiled")
+    rms = [record.metrics["rms_error"] for record in study.records]
+    assert rms[0] != rms[1]
+    for run, record in zip(runs, study.records):
+        assert record.ok and record.metrics["engine"] == "compiled"
+        alone = simulate(run.scenario, engine="compiled").rms_error()  # deterministic
+        for output, value in alone.items():
+            assert record.metrics["rms_error"][output] == pytest.approx(value, rel=1e-12)
+        assert_rms_agree(simulate(run.scenario, engine="drake").rms_error(), alone)
