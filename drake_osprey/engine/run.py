@@ -224,26 +224,28 @@ def stop_times(scenario: Scenario) -> np.ndarray:
     return np.array(sorted(times))
 
 
-def _periodic(period: float, final_time: float) -> list[float]:
+def _periodic(period: float, final_time: float) -> np.ndarray:
     """Drake's periodic event times in [0, T): k * period (offset 0), as Drake computes
-    them (``offset + k * period`` in double)."""
+    them (``offset + k * period`` in double; float(k) is exact)."""
     count = int(math.ceil(final_time / period)) + 1
-    return [k * period for k in range(count) if k * period < final_time]
+    times = np.arange(count, dtype=float) * period
+    return times[times < final_time]
 
 
 def event_times(scenario: Scenario, source) -> tuple[np.ndarray, np.ndarray]:
     """(stops, kinds): :func:`stop_times` plus every sample time of the discrete update
     (kind bit 1) and of the held noise (bit 2) in [0, T) (``dopri5_template.py``)."""
     T = float(scenario.final_time)
-    kinds = dict.fromkeys(stop_times(scenario).tolist(), 0)
-    if source.sample_period is not None:
-        for time_k in _periodic(source.sample_period, T):
-            kinds[time_k] = kinds.get(time_k, 0) | 1
-    if source.noise_period is not None:
-        for time_j in _periodic(source.noise_period, T):
-            kinds[time_j] = kinds.get(time_j, 0) | 2
-    stops = np.array(sorted(kinds))
-    return stops, np.array([kinds[t] for t in stops], dtype=np.int64)
+    times = [stop_times(scenario)]
+    bits = [np.zeros(times[0].size, dtype=np.int64)]
+    for period, bit in ((source.sample_period, 1), (source.noise_period, 2)):
+        if period is not None:
+            times.append(_periodic(period, T))
+            bits.append(np.full(times[-1].size, bit, dtype=np.int64))
+    stops, where = np.unique(np.concatenate(times), return_inverse=True)
+    kinds = np.zeros(stops.size, dtype=np.int64)
+    np.bitwise_or.at(kinds, where, np.concatenate(bits))
+    return stops, kinds
 
 
 def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarray:
