@@ -1,6 +1,7 @@
-# ruff: noqa: F821
-"""The compiled engine's integrator: not imported, its text is appended to the generated
-module (after ``rhs``, ``guard``), so numba compiles and caches it with the right-hand side.
+"""The compiled engine's integrator, compiled once per machine (numba's cache) for every
+loop: the generated module's ``rhs``, ``guard``, ``update`` and ``signals`` come in as
+first-class functions (numba ``FunctionType`` of :data:`LOOP_SIGNATURE` and
+:data:`GUARD_SIGNATURE`), so a new structure compiles only its own functions.
 
 Dormand-Prince 5(4) (Hairer, Norsett, Wanner, Solving ODEs I, II.5) with PI step control
 (II.4, eq. 4.13'), steps ending exactly at every stop time (the reference switching times,
@@ -9,12 +10,56 @@ before it, so the switch takes effect on the step after), and the gust-end guard
 (negative then non-negative) located by bisection on the cubic Hermite interpolant of the
 step and the step retried to end there. Status: 0 ok, 1 diverged, 2 step below the floor,
 3 step budget used up.
+
+Discrete-time parts (the sampled controller, ``DiscreteTimeDelay`` buffers, the held
+sensor noise) are entries of the same state vector with zero derivative, so the
+integrator leaves them exactly as they are. ``kinds[i]`` says what happens at stop i
+(bit 1: the discrete update ``update`` of the generated module, Drake's
+``EvalUniquePeriodicDiscreteUpdate``; bit 2: the next row of ``table`` becomes the held
+noise sample), in Drake's order (unrestricted updates, the noise, before discrete ones),
+after the sample at that time is recorded (Drake logs at the end of a step, before the
+next step's updates); nothing happens at the final stop (``AdvanceTo`` ends there).
+Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's monitor.
 """
 
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+
+#: (t, z, p, out) -> None: rhs, update, initialize and signals of a generated module
+LOOP_SIGNATURE = types.void(
+    types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
+)
+#: (t, z, p) -> the gust-end guard
+GUARD_SIGNATURE = types.float64(types.float64, types.float64[::1], types.float64[::1])
+_LOOP = types.FunctionType(LOOP_SIGNATURE)
+_GUARD = types.FunctionType(GUARD_SIGNATURE)
+_F, _I = types.float64, types.int64
+_VECTOR, _MATRIX = types.float64[::1], types.float64[:, ::1]
+_INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I))(
+    _LOOP,
+    _GUARD,
+    _LOOP,
+    _VECTOR,
+    _VECTOR,
+    _VECTOR,
+    types.int64[::1],
+    _MATRIX,
+    types.int64[::1],
+    _F,
+    _F,
+    _F,
+    _F,
+    _F,
+    types.boolean,
+    _F,
+    _I,
+    _F,
+    _F,
+    _F,
+    _F,
+)
 
 _C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
 _A21 = 1.0 / 5.0
@@ -32,6 +77,19 @@ _B1, _B3, _B4, _B5, _B6 = (
 )
 _E1, _E3, _E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
 _E5, _E6, _E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
+_C = np.array([0.0, _C2, _C3, _C4, _C5, 1.0, 1.0])
+_A = np.array(
+    [
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A21, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A31, _A32, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [_A41, _A42, _A43, 0.0, 0.0, 0.0, 0.0],
+        [_A51, _A52, _A53, _A54, 0.0, 0.0, 0.0],
+        [_A61, _A62, _A63, _A64, _A65, 0.0, 0.0],
+        [_B1, 0.0, _B3, _B4, _B5, _B6, 0.0],
+    ]
+)
+_E = np.array([_E1, 0.0, _E3, _E4, _E5, _E6, _E7])
 
 
 @njit(cache=True, error_model="numpy")
@@ -58,10 +116,31 @@ def _hermite(theta, h, y0, y1, f0, f1, out):
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(
+def _events(update, t, y, p, kind, table, row, scratch, layout):
+    """The updates due at stop time t (module docstring); returns the next table row.
+    ``layout``: [n_cont, discrete start, discrete size, noise start, noise size]."""
+    if kind & 2:
+        for i in range(layout[4]):
+            y[layout[3] + i] = table[row, i]
+        row += 1
+    if kind & 1:
+        update(t, y, p, scratch)
+        for i in range(layout[1], layout[1] + layout[2]):
+            y[i] = scratch[i]
+    return row
+
+
+@njit(_INTEGRATE, cache=True, error_model="numpy")
+def integrate_events(
+    rhs,
+    guard,
+    update,
     z0,
     p,
     stops,
+    kinds,
+    table,
+    layout,
     h_max,
     h_min,
     rtol,
@@ -87,13 +166,9 @@ def integrate(
     ts[0] = t
     zs[0, :] = y
     count = 1
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    k5 = np.empty(n)
-    k6 = np.empty(n)
-    k7 = np.empty(n)
+    K = np.empty((7, n))
+    k1 = K[0]
+    k7 = K[6]
     tmp = np.empty(n)
     y1 = np.empty(n)
     err = np.empty(n)
@@ -105,6 +180,9 @@ def integrate(
     guard_calls = 0
     status = 0
     bad = -1
+    row = 1  # table row 0 is the sample held before t = 0 (the caller put it in z0)
+    if stops.size > 1 and kinds[0] != 0:
+        row = _events(update, t, y, p, kinds[0], table, row, tmp, layout)
     rhs(t, y, p, k1)
     evaluations += 1
     # initial step (Hairer's heuristic, simplified)
@@ -137,38 +215,30 @@ def integrate(
             break
         steps += 1
         h = min(h, h_max)
+        h_natural = h
         at_stop = False
         if t + 1.01 * h >= t_end:
             h = t_end - t
             at_stop = True
         t_cap = np.nextafter(t_end, -np.inf) if at_stop else t + h
+        # stages 2-7 through one call site of rhs (seven inlined copies of a large rhs
+        # made the compilation several times slower); stage 7 is at the new solution y1
+        for stage in range(1, 7):
+            for i in range(n):
+                acc = 0.0
+                for j in range(stage):
+                    acc += _A[stage, j] * K[j, i]
+                tmp[i] = y[i] + h * acc
+            if stage == 6:
+                for i in range(n):
+                    y1[i] = tmp[i]
+            rhs(min(t + _C[stage] * h, t_cap), tmp, p, K[stage])
         for i in range(n):
-            tmp[i] = y[i] + h * _A21 * k1[i]
-        rhs(min(t + _C2 * h, t_cap), tmp, p, k2)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
-        rhs(min(t + _C3 * h, t_cap), tmp, p, k3)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
-        rhs(min(t + _C4 * h, t_cap), tmp, p, k4)
-        for i in range(n):
-            tmp[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
-        rhs(min(t + _C5 * h, t_cap), tmp, p, k5)
-        for i in range(n):
-            tmp[i] = y[i] + h * (
-                _A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i]
-            )
-        rhs(t_cap, tmp, p, k6)
-        for i in range(n):
-            y1[i] = y[i] + h * (
-                _B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i]
-            )
-        rhs(t_cap, y1, p, k7)
+            acc = 0.0
+            for j in range(7):
+                acc += _E[j] * K[j, i]
+            err[i] = h * acc
         evaluations += 6
-        for i in range(n):
-            err[i] = h * (
-                _E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * k7[i]
-            )
         norm = _error_norm(err, y, y1, rtol, atol)
         if not math.isfinite(norm):
             norm = 1e10
@@ -199,7 +269,11 @@ def integrate(
             t = t_new
             for i in range(n):
                 y[i] = y1[i]
-            if at_stop or fired:
+            kind = 0
+            if at_stop and segment < stops.size - 1:
+                kind = kinds[segment]
+            # with updates due, k1 comes after them (below, once the sample is recorded)
+            if kind == 0 and (at_stop or fired):
                 rhs(t, y, p, k1)  # a new regime starts here: no first-same-as-last
                 evaluations += 1
             else:
@@ -216,7 +290,11 @@ def integrate(
             ts[count] = t
             zs[count, :] = y
             count += 1
-            for i in range(n):
+            if kind != 0:
+                row = _events(update, t, y, p, kind, table, row, tmp, layout)
+                rhs(t, y, p, k1)
+                evaluations += 1
+            for i in range(layout[0]):
                 if not (abs(y[i]) <= bound):
                     bad = i
                     break
@@ -231,6 +309,8 @@ def integrate(
             if last_rejected:
                 factor = min(factor, 1.0)
             h = h * factor
+            if at_stop:  # a step cut short to end at a stop says little about the next
+                h = max(h, min(h_natural, h_max))
             err_old = max(norm, 1e-4)
             last_rejected = False
             if at_stop:
@@ -246,10 +326,10 @@ def integrate(
     return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad
 
 
-@njit(cache=True, error_model="numpy")
-def signals_at(ts, zs, p):
+@njit(_MATRIX(_LOOP, _I, _VECTOR, _MATRIX, _VECTOR), cache=True, error_model="numpy")
+def signals_at(signals, n_signals, ts, zs, p):
     """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
-    out = np.empty((ts.size, N_SIGNALS))
+    out = np.empty((ts.size, n_signals))
     for k in range(ts.size):
         signals(ts[k], zs[k], p, out[k])
     return out
