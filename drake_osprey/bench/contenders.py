@@ -161,14 +161,20 @@ class LoopData:
 
     @property
     def n(self) -> int:
+        """The number of plant states (rows of A), dimensionless."""
         return self.A.shape[0]
 
     @property
     def m(self) -> int:
+        """The number of outputs and of control inputs (rows of C), dimensionless."""
         return self.C.shape[0]
 
     @staticmethod
     def from_scenario(scenario: Scenario) -> LoopData:
+        """Every number of the loop read from ``scenario`` (matrices, the reference command's
+        segments, the gust, the controller's gains, x(0) and x_m(0) in state units); only the
+        ``robust_optimal`` and ``robust`` controllers are implemented (ValueError otherwise).
+        """
         if scenario.controller.kind not in ("robust_optimal", "robust"):
             raise ValueError(
                 "controller.kind: the python-control/SciPy contenders implement "
@@ -230,7 +236,8 @@ class LoopData:
     # --- the blocks' equations
 
     def reference_command(self, t: float) -> np.ndarray:
-        """u_m(t), eq. (53): the sum of each channel's segments active on start <= t < end."""
+        """u_m(t), eq. (53), t in s: the sum of each channel's segments active on
+        start <= t < end: m entries [input units of the reference model]."""
         active = (self.seg_start <= t) & (t < self.seg_end)
         values = self.seg_offset + self.seg_amplitude * np.sin(
             self.seg_frequency * t + self.seg_phase
@@ -238,39 +245,52 @@ class LoopData:
         return self.seg_to_channel @ np.where(active, values, 0.0)
 
     def reference_model_rhs(self, t: float, x_m: np.ndarray) -> np.ndarray:
-        """Eq. (3) with u_m computed from t."""
+        """Eq. (3): xdot_m = A_m x_m + B_m u_m(t), with u_m computed from t [s]; x_m in state
+        units, the result in state units/s."""
         return self.A_m @ x_m + self.B_m @ self.reference_command(t)
 
     def plant_rhs(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Eq. (1), (50): A x + f1(x) + B u + d."""
+        """Eq. (1), (50): xdot = A x + f1(x) + B u + d [state units/s], for the state x (n
+        entries, state units), the control u (m entries, input units) and the gust
+        disturbance d (n entries, state units/s)."""
         return self.A @ x + self.f_matrix @ np.sin(x[self.f_index]) + self.B @ u + d
 
     def gust(self, t: float, distance: float) -> np.ndarray:
-        """Eq. (51): U_ds/(2 V0) [1 - cos(pi d_g / H)] direction on 0 <= d_g <= 2H, t >= t1."""
+        """Eq. (51): U_ds/(2 V0) [1 - cos(pi d_g / H)] direction on 0 <= d_g <= 2H, t >= t1,
+        else zeros: the disturbance added to xdot (n entries, state units/s) at time t [s]
+        and penetrated distance d_g (``distance``, the unit of H)."""
         H = self.gust_length
         if not self.gust_enabled or t < self.gust_onset or not (0.0 <= distance <= 2.0 * H):
             return np.zeros(self.n)
         return self.gust_scale * (1.0 - np.cos(np.pi * distance / H)) * self.gust_direction
 
     def gust_rate(self, t: float, distance: float, velocity: float) -> float:
-        """d(d_g)/dt: v (+ V0) while t >= t1 and d_g < 2H, else 0."""
+        """d(d_g)/dt [m/s]: the velocity state v [m/s] (+ V0) while t >= t1 and d_g < 2H,
+        else 0; t in s."""
         if not self.gust_enabled or t < self.gust_onset or distance >= 2.0 * self.gust_length:
             return 0.0
         return velocity + self.gust_rate_offset
 
     def control(self, e: np.ndarray, integral_e, integral_sgn, e0) -> np.ndarray:
         """Eq. (23)-(24): u = -D w_hat - D R^-1 e,
-        w_hat = K [e - e0 + Lambda int e] + beta int Sgn(e)."""
+        w_hat = K [e - e0 + Lambda int e] + beta int Sgn(e).
+
+        ``e`` and ``e0`` (the tracking error now and at t = 0) in output units,
+        ``integral_e`` in output units * s, ``integral_sgn`` in s; u (m entries) in input
+        units.
+        """
         w_hat = self.K @ (e - e0) + self.KLambda @ integral_e + self.beta @ integral_sgn
         return -self.D @ w_hat - self.DR_inv @ e
 
     def sign(self, e: np.ndarray) -> np.ndarray:
-        """Sgn of eq. (24): exact, or the boundary layer tanh(e / eps)."""
+        """Sgn of eq. (24), dimensionless (m entries in [-1, 1]): exact, or the boundary
+        layer tanh(e / eps) with e and eps in output units."""
         return np.sign(e) if self.exact_sign else np.tanh(e / self.width)
 
     # --- the whole loop as one state vector [x, x_m, int e, int Sgn e, e0, d_g]
 
     def initial_error(self) -> np.ndarray:
+        """e(0) = C x(0) - C x_m(0), m entries in output units."""
         return self.C @ self.x0 - self.C @ self.x_m0
 
     def controller_state0(self) -> np.ndarray:
@@ -281,16 +301,22 @@ class LoopData:
         return z
 
     def initial_state(self) -> np.ndarray:
+        """The whole loop's state at t = 0: [x(0), x_m(0), the controller's state, d_g = 0]
+        (2n + the controller layout's size + 1 entries)."""
         return np.concatenate([self.x0, self.x_m0, self.controller_state0(), [0.0]])
 
     def split(self, s):
+        """The whole loop's state ``s`` as (x, x_m, int e, int Sgn e, e0, d_g): views of the
+        plant and reference states (state units), the controller's integrals (output
+        units * s, s), e(0) (output units) and the gust's penetrated distance."""
         n = self.n
         x, x_m = s[:n], s[n : 2 * n]
         z = controller_layout(self.m).view(s[2 * n : -1])
         return x, x_m, z.integral_e, z.integral_sgn_e, z.initial_error, s[-1]
 
     def closed_loop_rhs(self, t: float, s: np.ndarray) -> np.ndarray:
-        """The whole closed loop's derivative (one function for solve_ivp)."""
+        """The whole closed loop's derivative ds/dt at time t [s] (one function for
+        solve_ivp); ``s`` as in :meth:`split`."""
         x, x_m, ie, isg, e0, distance = self.split(s)
         e = self.C @ x - self.C @ x_m
         u = self.control(e, ie, isg, e0)
@@ -308,7 +334,8 @@ class LoopData:
         )
 
     def tracking_error(self, states: np.ndarray) -> np.ndarray:
-        """e = C x - C x_m for states of shape (samples, 2n + ...)."""
+        """e = C x - C x_m [output units], shape (samples, m), for states of shape
+        (samples, 2n + ...)."""
         n = self.n
         return states[:, :n] @ self.C.T - states[:, n : 2 * n] @ self.C.T
 

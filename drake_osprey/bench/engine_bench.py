@@ -28,6 +28,8 @@ MONTE_CARLO_SPREAD = 0.05
 
 
 def random_variations(scenario: Scenario, runs: int, seed: int = 0, spread=MONTE_CARLO_SPREAD):
+    """``runs`` variations ``mc_0000``, ... of ``scenario`` whose x(0) is drawn uniformly in
+    +- ``spread`` (state units) around the scenario's x(0), run i from ``run_rng(seed, i)``."""
     from drake_osprey.studies.runner import Variation, run_rng
 
     x0 = scenario.initial_state_vector
@@ -130,8 +132,10 @@ def callbacks_per_run(scenario: Scenario) -> dict:
 
 
 def process_times(out_dir: str, repeats: int = 3, timeout: float = 120.0) -> dict:
-    """Median wall time of ``drake-osprey simulate --out DIR --no-figures`` and of
-    ``python -c "import pydrake.systems.analysis"`` as whole processes, alternating."""
+    """Median wall time in s of ``drake-osprey simulate --out DIR --no-figures`` and of
+    ``python -c "import pydrake.systems.analysis"`` as whole processes, alternating
+    (``repeats`` of each; ``timeout`` per process, s), and ``ratio``, simulate over import
+    (dimensionless)."""
     commands = {
         "simulate": [
             sys.executable,

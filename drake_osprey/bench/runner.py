@@ -60,7 +60,7 @@ __all__ = [
 
 
 def with_final_time(scenario: Scenario, final_time: float) -> Scenario:
-    """The scenario with another final time (steady-state window clipped to fit)."""
+    """The scenario with another final time [s] (steady-state window clipped to fit)."""
     window = min(scenario.metrics.steady_state_window, final_time)
     metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
     return scenario.replace(final_time=float(final_time), metrics=metrics)
@@ -90,7 +90,14 @@ def run_benchmark(
     monte_carlo_runs: int = 200,
     process: bool = True,
 ) -> BenchmarkReport:
-    """Runs every contender ``repeats`` times, alternating, and returns the report."""
+    """Runs every contender ``repeats`` times, alternating, and returns the report.
+
+    ``final_time`` [s] replaces the paper scenario's (None keeps it); ``scaling_times`` [s]
+    are the final times of the cost-growth study; ``exact_accuracy`` (dimensionless) is the
+    exact-signum contender's integrator accuracy. ``study``, ``monte_carlo_runs`` and
+    ``process`` add the study-runner, Monte Carlo and whole-process rows; ``progress``
+    (a function of one string) receives the progress messages.
+    """
     if repeats < 1:
         raise ValueError(f"repeats: must be at least 1, got {repeats}")
     scenario = paper_scenario()
@@ -229,6 +236,9 @@ def check_exit_code(report: BenchmarkReport, check: bool, stream=None) -> int:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Adds the benchmark's options (``--repeats``, ``--final-time`` in s,
+    ``--scaling-times`` in s, ``--write``, ``--check``, ...) to ``parser``; shared by
+    ``python -m benchmarks`` and ``drake-osprey bench``."""
     parser.add_argument(
         "--repeats", type=int, default=5, help="repetitions per contender (default 5)"
     )
@@ -329,6 +339,9 @@ def _importable(name: str) -> bool:
 
 
 def main(argv=None) -> int:
+    """``python -m benchmarks``: parses ``argv`` (default ``sys.argv[1:]``) and runs the
+    benchmark; returns the exit code (0, 1 on a disagreement or a missed ``--check``
+    target, 2 on an invalid argument)."""
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks",
         description=__import__("drake_osprey.cli.bench", fromlist=["DESCRIPTION"]).DESCRIPTION,

@@ -40,14 +40,17 @@ class Summary:
 
     @property
     def first(self) -> ContenderRun:
+        """The first repetition (its RMS errors and evaluation counts are deterministic)."""
         return self.runs[0]
 
     @property
     def wall_s(self) -> float:
+        """Median total wall time over the repetitions, s (building + simulating)."""
         return statistics.median(r.wall_s for r in self.runs)
 
     @property
     def sim_wall_s(self) -> float:
+        """Median simulation-only wall time over the repetitions, s."""
         return statistics.median(r.sim_wall_s for r in self.runs)
 
     @property
@@ -57,10 +60,12 @@ class Summary:
 
     @property
     def evaluations(self) -> int:
+        """Closed-loop right-hand-side evaluations of the first repetition (a count)."""
         return self.first.evaluations
 
     @property
     def us_per_evaluation(self) -> float:
+        """Median simulation wall time per RHS evaluation, microseconds (1e-6 s)."""
         return 1e6 * self.sim_wall_s / max(self.evaluations, 1)
 
 
@@ -79,6 +84,7 @@ class BenchmarkReport:
 
     @property
     def ours(self) -> Summary:
+        """The summary of our default contender, the reference of every agreement check."""
         return self.summaries[DEFAULT]
 
     def agreement(self, name: str) -> dict[str, float]:
@@ -88,10 +94,13 @@ class BenchmarkReport:
         return {k: abs(theirs[k] - ours[k]) / abs(ours[k]) for k in ours}
 
     def agrees(self, name: str) -> bool:
+        """Whether contender ``name``'s RMS errors are within AGREEMENT_RTOL of ours
+        (relative, dimensionless) on every output."""
         return all(v <= AGREEMENT_RTOL for v in self.agreement(name).values())
 
     @property
     def all_agree(self) -> bool:
+        """Whether every contender :meth:`agrees` with ours."""
         return all(self.agrees(name) for name in self.summaries)
 
     def scaling_costs(self) -> dict[float, float]:
@@ -103,5 +112,7 @@ class BenchmarkReport:
         return {T: s.evaluations / T for T, s in self.scaling.items()}
 
     def scaling_flat(self) -> bool:
+        """Whether the cost per simulated second (wall s per simulated s) of every scaling
+        time is within FLATNESS_RTOL of the first's."""
         costs = list(self.scaling_costs().values())
         return all(abs(c / costs[0] - 1.0) <= FLATNESS_RTOL for c in costs)

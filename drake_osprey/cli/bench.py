@@ -24,6 +24,8 @@ with --check, a target is missed), 2 bad input or missing packages.
 
 
 def add(sub) -> None:
+    """Registers ``drake-osprey bench`` (options of
+    :func:`drake_osprey.bench.runner.add_arguments`) on the subparsers ``sub``."""
     from drake_osprey import bench
 
     p = sub.add_parser(

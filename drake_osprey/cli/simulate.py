@@ -31,6 +31,9 @@ that time are still written), 2 bad input (one line: error: <parameter>: <what i
 
 
 def add(sub) -> None:
+    """Registers ``drake-osprey simulate`` (``--out``, ``--backend``, ``--engine``,
+    ``--final-time`` in s, ``--sample-period`` in s, the scenario flags, ...) on the
+    subparsers ``sub``."""
     from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
 
     p = sub.add_parser(

@@ -96,6 +96,9 @@ class InitialStateDistribution:
     kind: str = "uniform"
 
     def check(self, n: int) -> None:
+        """Checks the distribution for a plant of ``n`` states (a known ``kind``; ``spread``
+        n non-negative finite numbers, state units); ValueError naming the field otherwise.
+        """
         if self.kind not in ("uniform", "gaussian"):
             raise ValueError(
                 f"initial_state_distribution.kind: must be 'uniform' or 'gaussian', "
@@ -187,43 +190,56 @@ class ClosedLoop:
         raise KeyError(f"unknown connection {name!r}; connections: {list(CONNECTIONS)}")
 
     def get_control_output_port(self):
-        """u of the controller that drives the plant (eq. 23, or eq. 9 for analytic)."""
+        """u of the controller that drives the plant (eq. 23, or eq. 9 for analytic): m
+        entries [input units; the paper states none]."""
         return self.get_output_port("control")
 
     def get_plant_output_port(self):
-        """y = C x (eq. 2)."""
+        """y = C x (eq. 2), the plant's measured output: m entries [output units: rad/s or
+        m/s for the paper's model]."""
         return self.get_output_port("output")
 
     def get_state_output_port(self):
+        """x, the plant's state of eq. (1): n entries [state units, ``model.state_names``]."""
         return self.get_output_port("state")
 
     def get_reference_output_port(self):
+        """y_m = C x_m, the reference model's output of eq. (4): m entries [output units]."""
         return self.get_output_port("reference_output")
 
     def get_reference_command_output_port(self):
+        """u_m(t), the reference command of eq. (53): m entries [input units of the
+        reference model]."""
         return self.get_output_port("reference_command")
 
     def get_tracking_error_output_port(self):
+        """e = y - y_m, the output tracking error: m entries [output units]."""
         return self.get_output_port("tracking_error")
 
     def get_w_hat_output_port(self):
+        """w_hat, the controller's uncertainty estimate of eq. (24): m entries [input units,
+        as D^-1 u: u = -D (w_hat + R^-1 e)]."""
         return self.get_output_port("w_hat")
 
     def get_plant_control_input_port(self):
-        """The plant's u input (open when ``connect={"control": False}``)."""
+        """The plant's u input (open when ``connect={"control": False}``): m entries [input
+        units]."""
         return self.get_input_port("control")
 
     def get_controller_output_input_port(self):
-        """The controller's y input (open when ``connect={"output_feedback": False}``)."""
+        """The controller's y input (open when ``connect={"output_feedback": False}``): m
+        entries [output units]."""
         return self.get_input_port("output_feedback")
 
     def get_reference_model_command_input_port(self):
-        """The reference model's u_m input (``connect={"reference_command": False}``)."""
+        """The reference model's u_m input (``connect={"reference_command": False}``): m
+        entries [input units of the reference model]."""
         return self.get_input_port("reference_command")
 
     # ------------------------------------------------------------------ state
     def set_initial_conditions(self, root_context, x0=None, x_m0=None) -> None:
-        """Writes x(0) and x_m(0) (default: the scenario's) into ``root_context``.
+        """Writes x(0) and x_m(0) (n entries each, state units; default: the scenario's)
+        into ``root_context``.
 
         Not needed for a default context (it already holds them); refused when x(0) comes
         from ``initial_state_distribution``.
@@ -242,7 +258,8 @@ class ClosedLoop:
         self.reference_model.GetMyMutableContextFromRoot(root_context).SetContinuousState(x_m0)
 
     def initial_error(self, root_context) -> np.ndarray:
-        """e(0) = y(0) - y_m(0) as the controller holds it (after ``Initialize``)."""
+        """e(0) = y(0) - y_m(0) as the controller holds it (after ``Initialize``): m entries
+        [output units]."""
         latch = self.initial_error_latch
         if latch is not None:
             return latch.get_value(latch.GetMyContextFromRoot(root_context))

@@ -70,6 +70,9 @@ class FusedInternals:
         return offset
 
     def set_initial_conditions(self, root_context, x0, x_m0, loop) -> None:
+        """Writes x(0) and x_m(0) (n entries each, state units) into the fused state of
+        ``root_context`` as z' = z - offset (x(0) left alone when it comes from a latch);
+        what :meth:`ClosedLoop.set_initial_conditions` calls on this backend."""
         context = self.system.GetMyMutableContextFromRoot(root_context)
         state = context.get_continuous_state_vector().CopyToVector()
         base = self.constant_offset

@@ -69,15 +69,19 @@ class SimulationResult(ResultAccessMixin):
 
     @property
     def failed(self) -> bool:
+        """Whether the run stopped early (diverged or the integrator failed; see ``failure``)."""
         return self.failure is not None
 
     @property
     def output_names(self) -> tuple[str, ...]:
+        """The m output labels of the model (``model.output_label``), the keys of the
+        per-output metrics."""
         model = self.scenario.model
         return tuple(model.output_label(i) for i in range(model.m))
 
     @property
     def input_names(self) -> tuple[str, ...]:
+        """The m control input labels of the model (``model.input_label``)."""
         model = self.scenario.model
         return tuple(model.input_label(i) for i in range(model.m))
 
@@ -87,8 +91,8 @@ class SimulationResult(ResultAccessMixin):
         return self.t.size >= 2 and float(self.t[-1] - self.t[0]) > 0
 
     def rms_error(self) -> dict[str, float | None]:
-        """Per output: RMS of e over the run (time integral, see metrics); None for a run
-        that stopped before any time passed."""
+        """Per output: RMS of e over the run (time integral, see metrics), in output units;
+        None for a run that stopped before any time passed."""
         if not self.has_duration:
             return dict.fromkeys(self.output_names)
         return dict(zip(self.output_names, map(float, rms_error(self.t, self.e))))
@@ -102,6 +106,8 @@ class SimulationResult(ResultAccessMixin):
         return dict(zip(self.output_names, map(float, values)))
 
     def mean_squared_error(self) -> float | None:
+        """The mean over time and outputs of e_i^2 (Table 4), in output units squared; None
+        for a run that stopped before any time passed."""
         if not self.has_duration:
             return None
         return mean_squared_error(self.t, self.e)

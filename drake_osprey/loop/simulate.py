@@ -50,7 +50,8 @@ def simulate(
     initial_state_distribution=None,
     engine: str = "drake",
 ) -> SimulationResult:
-    """Runs ``scenario`` (default: the paper's) and returns the logged signals.
+    """Runs ``scenario`` (default: the paper's) to ``final_time`` [s] (default: the
+    scenario's) and returns the logged signals.
 
     ``backend``: "fused" (default) or "python" (:data:`BACKENDS`), the same equations.
     ``connect`` and ``customize(builder, loop)``: leave connections open and wire your own
@@ -111,7 +112,7 @@ def simulate(
 
 def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> SimulationResult:
     """Runs a Diagram that holds ``loop`` (with ``loop.add_loggers(builder)`` called
-    before ``Build``) to ``final_time`` (default: the scenario's) and returns the same
+    before ``Build``) to ``final_time`` [s] (default: the scenario's) and returns the same
     result, logs and metrics as :func:`simulate`."""
     scenario = loop.scenario
     final_time = scenario.final_time if final_time is None else float(final_time)

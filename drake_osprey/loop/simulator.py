@@ -117,6 +117,7 @@ class DivergenceMonitor:
         return "state", "?"
 
     def message(self) -> str:
+        """The failure as one line: the time (s), the state entry and its value."""
         f = self.failure
         return f"simulation diverged at t = {f['time']:.6g} s: {f['signal']} = {f['value']}"
 

@@ -152,9 +152,12 @@ class RunRecord:
 
     @property
     def ok(self) -> bool:
+        """Whether the run succeeded (``status`` is "ok")."""
         return self.status == _OK
 
     def to_json(self) -> dict:
+        """The record as the JSON object of ``<name>.json``: its fields (``wall_time_s`` in
+        s) without ``resumed``, plus ``format`` (FORMAT_VERSION)."""
         data = dataclasses.asdict(self)
         data.pop("resumed")
         data["format"] = FORMAT_VERSION
@@ -162,6 +165,7 @@ class RunRecord:
 
     @classmethod
     def from_json(cls, data: dict) -> RunRecord:
+        """The record read back from a :meth:`to_json` object, marked ``resumed``."""
         data = dict(data)
         data.pop("format", None)
         return cls(**data, resumed=True)
@@ -253,14 +257,17 @@ class StudyResult:
 
     @property
     def ok(self) -> list[RunRecord]:
+        """The records of the runs that succeeded, in the variations' order."""
         return [r for r in self.records if r.ok]
 
     @property
     def failed(self) -> list[RunRecord]:
+        """The records of the runs that failed, in the variations' order."""
         return [r for r in self.records if not r.ok]
 
     @property
     def resumed(self) -> list[RunRecord]:
+        """The records read back from a previous study instead of re-run."""
         return [r for r in self.records if r.resumed]
 
     def __getitem__(self, name: str) -> RunRecord:

@@ -92,6 +92,9 @@ class GuardCounter:
         return call
 
     def guarded(self, guard):
+        """``guard(context)`` with each call counted in ``guard_evaluations``; raises
+        RuntimeError (:data:`NO_ACCURACY`) when the context has no accuracy."""
+
         def wrapped(context):
             self.guard_evaluations += 1
             if context.get_accuracy() is None:
@@ -120,7 +123,7 @@ def make_switch_witnesses(system, counter, times, T):
 
 
 def pending_after(times, witnesses, t: float):
-    """The witnesses whose switching time is still ahead of ``t`` (times sorted).
+    """The witnesses whose switching time is still ahead of ``t`` (times sorted; all in s).
 
     Offering just the next one is not enough: Drake 1.51 then missed the isolation of
     later switches, so all pending ones are offered.
@@ -141,8 +144,9 @@ def make_gust_witnesses(system, counter, gust, distance, T):
 
 
 def pending_gust_witnesses(gust, t: float, distance: float, onset, end):
-    """The gust witnesses that can still trigger: the onset before t1, the end while
-    d_g < 2H (once d_g has reached 2H the gust is over for good: its rate is then zero)."""
+    """The gust witnesses that can still trigger at time ``t`` [s] and penetrated distance
+    ``distance`` (d_g, the unit of H): the onset before t1, the end while d_g < 2H (once d_g
+    has reached 2H the gust is over for good: its rate is then zero)."""
     if not gust.enabled:
         return []
     witnesses = [onset] if t < gust.onset_time else []
@@ -160,8 +164,9 @@ _ONCE = 1e12
 
 def windowed(times, witnesses, t: float, window: float = SWITCH_WINDOW):
     """The witnesses whose switching time t_k is ahead of ``t`` but no further than
-    ``window``: t < t_k <= t + window (times sorted). Outside these windows no switching
-    guard is evaluated at all (a Python call per guard and step otherwise)."""
+    ``window``: t < t_k <= t + window (times sorted; t, t_k and window in s). Outside
+    these windows no switching guard is evaluated at all (a Python call per guard and step
+    otherwise)."""
     slack = 1e-12 * (1.0 + abs(t))
     start = bisect.bisect_right(times, t)
     stop = bisect.bisect_right(times, t + window + slack)
@@ -194,6 +199,7 @@ def SwitchingTimeWitnesses_(T):
 
         @property
         def guard_evaluations(self) -> int:
+            """Calls of the witness guards so far (a diagnostic)."""
             return self._counter.guard_evaluations
 
         @property
@@ -202,6 +208,8 @@ def SwitchingTimeWitnesses_(T):
             return self._counter.python_calls
 
         def DoGetWitnessFunctions(self, context):
+            """Drake override: the witnesses whose switching time t_k [s] lies in
+            (t, t + SWITCH_WINDOW] at the context time t (:func:`windowed`)."""
             self._counter.other_calls += 1
             return windowed(self._times, self._witnesses, time_as_float(context))
 
@@ -209,6 +217,10 @@ def SwitchingTimeWitnesses_(T):
 
 
 SwitchingTimeWitnesses = SwitchingTimeWitnesses_[None]
+SwitchingTimeWitnesses_.__doc__ = """One witness per switching time t_k [s] of the reference
+command, for a scalar type T (float, AutoDiffXd, Expression):
+``SwitchingTimeWitnesses_[T](times)``; ``SwitchingTimeWitnesses`` is the float one.
+"""
 
 
 @TemplateSystem.define("GustWitnesses_")
@@ -233,6 +245,7 @@ def GustWitnesses_(T):
 
         @property
         def guard_evaluations(self) -> int:
+            """Calls of the witness guards so far (a diagnostic)."""
             return self._counter.guard_evaluations
 
         @property
@@ -244,6 +257,8 @@ def GustWitnesses_(T):
             return self._state.Eval(context)[self._index]
 
         def DoGetWitnessFunctions(self, context):
+            """Drake override: the gust witnesses still to fire (onset at t1 [s], end at
+            d_g = 2H; :func:`pending_gust_witnesses`), none when the gust is disabled."""
             self._counter.other_calls += 1
             if not self._gust.enabled:
                 return []
@@ -259,6 +274,10 @@ def GustWitnesses_(T):
 
 
 GustWitnesses = GustWitnesses_[None]
+GustWitnesses_.__doc__ = """The gust's onset (t = t1 [s]) and end (d_g = 2H) witnesses on a
+state input, for a scalar type T (float, AutoDiffXd, Expression):
+``GustWitnesses_[T](gust, size, distance_index)``; ``GustWitnesses`` is the float one.
+"""
 
 
 @TemplateSystem.define("InitialValueLatch_")
@@ -321,3 +340,7 @@ def InitialValueLatch_(T):
 
 
 InitialValueLatch = InitialValueLatch_[None]
+InitialValueLatch_.__doc__ = """Holds plus - minus of its inputs at ``Simulator.Initialize()``
+(e.g. e(0) or a drawn x(0)), for a scalar type T (float, AutoDiffXd, Expression):
+``InitialValueLatch_[T](size, first=False)``; ``InitialValueLatch`` is the float one.
+"""
