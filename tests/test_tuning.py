@@ -164,3 +164,120 @@ def test_tune_bad_input_exit_code(tmp_path):
     )
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: tuning.objective:")
+
+
+def _sampled(paper, rate=200.0, final_time=1.0, gain=100.0):
+    import dataclasses
+
+    from drake_osprey.studies.tuning.common import fixed_gain_scenario
+
+    s = paper.replace(
+        final_time=final_time,
+        metrics=dataclasses.replace(paper.metrics, steady_state_window=0.5 * final_time),
+        controller=dataclasses.replace(paper.controller, sample_rate=rate),
+    )
+    return fixed_gain_scenario(s, [gain] * 4 + [30.0] * 4 + [2.0] * 4)
+
+
+def test_sampled_control_rate_is_the_largest_jump_times_fs(paper):
+    """Discrete-time controller at 200 Hz: the logged u is piecewise constant, changing
+    only at the sample instants k / f_s; the sampled du/dt's peak equals the largest jump
+    between consecutive logged values times f_s, and run_metrics uses it."""
+    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.studies.tuning.runs import (
+        du_dt_definition,
+        run_metrics,
+        sampled_control_rate,
+    )
+
+    r = simulate(_sampled(paper))
+    changed = np.any(np.diff(r.u, axis=0) != 0.0, axis=1)
+    at = r.t[1:][changed] * 200.0
+    np.testing.assert_allclose(at, np.round(at), atol=1e-6)  # only at sample instants
+    rate = sampled_control_rate(r)
+    assert rate.shape == (200, 4)  # t_0 .. t_200: 200 periods
+    jumps = np.max(np.abs(np.diff(r.u, axis=0)), axis=0) * 200.0
+    np.testing.assert_allclose(np.max(np.abs(rate), axis=0), jumps, rtol=1e-12)
+    assert du_dt_definition(r.scenario) == "sampled"
+    np.testing.assert_allclose(run_metrics(r)["peak_abs_du_dt"], jumps, rtol=1e-12)
+    np.testing.assert_allclose(run_metrics(r)["peak_abs_u"], np.max(np.abs(r.u), axis=0))
+
+
+def test_score_ranks_later_divergence_above_earlier():
+    """Runs that diverge later give a lower (better) fitness; any feasible one is below."""
+    p = TuningParameters(max_steady_state=0.01)
+    early = score([_record(ok=False, final_time=0.5)], p, 5.0)
+    late = score([_record(ok=False, final_time=4.0)], p, 5.0)
+    good = score([_record()], p, 5.0)
+    assert early.shortfall == pytest.approx(0.9) and late.shortfall == pytest.approx(0.2)
+    assert early.fitness > late.fitness > 10.0 > good.fitness
+
+
+def test_tune_refuses_du_dt_limit_on_continuous_imperfect_loop(tmp_path, capsys):
+    """Neither du/dt formula holds for the continuous controller with imperfections."""
+    argv = ["tune", "--out", str(tmp_path / "t"), "--set", "tuning.max_abs_du_dt=300"]
+    argv += ["--set", "imperfections.input_delay=0.01"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: tuning.max_abs_du_dt: ") and err.count("\n") == 1
+    assert not (tmp_path / "t").exists()
+
+
+def test_interrupted_tune_resumes_from_its_saved_evaluations(tmp_path, paper):
+    """A tune stopped after its first generation (KeyboardInterrupt from the progress
+    stream) resumes: the re-run reuses every saved run and its history starts with the
+    same candidates."""
+    from drake_osprey.cli.tune import QUICK
+    from drake_osprey.studies.tuning.gain_search import tune
+
+    params = TuningParameters(**QUICK, max_abs_du_dt=400.0)
+
+    class StopAfterFirstGeneration:
+        def write(self, text):
+            if text.startswith("tune:"):
+                raise KeyboardInterrupt
+
+        def flush(self):
+            pass
+
+    with pytest.raises(KeyboardInterrupt):
+        tune(paper, params, tmp_path, max_workers=1, progress=StopAfterFirstGeneration())
+    saved = sorted(p.name for p in (tmp_path / "evaluations").glob("*.json"))
+    assert len(saved) == (1 + QUICK["population"]) * QUICK["search_draws"]
+    result = tune(paper, params, tmp_path, max_workers=1, progress=None)
+    assert result.resumed_runs == len(saved)
+    assert len(result.history) == QUICK["max_evaluations"]
+
+
+def test_tuning_figures_have_per_channel_panels_with_units(paper):
+    from drake_osprey.studies.tuning.figures import plot_gains, plot_objective_history
+    from drake_osprey.studies.tuning.runs import GainLog
+
+    t = np.linspace(0.0, 10.0, 11)
+    log = GainLog(t, np.tile(np.arange(1.0, 13.0), (11, 1)), 4)
+    names, units = paper.model.output_names, paper.model.output_units
+    fig = plot_gains(log, names, np.ones(12), output_units=units, switching_times=(2.0, 4.0))
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert len(fig.axes) == 8
+    assert "K pitch rate\n[u/(rad/s)]" in labels and "K velocity\n[u/(m/s)]" in labels
+    assert "beta yaw rate\n[u/s]" in labels
+    history = [
+        {
+            "objective": 0.3 - 0.01 * k,
+            "feasible": k % 2 == 0,
+            "best": 0.3,
+            "gains": {
+                "K": [100.0 + k, 100.0 + k, 120.0, 100.0],
+                "beta": [50.0] * 4,
+                "Lambda": [2.0 + k] * 4,
+                "boundary_layer_width": 1e-3,
+            },
+        }
+        for k in range(6)
+    ]
+    fig = plot_objective_history(history, "ise", names, units)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels[0] == "mean int e^T Q e dt [Q-weighted e^2 s]"
+    # K searched per channel (4 panels with units), Lambda shared, beta and eps fixed
+    assert "K (pitch rate)\n[u/(rad/s)]" in labels and "K (velocity)\n[u/(m/s)]" in labels
+    assert "Lambda (all channels)\n[1/s]" in labels and len(labels) == 1 + 4 + 1

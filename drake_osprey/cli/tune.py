@@ -21,12 +21,17 @@ Tuning fields (README, "Offline tuning"), from --tuning FILE and --set tuning.FI
   per_channel        one value per channel (true) or one per gain (false, default)
   objective          ise (default), J_u, settling_time (settling_band)
   max_rms, max_steady_state, max_abs_u, max_abs_du_dt  constraints on every draw (null: none)
+                     du/dt: exact (eq. 23-24 differentiated) for the continuous controller,
+                     f_s x the largest sample-to-sample jump of u with controller.sample_rate
   spread, search_draws, validation_draws, seed         the Monte Carlo draws of x(0)
   max_evaluations, population, sigma0                  the CMA-ES budget
   final_time         horizon of each run (null: the scenario's)
 
-Example (a peak |du/dt| limit that eq. (54)'s gains violate):
+Examples (a peak |du/dt| limit that eq. (54)'s gains violate; a 200 Hz flight computer,
+where eq. (54)'s gains diverge):
   drake-osprey tune --out tuned --set tuning.max_abs_du_dt=300 --set tuning.final_time=5
+  drake-osprey tune --out tuned200 --set controller.sample_rate=200 \
+    --set tuning.max_steady_state=0.005 --set tuning.max_rms=0.2
 """
 
 #: --quick: a tiny budget for tests and smoke runs (applied before --set)
@@ -104,6 +109,9 @@ def _run(args) -> int:
     _split_overrides(args)
     params = tuning_from_args(args)
     scenario = scenario_from_args(args)
+    from drake_osprey.studies.tuning.gain_search import check_implementation
+
+    check_implementation(scenario, params)
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"workers: must be a positive integer, got {args.workers}")
     try:

@@ -127,8 +127,12 @@ class TuningParameters:
     ``Lambda_bounds``, ``width_bounds`` (the boundary-layer width eps of Sgn, units of e).
     Objective (``objective``, mean over the search draws, :data:`OBJECTIVES`). Constraints
     (None: not imposed), each on every draw: ``max_rms`` (RMS of every e_i), ``max_steady_state``
-    (max |e_i| over the steady-state window), ``max_abs_u`` (peak |u_i|), ``max_abs_du_dt``
-    (peak |du_i/dt|, exact from eq. 23-24 differentiated); every run must finish.
+    (max |e_i| over the steady-state window), ``max_abs_u`` (peak |u_i| of the applied u),
+    ``max_abs_du_dt`` (peak |du_i/dt|, units of u per s: exact from eq. 23-24
+    differentiated for the continuous controller; f_s x the largest change of the applied
+    u over one sample period, i.e. the largest sample-to-sample jump x f_s, for the
+    discrete-time one at ``controller.sample_rate`` = f_s; refused for the continuous
+    controller with imperfections); every run must finish.
     Draws: x(0) uniform in x(0) +- ``spread`` (per state; empty: 0.5 x the paper's |x(0)|
     plus 0.05), ``search_draws`` for the search, ``validation_draws`` held out, from
     ``seed``. CMA-ES: ``max_evaluations`` candidates in generations of ``population``,

@@ -13,8 +13,11 @@ Coordinates: each gain (one per channel with ``per_channel``, else one shared by
 channels) and the boundary-layer width, mapped from [0, 1] to [lower, upper] on a log
 scale; coordinates whose bounds are equal are fixed. Fitness of a candidate: log10 of the
 objective when every draw finishes and meets every constraint, else 10 + the summed
-relative constraint violations (+100 per run that did not finish), so every feasible
-candidate ranks above every infeasible one.
+relative constraint violations, + 100 per run that did not finish and + 100 x the
+fraction of [0, T] it did not reach (so a candidate whose runs diverge later ranks above
+one whose runs diverge at once: CMA-ES still has a slope to follow when a whole generation
+diverges, as eq. 54's gains do at a 200 Hz sample rate), so every feasible candidate
+ranks above every infeasible one.
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ def tuning_metrics(result) -> dict:
     return out
 
 
-tuning_metrics.version = 1
+tuning_metrics.version = 3  # 2: peak du/dt of the discrete-time controller; 3: engine
 
 
 def default_spread(scenario: Scenario) -> np.ndarray:
@@ -136,6 +139,8 @@ class CandidateScore:
     violation: float  # summed relative constraint violations (0: feasible)
     failed_runs: int
     worst: dict  # worst value over the draws per constrained quantity
+    # sum over the failed runs of the fraction of [0, T] they did not reach (0..failed_runs)
+    shortfall: float = 0.0
 
     @property
     def feasible(self) -> bool:
@@ -145,7 +150,7 @@ class CandidateScore:
     def fitness(self) -> float:
         if self.feasible:
             return math.log10(max(self.objective, 1e-300))
-        return 10.0 + self.violation + 100.0 * self.failed_runs
+        return 10.0 + self.violation + 100.0 * (self.failed_runs + self.shortfall)
 
 
 def _objective(metrics: dict, params: TuningParameters) -> float:
@@ -168,23 +173,30 @@ CONSTRAINTS = {
 
 def score(records, params: TuningParameters, final_time: float) -> CandidateScore:
     """Objective, constraint violation and failures of one candidate's run records."""
-    failed = 0
+    failed, shortfall = 0, 0.0
     objectives, worst = [], dict.fromkeys(CONSTRAINTS.values(), 0.0)
     for record in records:
         metrics = record.metrics
-        if not record.ok or metrics.get("final_time", 0.0) < final_time * (1 - 1e-9):
+        reached = float(metrics.get("final_time", 0.0) or 0.0)
+        if not record.ok or reached < final_time * (1 - 1e-9):
             failed += 1
+            shortfall += min(max(1.0 - reached / final_time, 0.0), 1.0)
             continue
         objectives.append(_objective(metrics, params))
         for metric in CONSTRAINTS.values():
-            worst[metric] = max(worst[metric], float(np.max(metrics[metric])))
+            if metrics.get(metric) is None:  # not defined (peak du/dt, runs.du_dt_definition)
+                worst[metric] = None
+            elif worst[metric] is not None:
+                worst[metric] = max(worst[metric], float(np.max(metrics[metric])))
     violation = 0.0
     for field, metric in CONSTRAINTS.items():
         limit = getattr(params, field)
         if limit is not None and not failed:
+            if worst[metric] is None:
+                raise ValueError(f"tuning.{field}: {metric} is not defined for this scenario")
             violation += max(0.0, worst[metric] / limit - 1.0)
     objective = float(np.mean(objectives)) if objectives and not failed else None
-    return CandidateScore(objective, violation, failed, worst)
+    return CandidateScore(objective, violation, failed, worst, shortfall)
 
 
 def _variations(prefix, scenarios_x0, backend):
@@ -215,7 +227,37 @@ def _evaluate(
         score(study.records[i * per : (i + 1) * per], params, final_time)
         for i in range(len(candidates))
     ]
-    return scores, len(study.resumed)
+    engines = _engine_counts(study.records)
+    return scores, len(study.resumed), engines
+
+
+def _engine_counts(records) -> dict:
+    """{engine: runs} of run records ("not recorded": records from before the field)."""
+    counts: dict = {}
+    for record in records:
+        engine = (record.metrics or {}).get("engine") or "not recorded"
+        counts[engine] = counts.get(engine, 0) + 1
+    return counts
+
+
+def _add_counts(total: dict, more: dict) -> None:
+    for key, value in more.items():
+        total[key] = total.get(key, 0) + value
+
+
+def check_implementation(scenario: Scenario, params: TuningParameters) -> None:
+    """Refuses constraints the scenario's implementation cannot evaluate (ValueError, one
+    line): a peak |du/dt| limit on the continuous controller with imperfections, where
+    neither the exact formula nor the sampled one holds (``runs.du_dt_definition``)."""
+    from drake_osprey.studies.tuning.runs import du_dt_definition
+
+    if params.max_abs_du_dt is not None and du_dt_definition(scenario) is None:
+        raise ValueError(
+            "tuning.max_abs_du_dt: peak |du/dt| is defined for the continuous controller "
+            "without imperfections (exact, eq. 23-24 differentiated) or the discrete-time "
+            "one (controller.sample_rate); this scenario has imperfections on the "
+            "continuous controller"
+        )
 
 
 def search_scenario(scenario: Scenario, params: TuningParameters) -> Scenario:
@@ -246,6 +288,8 @@ class TuneResult:
     resumed_runs: int
     wall_time_s: float
     found_feasible: bool
+    validation_backend: str = "python"  # the held-out runs' backend (engine drake)
+    engines: dict = dataclasses.field(default_factory=dict)  # search/held_out -> {engine: runs}
 
 
 def tune(
@@ -263,6 +307,7 @@ def tune(
     import cma
 
     start = time.perf_counter()
+    check_implementation(scenario, params)
     scenario = search_scenario(scenario, params)
     final_time = scenario.final_time
     m = scenario.model.m
@@ -285,16 +330,18 @@ def tune(
         "verb_disp": 0,
     }
     es = cma.CMAEvolutionStrategy(list(z0), params.sigma0, options)
-    (baseline_score,), resumed = _evaluate(
+    engines = {"search": {}, "held_out": {}}
+    (baseline_score,), resumed, used = _evaluate(
         [scenario], search_x0, params, folder, "base", backend, max_workers, final_time
     )
+    _add_counts(engines["search"], used)
     history, best_z, best = [], None, None
     evaluations = 0
     while not es.stop() and evaluations < params.max_evaluations:
         zs = es.ask()
         zs = zs[: params.max_evaluations - evaluations]
         candidates = [decode(z[: len(free)], scenario, params) for z in zs]
-        scores, reused = _evaluate(
+        scores, reused, used = _evaluate(
             candidates,
             search_x0,
             params,
@@ -305,6 +352,7 @@ def tune(
             final_time,
         )
         resumed += reused
+        _add_counts(engines["search"], used)
         for z, s, c in zip(zs, scores, candidates):
             evaluations += 1
             if best is None or s.fitness < best.fitness:
@@ -332,7 +380,7 @@ def tune(
             )
     tuned = decode(best_z[: len(free)], scenario, params)
     # held-out validation on the Drake LeafSystems (python backend)
-    scores, reused = _evaluate(
+    scores, reused, used = _evaluate(
         [tuned, scenario],
         held_out_x0,
         params,
@@ -344,6 +392,7 @@ def tune(
         engine="drake",
     )
     resumed += reused
+    _add_counts(engines["held_out"], used)
     records = run_study(
         _variations(
             "held_out_", [(tuned, held_out_x0), (scenario, held_out_x0)], validation_backend
@@ -367,6 +416,8 @@ def tune(
         resumed_runs=resumed,
         wall_time_s=time.perf_counter() - start,
         found_feasible=best.feasible,
+        validation_backend=validation_backend,
+        engines=engines,
     )
 
 

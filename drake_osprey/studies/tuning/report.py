@@ -44,6 +44,43 @@ def _constraint_text(params) -> str:
     return ", ".join(parts)
 
 
+def implementation_text(scenario) -> str:
+    """The implementation the search ran, and which peak |du/dt| it measures."""
+    from drake_osprey.studies.tuning.runs import du_dt_definition
+
+    rate = scenario.controller.sample_rate
+    if rate is None:
+        text = "continuous-time controller"
+    else:
+        text = (
+            f"discrete-time controller at f_s = {rate:g} Hz (eq. 23-24 sampled, zero-order "
+            "hold, drake_osprey.systems.discrete_controller)"
+        )
+    imperfections = scenario.imperfections
+    if imperfections.any:
+        names = (
+            "measurement_delay",
+            "input_delay",
+            "noise_std",
+            "saturation",
+            "rate_limit",
+            "actuator_time_constant",
+            "parameter_uncertainty",
+        )
+        on = [f"{n} {getattr(imperfections, n)}" for n in names if getattr(imperfections, n)]
+        on = [o for o in on if not o.startswith("noise_std") or any(imperfections.noise_std)]
+        if imperfections.gust_factor != 1.0:
+            on.append(f"gust_factor {imperfections.gust_factor:g}")
+        text += ", with imperfections " + ", ".join(on)
+    du = {
+        "exact": "peak |du/dt| exact, from eq. (23)-(24) differentiated on the logged signals",
+        "sampled": "peak |du/dt| = f_s x the largest change of the applied u over one sample "
+        "period (for a zero-order hold: the largest sample-to-sample jump x f_s)",
+        None: "peak |du/dt| not defined (continuous controller with imperfections)",
+    }[du_dt_definition(scenario)]
+    return f"{text}; {du}"
+
+
 def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     import cma
     from pydrake.common.yaml import yaml_dump
@@ -55,7 +92,13 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     p = result.params
-    plot_objective_history(result.history).savefig(out / "objective_history.png", dpi=110)
+    model = result.base.model
+    plot_objective_history(
+        result.history,
+        p.objective,
+        output_names=model.output_names,
+        output_units=model.output_units,
+    ).savefig(out / "objective_history.png", dpi=110)
     write_text(out / "tuned_gains.yaml", yaml_dump(gains_fragment(result.best)))
     write_text(out / "tuned_scenario.yaml", dump_yaml(result.best))
     final_time = result.base.final_time
@@ -67,17 +110,23 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     ):
         per = [_score_one(r, p, final_time) for r in result.validation_records[key]]
         meets[key] = sum(s.feasible for s in per)
+        finished = len(per) - summary.failed_runs
         rows.append(
             [
                 label,
                 fmt(summary.objective),
+                f"{finished}/{len(per)}",
                 f"{meets[key]}/{len(per)}",
-                *[fmt(summary.worst[metric]) for metric in CONSTRAINTS.values()],
+                *[
+                    fmt(summary.worst[metric]) if finished else "-"
+                    for metric in CONSTRAINTS.values()
+                ],
             ]
         )
     header = [
         "gains",
         f"objective ({p.objective}, mean)",
+        "runs finished",
         "draws meeting the spec",
         *[f"worst {metric}" for metric in CONSTRAINTS.values()],
     ]
@@ -109,6 +158,9 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     }
     text = render(
         "tuning.md",
+        implementation=implementation_text(result.base),
+        engines=_engine_text(result.engines),
+        validation_backend=result.validation_backend,
         command=command,
         cma_version=cma.__version__,
         dimension=len(free),
@@ -148,9 +200,20 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
             "history": result.history,
             "resumed_runs": result.resumed_runs,
             "wall_time_s": result.wall_time_s,
+            "engines": result.engines,
         },
     )
     return out / "tuning.md"
+
+
+def _engine_text(engines: dict) -> str:
+    """ "search runs: drake 180, compiled 12; held-out runs: drake 16"."""
+    parts = []
+    for stage, label in (("search", "search runs"), ("held_out", "held-out runs")):
+        counts = engines.get(stage) or {}
+        if counts:
+            parts.append(f"{label}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    return "; ".join(parts) if parts else "not recorded"
 
 
 def _score_one(record, params, final_time):
@@ -165,5 +228,5 @@ def _plain_score(s) -> dict:
         "violation": s.violation,
         "failed_runs": s.failed_runs,
         "feasible": s.feasible,
-        "worst": {k: float(v) for k, v in s.worst.items()},
+        "worst": {k: None if v is None else float(v) for k, v in s.worst.items()},
     }

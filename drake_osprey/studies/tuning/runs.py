@@ -19,7 +19,16 @@ from drake_osprey.loop import add_closed_loop, simulate_diagram
 from drake_osprey.loop.result import SimulationError
 from drake_osprey.scenario import Scenario
 
-__all__ = ["GainLog", "gains_of", "simulate_with_gains", "control_rate", "run_metrics"]
+__all__ = [
+    "GainLog",
+    "control_rate",
+    "du_dt_definition",
+    "gains_of",
+    "peak_control_rate",
+    "run_metrics",
+    "sampled_control_rate",
+    "simulate_with_gains",
+]
 
 
 def gains_of(controller) -> np.ndarray:
@@ -132,6 +141,50 @@ def control_rate(result) -> np.ndarray:
     return u_dot
 
 
+def sampled_control_rate(result) -> np.ndarray:
+    """du/dt (K, m) of a run with the discrete-time controller (``controller.sample_rate``
+    = f_s, Hz): f_s (u(t_{k+1}^-) - u(t_k^-)), the change of the applied u over each sample
+    period, in units of u per s. u(t_k^-) is the first logged sample at or after the sample
+    instant t_k = k / f_s (the logger records every integrator step and every sample
+    instant ends a step, before the controller's update). With a zero-order hold (also
+    through a discrete delay or saturation) u is piecewise constant, and these are its
+    sample-to-sample jumps times f_s; with an actuator lag, the mean rate over a period."""
+    rate = float(result.scenario.controller.sample_rate)
+    h = 1.0 / rate
+    t, u = np.asarray(result.t), np.asarray(result.u)
+    if t.size < 2:
+        return np.zeros((0, u.shape[1] if u.ndim == 2 else 0))
+    count = int(np.floor(t[-1] * rate * (1 + 1e-12))) + 1
+    instants = np.arange(count) * h
+    idx = np.searchsorted(t, instants - 1e-6 * h, side="left")
+    idx = idx[idx < t.size]
+    return np.diff(u[idx], axis=0) * rate
+
+
+def du_dt_definition(scenario) -> str | None:
+    """Which peak |du/dt| :func:`peak_control_rate` computes for ``scenario``: "sampled"
+    (discrete-time controller), "exact" (continuous controller, no imperfections), or None
+    (continuous controller with imperfections: neither formula holds)."""
+    if scenario.controller.sample_rate is not None:
+        return "sampled"
+    if scenario.imperfections.any:
+        return None
+    return "exact"
+
+
+def peak_control_rate(result):
+    """Peak |du_i/dt| per input (units of u per s) or None (:func:`du_dt_definition`):
+    :func:`sampled_control_rate` for the discrete-time controller, else the exact
+    :func:`control_rate` of eq. (23)-(24) differentiated."""
+    kind = du_dt_definition(result.scenario)
+    if kind is None:
+        return None
+    rate = sampled_control_rate(result) if kind == "sampled" else control_rate(result)
+    if rate.shape[0] == 0:
+        return [0.0] * result.u.shape[1]
+    return np.max(np.abs(rate), axis=0).tolist()
+
+
 def _settling_time(t, e, band: float) -> float:
     """The last time any |e_i| exceeds ``band`` (0 when never)."""
     outside = np.flatnonzero(np.any(np.abs(e) > band, axis=1))
@@ -140,7 +193,8 @@ def _settling_time(t, e, band: float) -> float:
 
 def run_metrics(result, settling_band: float = 0.02) -> dict:
     """What the tuner needs of one run: ise = int e^T Q e dt, J_u, settling_time, RMS and
-    steady-state errors, peak |u_i| and |du_i/dt|."""
+    steady-state errors, peak |u_i| (applied u) and |du_i/dt| (:func:`peak_control_rate`,
+    None when it is not defined)."""
     from drake_osprey.metrics import performance_index  # noqa: F401 (same integrals)
 
     s = result.scenario
@@ -154,6 +208,7 @@ def run_metrics(result, settling_band: float = 0.02) -> dict:
         "rms_error": list(result.rms_error().values()),
         "max_steady_state_error": list(result.max_steady_state_error().values()),
         "peak_abs_u": np.max(np.abs(result.u), axis=0).tolist(),
-        "peak_abs_du_dt": np.max(np.abs(control_rate(result)), axis=0).tolist(),
+        "peak_abs_du_dt": peak_control_rate(result),
         "final_time": float(result.t[-1]) if result.t.size else 0.0,
+        "engine": result.engine,  # "drake" or "compiled"
     }

@@ -124,14 +124,25 @@ def write_self_tune(result: SelfTuneResult, out_dir, command: str, params=None) 
     m = scenario.model.m
     names = paper.output_names
     # the episodes' gain logs end to end
-    t, g, offset = [], [], 0.0
-    for _, log, _, _ in result.episodes:
+    t, g, offset, starts, switches = [], [], 0.0, [], []
+    switching = scenario.reference_command.switching_times()
+    for k, (_, log, _, _) in enumerate(result.episodes):
         t.append(log.t + offset)
         g.append(log.gains)
+        if k:
+            starts.append(offset)
+        switches += [offset + s for s in switching if 0 < s < log.t[-1]]
         offset += log.t[-1]
     log = GainLog(np.concatenate(t), np.concatenate(g), m)
     reference = gains_of(scenario.controller)
-    plot_gains(log, names, reference).savefig(out / "gains.png", dpi=110)
+    plot_gains(
+        log,
+        names,
+        reference,
+        output_units=scenario.model.output_units,
+        switching_times=switches,
+        episodes=starts,
+    ).savefig(out / "gains.png", dpi=110)
     rows = []
     for j, gain in enumerate(("K", "beta", "Lambda")):
         for i, name in enumerate(names):
