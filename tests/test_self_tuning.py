@@ -159,7 +159,10 @@ def _rms(t, e):
 @pytest.mark.parametrize("backend, rtol", [("python", 1e-12), ("fused", 1e-6)])
 def test_frozen_run_reproduces_the_paper_run(paper, backend, rtol):
     """adapt: false with eq. (54)'s gains: the same RMS errors as the plain controller's
-    run, each computed here with numpy from the logged e."""
+    run, each computed here with numpy from the logged e. On the python backend (the same
+    LeafSystem equations, extra constant states) the runs are identical sample for sample:
+    the same integrator steps, bit-equal e and u. The fused backend's symbolic form of the
+    self-tuning block differs, so its steps differ and the RMS agrees to 1e-6."""
     from drake_osprey.loop.simulate import simulate
 
     final_time = 5.0 if backend == "python" else 20.0
@@ -168,6 +171,10 @@ def test_frozen_run_reproduces_the_paper_run(paper, backend, rtol):
     frozen = simulate(_scenario(base, adapt=False), backend=backend)
     np.testing.assert_allclose(_rms(frozen.t, frozen.e), _rms(plain.t, plain.e), rtol=rtol)
     assert frozen.t[-1] == pytest.approx(final_time)
+    if backend == "python":
+        np.testing.assert_array_equal(frozen.t, plain.t)
+        np.testing.assert_array_equal(frozen.e, plain.e)
+        np.testing.assert_array_equal(frozen.u, plain.u)
 
 
 def test_bounded_under_a_large_initial_error(paper):
