@@ -244,7 +244,9 @@ def test_interrupted_tune_resumes_from_its_saved_evaluations(tmp_path, paper):
         tune(paper, params, tmp_path, max_workers=1, progress=StopAfterFirstGeneration())
     saved = sorted(p.name for p in (tmp_path / "evaluations").glob("*.json"))
     assert len(saved) == (1 + QUICK["population"]) * QUICK["search_draws"]
-    result = tune(paper, params, tmp_path, max_workers=1, progress=None)
+    result = tune(
+        paper, params, tmp_path, validation_backend="fused", max_workers=1, progress=None
+    )
     assert result.resumed_runs == len(saved)
     assert len(result.history) == QUICK["max_evaluations"]
 
