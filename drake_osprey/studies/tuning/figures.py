@@ -115,7 +115,7 @@ def plot_objective_history(
     width = np.array([g["boundary_layer_width"] for g in gains], dtype=float)
     if width.size and np.ptp(width) > 0:
         unit = output_units[0] if len(set(output_units)) == 1 else ""
-        panels.append(("width", "eps", width, unit))
+        panels.append(("width", "all channels", width, unit))
     fig = Figure(figsize=(6.4, 3.2 + 1.3 * len(panels)), layout="constrained")
     heights = [2.5] + [1.0] * len(panels)
     axes = fig.subplots(

@@ -196,6 +196,8 @@ def score(records, params: TuningParameters, final_time: float) -> CandidateScor
                 raise ValueError(f"tuning.{field}: {metric} is not defined for this scenario")
             violation += max(0.0, worst[metric] / limit - 1.0)
     objective = float(np.mean(objectives)) if objectives and not failed else None
+    if not objectives:  # no run finished: nothing to take a worst value of
+        worst = dict.fromkeys(worst)
     return CandidateScore(objective, violation, failed, worst, shortfall)
 
 
@@ -228,7 +230,7 @@ def _evaluate(
         for i in range(len(candidates))
     ]
     engines = _engine_counts(study.records)
-    return scores, len(study.resumed), engines
+    return scores, len(study.resumed), engines, study.records
 
 
 def _engine_counts(records) -> dict:
@@ -331,7 +333,7 @@ def tune(
     }
     es = cma.CMAEvolutionStrategy(list(z0), params.sigma0, options)
     engines = {"search": {}, "held_out": {}}
-    (baseline_score,), resumed, used = _evaluate(
+    (baseline_score,), resumed, used, _ = _evaluate(
         [scenario], search_x0, params, folder, "base", backend, max_workers, final_time
     )
     _add_counts(engines["search"], used)
@@ -341,7 +343,7 @@ def tune(
         zs = es.ask()
         zs = zs[: params.max_evaluations - evaluations]
         candidates = [decode(z[: len(free)], scenario, params) for z in zs]
-        scores, reused, used = _evaluate(
+        scores, reused, used, _ = _evaluate(
             candidates,
             search_x0,
             params,
@@ -380,7 +382,7 @@ def tune(
             )
     tuned = decode(best_z[: len(free)], scenario, params)
     # held-out validation on the Drake LeafSystems (python backend)
-    scores, reused, used = _evaluate(
+    scores, reused, used, records = _evaluate(
         [tuned, scenario],
         held_out_x0,
         params,
@@ -393,15 +395,6 @@ def tune(
     )
     resumed += reused
     _add_counts(engines["held_out"], used)
-    records = run_study(
-        _variations(
-            "held_out_", [(tuned, held_out_x0), (scenario, held_out_x0)], validation_backend
-        ),
-        out / "validation",
-        metrics=tuning_metrics,
-        max_workers=1,
-        engine="drake",
-    ).records  # all reused: the records themselves, for the report
     n = len(held_out_x0)
     return TuneResult(
         params=params,

@@ -150,6 +150,8 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
             f"Tuned gains meet the specification on {meets['tuned']}/{n} held-out draws, "
             f"eq. (54)'s on {meets['base']}/{n}.{margin}"
         )
+    for label, key in (("Tuned gains", "tuned"), ("Eq. (54)'s gains", "base")):
+        verdict += _failure_text(label, result.validation_records[key])
     free = [c for c in p.box(result.base.model.m) if c[2] < c[3]]
     objective_text = {
         "ise": "int_0^T e^T Q e dt",
@@ -214,6 +216,23 @@ def _engine_text(engines: dict) -> str:
         if counts:
             parts.append(f"{label}: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     return "; ".join(parts) if parts else "not recorded"
+
+
+def _failure_text(label: str, records) -> str:
+    """ " <label>: k of n held-out runs did not finish; the earliest: <message>." or ""."""
+    failed = [r for r in records if not r.ok]
+    if not failed:
+        return ""
+
+    def reached(record):
+        return float((record.metrics or {}).get("final_time") or 0.0)
+
+    first = min(failed, key=reached)
+    message = (first.error or "").split("\n")[0].removeprefix("SimulationError: ")
+    return (
+        f" {label}: {len(failed)} of {len(records)} held-out runs did not finish; the "
+        f"earliest: {message}."
+    )
 
 
 def _score_one(record, params, final_time):
