@@ -16,6 +16,7 @@ controller:
   - [0.0, 0.0, 0.0, 123.84264078492771]
   boundary_layer_width: 0.00015842890436254444
   kind: robust_optimal
+  sample_rate: null
   self_tuning: null
   sign: boundary_layer
 divergence_bound: 1000000.0
@@ -29,7 +30,21 @@ gust:
   gust_length: 15.24
   onset_time: 0.0
   velocity_index: 0
+imperfections:
+  actuator_time_constant: 0.0
+  gust_factor: 1.0
+  input_delay: 0.0
+  measurement_delay: 0.0
+  noise_rate: 1000.0
+  noise_seed: 0
+  noise_std: []
+  parameter_seed: 0
+  parameter_uncertainty: 0.0
+  rate_limit: []
+  rate_limit_time_constant: 0.001
+  saturation: []
 initial_state: [1.0, 0.0, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0]
+lqr: {input_weight: 1.0, integral_weight: 1000000.0, state_weight: 1.0}
 metrics: {J_input: u_bar, steady_state_window: 1.25}
 minimum_step_size: 0.0
 model:
@@ -93,6 +108,7 @@ reference_model:
 seed: 0
 simulator: {accuracy: 1.0e-05, integration_scheme: runge_kutta5, max_step_size: 0.1,
   publish_every_time_step: false, start_time: 0.0, target_realtime_rate: 0.0, use_error_control: true}
+wall_clock_limit: 600.0
 weights:
   Q:
   - [1.0, 0.0, 0.0, 0.0]
