@@ -2,7 +2,8 @@
 
 Runs the paper scenario for 3 s with the discrete-time controller at 200 Hz and shared
 diagonal gains (K, beta, Lambda, eps), printing whether each run tracks (max |e_i| over
-the last 0.5 s) or where it diverges. Used by docs/readme/issue-12.md:
+the last 0.5 s) or where it diverges; then the same with one sample (5 ms) of input
+delay (imperfections.input_delay). Used by docs/readme/issue-12.md:
 
     PYTHONPATH=$PWD python docs/tuning/sample_rate_200/stability_edge.py
 """
@@ -27,11 +28,16 @@ def main() -> None:
         metrics=dataclasses.replace(p.metrics, steady_state_window=1.0),
         controller=dataclasses.replace(p.controller, sample_rate=200.0),
     )
-    cases = [(k, *TUNED[1:]) for k in (TUNED[0], 290.0, 300.0)]
-    cases += [(k, *EQ54_OTHERS) for k in (280.5, 270.0, 250.0)]
-    for K, beta, Lambda, eps in cases:
-        scenario = fixed_gain_scenario(s, [K] * 4 + [beta] * 4 + [Lambda] * 4, eps)
-        head = f"K {K:g}, beta {beta:g}, Lambda {Lambda:g}, eps {eps:g}:"
+    cases = [(0.0, k, *TUNED[1:]) for k in (TUNED[0], 290.0, 300.0)]
+    cases += [(0.0, k, *EQ54_OTHERS) for k in (280.5, 270.0, 250.0)]
+    delayed = [TUNED, (150.0, 50.0, 2.0, 1e-3), (100.0, 30.0, 2.0, 1e-3), (60.0, 30.0, 1.0, 1e-3)]
+    cases += [(0.005, *gains) for gains in delayed]
+    for delay, K, beta, Lambda, eps in cases:
+        imperfections = dataclasses.replace(s.imperfections, input_delay=delay)
+        scenario = fixed_gain_scenario(
+            s.replace(imperfections=imperfections), [K] * 4 + [beta] * 4 + [Lambda] * 4, eps
+        )
+        head = f"input delay {delay:g} s, K {K:g}, beta {beta:g}, Lambda {Lambda:g}, eps {eps:g}:"
         try:
             r = simulate(scenario)
         except SimulationError as err:
