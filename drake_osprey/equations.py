@@ -331,6 +331,8 @@ def self_tuning_controller(
     current gains: c_dot = -K_dot [e - e(0) + Lambda int e] - K Lambda_dot int e
     - beta_dot int Sgn(e). With frozen gains c stays 0 and this is eq. (24) exactly.
     Returns (u, w_hat, e, d/dt int e, d/dt int Sgn(e), c_dot, k_dot, b_dot, lam_dot).
+    Units: y, y_m and e in output units, u and w_hat in input units, the gain rates in
+    their gain's units per s.
     """
     e = as_vector(y - y_m)
     m = len(e)
@@ -365,6 +367,8 @@ class SelfTuningLaws:
 
     @staticmethod
     def from_parameters(p) -> SelfTuningLaws:
+        """The laws of ``controller.self_tuning`` (SelfTuningParameters); adapt: false
+        sets every gamma to 0 (frozen gains)."""
         gamma = {"K": p.gamma_K, "beta": p.gamma_beta, "Lambda": p.gamma_Lambda}
         if not p.adapt:
             gamma = dict.fromkeys(gamma, 0.0)

@@ -23,6 +23,7 @@ Example: drake-osprey self-tune --out st --set controller.self_tuning.gamma_K=50
 
 
 def add(sub) -> None:
+    """Adds the ``self-tune`` subcommand to the ``sub`` parsers (argparse subparsers)."""
     from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
 
     p = sub.add_parser(

@@ -45,6 +45,7 @@ QUICK = {
 
 
 def add(sub) -> None:
+    """Adds the ``tune`` subcommand to the ``sub`` parsers (argparse subparsers)."""
     from drake_osprey.loop.backends import BACKENDS
 
     p = sub.add_parser(

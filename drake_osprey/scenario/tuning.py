@@ -91,6 +91,7 @@ class SelfTuningParameters:
 
     @_checked
     def validate(self, path: str = "controller.self_tuning") -> SelfTuningParameters:
+        """Checks every field (one-line ValueError naming ``path``); returns self."""
         for name in ("gamma_K", "gamma_beta", "gamma_Lambda"):
             _number(getattr(self, name), f"{path}.{name}", low=0.0, what="non-negative, finite")
         _number(self.dead_zone, f"{path}.dead_zone", low=0.0, what="non-negative, finite")
@@ -165,6 +166,7 @@ class TuningParameters:
 
     @_checked
     def validate(self, path: str = "tuning") -> TuningParameters:
+        """Checks every field (one-line ValueError naming ``path``); returns self."""
         for name in ("K_bounds", "beta_bounds", "Lambda_bounds", "width_bounds"):
             _bounds(getattr(self, name), f"{path}.{name}")
         if all(

@@ -97,14 +97,17 @@ def SelfTuningController_(T):
 
         @property
         def matrices(self) -> ControllerMatrices:
+            """D, R^-1 and the initial gains of eq. (23)-(24) (ControllerMatrices)."""
             return self._c
 
         @property
         def laws(self) -> SelfTuningLaws:
+            """The gain update laws (equations.gain_rate) this block integrates."""
             return self._laws
 
         def get_gains_output_port(self):
-            """[diag K, diag beta, diag Lambda] (3m), the current gains."""
+            """[diag K, diag beta, diag Lambda], the current gains: 3m entries [K in input
+            units per output unit, beta in input units per s, Lambda in 1/s]."""
             return self._gains
 
         def _evaluate(self, context):
@@ -144,5 +147,11 @@ def SelfTuningController_(T):
 
     return Impl
 
+
+SelfTuningController_.__doc__ = """The self-tuning robust optimal controller (eq. 23-24 with
+adaptive diagonal gains) for a scalar type T (float, AutoDiffXd, Expression):
+``SelfTuningController_[T](D, controller, weights, initial_error_input=False)``;
+``SelfTuningController`` is the float one.
+"""
 
 SelfTuningController = SelfTuningController_[None]

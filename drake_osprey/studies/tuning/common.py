@@ -59,12 +59,14 @@ def render(template: str, **fields) -> str:
 
 
 def markdown_table(header, rows) -> str:
+    """A Markdown table of ``header`` (cells) and ``rows`` (lists of cells, str()-ed)."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
 def fmt(value, spec=".4g") -> str:
+    """``value`` formatted with ``spec`` (4 significant digits), "-" for None."""
     if value is None:
         return "-"
     return format(float(value), spec)

@@ -135,6 +135,10 @@ def encode(scenario: Scenario, params: TuningParameters) -> np.ndarray:
 
 @dataclass
 class CandidateScore:
+    """The score of one candidate over its draws: mean objective, summed relative
+    constraint violation, failed runs and how far short of T they stopped (module
+    docstring: the fitness CMA-ES minimises)."""
+
     objective: float | None  # mean over the draws (None when a run failed)
     violation: float  # summed relative constraint violations (0: feasible)
     failed_runs: int
@@ -144,10 +148,12 @@ class CandidateScore:
 
     @property
     def feasible(self) -> bool:
+        """Every run finished and met every constraint."""
         return self.failed_runs == 0 and self.violation == 0.0
 
     @property
     def fitness(self) -> float:
+        """log10(objective) when feasible, else 10 + violation + 100 (failed + shortfall)."""
         if self.feasible:
             return math.log10(max(self.objective, 1e-300))
         return 10.0 + self.violation + 100.0 * (self.failed_runs + self.shortfall)
@@ -172,7 +178,8 @@ CONSTRAINTS = {
 
 
 def score(records, params: TuningParameters, final_time: float) -> CandidateScore:
-    """Objective, constraint violation and failures of one candidate's run records."""
+    """Objective, constraint violation and failures of one candidate's run records;
+    ``final_time`` (s) is the horizon a run must reach to count as finished."""
     failed, shortfall = 0, 0.0
     objectives, worst = [], dict.fromkeys(CONSTRAINTS.values(), 0.0)
     for record in records:
@@ -278,6 +285,10 @@ def search_scenario(scenario: Scenario, params: TuningParameters) -> Scenario:
 
 @dataclass
 class TuneResult:
+    """What :func:`tune` found: the tuned and the starting scenario, the search history,
+    the scores on the search and held-out draws, the held-out records, the runs reused,
+    the wall time (s) and the engines that ran."""
+
     params: TuningParameters
     base: Scenario  # the scenario the search started from (eq. 54's gains)
     best: Scenario  # tuned gains (the best feasible candidate, or the least infeasible)

@@ -82,6 +82,8 @@ def implementation_text(scenario) -> str:
 
 
 def write_tune(result: TuneResult, out_dir, command: str) -> Path:
+    """Writes the outputs of ``tune`` (module docstring) into ``out_dir``; ``command``: the
+    command line quoted in tuning.md. Returns the path of tuning.md."""
     import cma
     from pydrake.common.yaml import yaml_dump
 

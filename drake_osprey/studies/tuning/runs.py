@@ -46,17 +46,21 @@ class GainLog:
 
     @property
     def K(self):
+        """diag K over time, (N, m), input units per output unit."""
         return self.gains[:, : self.m]
 
     @property
     def beta(self):
+        """diag beta over time, (N, m), input units per s."""
         return self.gains[:, self.m : 2 * self.m]
 
     @property
     def Lambda(self):
+        """diag Lambda over time, (N, m), 1/s."""
         return self.gains[:, 2 * self.m :]
 
     def final(self) -> np.ndarray:
+        """The last logged [diag K, diag beta, diag Lambda] (a copy)."""
         return self.gains[-1].copy()
 
 

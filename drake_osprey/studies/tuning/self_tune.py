@@ -25,7 +25,8 @@ __all__ = ["SelfTuneResult", "gain_rates", "relative_rate", "self_tune", "write_
 
 
 def gain_rates(laws: SelfTuningLaws, e, gains) -> np.ndarray:
-    """g_dot (N, 3m) from the update laws at logged e (N, m) and gains (N, 3m)."""
+    """g_dot (N, 3m) from the update laws at logged e (N, m, output units) and gains
+    (N, 3m); each rate in its gain's units per s."""
     m = e.shape[1]
     out = np.zeros_like(gains)
     for j, name in enumerate(("K", "beta", "Lambda")):
@@ -36,13 +37,17 @@ def gain_rates(laws: SelfTuningLaws, e, gains) -> np.ndarray:
 
 
 def relative_rate(laws, t_e, e, t_g, gains) -> np.ndarray:
-    """max_i |g_dot_i| / g_i per logged gain sample."""
+    """max_i |g_dot_i| / g_i (1/s) per logged gain sample: e (output units) logged at
+    times t_e (s), interpolated to the gains' times t_g (s)."""
     e_at = np.column_stack([np.interp(t_g, t_e, e[:, i]) for i in range(e.shape[1])])
     return np.max(np.abs(gain_rates(laws, e_at, gains)) / np.abs(gains), axis=1)
 
 
 @dataclass
 class SelfTuneResult:
+    """What :func:`self_tune` found: the episodes, whether the criterion held, the final
+    gains, the frozen re-run and the run with the scenario's own gains (eq. 54)."""
+
     episodes: list  # [(SimulationResult, GainLog, converged, max relative rate in window)]
     converged: bool
     gains: np.ndarray  # final [diag K, diag beta, diag Lambda]
