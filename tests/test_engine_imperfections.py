@@ -19,6 +19,7 @@ from pydrake.systems.analysis import Simulator
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.build import imperfect_diagram
 from drake_osprey.engine.run import (
+    LQR_MAX_STEP,
     RATE_LIMIT_ACCURACY,
     compiled_loop,
     event_times,
@@ -85,14 +86,15 @@ def continuous():
 @pytest.fixture(scope="module")
 def lqr():
     """The LQR baseline (controller.kind: lqr) with a Pade input delay and saturation, at
-    the accuracy where its RMS has converged (LQR_ACCURACY)."""
+    the accuracy and maximum step where its RMS quadrature has converged (LQR_ACCURACY,
+    LQR_MAX_STEP)."""
     paper = paper_scenario()
     return _short(
         paper.replace(
             controller=dataclasses.replace(paper.controller, kind="lqr"),
             imperfections=Imperfections(input_delay=4e-3, saturation=SATURATION),
         )
-    ).with_simulator(accuracy=1e-9)
+    ).with_simulator(accuracy=1e-9, max_step_size=LQR_MAX_STEP)
 
 
 def assert_rms_agree(a: dict, b: dict):

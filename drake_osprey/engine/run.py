@@ -43,10 +43,14 @@ __all__ = [
 ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
-#: the coarsest accuracy the LQR loop runs at on the engine: its integral gain (weight 1e6)
-#: makes the RMS converge slowly (at 1e-5 the two engines were up to 4.7% off their 1e-9
-#: values and 2.4% apart; at 1e-9 within 2.1e-4: benchmarks/engine_imperfections.py)
+#: the coarsest accuracy and the longest step (s) the LQR loop runs with on the engine. The
+#: cause is the RMS's trapezoidal quadrature over the integrator's samples, not the state:
+#: the LQR loop is smooth, so Dormand-Prince takes long steps (374 over a 6 s run at 1e-8,
+#: max step 0.05 s) and the trapezoid of e^2 over them is 0.2% off (Simpson's rule on the
+#: same samples 0.1%), while Drake's RK3 (12,639 steps at 1e-9) gives the converged RMS.
+#: Measured in this session: roll-rate RMS 0.0099242 (engine, 1e-8) against 0.0099031.
 LQR_ACCURACY = 1e-8
+LQR_MAX_STEP = 1e-3
 #: the coarsest accuracy a rate-limited actuator runs at on the engine: the clipped rate
 #: makes Drake's RMS converge slowly (3 s run at 1e-5: Drake 1.51 1.9e-3 and the engine
 #: 3.2e-4 off the engine's RMS at 1e-10, Drake 1.42 1.4% off the engine; at 1e-7 (1 s) the
@@ -129,10 +133,14 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
-    if scenario.controller.kind == "lqr" and scenario.simulator.accuracy > LQR_ACCURACY:
+    sim = scenario.simulator
+    if scenario.controller.kind == "lqr" and (
+        sim.accuracy > LQR_ACCURACY or sim.max_step_size > LQR_MAX_STEP
+    ):
         return (
-            f"controller.kind 'lqr' needs simulator.accuracy <= {LQR_ACCURACY:g} on the engine "
-            "(coarser, neither engine's RMS has converged to 0.1%)"
+            f"controller.kind 'lqr' needs simulator.accuracy <= {LQR_ACCURACY:g} and "
+            f"max_step_size <= {LQR_MAX_STEP:g} s on the engine (with longer steps the RMS's "
+            "trapezoidal quadrature is off by more than 0.1%)"
         )
     rate_limited = bool(scenario.imperfections.rate_limit)
     if rate_limited and scenario.simulator.accuracy > RATE_LIMIT_ACCURACY:
