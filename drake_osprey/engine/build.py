@@ -465,10 +465,14 @@ class CompiledLoop:
 
     @property
     def rhs(self):
+        """The generated ``rhs(t, z, p, out)``: dz/dt of the closed loop at time t (s),
+        state z (the blocks' state units), e(0) = p (output units)."""
         return self.module.rhs
 
     @property
     def signals(self):
+        """The generated ``signals(t, z, p, out)``: every logged signal at time t (s),
+        stacked in the order of ``source.signal_slices`` (each in its own units)."""
         return self.module.signals
 
 

@@ -82,7 +82,10 @@ class SourceWriter:
         self._memo[key] = name
         return name
 
-    def expression(self, e) -> str:
+    def expression(self, expr) -> str:
+        """Python source for the symbolic expression (or constant) ``expr``; shared
+        subexpressions become local variables in ``self.lines``."""
+        e = expr
         if isinstance(e, (int, float)):
             return _constant(e)
         if not isinstance(e, Expression):
@@ -121,6 +124,8 @@ class SourceWriter:
         return self._temporary(text, key)
 
     def formula(self, f: Formula) -> str:
+        """Python source for the symbolic formula f (a comparison or a conjunction of
+        them, as in if-then-else expressions)."""
         kind = f.get_kind()
         if kind == FormulaKind.True_:
             return "True"

@@ -100,6 +100,7 @@ class EngineParameters:
 
 
 def numba_available() -> bool:
+    """True when numba imports (the engine needs it; it is a dependency)."""
     try:
         import numba  # noqa: F401
     except ImportError:
@@ -222,7 +223,7 @@ def compiled_loop(scenario: Scenario):
 
 
 def stop_times(scenario: Scenario) -> np.ndarray:
-    """0, every reference switching time and the gust onset inside (0, T), and T."""
+    """0, every reference switching time and the gust onset inside (0, T), and T (all s)."""
     T = scenario.final_time
     times = {0.0, float(T)}
     times.update(float(s) for s in scenario.reference_command.switching_times() if 0 < s < T)
@@ -242,7 +243,8 @@ def _periodic(period: float, final_time: float) -> np.ndarray:
 
 def event_times(scenario: Scenario, source) -> tuple[np.ndarray, np.ndarray]:
     """(stops, kinds): :func:`stop_times` plus every sample time of the discrete update
-    (kind bit 1) and of the held noise (bit 2) in [0, T) (``dopri5_template.py``)."""
+    (kind bit 1) and of the held noise (bit 2) in [0, T) (``dopri5_template.py``); times in
+    s."""
     T = float(scenario.final_time)
     times = [stop_times(scenario)]
     bits = [np.zeros(times[0].size, dtype=np.int64)]
@@ -261,7 +263,8 @@ def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarr
     one drawn by ``SetRandomContext`` (seen at initialization), row j + 1 the one drawn at
     t = j / noise_rate. They come from Drake itself: the same ``RandomSource`` as
     :func:`~drake_osprey.loop.imperfections.add_imperfect_loop`, seeded the same way
-    (``RandomGenerator(noise_seed)``), simulated alone (C++ only, a few ms)."""
+    (``RandomGenerator(noise_seed)``), simulated alone (C++ only, a few ms). ``final_time``
+    (s) defaults to the scenario's; the samples are dimensionless (unit variance)."""
     from pydrake.common import RandomDistribution, RandomGenerator
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
