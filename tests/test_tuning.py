@@ -191,9 +191,13 @@ def test_sampled_control_rate_is_the_largest_jump_times_fs(paper):
     )
 
     r = simulate(_sampled(paper))
-    changed = np.any(np.diff(r.u, axis=0) != 0.0, axis=1)
-    at = r.t[1:][changed] * 200.0
-    np.testing.assert_allclose(at, np.round(at), atol=1e-6)  # only at sample instants
+    # u changes only across a sample instant: a change between the logged samples i and
+    # i + 1 has a k / f_s in [t_i, t_{i+1}) (the log at t_k is taken before the update),
+    # and no two changes share one sample instant
+    changed = np.flatnonzero(np.any(np.diff(r.u, axis=0) != 0.0, axis=1))
+    k = np.ceil(r.t[changed] * 200.0 - 1e-6)
+    assert np.all(k / 200.0 < r.t[changed + 1] - 1e-12)
+    assert np.unique(k).size == k.size
     rate = sampled_control_rate(r)
     assert rate.shape == (200, 4)  # t_0 .. t_200: 200 periods
     jumps = np.max(np.abs(np.diff(r.u, axis=0)), axis=0) * 200.0
