@@ -152,3 +152,28 @@ def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
     assert [r.name for r in two.records] == [r.name for r in one.records]
     for a, b in zip(one.records, two.records):
         assert a.ok and b.ok and a.metrics["rms_error"] == b.metrics["rms_error"]
+
+
+def test_later_groups_are_checked_over_the_horizon(short, monkeypatch):
+    """The study's first checked run is compared over its whole final time, the first runs
+    of the other groups over LATER_CHECK_HORIZON seconds (with a steady-state window that
+    fits), and every group still gets one check."""
+    import drake_osprey.engine.study as engine_study
+
+    checked = []
+    monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
+    monkeypatch.setattr(
+        engine_study, "cross_check", lambda scenario, name: checked.append((scenario, name))
+    )
+    other = short.replace(
+        controller=dataclasses.replace(short.controller, boundary_layer_width=2e-3)
+    )
+    scenarios = [short, short, other, other]
+    payloads = [{"name": f"run{i}"} for i in range(len(scenarios))]
+    engine_study.assign_engines(payloads, scenarios, "compiled")
+    assert [p["engine"] for p in payloads] == ["compiled"] * 4
+    assert [s.final_time for s, _ in checked] == [8.0, engine_study.LATER_CHECK_HORIZON]
+    assert checked[1][0].controller == other.controller
+    assert checked[1][0].metrics.steady_state_window <= engine_study.LATER_CHECK_HORIZON
+    assert "first 2 s" in checked[1][1]
+    assert engine_study.check_scenario(short, 10.0) is short

@@ -9,7 +9,11 @@ its code is already loaded. ``"compiled"`` uses the engine for every supported g
 ``"drake"`` never. The first compiled run of every group is run on both engines, in this
 process, before anything else (:func:`cross_check`): RMS errors that differ by more than
 ``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
-:class:`EngineMismatch`. The generated module is loaded here, so forked workers inherit it.
+:class:`EngineMismatch`. The study's first checked run is compared over its whole final
+time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
+only (a sweep has one group per magnitude, and a Drake run of a 5 kHz discrete controller
+takes about 29 s for 20 s: checking every group in full made the Drake side of the checks
+cost more than the sweep). The generated module is loaded here, so forked workers inherit it.
 """
 
 from __future__ import annotations
@@ -28,7 +32,9 @@ __all__ = [
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
     "EngineMismatch",
+    "LATER_CHECK_HORIZON",
     "assign_engines",
+    "check_scenario",
     "cross_check",
     "scenario_from_payload",
 ]
@@ -43,6 +49,9 @@ RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
+#: horizon (s) of the cross-check of every group but the study's first (module docstring);
+#: None: every check over the whole final time
+LATER_CHECK_HORIZON = 2.0
 
 
 class EngineMismatch(RuntimeError):
@@ -115,12 +124,15 @@ def assign_engines(
     *,
     min_runs: int = MIN_RUNS_TO_COMPILE,
     defer_checks: bool = False,
+    later_check_horizon: float | None = LATER_CHECK_HORIZON,
 ) -> list:
     """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
     first compiled run of every group. With ``defer_checks`` the checks are not run but
     returned as [(scenario YAML, name)] for :func:`cross_check_task`: the caller runs them
-    next to the compiled runs and publishes no compiled record before they pass."""
+    next to the compiled runs and publishes no compiled record before they pass.
+    ``later_check_horizon`` (s): the horizon of every check after the first."""
     checks = []
+    checked = 0
     if engine not in STUDY_ENGINES:
         raise ValueError(f"engine: must be one of {', '.join(STUDY_ENGINES)}, got {engine!r}")
     groups: dict = {}
@@ -153,10 +165,16 @@ def assign_engines(
             note(str(err))
             continue
         base = scenario.to_yaml()
+        checked_scenario, what = scenario, f"first run {payload['name']!r}"
+        if checked and later_check_horizon is not None:
+            checked_scenario = check_scenario(scenario, later_check_horizon)
+            if checked_scenario is not scenario:
+                what += f" (its first {checked_scenario.final_time:g} s)"
+        checked += 1
         if defer_checks:
-            checks.append((base, f"first run {payload['name']!r}"))
+            checks.append((checked_scenario.to_yaml(), what))
         else:
-            cross_check(scenario, f"first run {payload['name']!r}")
+            cross_check(checked_scenario, what)
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)
@@ -164,6 +182,18 @@ def assign_engines(
                 member["scenario_base_yaml"] = base
                 member["scenario_changes"] = changes
     return checks
+
+
+def check_scenario(scenario, horizon: float):
+    """``scenario`` cut to its first ``horizon`` seconds (the steady-state window shrunk to
+    fit), or ``scenario`` itself when it is no longer than that."""
+    import dataclasses
+
+    if scenario.final_time <= horizon:
+        return scenario
+    window = min(scenario.metrics.steady_state_window, 0.5 * horizon)
+    metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
+    return scenario.replace(final_time=float(horizon), metrics=metrics)
 
 
 def _run_time_changes(base, scenario) -> dict | None:
