@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 import drake_osprey as osp
 from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
-from drake_osprey.systems.lqr_controller import LqrController, lqr_design
+from drake_osprey.systems.lqr_controller import DiscreteLqrController, LqrController, lqr_design
 
 
 def test_lqr_gain_matches_scipy_riccati():
@@ -47,6 +50,51 @@ def test_lqr_block_evaluates_its_law():
     u = block.GetOutputPort("control").Eval(sub)
     np.testing.assert_allclose(u, -design.K_x @ x - design.K_z @ z, rtol=1e-12)
     np.testing.assert_allclose(block.EvalTimeDerivatives(sub).CopyToVector(), y - y_m, rtol=1e-12)
+
+
+def test_sampled_lqr_holds_its_law_with_forward_euler_integral():
+    # constant x, y, y_m: e_j = y - y_m at every sample, so z_k = k h e (forward Euler) and
+    # u on [t_k, t_k+1) is -K_x x - K_z k h e
+    s = osp.paper_scenario()
+    design = lqr_design(s.model, s.lqr)
+    fs = 40.0
+    h = 1.0 / fs
+    x = np.linspace(-0.3, 0.4, 8)
+    y, y_m = np.array([0.1, 2.0, -0.1, 0.05]), np.array([0.0, 3.0, 0.0, 0.0])
+    builder = DiagramBuilder()
+    block = builder.AddSystem(DiscreteLqrController(design.K_x, design.K_z, fs))
+    for name, value in (("state", x), ("output", y), ("reference_output", y_m)):
+        source = builder.AddSystem(ConstantVectorSource(value))
+        builder.Connect(source.get_output_port(), block.GetInputPort(name))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    for t in (0.0, 0.3 * h, 1.5 * h, 2.99 * h, 7.2 * h):
+        simulator.AdvanceTo(t)
+        sub = block.GetMyContextFromRoot(simulator.get_context())
+        k = int(np.floor(t / h + 1e-12))
+        expected = -design.K_x @ x - design.K_z @ (k * h * (y - y_m))
+        np.testing.assert_allclose(block.GetOutputPort("control").Eval(sub), expected, atol=1e-12)
+        np.testing.assert_allclose(block.GetOutputPort("tracking_error").Eval(sub), y - y_m)
+
+
+def test_sampled_lqr_loop_converges_to_continuous():
+    # the sampled LQR in the loop: its error against the continuous LQR shrinks with h
+    base = load_scenario(
+        overrides=[
+            ("controller.kind", "lqr"),
+            ("final_time", 1.0),
+            ("metrics.steady_state_window", 0.5),
+        ]
+    )
+    reference = osp.simulate(base)
+    gaps = []
+    for fs in (100.0, 400.0):
+        r = osp.simulate(
+            base.replace(controller=dataclasses.replace(base.controller, sample_rate=fs))
+        )
+        e = np.array([np.interp(reference.t, r.t, r.e[:, i]) for i in range(4)]).T
+        gaps.append(np.abs(e - reference.e).max())
+    assert gaps[1] < 0.5 * gaps[0]
 
 
 def test_lqr_loop_tracks_on_both_backends():

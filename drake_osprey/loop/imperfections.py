@@ -9,15 +9,17 @@ primitives or our LeafSystems:
     y -> [+ noise: RandomSource -> Gain, Adder] -> [measurement delay] -> controller
     controller u -> [input delay] -> [Saturation] -> [Actuator: lag, rate limit] -> plant
 
-Delays are Drake's ``DiscreteTimeDelay`` (whole samples at f_s) with the discrete-time
-controller and a first-order Pade approximation (:class:`~drake_osprey.systems.pade_delay
-.PadeDelay`) with the continuous one. The discrete controller
-(:class:`~drake_osprey.systems.discrete_controller.DiscreteRobustController`) reads the
-(measured) y and y_m; the continuous controller inside the loop still runs on the
-measured y but drives nothing. Parametric uncertainty and the gust factor change the
-loop's plant (:func:`loop_scenario`); the controllers keep the nominal model. The logs
-record the applied u (at the plant), the true e = y - y_m and the driving controller's
-w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.simulate.simulate`
+With ``controller.sample_rate`` the discrete-time controller is
+:class:`~drake_osprey.systems.discrete_controller.DiscreteRobustController` (robust_optimal,
+robust) or :class:`~drake_osprey.systems.lqr_controller.DiscreteLqrController` (lqr; it also
+reads the true plant state, sampled). Delays are Drake's ``DiscreteTimeDelay`` (whole
+samples at f_s) with the discrete-time controller and a first-order Pade approximation
+(:class:`~drake_osprey.systems.pade_delay.PadeDelay`) with the continuous one. The
+discrete controller reads the (measured) y and y_m; the continuous controller inside the
+loop still runs on the measured y but drives nothing. Parametric uncertainty and the gust
+factor change the loop's plant (:func:`loop_scenario`); the controllers keep the nominal
+model. The logs record the applied u (at the plant), the true e = y - y_m and the driving
+controller's w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.simulate.simulate`
 calls when :func:`needs_wiring`.
 """
 
@@ -204,7 +206,13 @@ def add_imperfect_loop(
 
     # controller
     w_hat = None
-    if rate is not None:
+    if rate is not None and scenario.controller.kind == "lqr":
+        from drake_osprey.systems.lqr_controller import DiscreteLqrController, lqr_design
+
+        gains = lqr_design(scenario.model, scenario.lqr)  # the nominal model's design
+        controller = add("discrete_controller", DiscreteLqrController(gains.K_x, gains.K_z, rate))
+        builder.Connect(loop.get_state_output_port(), controller.GetInputPort("state"))
+    elif rate is not None:
         from drake_osprey.systems.discrete_controller import DiscreteRobustController
 
         controller = add(
@@ -213,6 +221,7 @@ def add_imperfect_loop(
                 scenario.lemma1.D, scenario.controller, scenario.weights, rate
             ),
         )
+    if rate is not None:
         builder.Connect(measured, controller.GetInputPort("output"))
         builder.Connect(y_m, controller.GetInputPort("reference_output"))
         command = controller.GetOutputPort("control")

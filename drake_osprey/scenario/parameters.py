@@ -356,10 +356,10 @@ class ControllerParameters:
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
         if self.sample_rate is not None:
             _positive(self.sample_rate, f"{path}.sample_rate")
-            if self.kind not in ("robust_optimal", "robust"):
+            if self.kind not in ("robust_optimal", "robust", "lqr"):
                 raise ValueError(
-                    f"{path}.sample_rate: the discrete-time controller is robust_optimal or "
-                    f"robust only, got kind {self.kind!r} (use null)"
+                    f"{path}.sample_rate: the discrete-time controller is robust_optimal, "
+                    f"robust or lqr only, got kind {self.kind!r} (use null)"
                 )
         if self.self_tuning is not None:
             _instance(self.self_tuning, SelfTuningParameters, f"{path}.self_tuning")

@@ -17,6 +17,14 @@ Ports: inputs ``output`` (y), ``reference_output`` (y_m), ``state`` (x) [, ``ini
 accepted and unused, so the block has the robust controller's ports]; outputs ``control``
 (u), ``w_hat`` (zeros: no estimator) and ``tracking_error`` (e). Continuous state:
 :func:`lqr_layout`, [int e].
+
+:class:`DiscreteLqrController` is the same law sampled at f_s (``controller.sample_rate``),
+discretised like the robust discrete-time controller
+(:mod:`drake_osprey.systems.discrete_controller`): at t_k = k / f_s it reads x(t_k), y(t_k),
+y_m(t_k), sets u_k = -K_x x_k - K_z z_k and holds it until t_{k+1} (zero-order hold), then
+advances z_{k+1} = z_k + h e_k (forward Euler, h = 1 / f_s). The gains are the continuous
+design's (no discrete-time re-design: the same controller put on a flight computer, as for
+the robust one). Same ports; discrete state :func:`discrete_lqr_layout`.
 """
 
 from __future__ import annotations
@@ -25,7 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.systems.controllers import LinearQuadraticRegulator
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector
@@ -34,11 +42,29 @@ from drake_osprey.scenario.imperfections import LqrWeights
 from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import StateLayout
 
-__all__ = ["LqrController", "LqrController_", "LqrDesign", "lqr_design", "lqr_layout"]
+__all__ = [
+    "DiscreteLqrController",
+    "DiscreteLqrController_",
+    "LqrController",
+    "LqrController_",
+    "LqrDesign",
+    "discrete_lqr_layout",
+    "lqr_design",
+    "lqr_layout",
+]
 
 
 def lqr_layout(m: int) -> StateLayout:
+    """[int e] (units of y times s) of the continuous LQR controller."""
     return StateLayout("lqr controller state", (("integral_e", m),))
+
+
+def discrete_lqr_layout(m: int) -> StateLayout:
+    """[int e (forward Euler), u held, e sampled] of the sampled LQR controller."""
+    return StateLayout(
+        "discrete lqr controller state",
+        (("integral_e", m), ("control", m), ("tracking_error", m)),
+    )
 
 
 class LqrDesign(NamedTuple):
@@ -122,3 +148,83 @@ def LqrController_(T):
 
 
 LqrController = LqrController_[None]
+
+
+@TemplateSystem.define("DiscreteLqrController_")
+def DiscreteLqrController_(T):
+    class Impl(LeafSystem_[T], ControllerPorts):
+        """u_k = -K_x x_k - K_z z_k held over [t_k, t_{k+1}), z by forward Euler, at
+        ``sample_rate`` (Hz) (module docstring)."""
+
+        def _construct(
+            self, K_x, K_z, sample_rate: float, initial_error_input: bool = False, converter=None
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            K_x, K_z = np.array(K_x, dtype=float), np.array(K_z, dtype=float)
+            m, n = K_x.shape
+            if K_z.shape != (m, m):
+                raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
+            sample_rate = float(sample_rate)
+            if not (np.isfinite(sample_rate) and sample_rate > 0):
+                raise ValueError(f"sample_rate: must be positive and finite, got {sample_rate}")
+            self._args = (K_x, K_z, sample_rate, bool(initial_error_input))
+            self._K_x, self._K_z = K_x, K_z
+            self._h = 1.0 / sample_rate
+            self._layout = discrete_lqr_layout(m)
+            self._y = self.DeclareVectorInputPort("output", m)
+            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            self._x = self.DeclareVectorInputPort("state", n)
+            if initial_error_input:
+                self.DeclareVectorInputPort("initial_error", m)
+            group = self.DeclareDiscreteState(self._layout.size)
+            ticket = {self.xd_ticket()}
+            for label in ("control", "tracking_error"):
+                cut = self._layout.slice(label)
+                self.DeclareVectorOutputPort(
+                    label,
+                    m,
+                    lambda context, output, cut=cut: output.SetFromVector(
+                        context.get_discrete_state(group).get_value()[cut]
+                    ),
+                    ticket,
+                )
+            self.DeclareVectorOutputPort(
+                "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
+            )
+            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+            self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._sample)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        @property
+        def sample_period(self) -> float:
+            """h = 1 / f_s (s)."""
+            return self._h
+
+        def get_state_input_port(self):
+            """x, the plant state (n)."""
+            return self._x
+
+        def _write(self, context, discrete_state, advance: bool):
+            z = context.get_discrete_state_vector().CopyToVector()
+            view = self._layout.view(z)
+            e = self._y.Eval(context) - self._y_m.Eval(context)
+            integral = view.integral_e.copy() if advance else 0.0 * e
+            view.control[:] = -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral
+            view.tracking_error[:] = e
+            view.integral_e[:] = integral + self._h * e if advance else integral
+            discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
+            return EventStatus.Succeeded()
+
+        def _initialize(self, context, discrete_state):
+            """z = 0 and u(0) = -K_x x(0) before the first sample."""
+            return self._write(context, discrete_state, advance=False)
+
+        def _sample(self, context, discrete_state):
+            return self._write(context, discrete_state, advance=True)
+
+    return Impl
+
+
+DiscreteLqrController = DiscreteLqrController_[None]

@@ -27,9 +27,7 @@ from drake_osprey.studies.runner import Variation, run_rng, run_study
 __all__ = ["robustness_metrics", "run_robustness", "check_parameters"]
 
 #: (controller, imperfection) pairs not swept, and why
-NOT_APPLICABLE = {
-    ("lqr", "sample_rate"): "the discrete-time controller is the robust one only",
-}
+NOT_APPLICABLE: dict = {}
 
 
 def robustness_metrics(result) -> dict:
