@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 
 from drake_osprey.cli import main
 from drake_osprey.studies.robustness import QUICK, run_robustness
+from drake_osprey.studies.robustness.parameters import MapGrid
 
+#: gust factor 100 fails, 1 passes (the envelope's own bracket); a 2 x 1 map of the same
 TINY = dataclasses.replace(
     QUICK, controllers=("robust_optimal",), imperfections=("gust_factor",), draws=2,
-    iterations=1, final_time=16.0,
+    iterations=1, maps=("gust",), map_draws=1,
+    map_grids=(("gust", MapGrid("gust_factor", (1.0, 100.0), "parameter_uncertainty", (0.0,))),),
 )  # fmt: skip
 
 
@@ -24,9 +28,19 @@ def test_envelope_end_to_end_and_resume(tmp_path):
     rows = _rows(tmp_path)
     assert [r["imperfection"] for r in rows] == ["gust_factor"]
     assert int(rows[0]["runs"]) == 2 * len(first["rows"][0]["evaluated"])  # two draws each point
-    for name in ("envelope.md", "report.md", "curves.png"):
+    for name in ("envelope.md", "report.md", "curves_gust_factor.png", "map_gust.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "robust_optimal" in (tmp_path / "report.md").read_text()
+    # the map's cells: gust x1 passes, x100 fails; a cell's run is the sweep's draw-0 run
+    # of the same scenario, so its metrics are the same numbers
+    with open(tmp_path / "maps.csv", encoding="utf-8") as f:
+        cells = {float(c["x"]): c["passed"] for c in csv.DictReader(f)}
+    assert cells == {1.0: "True", 100.0: "False"}
+    runs = tmp_path / "runs"
+    for v in ("1", "100"):
+        cell = json.loads((runs / f"map__gust__robust_optimal__{v}__0__d0.json").read_text())
+        sweep = json.loads((runs / f"robust_optimal__gust_factor__{v}__d0.json").read_text())
+        assert cell["metrics"] == sweep["metrics"]
     # interrupted sweep: drop one record, rerun: only it runs again, same envelope
     victim = next((tmp_path / "runs").glob("robust_optimal__gust_factor__*__d1.json"))
     victim.unlink()

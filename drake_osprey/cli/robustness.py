@@ -13,8 +13,9 @@ def add(sub) -> None:
             "Sweep each imperfection (sample rate, input delay, noise, saturation, rate\n"
             "limit, actuator lag, parametric uncertainty, gust factor) for each controller\n"
             "and bracket the boundary of the specification by bisection, with a seeded Monte\n"
-            "Carlo over x(0) at every point. Writes envelope.csv, envelope.md, report.md,\n"
-            "curves.png and runs/ (one record per run; rerunning resumes)."
+            "Carlo over x(0) at every point, and two 2-D maps (sample rate x input delay,\n"
+            "noise x saturation). Writes envelope.csv, envelope.md, report.md, maps.csv,\n"
+            "curves_*.png, map_*.png and runs/ (one record per run; rerunning resumes)."
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -25,7 +26,18 @@ def add(sub) -> None:
     p.add_argument("--draws", type=int, default=None, help="Monte Carlo draws per point")
     p.add_argument("--iterations", type=int, default=None, help="bisection levels")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--no-figures", action="store_true", help="skip curves.png")
+    p.add_argument(
+        "--controllers", default=None, help="comma-separated subset (robust_optimal,robust,lqr)"
+    )
+    p.add_argument("--imperfections", default=None, help="comma-separated subset to sweep")
+    p.add_argument("--maps", default=None, help="comma-separated 2-D maps to draw ('' for none)")
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS",
+        help="run on a Dask cluster (scheduler address, e.g. tcp://host:8786)",
+    )
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(run=_run)
 
 
@@ -41,14 +53,52 @@ def _run(args) -> int:
     changes = {
         k: v for k, v in (("draws", args.draws), ("iterations", args.iterations)) if v is not None
     }
+    for name in ("controllers", "imperfections", "maps"):
+        value = getattr(args, name)
+        if value is not None:
+            changes[name] = tuple(v.strip() for v in value.split(",") if v.strip())
+    if args.draws is not None and "map_draws" not in changes:
+        changes["map_draws"] = min(params.map_draws, max(args.draws, 1))
     params = dataclasses.replace(params, **changes)
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"workers: must be a positive integer, got {args.workers}")
-    result = run_robustness(
-        args.out, params, max_workers=args.workers, figures=not args.no_figures
-    )
+    from drake_osprey.studies.robustness.study import check_parameters
+
+    check_parameters(params)  # before connecting to anything
+    client = None
+    executor = None
+    if args.dask is not None:
+        executor, client = _dask_executor(args.dask)
+    try:
+        result = run_robustness(
+            args.out,
+            params,
+            executor=executor,
+            max_workers=args.workers,
+            figures=not args.no_figures,
+        )
+    finally:
+        if client is not None:
+            client.close()
     with open(f"{args.out}/envelope.md", encoding="utf-8") as f:
         print(f.read(), end="")
     failed = sum(not r.ok for r in result["records"])
     print(f"{len(result['records'])} runs ({failed} failed runs recorded); wrote {args.out}/")
     return 0
+
+
+def _dask_executor(address: str):
+    """(executor, client) of the Dask scheduler at ``address``; one-line ValueError when
+    distributed is missing or the scheduler does not answer within 30 s."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError(
+            "--dask: needs the distributed package (pip install distributed)"
+        ) from None
+    try:
+        client = Client(address, timeout=30)
+    except (OSError, TimeoutError, ValueError) as err:
+        message = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise ValueError(f"--dask: cannot reach scheduler {address!r}: {message}") from None
+    return client.get_executor(), client

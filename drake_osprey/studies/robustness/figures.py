@@ -1,4 +1,10 @@
-"""Metric curves of the robustness study (matplotlib imported only here)."""
+"""Figures of the robustness study (matplotlib imported only here).
+
+Following :mod:`drake_osprey.io.figures`: one panel per output channel, each with its own
+y axis and unit; every function returns a Figure and never calls ``plt.show()``. The
+study's runs have no time axis (each point is a whole run), so there are no switching
+times to mark; the specification's thresholds are drawn instead (dashed).
+"""
 
 from __future__ import annotations
 
@@ -6,31 +12,127 @@ import numpy as np
 
 from drake_osprey.studies.robustness.parameters import IMPERFECTIONS
 
+__all__ = ["curves_figure", "map_figure"]
 
-def curves_figure(rows, point_runs):
-    """Worst max |e_i| over the window (over draws and outputs) against each magnitude,
-    one panel per imperfection, one line per controller; failed runs drawn at the top."""
+#: where a run that did not finish is drawn on the curves (above every threshold)
+FAILED_MARK = 1e3
+
+
+def _channels():
+    from drake_osprey.scenario import paper_scenario
+
+    model = paper_scenario().model
+    names = model.output_names or tuple(f"y{i + 1}" for i in range(model.m))
+    units = model.output_units or ("",) * model.m
+    return names, units
+
+
+def _worst(runs, key: str, i: int, nominal_runs=None) -> float:
+    """max over ``runs`` (draws) of metric ``key`` of output i (divided by the same draw's
+    nominal value when given); FAILED_MARK when a run did not finish."""
+    values = []
+    for k, r in enumerate(runs):
+        v = r.metrics.get(key, [None] * (i + 1))[i] if r.ok else None
+        if v is None:
+            values.append(FAILED_MARK)
+            continue
+        if nominal_runs is not None:
+            v = v / nominal_runs[k].metrics[key][i]
+        values.append(v)
+    return float(max(values))
+
+
+def curves_figure(name: str, rows, point_runs, nominal, p):
+    """Imperfection ``name``: the worst over draws of max |e_i| over the specification's
+    window (top row, output units) and of RMS_i / nominal RMS_i (bottom row) against the
+    magnitude, one column per output, one line per controller; runs that did not finish
+    drawn at FAILED_MARK; the specification's limits dashed."""
     from matplotlib.figure import Figure
 
-    from drake_osprey.studies.robustness.study import worst_tail
+    names, units = _channels()
+    m = len(names)
+    spec = p.specification
+    figure = Figure(figsize=(3.2 * m, 5.4), layout="constrained")
+    axes = figure.subplots(2, m, squeeze=False)
+    good, bad, log, unit, _ = IMPERFECTIONS[name]
+    for r in rows:
+        if r["imperfection"] != name:
+            continue
+        c = r["controller"]
+        values = sorted(r["evaluated"])
+        runs = [point_runs[((c, name), v)] for v in values]
+        nominal_runs = [nominal[f"nominal__{c}__d{k}"] for k in range(p.draws)]
+        for i in range(m):
+            tail = [_worst(rs, "max_tail", i) for rs in runs]
+            ratio = [_worst(rs, "rms", i, nominal_runs) for rs in runs]
+            axes[0, i].plot(values, tail, "o-", label=c)
+            axes[1, i].plot(values, ratio, "o-", label=c)
+    for i in range(m):
+        top, bottom = axes[0, i], axes[1, i]
+        top.axhline(spec.max_error, color="k", lw=0.8, ls="--", label="specification")
+        bottom.axhline(spec.rms_factor, color="k", lw=0.8, ls="--", label="specification")
+        top.set_title(names[i].replace("_", " "))
+        top.set_ylabel(f"max |e| last {spec.window:g} s [{units[i]}]")
+        bottom.set_ylabel("RMS / nominal RMS [-]")
+        for ax in (top, bottom):
+            ax.set_yscale("log")
+            if log:
+                ax.set_xscale("log")
+            ax.set_xlabel(f"{name.replace('_', ' ')} [{unit}]")
+            ax.grid(True, which="major", alpha=0.3)
+        if i == 0:
+            top.legend(fontsize=7)
+    figure.suptitle(
+        f"{name.replace('_', ' ')}: worst of {p.draws} draws (runs that did not finish "
+        f"at {FAILED_MARK:g})"
+    )
+    return figure
 
-    names = list(dict.fromkeys(r["imperfection"] for r in rows))
-    figure = Figure(figsize=(4.0 * len(names), 3.2), layout="constrained")
-    axes = figure.subplots(1, len(names), squeeze=False)[0]
-    for ax, name in zip(axes, names):
-        for r in rows:
-            if r["imperfection"] != name:
+
+def _axis_label(axis: str) -> str:
+    if axis == "delay_samples":
+        return "input delay [samples at f_s]"
+    return f"{axis.replace('_', ' ')} [{IMPERFECTIONS[axis][3]}]"
+
+
+def map_figure(name: str, grid, cells, p):
+    """Heat map ``name``, one panel per controller: colour log10 of the worst max |e_i|
+    over the window (over draws and outputs; a run that did not finish is the top colour),
+    each cell marked pass / FAIL against the specification (and, for delays in samples,
+    the delay in ms)."""
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+
+    controllers = list(dict.fromkeys(c["controller"] for c in cells))
+    nx, ny = len(grid.x_values), len(grid.y_values)
+    figure = Figure(figsize=(0.9 * nx * len(controllers) + 2.5, 0.7 * ny + 1.6))
+    figure.set_layout_engine("constrained")
+    axes = figure.subplots(1, len(controllers), squeeze=False)[0]
+    norm = Normalize(vmin=-7.0, vmax=1.0)
+    image = None
+    for ax, c in zip(axes, controllers):
+        values = np.full((ny, nx), np.nan)
+        for cell in cells:
+            if cell["controller"] != c:
                 continue
-            key = (r["controller"], name)
-            values = sorted(r["evaluated"])
-            worst = [worst_tail(point_runs[(key, v)]) for v in values]
-            worst = [w if np.isfinite(w) else 1e3 for w in worst]
-            ax.plot(values, worst, "o-", label=r["controller"])
-        ax.axhline(1e-3, color="k", lw=0.8, ls="--")
-        ax.set_yscale("log")
-        if IMPERFECTIONS[name][2]:
-            ax.set_xscale("log")
-        ax.set_xlabel(f"{name} ({IMPERFECTIONS[name][3]})")
-        ax.set_ylabel("worst max |e| last window")
-        ax.legend(fontsize=7)
+            i, j = grid.y_values.index(cell["y"]), grid.x_values.index(cell["x"])
+            worst = cell["worst_max_tail"]
+            values[i, j] = np.log10(min(worst, 10.0)) if np.isfinite(worst) else 1.0
+            text = "pass" if cell["passed"] else "FAIL"
+            if grid.y == "delay_samples":
+                text += f"\n{1e3 * cell['y'] / cell['x']:.3g} ms"
+            ax.text(j, i, text, ha="center", va="center", fontsize=7)
+        image = ax.imshow(values, cmap="viridis", norm=norm, origin="lower", aspect="auto")
+        ax.set_xticks(range(nx), [f"{v:g}" for v in grid.x_values])
+        ax.set_yticks(range(ny), [f"{v:g}" for v in grid.y_values])
+        ax.set_xlabel(_axis_label(grid.x))
+        ax.set_ylabel(_axis_label(grid.y))
+        ax.set_title(c)
+    figure.colorbar(
+        image, ax=list(axes), label=f"log10 worst max |e| last {p.specification.window:g} s"
+    )
+    figure.suptitle(
+        f"{name.replace('_', ' ')}: spec max |e| <= {p.specification.max_error:g}, "
+        f"RMS <= {p.specification.rms_factor:g} x nominal; {p.map_draws} draws per cell"
+    )
     return figure

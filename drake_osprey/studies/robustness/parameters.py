@@ -4,11 +4,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["FULL", "QUICK", "IMPERFECTIONS", "RobustnessParameters", "Specification"]
+__all__ = [
+    "FULL",
+    "QUICK",
+    "IMPERFECTIONS",
+    "MAPS",
+    "MapGrid",
+    "RobustnessParameters",
+    "Specification",
+]
 
 #: imperfection -> (good end, bad end, log scale, unit, what the magnitude is)
 IMPERFECTIONS = {
-    "sample_rate": (5000.0, 200.0, True, "Hz", "controller.sample_rate (discrete controller)"),
+    "sample_rate": (2000.0, 20.0, True, "Hz", "controller.sample_rate (discrete controller)"),
     "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (Pade, continuous)"),
     "noise": (1e-6, 1e-2, True, "output units", "imperfections.noise_std, every output"),
     "saturation": (2.0, 0.01, True, "x (1, 100, 1, 14)", "imperfections.saturation"),
@@ -19,6 +27,27 @@ IMPERFECTIONS = {
 }
 SATURATION_BASE = (1.0, 100.0, 1.0, 14.0)
 RATE_BASE = (10.0, 1000.0, 10.0, 140.0)
+
+
+@dataclass(frozen=True)
+class MapGrid:
+    """A 2-D map: every (x, y) of the two axes' values, each a magnitude of an imperfection
+    of :data:`IMPERFECTIONS` or ``"delay_samples"`` (an input delay of that many whole
+    samples at the cell's ``sample_rate``: the discrete-time delay must be whole samples)."""
+
+    x: str
+    x_values: tuple[float, ...]
+    y: str
+    y_values: tuple[float, ...]
+
+
+#: the two maps of issue 11: sample rate x input delay, sensor noise x saturation
+MAPS = {
+    "sample_rate_delay": MapGrid(
+        "sample_rate", (2000.0, 1000.0, 500.0, 250.0), "delay_samples", (0.0, 1.0, 2.0, 4.0)
+    ),
+    "noise_saturation": MapGrid("noise", (1e-5, 1e-4, 1e-3), "saturation", (2.0, 0.5, 0.1, 0.03)),
+}
 
 
 @dataclass(frozen=True)
@@ -45,14 +74,29 @@ class RobustnessParameters:
     noise_rate: float = 1000.0  # Hz
     seed: int = 0
     specification: Specification = Specification()
+    maps: tuple[str, ...] = tuple(MAPS)  # names of MAPS to draw
+    map_draws: int = 2  # x(0) draws per map cell (the first ones of the sweeps' draws)
+    map_grids: tuple[tuple[str, MapGrid], ...] = ()  # overrides of MAPS by name
+
+    def grid(self, name: str) -> MapGrid:
+        """The grid of map ``name`` (``map_grids`` override, else :data:`MAPS`)."""
+        return dict(self.map_grids).get(name, MAPS.get(name))
 
 
 FULL = RobustnessParameters()
+# --quick: the same 20 s horizon as the full run (the specification's window is the last
+# 5 s of the paper's run, after the sinusoid that ends at 10 s; with 16 s the LQR baseline's
+# slowest pole, -0.48 1/s, has not settled and its nominal run fails), fewer magnitudes and
+# draws, a 2 x 2 noise x saturation map; no sample-rate sweep (every sample is a Python
+# event) and no input-delay sweep (the Pade pole 2/T makes those runs stiff: 3-15 s each)
 QUICK = RobustnessParameters(
     controllers=("robust_optimal", "lqr"),
-    imperfections=("input_delay", "noise", "parameter_uncertainty", "gust_factor"),
+    imperfections=("noise", "parameter_uncertainty", "gust_factor"),
     draws=2,
     iterations=2,
-    final_time=16.0,
+    final_time=20.0,
     noise_rate=100.0,
+    maps=("noise_saturation",),
+    map_draws=1,
+    map_grids=(("noise_saturation", MapGrid("noise", (1e-4, 1e-3), "saturation", (1.0, 0.1))),),
 )

@@ -17,6 +17,7 @@ from drake_osprey.io.files import write_text
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
+    MAPS,
     RATE_BASE,
     SATURATION_BASE,
     RobustnessParameters,
@@ -63,6 +64,14 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
         raise ValueError("robustness.initial_state_spread: must be >= 0")
     if not p.final_time > p.specification.window:
         raise ValueError("robustness.final_time: must exceed specification.window")
+    for name in p.maps:
+        if p.grid(name) is None:
+            raise ValueError(f"robustness.maps: unknown map {name!r}; known: {', '.join(MAPS)}")
+    if not (isinstance(p.map_draws, int) and 1 <= p.map_draws <= p.draws):
+        raise ValueError(
+            f"robustness.map_draws: must be an integer in [1, draws = {p.draws}], "
+            f"got {p.map_draws!r}"
+        )
     return p
 
 
@@ -80,27 +89,35 @@ def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float
     ]
 
 
-def _scenario(base, controller, imperfection, value, x0, draw, p) -> Scenario:
+def _scenario(base, controller, changes, x0, draw, p) -> Scenario:
+    """The scenario of one run: ``controller``, the (imperfection, magnitude) ``changes``
+    (:data:`IMPERFECTIONS` names, or ``delay_samples``: an input delay of that many samples
+    at the run's sample rate), x(0) = ``x0``, noise and parameter draws seeded with
+    ``draw``."""
     c = dataclasses.replace(base.controller, kind=controller)
     imp = base.imperfections
-    if imperfection == "sample_rate":
-        c = dataclasses.replace(c, sample_rate=float(value))
-    elif imperfection == "input_delay":
-        imp = dataclasses.replace(imp, input_delay=float(value))
-    elif imperfection == "noise":
-        imp = dataclasses.replace(
-            imp, noise_std=(float(value),) * 4, noise_rate=p.noise_rate, noise_seed=draw
-        )
-    elif imperfection == "saturation":
-        imp = dataclasses.replace(imp, saturation=tuple(value * v for v in SATURATION_BASE))
-    elif imperfection == "rate_limit":
-        imp = dataclasses.replace(imp, rate_limit=tuple(value * v for v in RATE_BASE))
-    elif imperfection == "actuator_lag":
-        imp = dataclasses.replace(imp, actuator_time_constant=float(value))
-    elif imperfection == "parameter_uncertainty":
-        imp = dataclasses.replace(imp, parameter_uncertainty=float(value), parameter_seed=draw)
-    elif imperfection == "gust_factor":
-        imp = dataclasses.replace(imp, gust_factor=float(value))
+    for imperfection, value in changes:
+        if imperfection == "sample_rate":
+            c = dataclasses.replace(c, sample_rate=float(value))
+        elif imperfection == "input_delay":
+            imp = dataclasses.replace(imp, input_delay=float(value))
+        elif imperfection == "noise":
+            imp = dataclasses.replace(
+                imp, noise_std=(float(value),) * 4, noise_rate=p.noise_rate, noise_seed=draw
+            )
+        elif imperfection == "saturation":
+            imp = dataclasses.replace(imp, saturation=tuple(value * v for v in SATURATION_BASE))
+        elif imperfection == "rate_limit":
+            imp = dataclasses.replace(imp, rate_limit=tuple(value * v for v in RATE_BASE))
+        elif imperfection == "actuator_lag":
+            imp = dataclasses.replace(imp, actuator_time_constant=float(value))
+        elif imperfection == "parameter_uncertainty":
+            imp = dataclasses.replace(imp, parameter_uncertainty=float(value), parameter_seed=draw)
+        elif imperfection == "gust_factor":
+            imp = dataclasses.replace(imp, gust_factor=float(value))
+    for imperfection, value in changes:
+        if imperfection == "delay_samples" and value:
+            imp = dataclasses.replace(imp, input_delay=float(value) / c.sample_rate)
     return base.replace(controller=c, imperfections=imp, initial_state=x0)
 
 
@@ -143,13 +160,14 @@ def run_robustness(
             metrics=robustness_metrics,
             progress=progress,
             label=label,
+            engine="auto",  # compiled where the engine supports the run, else Drake
         )
         records.extend(result.records)
         return {r.name: r for r in result.records}
 
     nominal = study(
         [
-            Variation(f"nominal__{c}__d{k}", _scenario(base, c, None, 0, x0, k, p))
+            Variation(f"nominal__{c}__d{k}", _scenario(base, c, (), x0, k, p))
             for c in p.controllers
             for k, x0 in enumerate(states)
         ],
@@ -174,7 +192,8 @@ def run_robustness(
             for k, x0 in enumerate(states):
                 run = f"{c}__{name}__{value:.9g}__d{k}"
                 names.append(run)
-                variations.append(Variation(run, _scenario(base, c, name, value, x0, k, p)))
+                scenario = _scenario(base, c, ((name, value),), x0, k, p)
+                variations.append(Variation(run, scenario))
             index.append(names)
         done = study(variations, f"level {level[0]}")
         flags = []
@@ -189,6 +208,7 @@ def run_robustness(
         return flags
 
     boundaries = find_boundaries(sweeps, evaluate, p.iterations)
+    cells = _maps(base, states, p, study, nominal)
     rows = []
     for b in boundaries:
         c, name = b.sweep.key
@@ -214,15 +234,74 @@ def run_robustness(
             }
         )
     nominal_ok = all(r.ok for r in nominal.values())
-    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures)
-    return {"rows": rows, "records": records}
+    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal)
+    _write_maps(out, p, cells, figures)
+    return {"rows": rows, "records": records, "cells": cells}
+
+
+def _maps(base, states, p, study, nominal) -> list[dict]:
+    """Every cell of every map of ``p.maps`` for every controller, ``p.map_draws`` draws
+    each (one batch on the study runner); a cell passes when all its runs pass."""
+    variations, index = [], []
+    for name in p.maps:
+        grid = p.grid(name)
+        for c in p.controllers:
+            for xv in grid.x_values:
+                for yv in grid.y_values:
+                    names = []
+                    for k, x0 in enumerate(states[: p.map_draws]):
+                        run = f"map__{name}__{c}__{xv:.9g}__{yv:.9g}__d{k}"
+                        changes = ((grid.x, xv), (grid.y, yv))
+                        variations.append(Variation(run, _scenario(base, c, changes, x0, k, p)))
+                        names.append(run)
+                    index.append((name, c, xv, yv, names))
+    if not variations:
+        return []
+    done = study(variations, "maps")
+    cells = []
+    for name, c, xv, yv, names in index:
+        runs = [done[n] for n in names]
+        oks = [
+            _passes(r, nominal[f"nominal__{c}__d{k}"], p.specification) for k, r in enumerate(runs)
+        ]
+        cells.append(
+            {
+                "map": name,
+                "controller": c,
+                "x": xv,
+                "y": yv,
+                "passed": all(oks),
+                "worst_max_tail": worst_tail(runs),
+                "failed_runs": sum(not r.ok for r in runs),
+                "runs": len(runs),
+            }
+        )
+    return cells
+
+
+def _write_maps(out, p, cells, figures) -> None:
+    """maps.csv (one row per map cell and controller) and map_<name>.png."""
+    fields = ["map", "controller", "x", "y", "passed", "worst_max_tail", "failed_runs", "runs"]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for cell in cells:
+        writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in cell.items()})
+    write_text(out / "maps.csv", buffer.getvalue())
+    if figures:
+        from drake_osprey.studies.robustness.figures import map_figure
+
+        for name in p.maps:
+            mine = [c for c in cells if c["map"] == name]
+            if mine:
+                map_figure(name, p.grid(name), mine, p).savefig(out / f"map_{name}.png", dpi=90)
 
 
 def _g(value) -> str:
     return "n/a" if value is None else f"{value:.4g}"
 
 
-def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
+def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal):
     fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
               "failing", "runs", "sign_pattern_changes"]  # fmt: skip
     buffer = io.StringIO()
@@ -305,8 +384,9 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
     if figures:
         from drake_osprey.studies.robustness.figures import curves_figure
 
-        figure = curves_figure(rows, point_runs)
-        figure.savefig(out / "curves.png", dpi=90)
+        for name in dict.fromkeys(r["imperfection"] for r in rows):
+            figure = curves_figure(name, rows, point_runs, nominal, p)
+            figure.savefig(out / f"curves_{name}.png", dpi=90)
 
 
 def worst_tail(runs) -> float:
