@@ -27,7 +27,9 @@ def test_envelope_end_to_end_and_resume(tmp_path):
     first = run_robustness(tmp_path, TINY, max_workers=2, figures=True)
     rows = _rows(tmp_path)
     assert [r["imperfection"] for r in rows] == ["gust_factor"]
-    assert int(rows[0]["runs"]) == 2 * len(first["rows"][0]["evaluated"])  # two draws each point
+    # two draws at each passing point, one at a point whose first draw failed
+    evaluated = first["rows"][0]["evaluated"]
+    assert int(rows[0]["runs"]) == sum(2 if ok else 1 for ok in evaluated.values())
     for name in ("envelope.md", "report.md", "curves_gust_factor.png", "map_gust.png"):
         assert (tmp_path / name).stat().st_size > 0
     assert "robust_optimal" in (tmp_path / "report.md").read_text()
@@ -48,6 +50,14 @@ def test_envelope_end_to_end_and_resume(tmp_path):
     assert _rows(tmp_path) == rows
     assert again["rows"][0]["passing"] == first["rows"][0]["passing"]
     assert sum(not r.resumed for r in again["records"]) == 1
+    # without first-draw screening every draw of every point runs: the same brackets
+    full = dataclasses.replace(TINY, first_draw_screens=False, maps=())
+    every = run_robustness(tmp_path, full, max_workers=2, figures=False)  # reuses records
+    keys = ("status", "passing", "failing", "evaluated")
+    assert [{k: r[k] for k in keys} for r in every["rows"]] == [
+        {k: r[k] for k in keys} for r in first["rows"]
+    ]
+    assert every["rows"][0]["runs"] == 2 * len(every["rows"][0]["evaluated"])
 
 
 def test_bad_values_exit_2(tmp_path, capsys):

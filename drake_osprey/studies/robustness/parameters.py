@@ -16,7 +16,7 @@ __all__ = [
 
 #: imperfection -> (good end, bad end, log scale, unit, what the magnitude is)
 IMPERFECTIONS = {
-    "sample_rate": (2000.0, 20.0, True, "Hz", "controller.sample_rate (discrete controller)"),
+    "sample_rate": (1000.0, 20.0, True, "Hz", "controller.sample_rate (discrete controller)"),
     "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (Pade, continuous)"),
     "noise": (1e-6, 1e-2, True, "output units", "imperfections.noise_std, every output"),
     "saturation": (2.0, 0.01, True, "x (1, 100, 1, 14)", "imperfections.saturation"),
@@ -44,7 +44,7 @@ class MapGrid:
 #: the two maps of issue 11: sample rate x input delay, sensor noise x saturation
 MAPS = {
     "sample_rate_delay": MapGrid(
-        "sample_rate", (2000.0, 1000.0, 500.0, 250.0), "delay_samples", (0.0, 1.0, 2.0, 4.0)
+        "sample_rate", (1000.0, 500.0, 250.0, 125.0), "delay_samples", (0.0, 1.0, 2.0, 4.0)
     ),
     "noise_saturation": MapGrid("noise", (1e-5, 1e-4, 1e-3), "saturation", (2.0, 0.5, 0.1, 0.03)),
 }
@@ -74,6 +74,9 @@ class RobustnessParameters:
     noise_rate: float = 1000.0  # Hz
     seed: int = 0
     specification: Specification = Specification()
+    # run draw 0 of every point first, the other draws only where it passed (a point fails
+    # when any draw fails, so the verdicts are the same; failing points cost one run)
+    first_draw_screens: bool = True
     maps: tuple[str, ...] = tuple(MAPS)  # names of MAPS to draw
     map_draws: int = 2  # x(0) draws per map cell (the first ones of the sweeps' draws)
     map_grids: tuple[tuple[str, MapGrid], ...] = ()  # overrides of MAPS by name

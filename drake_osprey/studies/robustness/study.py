@@ -184,27 +184,41 @@ def run_robustness(
     level = [0]
 
     def evaluate(points):
+        """Pass flags of ``points``; with ``first_draw_screens`` draw 0 of every point runs
+        first and the other draws only where it passed (one failing draw fails a point)."""
         level[0] += 1
-        variations, index = [], []
-        for sweep, value in points:
-            c, name = sweep.key
-            names = []
-            for k, x0 in enumerate(states):
-                run = f"{c}__{name}__{value:.9g}__d{k}"
-                names.append(run)
-                scenario = _scenario(base, c, ((name, value),), x0, k, p)
-                variations.append(Variation(run, scenario))
-            index.append(names)
-        done = study(variations, f"level {level[0]}")
+        stages = [range(1), range(1, p.draws)] if p.first_draw_screens else [range(p.draws)]
+        runs = {point: [] for point in points}
+        open_points = list(points)
+        for stage, draws in enumerate(stages):
+            variations, index = [], []
+            for sweep, value in open_points:
+                c, name = sweep.key
+                names = []
+                for k in draws:
+                    run = f"{c}__{name}__{value:.9g}__d{k}"
+                    names.append(run)
+                    scenario = _scenario(base, c, ((name, value),), states[k], k, p)
+                    variations.append(Variation(run, scenario))
+                index.append(names)
+            if not variations:
+                break
+            label = f"level {level[0]}" + (f" stage {stage + 1}" if len(stages) > 1 else "")
+            done = study(variations, label)
+            still_open = []
+            for point, names in zip(open_points, index):
+                c = point[0].key[0]
+                runs[point].extend(done[n] for n in names)
+                if all(
+                    _passes(r, nominal[f"nominal__{c}__d{k}"], p.specification)
+                    for k, r in enumerate(runs[point])
+                ):
+                    still_open.append(point)
+            open_points = still_open
         flags = []
-        for (sweep, value), names in zip(points, index):
-            c = sweep.key[0]
-            oks = [
-                _passes(done[n], nominal[f"nominal__{c}__d{k}"], p.specification)
-                for k, n in enumerate(names)
-            ]
-            point_runs[(sweep.key, value)] = [done[n] for n in names]
-            flags.append(all(oks))
+        for sweep, value in points:
+            point_runs[(sweep.key, value)] = runs[(sweep, value)]
+            flags.append((sweep, value) in open_points and len(runs[(sweep, value)]) == p.draws)
         return flags
 
     boundaries = find_boundaries(sweeps, evaluate, p.iterations)
