@@ -74,8 +74,8 @@ def curves_figure(name: str, rows, point_runs, nominal, p):
         top.set_title(names[i].replace("_", " "))
         top.set_ylabel(f"max |e| last {spec.window:g} s [{units[i]}]")
         bottom.set_ylabel("RMS / nominal RMS [-]")
+        top.set_yscale("log")
         for ax in (top, bottom):
-            ax.set_yscale("log")
             if log:
                 ax.set_xscale("log")
             ax.set_xlabel(f"{name.replace('_', ' ')} [{unit}]")
@@ -105,7 +105,7 @@ def map_figure(name: str, grid, cells, p):
 
     controllers = list(dict.fromkeys(c["controller"] for c in cells))
     nx, ny = len(grid.x_values), len(grid.y_values)
-    figure = Figure(figsize=(0.9 * nx * len(controllers) + 2.5, 0.7 * ny + 1.6))
+    figure = Figure(figsize=(max(7.0, 1.1 * nx * len(controllers) + 2.5), 0.7 * ny + 1.8))
     figure.set_layout_engine("constrained")
     axes = figure.subplots(1, len(controllers), squeeze=False)[0]
     norm = Normalize(vmin=-7.0, vmax=1.0)
@@ -133,6 +133,7 @@ def map_figure(name: str, grid, cells, p):
     )
     figure.suptitle(
         f"{name.replace('_', ' ')}: spec max |e| <= {p.specification.max_error:g}, "
-        f"RMS <= {p.specification.rms_factor:g} x nominal; {p.map_draws} draws per cell"
+        f"RMS <= {p.specification.rms_factor:g} x nominal; {p.map_draws} draws per cell",
+        fontsize=9,
     )
     return figure

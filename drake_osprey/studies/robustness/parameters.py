@@ -16,7 +16,7 @@ __all__ = [
 
 #: imperfection -> (good end, bad end, log scale, unit, what the magnitude is)
 IMPERFECTIONS = {
-    "sample_rate": (1000.0, 20.0, True, "Hz", "controller.sample_rate (discrete controller)"),
+    "sample_rate": (1000.0, 10.0, True, "Hz", "controller.sample_rate (discrete controller)"),
     "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (Pade, continuous)"),
     "noise": (1e-6, 1e-2, True, "output units", "imperfections.noise_std, every output"),
     "saturation": (2.0, 0.01, True, "x (1, 100, 1, 14)", "imperfections.saturation"),
@@ -101,5 +101,5 @@ QUICK = RobustnessParameters(
     noise_rate=100.0,
     maps=("noise_saturation",),
     map_draws=1,
-    map_grids=(("noise_saturation", MapGrid("noise", (1e-4, 1e-3), "saturation", (1.0, 0.1))),),
+    map_grids=(("noise_saturation", MapGrid("noise", (1e-5, 1e-4), "saturation", (2.0, 0.5))),),
 )

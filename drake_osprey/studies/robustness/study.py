@@ -248,7 +248,7 @@ def run_robustness(
             }
         )
     nominal_ok = all(r.ok for r in nominal.values())
-    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal)
+    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
     _write_maps(out, p, cells, figures)
     return {"rows": rows, "records": records, "cells": cells}
 
@@ -315,7 +315,7 @@ def _g(value) -> str:
     return "n/a" if value is None else f"{value:.4g}"
 
 
-def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal):
+def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal, cells):
     fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
               "failing", "runs", "sign_pattern_changes"]  # fmt: skip
     buffer = io.StringIO()
@@ -336,40 +336,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         )
     table = "\n".join(lines) + "\n"
     write_text(out / "envelope.md", table)
-    sentences = []
-    verbs = {
-        "sample_rate": "minimum sample rate",
-        "input_delay": "maximum input delay",
-        "noise": "maximum sensor noise standard deviation",
-        "parameter_uncertainty": "maximum parametric uncertainty p",
-        "actuator_lag": "maximum actuator time constant",
-        "saturation": "smallest saturation scale",
-        "rate_limit": "smallest rate-limit scale",
-        "gust_factor": "largest gust factor",
-    }
-    for r in rows:
-        what = verbs[r["imperfection"]]
-        if r["status"] == "bracketed":
-            sentences.append(
-                f"- {r['controller']}: {what} the specification survives is "
-                f"{_g(r['passing'])} {r['unit']} (it fails at {_g(r['failing'])}; "
-                f"{r['runs']} runs)."
-            )
-        elif r["status"] == "holds everywhere":
-            sentences.append(
-                f"- {r['controller']}: the specification holds over the whole range swept "
-                f"for the {what} (up to {_g(r['passing'])} {r['unit']}; {r['runs']} runs)."
-            )
-        else:
-            sentences.append(
-                f"- {r['controller']}: the specification fails already at the mildest "
-                f"{r['imperfection']} swept, {_g(r['good_end'])} {r['unit']} ({r['runs']} runs)."
-            )
-        if r["sign_pattern_changes"]:
-            sentences.append(
-                f"  {r['sign_pattern_changes']} parameter draws changed Lemma 1's D: the "
-                f"theory does not cover them."
-            )
+    sentences = _sentences(p, rows)
     skipped = [
         f"- {c} x {i}: {why}" for (c, i), why in NOT_APPLICABLE.items()
         if c in p.controllers and i in p.imperfections
@@ -391,7 +358,14 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         total_runs=total_runs,
         nominal="holds" if nominal_ok else "does NOT hold (see runs/)",
         table=table,
-        sentences="\n".join(sentences),
+        sentences=sentences,
+        screening=(
+            "Draw 0 of every point runs first and the other draws only where it passed (a "
+            "point fails when any draw fails, so a failing point may count fewer runs)."
+            if p.first_draw_screens
+            else "Every draw of every point runs."
+        ),
+        maps=_map_sentences(p, cells),
         skipped="\n".join(skipped) or "- none",
     )
     write_text(out / "report.md", report)
@@ -401,6 +375,94 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         for name in dict.fromkeys(r["imperfection"] for r in rows):
             figure = curves_figure(name, rows, point_runs, nominal, p)
             figure.savefig(out / f"curves_{name}.png", dpi=90)
+
+
+#: what the boundary of each sweep is, in a sentence; the four of issue 11's report first
+VERBS = {
+    "sample_rate": "minimum sample rate",
+    "input_delay": "maximum input delay",
+    "noise": "maximum sensor noise standard deviation",
+    "parameter_uncertainty": "maximum parametric uncertainty p",
+    "actuator_lag": "maximum actuator time constant",
+    "saturation": "smallest saturation scale",
+    "rate_limit": "smallest rate-limit scale",
+    "gust_factor": "largest gust factor",
+}
+
+
+def _sentence(r) -> str:
+    """One row of the envelope as a sentence, with its bracket [passes, fails]."""
+    what = VERBS[r["imperfection"]]
+    if r["status"] == "bracketed":
+        text = (
+            f"{what} the specification survives: {_g(r['passing'])} {r['unit']} "
+            f"(bracket [{_g(r['passing'])}, {_g(r['failing'])}]: it holds at "
+            f"{_g(r['passing'])} and fails at {_g(r['failing'])}; {r['runs']} runs)."
+        )
+    elif r["status"] == "holds everywhere":
+        text = (
+            f"{what}: the specification holds over the whole range swept, as far as its "
+            f"severe end {_g(r['passing'])} {r['unit']}, so the boundary lies beyond it "
+            f"({r['runs']} runs)."
+        )
+    else:
+        text = (
+            f"{what}: the specification fails already at the mildest magnitude swept, "
+            f"{_g(r['good_end'])} {r['unit']}, so the boundary lies before it ({r['runs']} "
+            f"runs)."
+        )
+    if r["sign_pattern_changes"]:
+        text += (
+            f" {r['sign_pattern_changes']} of its parameter draws changed Lemma 1's D: "
+            f"the theory does not cover them."
+        )
+    return text[0].upper() + text[1:]
+
+
+def _sentences(p, rows) -> str:
+    """The report's per-controller paragraphs: minimum sample rate, maximum delay, maximum
+    noise and maximum parametric uncertainty first, then the other sweeps; a quantity not
+    swept is said to be so."""
+    first = ("sample_rate", "input_delay", "noise", "parameter_uncertainty")
+    lines = []
+    for c in p.controllers:
+        mine = {r["imperfection"]: r for r in rows if r["controller"] == c}
+        lines.append(f"### {c}\n")
+        for name in first + tuple(n for n in VERBS if n not in first):
+            if name in mine:
+                lines.append(f"- {_sentence(mine[name])}")
+            elif name in first:
+                lines.append(
+                    f"- {VERBS[name][0].upper()}{VERBS[name][1:]}: not swept in this run."
+                )
+        lines.append("")
+    return "\n".join(lines).rstrip()
+
+
+def _axis_text(axis: str, value: float) -> str:
+    if axis == "delay_samples":
+        return f"input delay {value:g} samples"
+    return f"{axis.replace('_', ' ')} {value:g} {IMPERFECTIONS[axis][3]}"
+
+
+def _map_sentences(p, cells) -> str:
+    """Per map and controller: how many cells pass, and which."""
+    lines = []
+    for name in p.maps:
+        grid = p.grid(name)
+        lines.append(f"### {name} (`map_{name}.png`, `maps.csv`)\n")
+        for c in p.controllers:
+            mine = [x for x in cells if x["map"] == name and x["controller"] == c]
+            passing = [x for x in mine if x["passed"]]
+            where = "; ".join(
+                f"{_axis_text(grid.x, x['x'])} with {_axis_text(grid.y, x['y'])}" for x in passing
+            )
+            lines.append(
+                f"- {c}: the specification holds in {len(passing)} of {len(mine)} cells"
+                + (f" ({where})." if passing else ".")
+            )
+        lines.append("")
+    return "\n".join(lines).rstrip() or "No maps in this run."
 
 
 def worst_tail(runs) -> float:
