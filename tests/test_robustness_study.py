@@ -13,7 +13,7 @@ from drake_osprey.studies.robustness.parameters import MapGrid
 #: gust factor 100 fails, 1 passes (the envelope's own bracket); a 2 x 1 map of the same
 TINY = dataclasses.replace(
     QUICK, controllers=("robust_optimal",), imperfections=("gust_factor",), draws=2,
-    iterations=1, maps=("gust",), map_draws=1,
+    iterations=1, maps=("gust",), map_draws=1, screened=("gust_factor",),
     map_grids=(("gust", MapGrid("gust_factor", (1.0, 100.0), "parameter_uncertainty", (0.0,))),),
 )  # fmt: skip
 

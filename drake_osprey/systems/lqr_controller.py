@@ -184,7 +184,7 @@ def DiscreteLqrController_(T):
                     label,
                     m,
                     lambda context, output, cut=cut: output.SetFromVector(
-                        context.get_discrete_state(group).get_value()[cut]
+                        context.get_discrete_state(group).CopyToVector()[cut]
                     ),
                     ticket,
                 )

@@ -74,9 +74,13 @@ class RobustnessParameters:
     noise_rate: float = 1000.0  # Hz
     seed: int = 0
     specification: Specification = Specification()
-    # run draw 0 of every point first, the other draws only where it passed (a point fails
-    # when any draw fails, so the verdicts are the same; failing points cost one run)
-    first_draw_screens: bool = True
+    # for these sweeps draw 0 of every point runs first, the other draws only where it
+    # passed (a point fails when any draw fails, so the verdicts are the same; a failing
+    # point costs one run). The default: the sweeps whose draws differ in structure (noise
+    # and parameter seeds), which always run on Drake; the others keep a point's draws in
+    # one batch, so the study runner's engine "auto" compiles a point with >= 20 draws.
+    screened: tuple[str, ...] = ("noise", "parameter_uncertainty")
+    first_draw_screens: bool = True  # False: no screening at all
     maps: tuple[str, ...] = tuple(MAPS)  # names of MAPS to draw
     map_draws: int = 2  # x(0) draws per map cell (the first ones of the sweeps' draws)
     map_grids: tuple[tuple[str, MapGrid], ...] = ()  # overrides of MAPS by name

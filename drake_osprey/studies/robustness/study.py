@@ -184,18 +184,23 @@ def run_robustness(
     level = [0]
 
     def evaluate(points):
-        """Pass flags of ``points``; with ``first_draw_screens`` draw 0 of every point runs
+        """Pass flags of ``points``; in the ``screened`` sweeps draw 0 of every point runs
         first and the other draws only where it passed (one failing draw fails a point)."""
         level[0] += 1
-        stages = [range(1), range(1, p.draws)] if p.first_draw_screens else [range(p.draws)]
+
+        def draws(sweep, stage):
+            if p.first_draw_screens and sweep.key[1] in p.screened:
+                return range(1) if stage == 0 else range(1, p.draws)
+            return range(p.draws) if stage == 0 else range(0)  # all in the first stage
+
         runs = {point: [] for point in points}
         open_points = list(points)
-        for stage, draws in enumerate(stages):
+        for stage in (0, 1):
             variations, index = [], []
             for sweep, value in open_points:
                 c, name = sweep.key
                 names = []
-                for k in draws:
+                for k in draws(sweep, stage):
                     run = f"{c}__{name}__{value:.9g}__d{k}"
                     names.append(run)
                     scenario = _scenario(base, c, ((name, value),), states[k], k, p)
@@ -203,7 +208,7 @@ def run_robustness(
                 index.append(names)
             if not variations:
                 break
-            label = f"level {level[0]}" + (f" stage {stage + 1}" if len(stages) > 1 else "")
+            label = f"level {level[0]} stage {stage + 1}"
             done = study(variations, label)
             still_open = []
             for point, names in zip(open_points, index):
@@ -360,9 +365,10 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         table=table,
         sentences=sentences,
         screening=(
-            "Draw 0 of every point runs first and the other draws only where it passed (a "
-            "point fails when any draw fails, so a failing point may count fewer runs)."
-            if p.first_draw_screens
+            f"In the sweeps of {', '.join(p.screened)}, draw 0 of every point runs first and "
+            "the other draws only where it passed (a point fails when any draw fails, so a "
+            "failing point there may count fewer runs)."
+            if p.first_draw_screens and p.screened
             else "Every draw of every point runs."
         ),
         maps=_map_sentences(p, cells),
