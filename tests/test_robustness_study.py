@@ -6,6 +6,8 @@ import csv
 import dataclasses
 import json
 
+import pytest
+
 from drake_osprey.cli import main
 from drake_osprey.studies.robustness import QUICK, run_robustness
 from drake_osprey.studies.robustness.parameters import MapGrid
@@ -64,3 +66,20 @@ def test_bad_values_exit_2(tmp_path, capsys):
     assert main(["robustness", "--out", str(tmp_path), "--draws", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: robustness.draws: ") and "\n" not in err
+
+
+@pytest.mark.parametrize(
+    "args, path",
+    [
+        (["--controllers", "robust_optimal,pid"], "robustness.controllers"),
+        (["--imperfections", "wind"], "robustness.imperfections"),
+        (["--maps", "altitude"], "robustness.maps"),
+        (["--workers", "0"], "workers"),
+    ],
+)
+def test_bad_study_options_exit_2_before_running(args, path, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["robustness", "--out", str(out), *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {path}: ") and "\n" not in err
+    assert not (out / "runs").exists()  # nothing ran
