@@ -1,6 +1,7 @@
 """`drake-osprey robustness`: where the specification stops holding, per imperfection and
 controller, found by bisection (:mod:`.search`) with a seeded Monte Carlo over x(0) at
-every point, on the study runner (parallel, resumable, failures recorded)."""
+every point, plus two 2-D maps (sample rate x input delay, noise x saturation), on the
+study runner (parallel, resumable, failures recorded, engine "auto")."""
 
 from __future__ import annotations
 
@@ -143,7 +144,10 @@ def run_robustness(
     figures: bool = True,
 ) -> dict:
     """Runs the study into ``out_dir`` (runs/ holds one record per run, reused on resume)
-    and writes envelope.csv, envelope.md, report.md and curves.png. Returns the rows."""
+    and writes envelope.csv, envelope.md, report.md, maps.csv, curves_<imperfection>.png and
+    map_<name>.png. ``executor``: any concurrent.futures Executor (a Dask client's for a
+    cluster), else a process pool of ``max_workers``. Returns {"rows": envelope rows,
+    "records": every run record, "cells": map cells}."""
     p = check_parameters(parameters)
     out = Path(out_dir)
     runs_dir = out / "runs"
