@@ -1,6 +1,7 @@
 """`drake-osprey robustness`: where the specification stops holding, per imperfection and
 controller, found by bisection (:mod:`.search`) with a seeded Monte Carlo over x(0) at
-every point, on the study runner (parallel, resumable, failures recorded)."""
+every point, plus two 2-D maps (sample rate x input delay, noise x saturation), on the
+study runner (parallel, resumable, failures recorded, engine "auto")."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from drake_osprey.io.files import write_text
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
+    MAPS,
     RATE_BASE,
     SATURATION_BASE,
     RobustnessParameters,
@@ -27,9 +29,7 @@ from drake_osprey.studies.runner import Variation, run_rng, run_study
 __all__ = ["robustness_metrics", "run_robustness", "check_parameters"]
 
 #: (controller, imperfection) pairs not swept, and why
-NOT_APPLICABLE = {
-    ("lqr", "sample_rate"): "the discrete-time controller is the robust one only",
-}
+NOT_APPLICABLE: dict = {}
 
 
 def robustness_metrics(result) -> dict:
@@ -65,6 +65,14 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
         raise ValueError("robustness.initial_state_spread: must be >= 0")
     if not p.final_time > p.specification.window:
         raise ValueError("robustness.final_time: must exceed specification.window")
+    for name in p.maps:
+        if p.grid(name) is None:
+            raise ValueError(f"robustness.maps: unknown map {name!r}; known: {', '.join(MAPS)}")
+    if not (isinstance(p.map_draws, int) and 1 <= p.map_draws <= p.draws):
+        raise ValueError(
+            f"robustness.map_draws: must be an integer in [1, draws = {p.draws}], "
+            f"got {p.map_draws!r}"
+        )
     return p
 
 
@@ -82,27 +90,35 @@ def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float
     ]
 
 
-def _scenario(base, controller, imperfection, value, x0, draw, p) -> Scenario:
+def _scenario(base, controller, changes, x0, draw, p) -> Scenario:
+    """The scenario of one run: ``controller``, the (imperfection, magnitude) ``changes``
+    (:data:`IMPERFECTIONS` names, or ``delay_samples``: an input delay of that many samples
+    at the run's sample rate), x(0) = ``x0``, noise and parameter draws seeded with
+    ``draw``."""
     c = dataclasses.replace(base.controller, kind=controller)
     imp = base.imperfections
-    if imperfection == "sample_rate":
-        c = dataclasses.replace(c, sample_rate=float(value))
-    elif imperfection == "input_delay":
-        imp = dataclasses.replace(imp, input_delay=float(value))
-    elif imperfection == "noise":
-        imp = dataclasses.replace(
-            imp, noise_std=(float(value),) * 4, noise_rate=p.noise_rate, noise_seed=draw
-        )
-    elif imperfection == "saturation":
-        imp = dataclasses.replace(imp, saturation=tuple(value * v for v in SATURATION_BASE))
-    elif imperfection == "rate_limit":
-        imp = dataclasses.replace(imp, rate_limit=tuple(value * v for v in RATE_BASE))
-    elif imperfection == "actuator_lag":
-        imp = dataclasses.replace(imp, actuator_time_constant=float(value))
-    elif imperfection == "parameter_uncertainty":
-        imp = dataclasses.replace(imp, parameter_uncertainty=float(value), parameter_seed=draw)
-    elif imperfection == "gust_factor":
-        imp = dataclasses.replace(imp, gust_factor=float(value))
+    for imperfection, value in changes:
+        if imperfection == "sample_rate":
+            c = dataclasses.replace(c, sample_rate=float(value))
+        elif imperfection == "input_delay":
+            imp = dataclasses.replace(imp, input_delay=float(value))
+        elif imperfection == "noise":
+            imp = dataclasses.replace(
+                imp, noise_std=(float(value),) * 4, noise_rate=p.noise_rate, noise_seed=draw
+            )
+        elif imperfection == "saturation":
+            imp = dataclasses.replace(imp, saturation=tuple(value * v for v in SATURATION_BASE))
+        elif imperfection == "rate_limit":
+            imp = dataclasses.replace(imp, rate_limit=tuple(value * v for v in RATE_BASE))
+        elif imperfection == "actuator_lag":
+            imp = dataclasses.replace(imp, actuator_time_constant=float(value))
+        elif imperfection == "parameter_uncertainty":
+            imp = dataclasses.replace(imp, parameter_uncertainty=float(value), parameter_seed=draw)
+        elif imperfection == "gust_factor":
+            imp = dataclasses.replace(imp, gust_factor=float(value))
+    for imperfection, value in changes:
+        if imperfection == "delay_samples" and value:
+            imp = dataclasses.replace(imp, input_delay=float(value) / c.sample_rate)
     return base.replace(controller=c, imperfections=imp, initial_state=x0)
 
 
@@ -128,7 +144,10 @@ def run_robustness(
     figures: bool = True,
 ) -> dict:
     """Runs the study into ``out_dir`` (runs/ holds one record per run, reused on resume)
-    and writes envelope.csv, envelope.md, report.md and curves.png. Returns the rows."""
+    and writes envelope.csv, envelope.md, report.md, maps.csv, curves_<imperfection>.png and
+    map_<name>.png. ``executor``: any concurrent.futures Executor (a Dask client's for a
+    cluster), else a process pool of ``max_workers``. Returns {"rows": envelope rows,
+    "records": every run record, "cells": map cells}."""
     p = check_parameters(parameters)
     out = Path(out_dir)
     runs_dir = out / "runs"
@@ -145,13 +164,14 @@ def run_robustness(
             metrics=robustness_metrics,
             progress=progress,
             label=label,
+            engine="auto",  # compiled where the engine supports the run, else Drake
         )
         records.extend(result.records)
         return {r.name: r for r in result.records}
 
     nominal = study(
         [
-            Variation(f"nominal__{c}__d{k}", _scenario(base, c, None, 0, x0, k, p))
+            Variation(f"nominal__{c}__d{k}", _scenario(base, c, (), x0, k, p))
             for c in p.controllers
             for k, x0 in enumerate(states)
         ],
@@ -168,29 +188,50 @@ def run_robustness(
     level = [0]
 
     def evaluate(points):
+        """Pass flags of ``points``; in the ``screened`` sweeps draw 0 of every point runs
+        first and the other draws only where it passed (one failing draw fails a point)."""
         level[0] += 1
-        variations, index = [], []
-        for sweep, value in points:
-            c, name = sweep.key
-            names = []
-            for k, x0 in enumerate(states):
-                run = f"{c}__{name}__{value:.9g}__d{k}"
-                names.append(run)
-                variations.append(Variation(run, _scenario(base, c, name, value, x0, k, p)))
-            index.append(names)
-        done = study(variations, f"level {level[0]}")
+
+        def draws(sweep, stage):
+            if p.first_draw_screens and sweep.key[1] in p.screened:
+                return range(1) if stage == 0 else range(1, p.draws)
+            return range(p.draws) if stage == 0 else range(0)  # all in the first stage
+
+        runs = {point: [] for point in points}
+        open_points = list(points)
+        for stage in (0, 1):
+            variations, index = [], []
+            for sweep, value in open_points:
+                c, name = sweep.key
+                names = []
+                for k in draws(sweep, stage):
+                    run = f"{c}__{name}__{value:.9g}__d{k}"
+                    names.append(run)
+                    scenario = _scenario(base, c, ((name, value),), states[k], k, p)
+                    variations.append(Variation(run, scenario))
+                index.append(names)
+            if not variations:
+                break
+            label = f"level {level[0]} stage {stage + 1}"
+            done = study(variations, label)
+            still_open = []
+            for point, names in zip(open_points, index):
+                c = point[0].key[0]
+                runs[point].extend(done[n] for n in names)
+                if all(
+                    _passes(r, nominal[f"nominal__{c}__d{k}"], p.specification)
+                    for k, r in enumerate(runs[point])
+                ):
+                    still_open.append(point)
+            open_points = still_open
         flags = []
-        for (sweep, value), names in zip(points, index):
-            c = sweep.key[0]
-            oks = [
-                _passes(done[n], nominal[f"nominal__{c}__d{k}"], p.specification)
-                for k, n in enumerate(names)
-            ]
-            point_runs[(sweep.key, value)] = [done[n] for n in names]
-            flags.append(all(oks))
+        for sweep, value in points:
+            point_runs[(sweep.key, value)] = runs[(sweep, value)]
+            flags.append((sweep, value) in open_points and len(runs[(sweep, value)]) == p.draws)
         return flags
 
     boundaries = find_boundaries(sweeps, evaluate, p.iterations)
+    cells = _maps(base, states, p, study, nominal)
     rows = []
     for b in boundaries:
         c, name = b.sweep.key
@@ -216,15 +257,74 @@ def run_robustness(
             }
         )
     nominal_ok = all(r.ok for r in nominal.values())
-    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures)
-    return {"rows": rows, "records": records}
+    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
+    _write_maps(out, p, cells, figures)
+    return {"rows": rows, "records": records, "cells": cells}
+
+
+def _maps(base, states, p, study, nominal) -> list[dict]:
+    """Every cell of every map of ``p.maps`` for every controller, ``p.map_draws`` draws
+    each (one batch on the study runner); a cell passes when all its runs pass."""
+    variations, index = [], []
+    for name in p.maps:
+        grid = p.grid(name)
+        for c in p.controllers:
+            for xv in grid.x_values:
+                for yv in grid.y_values:
+                    names = []
+                    for k, x0 in enumerate(states[: p.map_draws]):
+                        run = f"map__{name}__{c}__{xv:.9g}__{yv:.9g}__d{k}"
+                        changes = ((grid.x, xv), (grid.y, yv))
+                        variations.append(Variation(run, _scenario(base, c, changes, x0, k, p)))
+                        names.append(run)
+                    index.append((name, c, xv, yv, names))
+    if not variations:
+        return []
+    done = study(variations, "maps")
+    cells = []
+    for name, c, xv, yv, names in index:
+        runs = [done[n] for n in names]
+        oks = [
+            _passes(r, nominal[f"nominal__{c}__d{k}"], p.specification) for k, r in enumerate(runs)
+        ]
+        cells.append(
+            {
+                "map": name,
+                "controller": c,
+                "x": xv,
+                "y": yv,
+                "passed": all(oks),
+                "worst_max_tail": worst_tail(runs),
+                "failed_runs": sum(not r.ok for r in runs),
+                "runs": len(runs),
+            }
+        )
+    return cells
+
+
+def _write_maps(out, p, cells, figures) -> None:
+    """maps.csv (one row per map cell and controller) and map_<name>.png."""
+    fields = ["map", "controller", "x", "y", "passed", "worst_max_tail", "failed_runs", "runs"]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for cell in cells:
+        writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in cell.items()})
+    write_text(out / "maps.csv", buffer.getvalue())
+    if figures:
+        from drake_osprey.studies.robustness.figures import map_figure
+
+        for name in p.maps:
+            mine = [c for c in cells if c["map"] == name]
+            if mine:
+                map_figure(name, p.grid(name), mine, p).savefig(out / f"map_{name}.png", dpi=90)
 
 
 def _g(value) -> str:
     return "n/a" if value is None else f"{value:.4g}"
 
 
-def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
+def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal, cells):
     fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
               "failing", "runs", "sign_pattern_changes"]  # fmt: skip
     buffer = io.StringIO()
@@ -245,40 +345,7 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
         )
     table = "\n".join(lines) + "\n"
     write_text(out / "envelope.md", table)
-    sentences = []
-    verbs = {
-        "sample_rate": "minimum sample rate",
-        "input_delay": "maximum input delay",
-        "noise": "maximum sensor noise standard deviation",
-        "parameter_uncertainty": "maximum parametric uncertainty p",
-        "actuator_lag": "maximum actuator time constant",
-        "saturation": "smallest saturation scale",
-        "rate_limit": "smallest rate-limit scale",
-        "gust_factor": "largest gust factor",
-    }
-    for r in rows:
-        what = verbs[r["imperfection"]]
-        if r["status"] == "bracketed":
-            sentences.append(
-                f"- {r['controller']}: {what} the specification survives is "
-                f"{_g(r['passing'])} {r['unit']} (it fails at {_g(r['failing'])}; "
-                f"{r['runs']} runs)."
-            )
-        elif r["status"] == "holds everywhere":
-            sentences.append(
-                f"- {r['controller']}: the specification holds over the whole range swept "
-                f"for the {what} (up to {_g(r['passing'])} {r['unit']}; {r['runs']} runs)."
-            )
-        else:
-            sentences.append(
-                f"- {r['controller']}: the specification fails already at the mildest "
-                f"{r['imperfection']} swept, {_g(r['good_end'])} {r['unit']} ({r['runs']} runs)."
-            )
-        if r["sign_pattern_changes"]:
-            sentences.append(
-                f"  {r['sign_pattern_changes']} parameter draws changed Lemma 1's D: the "
-                f"theory does not cover them."
-            )
+    sentences = _sentences(p, rows)
     skipped = [
         f"- {c} x {i}: {why}" for (c, i), why in NOT_APPLICABLE.items()
         if c in p.controllers and i in p.imperfections
@@ -300,15 +367,112 @@ def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures):
         total_runs=total_runs,
         nominal="holds" if nominal_ok else "does NOT hold (see runs/)",
         table=table,
-        sentences="\n".join(sentences),
+        sentences=sentences,
+        screening=(
+            f"In the sweeps of {', '.join(p.screened)}, draw 0 of every point runs first and "
+            "the other draws only where it passed (a point fails when any draw fails, so a "
+            "failing point there may count fewer runs)."
+            if p.first_draw_screens and p.screened
+            else "Every draw of every point runs."
+        ),
+        maps=_map_sentences(p, cells),
         skipped="\n".join(skipped) or "- none",
     )
     write_text(out / "report.md", report)
     if figures:
         from drake_osprey.studies.robustness.figures import curves_figure
 
-        figure = curves_figure(rows, point_runs)
-        figure.savefig(out / "curves.png", dpi=90)
+        for name in dict.fromkeys(r["imperfection"] for r in rows):
+            figure = curves_figure(name, rows, point_runs, nominal, p)
+            figure.savefig(out / f"curves_{name}.png", dpi=90)
+
+
+#: what the boundary of each sweep is, in a sentence; the four of issue 11's report first
+VERBS = {
+    "sample_rate": "minimum sample rate",
+    "input_delay": "maximum input delay",
+    "noise": "maximum sensor noise standard deviation",
+    "parameter_uncertainty": "maximum parametric uncertainty p",
+    "actuator_lag": "maximum actuator time constant",
+    "saturation": "smallest saturation scale",
+    "rate_limit": "smallest rate-limit scale",
+    "gust_factor": "largest gust factor",
+}
+
+
+def _sentence(r) -> str:
+    """One row of the envelope as a sentence, with its bracket [passes, fails]."""
+    what = VERBS[r["imperfection"]]
+    if r["status"] == "bracketed":
+        text = (
+            f"{what} the specification survives: {_g(r['passing'])} {r['unit']} "
+            f"(bracket [{_g(r['passing'])}, {_g(r['failing'])}]: it holds at "
+            f"{_g(r['passing'])} and fails at {_g(r['failing'])}; {r['runs']} runs)."
+        )
+    elif r["status"] == "holds everywhere":
+        text = (
+            f"{what}: the specification holds over the whole range swept, as far as its "
+            f"severe end {_g(r['passing'])} {r['unit']}, so the boundary lies beyond it "
+            f"({r['runs']} runs)."
+        )
+    else:
+        text = (
+            f"{what}: the specification fails already at the mildest magnitude swept, "
+            f"{_g(r['good_end'])} {r['unit']}, so the boundary lies before it ({r['runs']} "
+            f"runs)."
+        )
+    if r["sign_pattern_changes"]:
+        text += (
+            f" {r['sign_pattern_changes']} of its parameter draws changed Lemma 1's D: "
+            f"the theory does not cover them."
+        )
+    return text[0].upper() + text[1:]
+
+
+def _sentences(p, rows) -> str:
+    """The report's per-controller paragraphs: minimum sample rate, maximum delay, maximum
+    noise and maximum parametric uncertainty first, then the other sweeps; a quantity not
+    swept is said to be so."""
+    first = ("sample_rate", "input_delay", "noise", "parameter_uncertainty")
+    lines = []
+    for c in p.controllers:
+        mine = {r["imperfection"]: r for r in rows if r["controller"] == c}
+        lines.append(f"### {c}\n")
+        for name in first + tuple(n for n in VERBS if n not in first):
+            if name in mine:
+                lines.append(f"- {_sentence(mine[name])}")
+            elif name in first:
+                lines.append(
+                    f"- {VERBS[name][0].upper()}{VERBS[name][1:]}: not swept in this run."
+                )
+        lines.append("")
+    return "\n".join(lines).rstrip()
+
+
+def _axis_text(axis: str, value: float) -> str:
+    if axis == "delay_samples":
+        return f"input delay {value:g} samples"
+    return f"{axis.replace('_', ' ')} {value:g} {IMPERFECTIONS[axis][3]}"
+
+
+def _map_sentences(p, cells) -> str:
+    """Per map and controller: how many cells pass, and which."""
+    lines = []
+    for name in p.maps:
+        grid = p.grid(name)
+        lines.append(f"### {name} (`map_{name}.png`, `maps.csv`)\n")
+        for c in p.controllers:
+            mine = [x for x in cells if x["map"] == name and x["controller"] == c]
+            passing = [x for x in mine if x["passed"]]
+            where = "; ".join(
+                f"{_axis_text(grid.x, x['x'])} with {_axis_text(grid.y, x['y'])}" for x in passing
+            )
+            lines.append(
+                f"- {c}: the specification holds in {len(passing)} of {len(mine)} cells"
+                + (f" ({where})." if passing else ".")
+            )
+        lines.append("")
+    return "\n".join(lines).rstrip() or "No maps in this run."
 
 
 def worst_tail(runs) -> float:
