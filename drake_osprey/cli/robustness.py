@@ -6,6 +6,7 @@ import argparse
 
 
 def add(sub) -> None:
+    """Adds the ``robustness`` subcommand to the argparse subparsers ``sub``."""
     p = sub.add_parser(
         "robustness",
         help="find where the tracking specification stops holding, per imperfection",

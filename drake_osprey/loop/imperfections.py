@@ -126,8 +126,8 @@ class ImperfectLoop:
 
 
 def make_delay(seconds: float, sample_rate: float | None, before):
-    """A delay of ``seconds`` on len(before) channels: ``DiscreteTimeDelay`` of whole
-    samples at ``sample_rate``, or (None) a first-order Pade approximation whose input was
+    """A delay of ``seconds`` (s) on len(before) channels: ``DiscreteTimeDelay`` of whole
+    samples at ``sample_rate`` (Hz), or (None) a first-order Pade approximation whose input was
     ``before`` before t = 0."""
     m = len(before)
     if sample_rate is not None:

@@ -85,6 +85,8 @@ class Imperfections:
     def validate(
         self, m: int, sample_rate: float | None = None, path: str = "imperfections"
     ) -> Imperfections:
+        """Checks every field for ``m`` outputs (delays in s a whole number of samples at
+        ``sample_rate`` Hz when given); ValueError ``<path>.<field>: <what>`` otherwise."""
         for name in ("measurement_delay", "input_delay"):
             delay = _number(
                 getattr(self, name), f"{path}.{name}", low=0.0, what="a non-negative time (s)"
@@ -139,6 +141,7 @@ class LqrWeights:
 
     @_checked
     def validate(self, path: str = "lqr") -> LqrWeights:
+        """Checks the weights (state weight >= 0, integral and input weights > 0)."""
         _number(self.state_weight, f"{path}.state_weight", low=0.0, what="non-negative")
         _positive(self.integral_weight, f"{path}.integral_weight")
         _positive(self.input_weight, f"{path}.input_weight")

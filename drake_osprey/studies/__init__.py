@@ -1,1 +1,4 @@
-"""studies"""
+"""Studies of many runs: the parallel, resumable study runner (:mod:`.runner`), its progress
+display (:mod:`.progress`), and the studies built on it: the paper's reproduction
+(:mod:`.reproduce`), the robustness envelope (:mod:`.robustness`) and gain tuning
+(:mod:`.tuning`)."""

@@ -17,7 +17,13 @@ from drake_osprey.systems.discrete_controller import (
 )
 from drake_osprey.systems.gust import DiscreteGust, DiscreteGust_
 from drake_osprey.systems.layout import StateLayout
-from drake_osprey.systems.lqr_controller import LqrController, LqrController_, lqr_design
+from drake_osprey.systems.lqr_controller import (
+    DiscreteLqrController,
+    DiscreteLqrController_,
+    LqrController,
+    LqrController_,
+    lqr_design,
+)
 from drake_osprey.systems.pade_delay import PadeDelay, PadeDelay_
 from drake_osprey.systems.plant import AircraftPlant, AircraftPlant_
 from drake_osprey.systems.reference_command import ReferenceCommand, ReferenceCommand_
@@ -41,6 +47,8 @@ __all__ = [
     "Actuator_",
     "DiscreteRobustController",
     "DiscreteRobustController_",
+    "DiscreteLqrController",
+    "DiscreteLqrController_",
     "LqrController",
     "LqrController_",
     "PadeDelay",

@@ -20,6 +20,7 @@ __all__ = ["Actuator", "Actuator_", "actuator_layout"]
 
 
 def actuator_layout(m: int) -> StateLayout:
+    """[u_a]: the actuator's output, m entries [input units], its only state."""
     return StateLayout("actuator state", (("u_a", m),))
 
 
@@ -56,6 +57,7 @@ def Actuator_(T):
 
         @property
         def state_layout(self) -> StateLayout:
+            """The block's state layout (:func:`actuator_layout`)."""
             return self._layout
 
         def DoCalcTimeDerivatives(self, context, derivatives):
@@ -74,3 +76,7 @@ def Actuator_(T):
 
 
 Actuator = Actuator_[None]
+# TemplateSystem does not keep the decorated function's docstring
+Actuator_.__doc__ = """A first-order actuator with a rate limit for a scalar type T (float,
+AutoDiffXd, Expression): u_a' = clip((u_c - u_a) / tau, -rate, rate), tau in s, rate in
+input units per s; ``Actuator`` is the float one."""

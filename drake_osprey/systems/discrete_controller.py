@@ -96,6 +96,7 @@ def DiscreteRobustController_(T):
 
         @property
         def sample_period(self) -> float:
+            """h = 1 / f_s (s)."""
             return self._h
 
         def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance):
@@ -142,3 +143,7 @@ def DiscreteRobustController_(T):
 
 
 DiscreteRobustController = DiscreteRobustController_[None]
+# TemplateSystem does not keep the decorated function's docstring
+DiscreteRobustController_.__doc__ = """The robust optimal controller of eq. (23)-(25) sampled
+at f_s (Hz), integrals by forward Euler, u held (zero-order hold), for a scalar type T
+(float, AutoDiffXd, Expression); ``DiscreteRobustController`` is the float one."""

@@ -135,6 +135,7 @@ def LqrController_(T):
             Impl._construct(self, *other._args, converter=converter)
 
         def get_state_input_port(self):
+            """x, the plant's state: n entries [state units]."""
             return self._x
 
         def _calc_u(self, context, output):
@@ -150,6 +151,9 @@ def LqrController_(T):
 
 
 LqrController = LqrController_[None]
+# TemplateSystem does not keep the decorated function's docstring
+LqrController_.__doc__ = """The LQR baseline with integral action, u = -K_x x - K_z int e, for a
+scalar type T (float, AutoDiffXd, Expression); ``LqrController`` is the float one."""
 
 
 @TemplateSystem.define("DiscreteLqrController_")
@@ -205,7 +209,7 @@ def DiscreteLqrController_(T):
             return self._h
 
         def get_state_input_port(self):
-            """x, the plant state (n)."""
+            """x, the plant's state: n entries [state units]."""
             return self._x
 
         def _write(self, context, discrete_state, advance: bool):
@@ -230,3 +234,7 @@ def DiscreteLqrController_(T):
 
 
 DiscreteLqrController = DiscreteLqrController_[None]
+# TemplateSystem does not keep the decorated function's docstring
+DiscreteLqrController_.__doc__ = """The LQR baseline sampled at f_s (Hz): u_k = -K_x x_k - K_z z_k
+held, z by forward Euler, for a scalar type T (float, AutoDiffXd, Expression);
+``DiscreteLqrController`` is the float one."""

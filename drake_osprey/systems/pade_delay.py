@@ -55,3 +55,7 @@ def PadeDelay_(T):
 
 
 PadeDelay = PadeDelay_[None]
+# TemplateSystem does not keep the decorated function's docstring
+PadeDelay_.__doc__ = """A first-order Pade approximation (1 - s T/2) / (1 + s T/2) of a transport
+delay of T seconds on every channel, for a scalar type T (float, AutoDiffXd, Expression);
+``PadeDelay`` is the float one."""

@@ -37,6 +37,7 @@ class Boundary:
 
     @property
     def status(self) -> str:
+        """'bracketed', 'fails everywhere' or 'holds everywhere' (the boundary's kind)."""
         if self.passing is None:
             return "fails everywhere"
         if self.failing is None:
