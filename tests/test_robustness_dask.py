@@ -74,7 +74,11 @@ def cluster(tmp_path):
             [str(DASK), *args], env=_env(), stdout=log, stderr=subprocess.STDOUT, cwd=tmp_path
         )
         processes.append(process)
-        return process
+        try:  # a daemon that exits at once (bad option, port in use) fails here, not later
+            process.wait(timeout=0.5)
+        except subprocess.TimeoutExpired:
+            return process
+        raise AssertionError(f"dask {name} exited with {process.returncode} (see {log.name})")
 
     try:
         start(
