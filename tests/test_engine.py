@@ -62,10 +62,13 @@ def test_paper_run_agrees_with_drake(paper, drake_run):
     assert result.engine == "compiled" and result.python_callbacks == 0
     assert_rms_agree(drake_run.rms_error(), result.rms_error())
     assert result.t[0] == 0.0 and result.t[-1] == paper.final_time
-    # samples at the accepted steps, every signal from the same expressions: e = y - y_m
+    # samples at the accepted steps and from the dense output between them (at most
+    # sample_spacing apart), every signal from the same expressions: e = y - y_m
     np.testing.assert_allclose(result.e, result.y - result.y_m, atol=1e-12)
     np.testing.assert_allclose(result.y, result.x @ paper.model.C_matrix.T, atol=1e-12)
-    assert result.steps + 1 == result.t.size
+    assert result.t.size > result.steps + 1
+    assert np.all(np.diff(result.t) > 0)
+    assert np.max(np.diff(result.t)) <= engine_run.EngineParameters().sample_spacing * (1 + 1e-9)
     assert result.rejected_steps < drake_run.rejected_steps
     J = drake_run.performance_index()
     assert abs(result.performance_index() - J) <= 1e-3 * J
@@ -145,3 +148,35 @@ def test_bad_engine_named(paper):
         simulate(paper, engine="numba")
     with pytest.raises(ValueError, match=r"^engine\.safety: out of range"):
         engine_run.EngineParameters(safety=2.0)
+
+
+def test_dense_output_is_fourth_order_on_a_closed_form():
+    """The DOPRI5 interpolant that fills the samples inside long steps, on y1' = -y1,
+    y2' = cos(3 t) (closed form exp(-t), sin(3 t) / 3): exact at both ends, and its
+    error inside a step falls like h^5 (a 4th-order interpolant; halving h: > 16x)."""
+    import math
+
+    from drake_osprey.engine import dopri5_template as dp
+
+    def f(t, y):
+        return np.array([-y[0], math.cos(3.0 * t)])
+
+    def worst(h):
+        y0 = np.array([1.0, 0.0])
+        K = np.zeros((7, 2))
+        K[0] = f(0.0, y0)
+        for s in range(1, 7):
+            ys = y0 + h * (dp._A[s, :s] @ K[:s])
+            K[s] = f(dp._C[s] * h, ys)
+        y1, out, error = ys, np.empty(2), 0.0
+        for theta in np.linspace(0.0, 1.0, 21):
+            dp._dense.py_func(theta, h, y0, y1, K, out)
+            exact = [math.exp(-theta * h), math.sin(3.0 * theta * h) / 3.0]
+            error = max(error, *np.abs(out - exact))
+        dp._dense.py_func(1.0, h, y0, y1, K, out)
+        np.testing.assert_allclose(out, y1, rtol=0, atol=1e-15)
+        return error
+
+    coarse, fine = worst(0.3), worst(0.15)
+    assert coarse < 1e-4
+    assert coarse / fine > 16.0

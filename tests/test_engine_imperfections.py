@@ -19,7 +19,6 @@ from pydrake.systems.analysis import Simulator
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.build import imperfect_diagram
 from drake_osprey.engine.run import (
-    LQR_MAX_STEP,
     RATE_LIMIT_ACCURACY,
     compiled_loop,
     event_times,
@@ -86,15 +85,15 @@ def continuous():
 @pytest.fixture(scope="module")
 def lqr():
     """The LQR baseline (controller.kind: lqr) with a Pade input delay and saturation, at
-    the accuracy and maximum step where its RMS quadrature has converged (LQR_ACCURACY,
-    LQR_MAX_STEP)."""
+    the default accuracy (before the dense-output samples, the trapezoidal RMS over
+    Dormand-Prince's long steps on this smooth loop was 0.2% off at 1e-8, 2.4% at 1e-5)."""
     paper = paper_scenario()
     return _short(
         paper.replace(
             controller=dataclasses.replace(paper.controller, kind="lqr"),
             imperfections=Imperfections(input_delay=4e-3, saturation=SATURATION),
         )
-    ).with_simulator(accuracy=1e-9, max_step_size=LQR_MAX_STEP)
+    )
 
 
 def assert_rms_agree(a: dict, b: dict):
@@ -259,7 +258,7 @@ def test_plain_lqr_equals_drake(lqr):
 def test_still_unsupported_says_why(discrete, lqr):
     """What the engine does not run gets a one-line reason (and runs on Drake)."""
     assert "fixed steps" in unsupported_reason(discrete.with_simulator(use_error_control=False))
-    assert "accuracy" in unsupported_reason(lqr.with_simulator(accuracy=1e-5))
+    assert unsupported_reason(lqr.with_simulator(accuracy=1e-5)) is None  # LQR: supported
     rate_limited = discrete.replace(
         imperfections=dataclasses.replace(discrete.imperfections, rate_limit=RATE_LIMIT)
     )

@@ -41,7 +41,7 @@ def random_variations(scenario: Scenario, runs: int, seed: int = 0, spread=MONTE
 
 
 def _plain_loop(variations) -> float:
-    from drake_osprey.engine.run import compiled_loop, stop_times
+    from drake_osprey.engine.run import EngineParameters, compiled_loop, stop_times
 
     loop = compiled_loop(variations[0].scenario)
     module, source = loop.module, loop.source
@@ -74,6 +74,7 @@ def _plain_loop(variations) -> float:
             0.2,
             10.0,
             0.04,
+            EngineParameters().sample_spacing,  # the same samples as the engine's runs
         )
     return time.perf_counter() - start
 

@@ -141,7 +141,7 @@ _WRAPPERS = '''
 def integrate_events(z0, p, stops, kinds, table, n_cont, *settings):
     """dopri5_template.integrate_events with this loop's functions; ``settings``: h_max,
     h_min, rtol, atol, bound, guard_on, event_tol, max_steps, safety, fac_min, fac_max,
-    beta."""
+    beta, sample spacing (s)."""
     layout = np.array([n_cont, DISCRETE_START, N_DISCRETE, NOISE_START, N_NOISE])
     return _dopri5.integrate_events(
         rhs, guard, update, z0, p, stops, kinds, table, layout.astype(np.int64), *settings
@@ -543,4 +543,5 @@ def _warm_up(module, source: LoopSource) -> None:
         0.2,
         10.0,
         0.04,
+        1e-3,
     )

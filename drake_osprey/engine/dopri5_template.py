@@ -59,6 +59,7 @@ _INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I))(
     _F,
     _F,
     _F,
+    _F,
 )
 
 _C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -90,6 +91,18 @@ _A = np.array(
     ]
 )
 _E = np.array([_E1, 0.0, _E3, _E4, _E5, _E6, _E7])
+#: the dense output of DOPRI5 (Hairer, Norsett, Wanner I, II.6; ``dopri5.f``'s ``contd5``)
+_D = np.array(
+    [
+        -12715105075.0 / 11282082432.0,
+        0.0,
+        87487479700.0 / 32700410799.0,
+        -10690763975.0 / 1880347072.0,
+        701980252875.0 / 199316789632.0,
+        -1453857185.0 / 822651844.0,
+        69997945.0 / 29380423.0,
+    ]
+)
 
 
 @njit(cache=True, error_model="numpy")
@@ -113,6 +126,21 @@ def _hermite(theta, h, y0, y1, f0, f1, out):
             * (theta - 1.0)
             * ((1.0 - 2.0 * theta) * d + (theta - 1.0) * h * f0[i] + theta * h * f1[i])
         )
+
+
+@njit(cache=True, error_model="numpy")
+def _dense(theta, h, y0, y1, K, out):
+    """The 4th-order DOPRI5 interpolant at t0 + theta h of the step y0 -> y1 with stages K."""
+    theta1 = 1.0 - theta
+    for i in range(y0.size):
+        r2 = y1[i] - y0[i]
+        r3 = h * K[0, i] - r2
+        r4 = r2 - h * K[6, i] - r3
+        r5 = 0.0
+        for j in range(7):
+            r5 += _D[j] * K[j, i]
+        r5 *= h
+        out[i] = y0[i] + theta * (r2 + theta1 * (r3 + theta * (r4 + theta1 * r5)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -153,9 +181,13 @@ def integrate_events(
     fac_min,
     fac_max,
     beta,
+    spacing,
 ):
     """Returns (t samples, z samples, counters [evaluations, accepted, rejected, event
-    retries, guard evaluations], status, failing entry)."""
+    retries, guard evaluations], status, failing entry). Samples: every step's end, plus,
+    when ``spacing`` (s) > 0, points of the dense output inside every step longer than it,
+    at most ``spacing`` apart (the RMS, MSE and J are trapezoids over the samples: over
+    Dormand-Prince's long steps on a smooth loop they were 0.2% off)."""
     n = z0.size
     capacity = 4096
     ts = np.empty(capacity)
@@ -266,6 +298,22 @@ def integrate_events(
                     guard_on = False
                     fired = True
             accepted += 1
+            step = t_new - t
+            pieces = int(math.ceil(step / spacing)) if spacing > 0.0 else 1
+            for j in range(1, pieces):
+                if count == capacity:
+                    capacity *= 2
+                    ts_new = np.empty(capacity)
+                    zs_new = np.empty((capacity, n))
+                    ts_new[:count] = ts[:count]
+                    zs_new[:count, :] = zs[:count, :]
+                    ts = ts_new
+                    zs = zs_new
+                theta = j / pieces
+                _dense(theta, step, y, y1, K, probe)
+                ts[count] = t + theta * step
+                zs[count, :] = probe
+                count += 1
             t = t_new
             for i in range(n):
                 y[i] = y1[i]

@@ -43,14 +43,6 @@ __all__ = [
 ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
-#: the coarsest accuracy and the longest step (s) the LQR loop runs with on the engine. The
-#: cause is the RMS's trapezoidal quadrature over the integrator's samples, not the state:
-#: the LQR loop is smooth, so Dormand-Prince takes long steps (374 over a 6 s run at 1e-8,
-#: max step 0.05 s) and the trapezoid of e^2 over them is 0.2% off (Simpson's rule on the
-#: same samples 0.1%), while Drake's RK3 (12,639 steps at 1e-9) gives the converged RMS.
-#: Measured in this session: roll-rate RMS 0.0099242 (engine, 1e-8) against 0.0099031.
-LQR_ACCURACY = 1e-8
-LQR_MAX_STEP = 1e-3
 #: the coarsest accuracy a rate-limited actuator runs at on the engine: the clipped rate
 #: makes Drake's RMS converge slowly (3 s run at 1e-5: Drake 1.51 1.9e-3 and the engine
 #: 3.2e-4 off the engine's RMS at 1e-10, Drake 1.42 1.4% off the engine; at 1e-7 (1 s) the
@@ -72,7 +64,12 @@ class EngineParameters:
     controller's error-memory exponent (0 = plain I control); ``max_steps``: step budget
     of a run (every run ends); ``step_floor``: relative step floor used when the scenario's
     ``minimum_step_size`` is 0 (h_min = step_floor * max(1, final_time));
-    ``event_tolerance``: the gust end is isolated to ``event_tolerance * accuracy`` s.
+    ``event_tolerance``: the gust end is isolated to ``event_tolerance * accuracy`` s;
+    ``sample_spacing`` (s): the longest time between two logged samples, filled in from the
+    integrator's dense output inside longer steps (0: step ends only). The RMS, MSE and J
+    are trapezoids over the samples; over the long steps Dormand-Prince takes on a smooth
+    loop (LQR: 374 steps over 6 s at accuracy 1e-8) they were 0.2% off, with samples at most
+    1 ms apart they agree with Drake's (which steps more often) to 0.1%.
     """
 
     safety: float = 0.9
@@ -82,6 +79,7 @@ class EngineParameters:
     max_steps: int = 10_000_000
     step_floor: float = 1e-14
     event_tolerance: float = 0.01
+    sample_spacing: float = 1e-3
 
     def __post_init__(self):
         checks = {
@@ -92,6 +90,7 @@ class EngineParameters:
             "max_steps": isinstance(self.max_steps, int) and self.max_steps > 0,
             "step_floor": 0 < self.step_floor < 1,
             "event_tolerance": 0 < self.event_tolerance <= 1,
+            "sample_spacing": self.sample_spacing >= 0,
         }
         for name, ok in checks.items():
             value = getattr(self, name)
@@ -134,15 +133,6 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
-    sim = scenario.simulator
-    if scenario.controller.kind == "lqr" and (
-        sim.accuracy > LQR_ACCURACY or sim.max_step_size > LQR_MAX_STEP
-    ):
-        return (
-            f"controller.kind 'lqr' needs simulator.accuracy <= {LQR_ACCURACY:g} and "
-            f"max_step_size <= {LQR_MAX_STEP:g} s on the engine (with longer steps the RMS's "
-            "trapezoidal quadrature is off by more than 0.1%)"
-        )
     rate_limited = bool(scenario.imperfections.rate_limit)
     if rate_limited and scenario.simulator.accuracy > RATE_LIMIT_ACCURACY:
         return (
@@ -355,6 +345,7 @@ def simulate_compiled(
         parameters.factor_min,
         parameters.factor_max,
         parameters.beta,
+        float(parameters.sample_spacing),
     )
     wall = time.perf_counter() - start
     stacked = module.signals_at(ts, zs, e0)
