@@ -177,3 +177,21 @@ def test_later_groups_are_checked_over_the_horizon(short, monkeypatch):
     assert checked[1][0].metrics.steady_state_window <= engine_study.LATER_CHECK_HORIZON
     assert "first 2 s" in checked[1][1]
     assert engine_study.check_scenario(short, 10.0) is short
+
+
+def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
+    """The Drake side of a check runs at CHECK_ACCURACY when the scenario's is coarser (its
+    trapezoidal RMS over long steps is the less accurate one), the engine at the study's."""
+    import drake_osprey.engine.study as engine_study
+
+    seen = {}
+
+    def fake(scenario, engine):
+        seen[engine] = scenario.simulator.accuracy
+        return {"pitch_rate": 1.0}, None
+
+    monkeypatch.setattr(engine_study, "_rms_or_failure", fake)
+    engine_study.cross_check(short.with_simulator(accuracy=1e-5))
+    assert seen == {"drake": engine_study.CHECK_ACCURACY, "compiled": 1e-5}
+    engine_study.cross_check(short.with_simulator(accuracy=1e-9))
+    assert seen == {"drake": 1e-9, "compiled": 1e-9}

@@ -28,6 +28,7 @@ from drake_osprey.engine.run import (
 
 __all__ = [
     "ABSOLUTE_TOLERANCE",
+    "CHECK_ACCURACY",
     "MIN_RUNS_TO_COMPILE",
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
@@ -47,6 +48,12 @@ STUDY_ENGINES = ("auto", "compiled", "drake")
 #: the first-run cross-check: relative and absolute RMS tolerance per output
 RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
+#: accuracy of the Drake side of a cross-check (when the scenario's is coarser). The RMS is
+#: a trapezoid over the logged samples, and on a smooth loop Drake's steps at the default
+#: 1e-5 are long: LQR with saturation, first 2 s, roll-rate RMS 0.0204500 at 1e-5 (236
+#: samples), 0.0204153 at 1e-7, 0.0204136 at 1e-9, the engine (dense samples <= 1 ms apart)
+#: 0.0204156. Checking against Drake's own 0.2% quadrature error stopped a robustness sweep.
+CHECK_ACCURACY = 1e-7
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
@@ -68,12 +75,16 @@ def _rms_or_failure(scenario, engine):
 
 
 def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> dict:
-    """Runs ``scenario`` on both engines; raises :class:`EngineMismatch` when an output's
-    RMS error differs by more than the tolerances (or one engine fails and the other not).
+    """Runs ``scenario`` on both engines, the Drake side at accuracy ``CHECK_ACCURACY``
+    when the scenario's is coarser; raises :class:`EngineMismatch` when an output's RMS
+    error differs by more than the tolerances (or one engine fails and the other not).
     Returns {output: (drake, compiled)}. ``simulate_compiled`` replaces the engine (tests)."""
     from drake_osprey.loop.simulate import SimulationError
 
-    drake, drake_failure = _rms_or_failure(scenario, "drake")
+    reference = scenario
+    if scenario.simulator.use_error_control and scenario.simulator.accuracy > CHECK_ACCURACY:
+        reference = scenario.with_simulator(accuracy=CHECK_ACCURACY)
+    drake, drake_failure = _rms_or_failure(reference, "drake")
     if simulate_compiled is None:
         compiled, compiled_failure = _rms_or_failure(scenario, "compiled")
     else:
