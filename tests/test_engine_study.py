@@ -180,8 +180,9 @@ def test_later_groups_are_checked_over_the_horizon(short, monkeypatch):
 
 
 def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
-    """The Drake side of a check runs at CHECK_ACCURACY when the scenario's is coarser (its
-    trapezoidal RMS over long steps is the less accurate one), the engine at the study's."""
+    """Both sides of a check run at CHECK_ACCURACY when the scenario's is coarser (the
+    check is of the equations; at 1e-5 Drake's trapezoidal RMS over long steps was the
+    less accurate one), at the scenario's own when it is finer."""
     import drake_osprey.engine.study as engine_study
 
     seen = {}
@@ -192,6 +193,6 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
 
     monkeypatch.setattr(engine_study, "_rms_or_failure", fake)
     engine_study.cross_check(short.with_simulator(accuracy=1e-5))
-    assert seen == {"drake": engine_study.CHECK_ACCURACY, "compiled": 1e-5}
+    assert seen == {"drake": engine_study.CHECK_ACCURACY, "compiled": engine_study.CHECK_ACCURACY}
     engine_study.cross_check(short.with_simulator(accuracy=1e-9))
     assert seen == {"drake": 1e-9, "compiled": 1e-9}

@@ -53,6 +53,9 @@ ABSOLUTE_TOLERANCE = 1e-6
 #: 1e-5 are long: LQR with saturation, first 2 s, roll-rate RMS 0.0204500 at 1e-5 (236
 #: samples), 0.0204153 at 1e-7, 0.0204136 at 1e-9, the engine (dense samples <= 1 ms apart)
 #: 0.0204156. Checking against Drake's own 0.2% quadrature error stopped a robustness sweep.
+#: The engine runs the check at the same accuracy: near a stability boundary (Pade input
+#: delay 4.47 ms) the engine's RMS at 1e-5 was 0.165% from Drake's at 1e-7, the study's
+#: accuracy showing, not a difference in the equations.
 CHECK_ACCURACY = 1e-7
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
@@ -75,8 +78,9 @@ def _rms_or_failure(scenario, engine):
 
 
 def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> dict:
-    """Runs ``scenario`` on both engines, the Drake side at accuracy ``CHECK_ACCURACY``
-    when the scenario's is coarser; raises :class:`EngineMismatch` when an output's RMS
+    """Runs ``scenario`` on both engines, both at accuracy ``CHECK_ACCURACY`` when the
+    scenario's is coarser (the check is of the equations, not of the study's accuracy);
+    raises :class:`EngineMismatch` when an output's RMS
     error differs by more than the tolerances (or one engine fails and the other not).
     Returns {output: (drake, compiled)}. ``simulate_compiled`` replaces the engine (tests)."""
     from drake_osprey.loop.simulate import SimulationError
@@ -86,10 +90,10 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
         reference = scenario.with_simulator(accuracy=CHECK_ACCURACY)
     drake, drake_failure = _rms_or_failure(reference, "drake")
     if simulate_compiled is None:
-        compiled, compiled_failure = _rms_or_failure(scenario, "compiled")
+        compiled, compiled_failure = _rms_or_failure(reference, "compiled")
     else:
         try:
-            compiled, compiled_failure = simulate_compiled(scenario).rms_error(), None
+            compiled, compiled_failure = simulate_compiled(reference).rms_error(), None
         except SimulationError as err:
             compiled, compiled_failure = None, str(err)
     if drake_failure or compiled_failure:
