@@ -262,7 +262,7 @@ def test_still_unsupported_says_why(discrete, lqr):
     rate_limited = discrete.replace(
         imperfections=dataclasses.replace(discrete.imperfections, rate_limit=RATE_LIMIT)
     )
-    assert "rate_limit" in unsupported_reason(rate_limited)
+    assert unsupported_reason(rate_limited) is None  # checked at CHECK_ACCURACY in studies
 
 
 def test_study_sends_each_run_its_own_noise_seed(discrete):

@@ -43,10 +43,11 @@ __all__ = [
 ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
-#: the coarsest accuracy a rate-limited actuator runs at on the engine: the clipped rate
-#: makes Drake's RMS converge slowly (3 s run at 1e-5: Drake 1.51 1.9e-3 and the engine
-#: 3.2e-4 off the engine's RMS at 1e-10, Drake 1.42 1.4% off the engine; at 1e-7 (1 s) the
-#: engines agree to 2e-5 on 1.51 and 1.6e-4 on 1.42)
+#: the accuracy the rate-limit comparisons below were made at (tests). A rate-limited
+#: actuator runs on the engine at any accuracy: the clipped rate made Drake's RMS converge
+#: slowly (3 s run at 1e-5: Drake 1.51 1.9e-3 and the engine 3.2e-4 off the engine's RMS
+#: at 1e-10, Drake 1.42 1.4% off), so a study's cross-check runs both engines at
+#: ``engine.study.CHECK_ACCURACY`` (1e-7; there they agree to 2e-5 on 1.51, 1.6e-4 on 1.42)
 RATE_LIMIT_ACCURACY = 1e-7
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
@@ -133,12 +134,6 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
-    rate_limited = bool(scenario.imperfections.rate_limit)
-    if rate_limited and scenario.simulator.accuracy > RATE_LIMIT_ACCURACY:
-        return (
-            f"imperfections.rate_limit needs simulator.accuracy <= {RATE_LIMIT_ACCURACY:g} on "
-            "the engine (coarser, Drake's RMS has not converged to 0.1%)"
-        )
     if scenario.controller.self_tuning is not None and _wired(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
     return None
