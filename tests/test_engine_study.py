@@ -196,3 +196,18 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
     assert seen == {"drake": engine_study.CHECK_ACCURACY, "compiled": engine_study.CHECK_ACCURACY}
     engine_study.cross_check(short.with_simulator(accuracy=1e-9))
     assert seen == {"drake": 1e-9, "compiled": 1e-9}
+
+
+def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
+    """Two runs far outside any specification (RMS above INCONCLUSIVE_RMS on both engines)
+    are not compared; one stable and one unstable run still stop the study."""
+    import drake_osprey.engine.study as engine_study
+
+    values = {"drake": 165.0, "compiled": 168.5}
+    monkeypatch.setattr(
+        engine_study, "_rms_or_failure", lambda s, engine: ({"roll_rate": values[engine]}, None)
+    )
+    assert engine_study.cross_check(short) == {}
+    values["drake"] = 0.5
+    with pytest.raises(EngineMismatch):
+        engine_study.cross_check(short)

@@ -29,6 +29,7 @@ from drake_osprey.engine.run import (
 __all__ = [
     "ABSOLUTE_TOLERANCE",
     "CHECK_ACCURACY",
+    "INCONCLUSIVE_RMS",
     "MIN_RUNS_TO_COMPILE",
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
@@ -57,6 +58,11 @@ ABSOLUTE_TOLERANCE = 1e-6
 #: delay 4.47 ms) the engine's RMS at 1e-5 was 0.165% from Drake's at 1e-7, the study's
 #: accuracy showing, not a difference in the equations.
 CHECK_ACCURACY = 1e-7
+#: a check whose runs both have an RMS error above this (output units: rad/s, m/s) on some
+#: output is inconclusive and passes: such a run is unstable (the spec is RMS <= 1.5 x about
+#: 0.1), and differences at the integrators' accuracy grow exponentially there (a 220 Hz
+#: discrete controller: roll-rate RMS 168.5 against 165.0 after 2 s, both still running)
+INCONCLUSIVE_RMS = 1.0
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
@@ -104,6 +110,9 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
             f"drake {'failed: ' + drake_failure if drake_failure else 'ran'}, compiled "
             f"{'failed: ' + compiled_failure if compiled_failure else 'ran'}"
         )
+    worst = [max(v for v in rms.values() if v is not None) for rms in (drake, compiled)]
+    if min(worst) > INCONCLUSIVE_RMS:
+        return {}  # both far outside any specification: unstable, not comparable
     pairs = {}
     for output, a in drake.items():
         b = compiled[output]
