@@ -144,6 +144,21 @@ def _dense(theta, h, y0, y1, K, out):
 
 
 @njit(cache=True, error_model="numpy")
+def _record(ts, zs, count, t, z):
+    """Appends the sample (t, z) as row ``count``, doubling the buffers when full; returns
+    (ts, zs, count + 1)."""
+    if count == ts.size:
+        ts_new = np.empty(2 * ts.size)
+        zs_new = np.empty((2 * ts.size, zs.shape[1]))
+        ts_new[:count] = ts[:count]
+        zs_new[:count, :] = zs[:count, :]
+        ts, zs = ts_new, zs_new
+    ts[count] = t
+    zs[count, :] = z
+    return ts, zs, count + 1
+
+
+@njit(cache=True, error_model="numpy")
 def _events(update, t, y, p, kind, table, row, scratch, layout):
     """The updates due at stop time t (module docstring); returns the next table row.
     ``layout``: [n_cont, discrete start, discrete size, noise start, noise size]."""
@@ -189,15 +204,11 @@ def integrate_events(
     at most ``spacing`` apart (the RMS, MSE and J are trapezoids over the samples: over
     Dormand-Prince's long steps on a smooth loop they were 0.2% off)."""
     n = z0.size
-    capacity = 4096
-    ts = np.empty(capacity)
-    zs = np.empty((capacity, n))
-    count = 0
+    ts = np.empty(4096)
+    zs = np.empty((4096, n))
     y = z0.copy()
     t = stops[0]
-    ts[0] = t
-    zs[0, :] = y
-    count = 1
+    ts, zs, count = _record(ts, zs, 0, t, y)
     K = np.empty((7, n))
     k1 = K[0]
     k7 = K[6]
@@ -301,19 +312,9 @@ def integrate_events(
             step = t_new - t
             pieces = int(math.ceil(step / spacing)) if spacing > 0.0 else 1
             for j in range(1, pieces):
-                if count == capacity:
-                    capacity *= 2
-                    ts_new = np.empty(capacity)
-                    zs_new = np.empty((capacity, n))
-                    ts_new[:count] = ts[:count]
-                    zs_new[:count, :] = zs[:count, :]
-                    ts = ts_new
-                    zs = zs_new
                 theta = j / pieces
                 _dense(theta, step, y, y1, K, probe)
-                ts[count] = t + theta * step
-                zs[count, :] = probe
-                count += 1
+                ts, zs, count = _record(ts, zs, count, t + theta * step, probe)
             t = t_new
             for i in range(n):
                 y[i] = y1[i]
@@ -327,17 +328,7 @@ def integrate_events(
             else:
                 for i in range(n):
                     k1[i] = k7[i]
-            if count == capacity:
-                capacity *= 2
-                ts_new = np.empty(capacity)
-                zs_new = np.empty((capacity, n))
-                ts_new[:count] = ts[:count]
-                zs_new[:count, :] = zs[:count, :]
-                ts = ts_new
-                zs = zs_new
-            ts[count] = t
-            zs[count, :] = y
-            count += 1
+            ts, zs, count = _record(ts, zs, count, t, y)
             if kind != 0:
                 row = _events(update, t, y, p, kind, table, row, tmp, layout)
                 rhs(t, y, p, k1)
