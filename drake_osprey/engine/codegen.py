@@ -14,7 +14,7 @@ import math
 
 from pydrake.symbolic import Expression, ExpressionKind, Formula, FormulaKind
 
-__all__ = ["SourceWriter", "Untranslatable"]
+__all__ = ["NumpySourceWriter", "SourceWriter", "Untranslatable"]
 
 
 class Untranslatable(ValueError):
@@ -70,6 +70,31 @@ class SourceWriter:
     statements, indented by the caller).
     """
 
+    #: the scalar (math module) dialect numba compiles; :class:`NumpySourceWriter` the
+    #: element-wise one
+    unary = _UNARY
+    binary = _BINARY
+
+    @staticmethod
+    def constant(value: float) -> str:
+        """Source for a double constant (exact round trip)."""
+        return _constant(value)
+
+    @staticmethod
+    def if_then_else(condition: str, then: str, other: str) -> str:
+        """Source for if_then_else(condition, then, other)."""
+        return f"{then} if {condition} else {other}"
+
+    @staticmethod
+    def conjunction(parts: list[str], operator: str) -> str:
+        """Source for the ``"and"``/``"or"`` of formula sources ``parts``."""
+        return f" {operator} ".join(f"({part})" for part in parts)
+
+    @staticmethod
+    def negation(part: str) -> str:
+        """Source for the logical not of a formula source."""
+        return f"not ({part})"
+
     def __init__(self, names: dict[int, str], prefix: str = "_v"):
         self.names = names
         self.prefix = prefix
@@ -87,12 +112,12 @@ class SourceWriter:
         subexpressions become local variables in ``self.lines``."""
         e = expr
         if isinstance(e, (int, float)):
-            return _constant(e)
+            return self.constant(e)
         if not isinstance(e, Expression):
             e = Expression(e)
         kind = e.get_kind()
         if kind == ExpressionKind.Constant:
-            return _constant(e.Evaluate())
+            return self.constant(e.Evaluate())
         if kind == ExpressionKind.Var:
             (variable,) = e.GetVariables()
             try:
@@ -111,14 +136,14 @@ class SourceWriter:
             text = f"{self.expression(args[0])} / {self.expression(args[1])}"
         elif kind == ExpressionKind.Pow:
             text = f"{self.expression(args[0])} ** {self.expression(args[1])}"
-        elif kind in _UNARY:
-            text = f"{_UNARY[kind]}({self.expression(args[0])})"
-        elif kind in _BINARY:
-            text = f"{_BINARY[kind]}({self.expression(args[0])}, {self.expression(args[1])})"
+        elif kind in self.unary:
+            text = f"{self.unary[kind]}({self.expression(args[0])})"
+        elif kind in self.binary:
+            text = f"{self.binary[kind]}({self.expression(args[0])}, {self.expression(args[1])})"
         elif kind == ExpressionKind.IfThenElse:
             condition = self.formula(args[0])
             then, other = self.expression(args[1]), self.expression(args[2])
-            text = f"{then} if {condition} else {other}"
+            text = self.if_then_else(condition, then, other)
         else:
             raise Untranslatable(f"expression kind {kind.name}: {key[:80]}")
         return self._temporary(text, key)
@@ -139,11 +164,64 @@ class SourceWriter:
             left, right = self.expression(args[0]), self.expression(args[1])
             text = f"{left} {_COMPARISON[kind]} {right}"
         elif kind == FormulaKind.And:
-            text = " and ".join(f"({self.formula(a)})" for a in args)
+            text = self.conjunction([self.formula(a) for a in args], "and")
         elif kind == FormulaKind.Or:
-            text = " or ".join(f"({self.formula(a)})" for a in args)
+            text = self.conjunction([self.formula(a) for a in args], "or")
         elif kind == FormulaKind.Not:
-            text = f"not ({self.formula(args[0])})"
+            text = self.negation(self.formula(args[0]))
         else:
             raise Untranslatable(f"formula kind {kind.name}: {str(f)[:80]}")
         return self._temporary(text, key)
+
+
+_NUMPY_UNARY = {
+    ExpressionKind.Sin: "np.sin",
+    ExpressionKind.Cos: "np.cos",
+    ExpressionKind.Tan: "np.tan",
+    ExpressionKind.Asin: "np.arcsin",
+    ExpressionKind.Acos: "np.arccos",
+    ExpressionKind.Atan: "np.arctan",
+    ExpressionKind.Sinh: "np.sinh",
+    ExpressionKind.Cosh: "np.cosh",
+    ExpressionKind.Tanh: "np.tanh",
+    ExpressionKind.Exp: "np.exp",
+    ExpressionKind.Log: "np.log",
+    ExpressionKind.Sqrt: "np.sqrt",
+    ExpressionKind.Abs: "np.abs",
+    ExpressionKind.Ceil: "np.ceil",
+    ExpressionKind.Floor: "np.floor",
+}
+_NUMPY_BINARY = {
+    ExpressionKind.Atan2: "np.arctan2",
+    ExpressionKind.Min: "np.minimum",
+    ExpressionKind.Max: "np.maximum",
+}
+
+
+class NumpySourceWriter(SourceWriter):
+    """The same walk, written element-wise for numpy arrays (``np`` in the namespace):
+    numpy functions, ``np.where`` for if_then_else, ``&``/``|``/``np.logical_not``."""
+
+    unary = _NUMPY_UNARY
+    binary = _NUMPY_BINARY
+
+    @staticmethod
+    def constant(value: float) -> str:
+        """Source for a double constant (``np.nan``/``np.inf`` for the special values)."""
+        return _constant(value).replace("math.", "np.")
+
+    @staticmethod
+    def if_then_else(condition: str, then: str, other: str) -> str:
+        """``np.where`` (both branches are evaluated)."""
+        return f"np.where({condition}, {then}, {other})"
+
+    @staticmethod
+    def conjunction(parts: list[str], operator: str) -> str:
+        """Element-wise ``&`` / ``|`` of the formula sources ``parts``."""
+        symbol = "&" if operator == "and" else "|"
+        return f" {symbol} ".join(f"np.asarray({part})" for part in parts)
+
+    @staticmethod
+    def negation(part: str) -> str:
+        """Element-wise not."""
+        return f"np.logical_not({part})"

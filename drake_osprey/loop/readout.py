@@ -13,133 +13,11 @@ output at each sample (tested).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from pydrake.symbolic import Expression, ExpressionKind, FormulaKind
+
+from drake_osprey.engine.codegen import NumpySourceWriter, Untranslatable
 
 __all__ = ["NumpyReadout", "Untranslatable"]
-
-
-class Untranslatable(ValueError):
-    """An expression node the numpy writer does not translate (the caller logs instead)."""
-
-
-_UNARY = {
-    ExpressionKind.Sin: "np.sin",
-    ExpressionKind.Cos: "np.cos",
-    ExpressionKind.Tan: "np.tan",
-    ExpressionKind.Asin: "np.arcsin",
-    ExpressionKind.Acos: "np.arccos",
-    ExpressionKind.Atan: "np.arctan",
-    ExpressionKind.Sinh: "np.sinh",
-    ExpressionKind.Cosh: "np.cosh",
-    ExpressionKind.Tanh: "np.tanh",
-    ExpressionKind.Exp: "np.exp",
-    ExpressionKind.Log: "np.log",
-    ExpressionKind.Sqrt: "np.sqrt",
-    ExpressionKind.Abs: "np.abs",
-    ExpressionKind.Ceil: "np.ceil",
-    ExpressionKind.Floor: "np.floor",
-}
-_BINARY = {
-    ExpressionKind.Atan2: "np.arctan2",
-    ExpressionKind.Min: "np.minimum",
-    ExpressionKind.Max: "np.maximum",
-}
-_COMPARISON = {
-    FormulaKind.Eq: "==",
-    FormulaKind.Neq: "!=",
-    FormulaKind.Gt: ">",
-    FormulaKind.Geq: ">=",
-    FormulaKind.Lt: "<",
-    FormulaKind.Leq: "<=",
-}
-
-
-def _constant(value: float) -> str:
-    value = float(value)
-    if math.isnan(value):
-        return "np.nan"
-    if math.isinf(value):
-        return "np.inf" if value > 0 else "(-np.inf)"
-    return repr(value) if value >= 0 else f"({value!r})"
-
-
-class _Writer:
-    """Straight-line numpy code; equal subtrees (same text) share one temporary."""
-
-    def __init__(self, names: dict):
-        self.names = names
-        self.lines: list[str] = []
-        self._memo: dict[str, str] = {}
-
-    def _temporary(self, text: str, key: str) -> str:
-        name = f"_v{len(self.lines)}"
-        self.lines.append(f"{name} = {text}")
-        self._memo[key] = name
-        return name
-
-    def expression(self, e) -> str:
-        if isinstance(e, (int, float)):
-            return _constant(e)
-        if not isinstance(e, Expression):
-            e = Expression(e)
-        kind = e.get_kind()
-        if kind == ExpressionKind.Constant:
-            return _constant(e.Evaluate())
-        if kind == ExpressionKind.Var:
-            (variable,) = e.GetVariables()
-            try:
-                return self.names[variable.get_id()]
-            except KeyError:
-                raise Untranslatable(f"free variable {variable.get_name()}") from None
-        key = str(e)
-        if key in self._memo:
-            return self._memo[key]
-        _, args = e.Unapply()
-        if kind == ExpressionKind.Add:
-            text = " + ".join(self.expression(a) for a in args)
-        elif kind == ExpressionKind.Mul:
-            text = " * ".join(self.expression(a) for a in args)
-        elif kind == ExpressionKind.Div:
-            text = f"{self.expression(args[0])} / {self.expression(args[1])}"
-        elif kind == ExpressionKind.Pow:
-            text = f"{self.expression(args[0])} ** {self.expression(args[1])}"
-        elif kind in _UNARY:
-            text = f"{_UNARY[kind]}({self.expression(args[0])})"
-        elif kind in _BINARY:
-            text = f"{_BINARY[kind]}({self.expression(args[0])}, {self.expression(args[1])})"
-        elif kind == ExpressionKind.IfThenElse:
-            condition = self.formula(args[0])
-            then, other = self.expression(args[1]), self.expression(args[2])
-            text = f"np.where({condition}, {then}, {other})"
-        else:
-            raise Untranslatable(f"expression kind {kind.name}: {key[:80]}")
-        return self._temporary(f"({text})", key)
-
-    def formula(self, f) -> str:
-        kind = f.get_kind()
-        if kind == FormulaKind.True_:
-            return "True"
-        if kind == FormulaKind.False_:
-            return "False"
-        key = f"formula {f}"
-        if key in self._memo:
-            return self._memo[key]
-        _, args = f.Unapply()
-        if kind in _COMPARISON:
-            left, right = self.expression(args[0]), self.expression(args[1])
-            text = f"({left} {_COMPARISON[kind]} {right})"
-        elif kind == FormulaKind.And:
-            text = " & ".join(f"np.asarray({self.formula(a)})" for a in args)
-        elif kind == FormulaKind.Or:
-            text = " | ".join(f"np.asarray({self.formula(a)})" for a in args)
-        elif kind == FormulaKind.Not:
-            text = f"np.logical_not({self.formula(args[0])})"
-        else:
-            raise Untranslatable(f"formula kind {kind.name}: {str(f)[:80]}")
-        return self._temporary(f"({text})", key)
 
 
 class NumpyReadout:
@@ -159,7 +37,7 @@ class NumpyReadout:
         for name, variables in parameters:
             names.update({v.get_id(): f"{name}[{j}]" for j, v in enumerate(variables)})
         self.states = len(state)
-        writer = _Writer(names)
+        writer = NumpySourceWriter(names)
         self.slices, outputs, start = {}, [], 0
         for signal, values in signals.items():
             outputs += [writer.expression(v) for v in values]
