@@ -97,11 +97,13 @@ def test_switching_guards_run_only_near_the_switches():
 
 
 def test_default_run_python_callbacks_per_step():
-    """The default Drake run makes about two Python callbacks per integrator step (the
-    per-step monitor, and the gust-end guard until the gust is over), down from four."""
+    """The default Drake run makes about one Python callback per integrator step (issue
+    10: <= 1.2): the per-step monitor, plus the gust-end guard only on the steps after the
+    monitor armed it near d_g = 2H (loop/limits.py GustEndWatch), not from t1 on."""
     result, callbacks, counts = count_python_callbacks(simulate, PAPER)
     per_step = callbacks / result.steps
-    assert 1.0 <= per_step <= 2.5, (per_step, counts)
+    assert 0.9 <= per_step <= 1.2, (per_step, counts)
+    assert result.extras["gust_end_armed"] == 1, result.extras
     assert result.rejected_steps is not None and result.derivative_evaluations > 0
 
 

@@ -6,6 +6,15 @@ exceeds ``scenario.wall_clock_limit`` or when SIGINT arrives (a second SIGINT ra
 ``KeyboardInterrupt`` at once). It also sets the integrator's minimum step size to
 ``scenario.minimum_step`` (the default is derived from the final time and the accuracy), so
 that a collapsing step is an integrator failure instead of a step that shrinks forever.
+
+:class:`GustEndWatch` (on the default lean fused loop) lets the gust-end witness
+(d_g = 2H, eq. 51) be offered only near the end: the monitor, which runs after every step
+anyway, reads d_g and stops ``AdvanceTo`` (a termination, not a failure) when d_g could
+reach 2H within :data:`GUST_END_LOOKAHEAD`; the caller then arms the witness and resumes
+(:meth:`GustEndWatch.resume`). Should a step end at d_g >= 2H while the witness was not yet
+armed, that step is undone (time and state set back to the previous step's end) and taken
+again with the witness armed, so every step in which a per-step witness would see
+d_g - 2H change sign is taken with the witness offered, and ends exactly at d_g = 2H.
 """
 
 from __future__ import annotations
@@ -15,9 +24,10 @@ import signal
 import threading
 import time
 
+import numpy as np
 from pydrake.systems.framework import EventStatus
 
-__all__ = ["RunLimits"]
+__all__ = ["GUST_END_LOOKAHEAD", "GustEndWatch", "RunLimits", "watch_gust_end"]
 
 #: failure_signal of a run stopped by its wall-clock limit / by SIGINT
 WALL_CLOCK = "wall_clock_limit"
@@ -31,14 +41,137 @@ CLOCK_EVERY = 16
 
 _SUCCEEDED = EventStatus.Succeeded()
 
+#: the gust-end witness is armed when d_g + max(rate, 0) * GUST_END_LOOKAHEAD >= 2H, with
+#: the rate of d_g [unit of H per s] from the last two step ends (s; a named choice, not
+#: the paper's: 0.25 s is five maximum steps of 0.05 s, long enough that the step which
+#: crosses 2H is almost never taken unarmed, and short enough that the guard runs on a few
+#: dozen steps only; a step that does cross unarmed is undone and taken again)
+GUST_END_LOOKAHEAD = 0.25
+#: lean fused loop leaves whose state the undo restores or that have none that changes
+_WATCHABLE = frozenset(
+    {
+        "SymbolicVectorSystem",
+        "AffineSystem",
+        "VectorLogSink",
+        "InitialValueLatch",
+        "SwitchingTimeWitnesses",
+        "GustWitnesses",
+    }
+)
+
+
+class GustEndWatch:
+    """The per-step watch of d_g for a lazily offered gust-end witness (module docstring).
+
+    ``gust_system``: the loop's :class:`~drake_osprey.systems.witnesses.GustWitnesses`;
+    ``index``: where d_g lies in the root continuous state, ``offset`` its z(0) entry
+    (d_g = state[index] + offset); ``lookahead`` [s]: default :data:`GUST_END_LOOKAHEAD`
+    (read when the watch is made; 0 arms only by undoing the crossing step)."""
+
+    def __init__(self, gust_system, index: int, offset: float, lookahead: float | None = None):
+        self.system = gust_system
+        self.index = int(index)
+        self.offset = float(offset)
+        self.two_h = 2.0 * float(gust_system._gust.gust_length)
+        self.lookahead = GUST_END_LOOKAHEAD if lookahead is None else float(lookahead)
+        gust_system.lazy_end = True
+        gust_system.armed = False
+        self.pending = None  # None, "arm" or "undo": what resume() has to do
+        self.arms = 0  # times the witness was armed (0 or 1)
+        self.undone_steps = 0  # steps taken again because they crossed 2H unarmed
+        self._done = False
+        self._previous = None  # (t [s], root continuous state, d_g) at the last step end
+
+    def check(self, root_context) -> bool:
+        """Called by the monitor after each step: True when ``AdvanceTo`` must stop so
+        that the witness is armed (``pending`` says how)."""
+        if self._done or self.system.armed:
+            return False
+        t = root_context.get_time()
+        x = root_context.get_continuous_state_vector().CopyToVector()
+        d = x[self.index] + self.offset
+        previous = self._previous
+        if d >= self.two_h:
+            if previous is not None and previous[2] < self.two_h:
+                self.pending = "undo"  # this step crossed 2H unarmed: take it again
+                return True
+            self._done = True  # began at or beyond 2H: no end to locate
+            return False
+        rate = 0.0
+        if previous is not None and t > previous[0]:
+            rate = (d - previous[2]) / (t - previous[0])
+        self._previous = (t, x, d)
+        if d + max(rate, 0.0) * self.lookahead >= self.two_h:
+            self.pending = "arm"
+            return True
+        return False
+
+    def resume(self, simulator) -> None:
+        """After ``AdvanceTo`` stopped for :attr:`pending`: undoes the last step if it
+        crossed 2H, arms the witness and re-initializes the simulator (initialization
+        events suppressed, so latched values stay) so that Drake asks for the witnesses
+        again; the caller then calls ``AdvanceTo`` again."""
+        from pydrake.systems.analysis import InitializeParams
+
+        context = simulator.get_mutable_context()
+        if self.pending == "undo":
+            t, x, _ = self._previous
+            context.SetTime(t)
+            context.SetContinuousState(x)
+            self.undone_steps += 1
+        self.pending = None
+        self.system.armed = True
+        self.arms += 1
+        simulator.Initialize(InitializeParams(suppress_initialization_events=True))
+
+
+def keep_latest_samples(t) -> np.ndarray:
+    """Mask of the logged samples to keep after a resume: a sample logged before an undo
+    or a re-initialization at time tau is dropped when a later sample has a time <= its
+    own (t in s, in logging order); the result's times strictly increase."""
+    t = np.asarray(t, dtype=float)
+    if t.size == 0:
+        return np.ones(0, dtype=bool)
+    later_min = np.minimum.accumulate(t[::-1])[::-1]  # min over samples i..end
+    keep = np.ones(t.size, dtype=bool)
+    keep[:-1] = t[:-1] < later_min[1:]
+    return keep
+
+
+def watch_gust_end(diagram, loop) -> GustEndWatch | None:
+    """A :class:`GustEndWatch` for ``diagram`` when it is the default lean fused loop
+    (only the leaf kinds of :data:`_WATCHABLE`, one enabled gust, a fixed x(0)), else None
+    (the end witness is then offered on every step while d_g < 2H, as before)."""
+    from drake_osprey.loop.simulator import _leaves, state_entry_names
+    from drake_osprey.systems.witnesses import GustWitnesses
+
+    if loop.fused is None or loop.fused.initial_state_latch is not None:
+        return None
+    leaves = list(_leaves(diagram))
+    if any(type(s).__name__.split("_\U0001d4e3")[0] not in _WATCHABLE for s in leaves):
+        return None
+    gusts = [s for s in leaves if isinstance(s, GustWitnesses)]
+    if len(gusts) != 1 or not gusts[0]._gust.enabled:
+        return None
+    _, fused_at = state_entry_names(diagram, loop)
+    if len(fused_at) != 1 or diagram.num_continuous_states() != fused_at[0][0].stop:
+        return None
+    where = fused_at[0][0].start + loop.fused.state_slices["gust"].start
+    offset = loop.fused.constant_offset[loop.fused.state_slices["gust"].start]
+    return GustEndWatch(gusts[0], where, offset)
+
 
 class RunLimits:
     """Installs the limits on ``simulator`` (after ``configure_simulator``); use as a
     context manager around ``Initialize``/``AdvanceTo``; ``failure`` is then None or
     (message, signal, time)."""
 
-    def __init__(self, simulator, scenario, monitor=None):
+    def __init__(self, simulator, scenario, monitor=None, watch=None):
         self.simulator = simulator
+        self.watch = watch  # a GustEndWatch or None
+        self._arm = EventStatus.ReachedTermination(
+            simulator.get_system(), "arming the gust-end witness"
+        )
         self.limit = float(scenario.wall_clock_limit)
         self.failure = None
         self._inner = monitor
@@ -58,8 +191,10 @@ class RunLimits:
 
     def __call__(self, root_context):
         """The per-step monitor: the divergence test (the inner monitor's ``quick``
-        test when it has one, its full test only when that one cannot tell) and the
-        step-size count on every step, the clock every :data:`CLOCK_EVERY` steps."""
+        test when it has one, its full test only when that one cannot tell), the
+        step-size count and the gust-end watch on every step, the clock every
+        :data:`CLOCK_EVERY` steps. Returns a failure, a termination (the watch wants the
+        gust-end witness armed: :class:`GustEndWatch`) or success."""
         self._calls += 1
         inner = self._inner
         if inner is not None and not (self._quick is not None and self._quick(root_context)):
@@ -77,6 +212,8 @@ class RunLimits:
             and not self._interrupted
             and self._tiny_steps < COLLAPSED_STEPS
         ):
+            if self.watch is not None and self.watch.check(root_context):
+                return self._arm
             return _SUCCEEDED
         if self._interrupted:
             self.failure = (f"interrupted (SIGINT) at t = {now:.6g} s", INTERRUPTED, now)
@@ -100,6 +237,8 @@ class RunLimits:
             )
         if self.failure is not None:
             return EventStatus.Failed(self.simulator.get_system(), self.failure[0])
+        if self.watch is not None and self.watch.check(root_context):
+            return self._arm
         return EventStatus.Succeeded()
 
     @property

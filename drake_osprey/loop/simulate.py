@@ -26,7 +26,7 @@ from drake_osprey.engine.run import (
 )
 from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND, check_backend
 from drake_osprey.loop.closed_loop import add_closed_loop
-from drake_osprey.loop.limits import RunLimits
+from drake_osprey.loop.limits import RunLimits, keep_latest_samples, watch_gust_end
 from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
 from drake_osprey.loop.simulator import configure_simulator
 from drake_osprey.scenario import Scenario, paper_scenario
@@ -120,7 +120,11 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
     monitor = configure_simulator(simulator, loop)
     context = simulator.get_mutable_context()
     config = scenario.simulator
-    limits = RunLimits(simulator, scenario, monitor)
+    watch = watch_gust_end(diagram, loop)
+    limits = RunLimits(simulator, scenario, monitor, watch)
+    integrator = simulator.get_integrator()
+    counts = [0, 0, 0]  # steps, evaluations, rejections before each re-initialization
+    resume_calls = 0
     start = time.perf_counter()
     message = failure_time = failure_signal = None
     before = None
@@ -129,6 +133,16 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
             simulator.Initialize()
             before = _python_calls(diagram, limits)
             simulator.AdvanceTo(final_time)
+            while watch is not None and watch.pending is not None:
+                # the monitor stopped the run to arm the gust-end witness (limits.py);
+                # re-initializing resets the integrator's statistics: keep them
+                for k, value in enumerate(_statistics(integrator)):
+                    counts[k] += value
+                mid = _python_calls(diagram, limits)
+                watch.resume(simulator)
+                if mid is not None:  # its callbacks come from Initialize, not AdvanceTo
+                    resume_calls += _python_calls(diagram, limits) - mid
+                simulator.AdvanceTo(final_time)
             limits.final_check(context)
     except RuntimeError as err:
         if limits.failure:
@@ -155,25 +169,46 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
             failure_time = now
     wall = time.perf_counter() - start
     after = _python_calls(diagram, limits)
-    callbacks = after - before if before is not None and after is not None else None
-    integrator = simulator.get_integrator()
+    callbacks = None
+    if before is not None and after is not None:
+        callbacks = after - before - resume_calls  # calls from AdvanceTo
+    steps, evaluations, rejected = (c + v for c, v in zip(counts, _statistics(integrator)))
     t, data = loop.collect(context)
+    if watch is not None and watch.arms:
+        keep = keep_latest_samples(t)  # a re-initialization logs its time again
+        t, data = t[keep], {signal: values[keep] for signal, values in data.items()}
     result = SimulationResult(
         scenario=scenario,
         backend=loop.backend,
         t=t,
-        steps=integrator.get_num_steps_taken(),
-        derivative_evaluations=integrator.get_num_derivative_evaluations(),
+        steps=steps,
+        derivative_evaluations=evaluations,
         wall_time_s=wall,
         failure=message,
-        rejected_steps=integrator.get_num_step_shrinkages_from_error_control(),
+        rejected_steps=rejected,
         python_callbacks=callbacks,
         **{key: data[signal] for key, signal in RESULT_SIGNALS.items()},
     )
+    if watch is not None:
+        result.extras.update(
+            gust_end_armed=watch.arms,
+            gust_end_undone_steps=watch.undone_steps,
+            gust_end_arming_callbacks=resume_calls,
+        )
     if message is not None:
         result.extras.update(failure_time=failure_time, failure_signal=failure_signal)
         raise SimulationError(message, failure_time, failure_signal, result)
     return result
+
+
+def _statistics(integrator) -> tuple[int, int, int]:
+    """The integrator's steps taken, derivative evaluations and step shrinkages from
+    error control since its last initialization."""
+    return (
+        integrator.get_num_steps_taken(),
+        integrator.get_num_derivative_evaluations(),
+        integrator.get_num_step_shrinkages_from_error_control(),
+    )
 
 
 def _python_calls(diagram, limits) -> int | None:

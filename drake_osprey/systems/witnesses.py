@@ -227,7 +227,12 @@ command, for a scalar type T (float, AutoDiffXd, Expression):
 def GustWitnesses_(T):
     class Impl(LeafSystem_[T]):
         """The gust's witnesses (onset t = t1, end d_g = 2H) on a ``state`` input of which
-        entry ``distance_index`` is d_g (the fused loop's raw state)."""
+        entry ``distance_index`` is d_g (the fused loop's raw state).
+
+        With ``lazy_end`` set (only by a simulation whose per-step monitor watches d_g,
+        :class:`~drake_osprey.loop.limits.GustEndWatch`), the end witness is offered only
+        once ``armed``: its guard is then not evaluated on the steps far from the end (two
+        Python calls per step otherwise). Default: offered whenever d_g < 2H."""
 
         def _construct(self, gust, size: int, distance_index: int, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -239,6 +244,10 @@ def GustWitnesses_(T):
             self._onset, self._end = make_gust_witnesses(
                 self, self._counter, gust, self._distance, T
             )
+            # lazy end witness (set by the simulation that watches d_g, see
+            # drake_osprey.loop.limits.GustEndWatch): offered only once armed
+            self.lazy_end = False
+            self.armed = False
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
@@ -262,13 +271,16 @@ def GustWitnesses_(T):
             self._counter.other_calls += 1
             if not self._gust.enabled:
                 return []
-            return pending_gust_witnesses(
+            pending = pending_gust_witnesses(
                 self._gust,
                 time_as_float(context),
                 as_float(self._distance(context)),
                 self._onset,
                 self._end,
             )
+            if self.lazy_end and not self.armed:
+                return [w for w in pending if w is not self._end]
+            return pending
 
     return Impl
 
