@@ -50,18 +50,46 @@ COMMANDS = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: subcommand name -> its module in drake_osprey.cli (names as typed on the command line)
+COMMAND_MODULES = {
+    "simulate": "simulate",
+    "diagram": "diagram",
+    "bench": "bench",
+    "reproduce": "reproduce",
+    "scenario": "scenario_cmd",
+    "robustness": "robustness",
+    "self-tune": "self_tune",
+    "tune": "tune",
+}
+
+
+class _Retry(Exception):
+    """A parse error of the one-subcommand parser: parse again with the full one."""
+
+
+class _OneCommandParser(argparse.ArgumentParser):
+    """The parser with just the subcommand given: its errors are re-raised so that
+    :func:`main` parses again with the full parser, which prints the usual message."""
+
+    def error(self, message):
+        raise _Retry(message)
+
+
+def build_parser(only: str | None = None, parser_class=argparse.ArgumentParser):
     """The drake-osprey argument parser: --version and one subcommand per module of
-    drake_osprey.cli.
+    drake_osprey.cli. ``only``: just that subcommand's module is imported and added
+    (what :func:`main` does for a known subcommand: importing all of them, e.g.
+    ``bench`` with its report, costs about 20 ms of every run).
     """
-    parser = argparse.ArgumentParser(
+    parser = parser_class(
         prog="drake-osprey",
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for command in COMMANDS:
+    modules = COMMANDS if only is None else (COMMAND_MODULES[only],)
+    for command in modules:
         importlib.import_module(f"drake_osprey.cli.{command}").add(sub)
     exit_codes = DESCRIPTION[DESCRIPTION.index("Exit codes:") :]
     for subparser in sub.choices.values():  # every subcommand's --help lists them too
@@ -84,8 +112,15 @@ def main(argv=None) -> int:
     """
     from drake_osprey.io.files import OutputError
 
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = None
+    if argv and argv[0] in COMMAND_MODULES:
+        try:
+            args = build_parser(argv[0], _OneCommandParser).parse_args(argv)
+        except _Retry:
+            args = None  # the full parser below prints the error (and exits 2)
+    if args is None:
+        args = build_parser().parse_args(argv)
     try:
         return args.run(args)
     except ValueError as err:

@@ -82,13 +82,16 @@ class GustEndWatch:
         self._done = False
         self._previous = None  # (t [s], root continuous state, d_g) at the last step end
 
-    def check(self, root_context) -> bool:
+    def check(self, root_context, t: float | None = None, x=None) -> bool:
         """Called by the monitor after each step: True when ``AdvanceTo`` must stop so
-        that the witness is armed (``pending`` says how)."""
+        that the witness is armed (``pending`` says how). ``t`` [s] and ``x`` (a copy of
+        the root continuous state) when the monitor has read them already."""
         if self._done or self.system.armed:
             return False
-        t = root_context.get_time()
-        x = root_context.get_continuous_state_vector().CopyToVector()
+        if t is None:
+            t = root_context.get_time()
+        if x is None:
+            x = root_context.get_continuous_state_vector().CopyToVector()
         d = x[self.index] + self.offset
         previous = self._previous
         if d >= self.two_h:
@@ -169,6 +172,12 @@ class RunLimits:
     def __init__(self, simulator, scenario, monitor=None, watch=None):
         self.simulator = simulator
         self.watch = watch  # a GustEndWatch or None
+        # with a watch (the lean fused loop) and a quick divergence test, one read of the
+        # root state per step serves both (_shared_vector caches the state object)
+        self._shared = None
+        self._limit_sq = None  # (divergence bound - max |z(0)|)^2, once z(0) is known
+        if watch is not None and getattr(monitor, "_quick_core", None) is not None:
+            self._shared = (None, None)
         self._arm = EventStatus.ReachedTermination(
             simulator.get_system(), "arming the gust-end witness"
         )
@@ -197,10 +206,24 @@ class RunLimits:
         gust-end witness armed: :class:`GustEndWatch`) or success."""
         self._calls += 1
         inner = self._inner
-        if inner is not None and not (self._quick is not None and self._quick(root_context)):
-            status = inner(root_context)
-            if status.severity() == EventStatus.Severity.kFailed:
-                return status
+        state = None
+        if inner is not None:
+            if self._shared is not None and inner._offset is not None:
+                # the lean loop: the root state is the core's z', read once for the
+                # quick divergence test and the gust-end watch. |z'|_2 + max|z(0)| <=
+                # bound implies max|z| <= bound: a sufficient test, one dot product
+                # (NaN and overflow fail it, then the full test decides)
+                state = self._shared_vector(root_context).CopyToVector()
+                if self._limit_sq is None:
+                    margin = inner.bound - inner._offset_peak
+                    self._limit_sq = margin * margin if margin > 0.0 else -1.0
+                fine = float(np.dot(state, state)) <= self._limit_sq
+            else:
+                fine = self._quick is not None and self._quick(root_context)
+            if not fine:
+                status = inner(root_context)
+                if status.severity() == EventStatus.Severity.kFailed:
+                    return status
         now = root_context.get_time()
         if now - self._last_time < self.minimum_step:
             self._tiny_steps += 1
@@ -212,7 +235,7 @@ class RunLimits:
             and not self._interrupted
             and self._tiny_steps < COLLAPSED_STEPS
         ):
-            if self.watch is not None and self.watch.check(root_context):
+            if self.watch is not None and self.watch.check(root_context, now, state):
                 return self._arm
             return _SUCCEEDED
         if self._interrupted:
@@ -237,9 +260,18 @@ class RunLimits:
             )
         if self.failure is not None:
             return EventStatus.Failed(self.simulator.get_system(), self.failure[0])
-        if self.watch is not None and self.watch.check(root_context):
+        if self.watch is not None and self.watch.check(root_context, now, state):
             return self._arm
         return EventStatus.Succeeded()
+
+    def _shared_vector(self, root_context):
+        """The root context's continuous state vector (Drake's object, cached for the
+        context it came from)."""
+        context, vector = self._shared
+        if context is not root_context:
+            vector = root_context.get_continuous_state_vector()
+            self._shared = (root_context, vector)
+        return vector
 
     @property
     def calls(self) -> int:

@@ -328,8 +328,58 @@ def strict_yaml_data(text: str, where: str = "<yaml text>"):
         raise ValueError(f"{where}: nested deeper than {MAX_YAML_DEPTH} levels") from None
 
 
+class _Repeated(Exception):
+    """A node met twice: an alias (the C composer shares the anchored node)."""
+
+
+def _no_shared_nodes(node, seen) -> None:
+    if id(node) in seen:
+        raise _Repeated
+    seen.add(id(node))
+    if isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            _no_shared_nodes(item, seen)
+    elif isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            _no_shared_nodes(key, seen)
+            _no_shared_nodes(value, seen)
+
+
+def _parse_with_libyaml(text: str):
+    """The data of ``text`` through libyaml's C parser and composer (about 10x faster than
+    the pure-Python ones: 1.4 ms against 18 ms for the paper scenario); any problem (an
+    alias, bad YAML, a key the rules refuse) raises, and the caller then parses again in
+    Python for the usual message."""
+    loader = _CStrictLoader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _no_shared_nodes(node, set())
+        return _construct(node, "", 0)
+    finally:
+        loader.dispose()
+
+
+_CStrictLoader = None
+if getattr(yaml, "__with_libyaml__", False):
+
+    class _CStrictLoader(yaml.CSafeLoader):
+        """libyaml's parser and composer with :class:`_StrictLoader`'s scalar tags."""
+
+        def resolve(self, kind, value, implicit):
+            if kind is yaml.ScalarNode:
+                return _PLAIN if implicit[0] else _STR
+            return yaml.resolver.Resolver.resolve(self, kind, value, implicit)
+
+
 def _parse_strict(text: str):
     """The data of YAML ``text``; raises _YamlProblem or yaml.YAMLError."""
+    if _CStrictLoader is not None:
+        try:
+            return _parse_with_libyaml(text)
+        except Exception:  # noqa: BLE001 - the Python parser below names the problem
+            pass
     loader = _StrictLoader(text)
     try:
         node = loader.get_single_node()
