@@ -79,23 +79,24 @@ class GustEndWatch:
         self.pending = None  # None, "arm" or "undo": what resume() has to do
         self.arms = 0  # times the witness was armed (0 or 1)
         self.undone_steps = 0  # steps taken again because they crossed 2H unarmed
-        self._done = False
+        self._done = False  # armed, or the run began beyond 2H: nothing left to watch
         self._previous = None  # (t [s], root continuous state, d_g) at the last step end
 
     def check(self, root_context, t: float | None = None, x=None) -> bool:
         """Called by the monitor after each step: True when ``AdvanceTo`` must stop so
         that the witness is armed (``pending`` says how). ``t`` [s] and ``x`` (a copy of
         the root continuous state) when the monitor has read them already."""
-        if self._done or self.system.armed:
+        if self._done:
             return False
         if t is None:
             t = root_context.get_time()
         if x is None:
             x = root_context.get_continuous_state_vector().CopyToVector()
-        d = x[self.index] + self.offset
+        d = x.item(self.index) + self.offset  # a Python float: cheaper arithmetic
+        two_h = self.two_h
         previous = self._previous
-        if d >= self.two_h:
-            if previous is not None and previous[2] < self.two_h:
+        if d >= two_h:
+            if previous is not None and previous[2] < two_h:
                 self.pending = "undo"  # this step crossed 2H unarmed: take it again
                 return True
             self._done = True  # began at or beyond 2H: no end to locate
@@ -104,7 +105,7 @@ class GustEndWatch:
         if previous is not None and t > previous[0]:
             rate = (d - previous[2]) / (t - previous[0])
         self._previous = (t, x, d)
-        if d + max(rate, 0.0) * self.lookahead >= self.two_h:
+        if rate > 0.0 and d + rate * self.lookahead >= two_h:
             self.pending = "arm"
             return True
         return False
@@ -124,6 +125,7 @@ class GustEndWatch:
             self.undone_steps += 1
         self.pending = None
         self.system.armed = True
+        self._done = True  # armed: the witness itself locates the end from here on
         self.arms += 1
         simulator.Initialize(InitializeParams(suppress_initialization_events=True))
 
