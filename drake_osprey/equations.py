@@ -125,25 +125,25 @@ def gust_end_guard(gust: GustParameters, distance):
     return distance - 2.0 * gust.gust_length
 
 
-def gust_profile(gust: GustParameters, t, distance):
+def gust_profile(gust: GustParameters, t, distance, design_gust_velocity=None):
     """The scalar factor U_ds / (2 V0) [1 - cos(pi d_g / H)] on 0 <= d_g <= 2H, after t1 [s]
-    (dimensionless: U_ds and V0 are both speeds).
+    (dimensionless: U_ds and V0 are both speeds). ``design_gust_velocity`` (m/s, any scalar
+    type) replaces the parameters' U_ds.
     """
     H = gust.gust_length
-    value = (
-        gust.design_gust_velocity / (2.0 * gust.entry_velocity) * (1.0 - cos(np.pi * distance / H))
-    )
+    U_ds = gust.design_gust_velocity if design_gust_velocity is None else design_gust_velocity
+    value = U_ds / (2.0 * gust.entry_velocity) * (1.0 - cos(np.pi * distance / H))
     inside = both(t >= gust.onset_time, both(distance >= 0.0, distance <= 2.0 * H))
     return where(inside, value, 0.0 * distance)
 
 
-def gust_disturbance(gust: GustParameters, t, distance) -> np.ndarray:
+def gust_disturbance(gust: GustParameters, t, distance, design_gust_velocity=None) -> np.ndarray:
     """g of eq. (51) as an n-vector [state units/s]: gust_profile times the direction vector, at
-    time t [s] and distance penetrated d_g.
+    time t [s] and distance penetrated d_g; ``design_gust_velocity`` (m/s) replaces U_ds.
     """
     if not gust.enabled:
         return as_vector([0.0 * distance for _ in gust.direction])
-    scale = gust_profile(gust, t, distance)
+    scale = gust_profile(gust, t, distance, design_gust_velocity)
     return as_vector([c * scale for c in gust.direction])
 
 

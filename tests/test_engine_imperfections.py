@@ -17,7 +17,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_osprey import paper_scenario, simulate
-from drake_osprey.engine.build import imperfect_diagram
+from drake_osprey.engine.build import imperfect_diagram, run_parameters
 from drake_osprey.engine.run import (
     RATE_LIMIT_ACCURACY,
     compiled_loop,
@@ -119,15 +119,17 @@ def _set(context, source, z):
     return start
 
 
-def _check_against_diagram(scenario, seed):
+def _check_against_diagram(scenario, seed, generated_from=None):
     """rhs and update of the generated module equal the Drake Diagram's own evaluation
-    (the Python blocks and Drake primitives, double) at random states, to 1e-12."""
-    compiled = compiled_loop(scenario)
+    (the Python blocks and Drake primitives, double) at random states, to 1e-12. With
+    ``generated_from``, the module is that scenario's (same structure, other magnitudes:
+    they reach the code only through p)."""
+    compiled = compiled_loop(scenario if generated_from is None else generated_from)
     source, module = compiled.source, compiled.module
     diagram, _, _ = imperfect_diagram(scenario)
     context = diagram.CreateDefaultContext()
     rng = np.random.default_rng(seed)
-    p = np.zeros(source.m)
+    p = run_parameters(scenario, source.parameter_groups)  # the blocks' numeric parameters
     for _ in range(10):
         z = _random_state(source, rng)
         t = rng.uniform(0, scenario.final_time)
@@ -171,7 +173,7 @@ def _check_initialization(scenario):
     for g in range(context.num_discrete_state_groups()):
         expected = np.concatenate([expected, context.get_discrete_state(g).CopyToVector()])
     got = np.empty_like(z)
-    module.initialize(0.0, z, np.zeros(source.m), got)
+    module.initialize(0.0, z, run_parameters(scenario, source.parameter_groups), got)
     np.testing.assert_allclose(got[: expected.size], expected, rtol=1e-12, atol=1e-15)
 
 
@@ -289,3 +291,81 @@ def test_study_sends_each_run_its_own_noise_seed(discrete):
         for output, value in alone.items():
             assert record.metrics["rms_error"][output] == pytest.approx(value, rel=1e-12)
         assert_rms_agree(simulate(run.scenario, engine="drake").rms_error(), alone)
+
+
+# ---------------------------------------------------------------- run-time magnitudes
+
+
+def _other_magnitudes_continuous(scenario):
+    """Every magnitude of the ``continuous`` fixture changed: Pade input delay, saturation,
+    rate limit, lag, the parameter draw and level, the gust factor."""
+    imp = scenario.imperfections
+    return scenario.replace(
+        imperfections=dataclasses.replace(
+            imp,
+            input_delay=2.5e-3,
+            saturation=tuple(0.4 * v for v in SATURATION),
+            rate_limit=tuple(3.0 * v for v in RATE_LIMIT),
+            actuator_time_constant=1e-2,
+            parameter_uncertainty=0.1,
+            parameter_seed=7,
+            gust_factor=0.5,
+        )
+    )
+
+
+def _other_magnitudes_discrete(scenario):
+    """The ``discrete`` fixture at 500 Hz (the measurement delay still one sample), ten
+    times the noise, half the saturation."""
+    imp = scenario.imperfections
+    controller = dataclasses.replace(scenario.controller, sample_rate=500.0)
+    return scenario.replace(
+        controller=controller,
+        imperfections=dataclasses.replace(
+            imp,
+            measurement_delay=2e-3,
+            noise_std=(1e-3,) * 4,
+            saturation=tuple(0.5 * v for v in SATURATION),
+        ),
+    )
+
+
+def test_magnitudes_are_not_structure(continuous, discrete):
+    for base, other in (
+        (continuous, _other_magnitudes_continuous(continuous)),
+        (discrete, _other_magnitudes_discrete(discrete)),
+    ):
+        assert structure_key(base) == structure_key(other)
+        assert compiled_loop(other) is compiled_loop(base)  # no second code generation
+        assert not np.array_equal(
+            run_parameters(base, compiled_loop(base).source.parameter_groups),
+            run_parameters(other, compiled_loop(base).source.parameter_groups),
+        )
+    # what changes the code: a second sample of delay, saturation off
+    imp = discrete.imperfections
+    two = discrete.replace(imperfections=dataclasses.replace(imp, measurement_delay=2e-3))
+    assert structure_key(two) != structure_key(discrete)
+    off = discrete.replace(imperfections=dataclasses.replace(imp, saturation=()))
+    assert structure_key(off) != structure_key(discrete)
+
+
+def test_continuous_code_runs_other_magnitudes(continuous):
+    _check_against_diagram(_other_magnitudes_continuous(continuous), 23, continuous)
+
+
+def test_discrete_code_runs_other_magnitudes(discrete):
+    _check_against_diagram(_other_magnitudes_discrete(discrete), 29, discrete)
+
+
+def test_discrete_code_other_magnitudes_run_agrees_with_drake(discrete):
+    """A whole run at 500 Hz, 10x noise, half saturation on the 1 kHz fixture's code: the
+    sample times come from the scenario, the noise level scales the table at run time."""
+    other = _other_magnitudes_discrete(discrete)
+    other = other.replace(final_time=1.0)
+    compiled_loop(discrete)
+    result = simulate(other, engine="compiled")
+    assert result.engine == "compiled"
+    assert_rms_agree(simulate(other, engine="drake").rms_error(), result.rms_error())
+    samples = np.arange(500) / 500.0  # every 2 ms sample time is a step end (a logged time)
+    nearest = np.abs(result.t[None, :] - samples[:, None]).min(axis=1)
+    assert nearest.max() <= 1e-12

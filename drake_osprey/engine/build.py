@@ -39,6 +39,9 @@ __all__ = [
     "imperfect_loop_source",
     "load",
     "loop_source",
+    "parameter_owners",
+    "run_parameter_groups",
+    "run_parameters",
 ]
 
 
@@ -74,6 +77,8 @@ class LoopSource:
     sample_period: float | None = None  # s, Drake's unique periodic discrete update
     noise_period: float | None = None  # s, the RandomSource's sampling interval
     imperfect: bool = False  # the imperfect loop (initial state from ``initialize``)
+    parameter_groups: tuple = ()  # numeric parameter groups of the Diagram that are p
+    p0: np.ndarray | None = None  # p of the scenario the code was generated from
 
     @property
     def integrated(self) -> int:
@@ -266,8 +271,9 @@ def loop_source(scenario) -> LoopSource:
 def imperfect_diagram(scenario):
     """The Drake path's imperfect loop (:func:`~drake_osprey.loop.imperfections
     .add_imperfect_loop`, ``python`` backend: the blocks themselves) with the seeded
-    ``RandomSource`` replaced by an input port ``noise`` (its held sample, before the
-    ``noise_std`` gain) and every logged signal exported. Returns (diagram, wired,
+    ``RandomSource`` and its ``noise_std`` gain replaced by an input port ``noise`` (the
+    held sample times noise_std: the engine scales its table at run time, so the noise level
+    is not in the code) and every logged signal exported. Returns (diagram, wired,
     {signal: (output port name, slice)})."""
     from pydrake.systems.framework import DiagramBuilder
 
@@ -279,7 +285,8 @@ def imperfect_diagram(scenario):
         raise Untranslatable("more than one noise source")
     for source in wired.noise_sources:
         builder.RemoveSystem(source)
-        builder.ExportInput(wired.blocks["sensor_noise_std"].get_input_port(), "noise")
+        builder.RemoveSystem(wired.blocks["sensor_noise_std"])
+        builder.ExportInput(wired.blocks["sensor_noise_adder"].get_input_port(1), "noise")
     ports, readout = {}, {}
     for port, cuts in wired.loop.log_sources:  # later sources win, as in ClosedLoop.collect
         key = (port.get_system().get_name(), port.get_name())
@@ -311,15 +318,21 @@ def _owner_slices(diagram) -> dict:
     return slices
 
 
-def _evaluate_symbolic(diagram, N, nc, groups, nn, readout):
-    """The converted Diagram evaluated on symbolic t and z = [continuous, discrete groups,
-    noise]: (z, t, derivatives, {exported port: values}, discrete update, z after the
-    initialization events)."""
+def _evaluate_symbolic(diagram, N, nc, groups, nn, readout, parameter_groups=()):
+    """The converted Diagram evaluated on symbolic t, z = [continuous, discrete groups,
+    noise] and q (the numeric parameter groups ``parameter_groups``, stacked): (z, t, q,
+    derivatives, {exported port: values}, discrete update, z after the initialization
+    events)."""
     from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 
     nd = sum(groups)
     symbolic = diagram.ToSymbolic()
     context = symbolic.CreateDefaultContext()
+    q = []
+    for g in parameter_groups:
+        values = MakeVectorVariable(context.get_numeric_parameter(g).size(), f"q{g}_")
+        context.get_mutable_numeric_parameter(g).SetFromVector(values)
+        q += list(values)
     z = MakeVectorVariable(N, "z")
     t = Variable("t")
     context.SetTime(Expression(t))
@@ -345,7 +358,43 @@ def _evaluate_symbolic(diagram, N, nc, groups, nn, readout):
         for g in range(len(groups)):
             init += list(initial.get_discrete_state(g).CopyToVector())
         init += list(z[nc + nd :])
-    return z, t, derivatives, outputs, updated, init
+    return z, t, q, derivatives, outputs, updated, init
+
+
+def parameter_owners(diagram) -> list:
+    """The subsystem that owns each numeric parameter group of ``diagram``'s context (Drake
+    stacks the subsystems' groups in their order)."""
+    owners = []
+    for system in diagram.GetSystems():
+        owners += [system] * system.num_numeric_parameter_groups()
+    return owners
+
+
+def run_parameter_groups(diagram, wired, scenario) -> tuple:
+    """The numeric parameter groups that are run-time inputs p of the generated code: all
+    of them (the blocks declare as parameters exactly the magnitudes a study sweeps: h,
+    Pade T, tau and rates, saturation limits, U_ds, A and B), except the plant's A and B
+    when the scenario has no parametric uncertainty (they stay constants, so the nominal
+    model's zeros fold away)."""
+    plant = wired.loop.blocks["plant"]
+    keep_plant = bool(scenario.imperfections.parameter_uncertainty)
+    return tuple(
+        g for g, owner in enumerate(parameter_owners(diagram)) if keep_plant or owner is not plant
+    )
+
+
+def run_parameters(scenario, groups: tuple) -> np.ndarray:
+    """p of a run: the numeric parameter groups ``groups`` of the default context of the
+    scenario's :func:`imperfect_diagram` (the blocks' own values for this scenario: its
+    h = 1 / f_s, Pade T, tau, rate and saturation limits, U_ds x gust factor, perturbed A and
+    B), stacked. Building the Diagram takes about 2 ms."""
+    if not groups:
+        return np.zeros(1)
+    diagram, _, _ = imperfect_diagram(scenario)
+    context = diagram.CreateDefaultContext()
+    return np.concatenate(
+        [context.get_numeric_parameter(g).CopyToVector() for g in groups]
+    ).astype(float)
 
 
 def imperfect_loop_source(scenario) -> LoopSource:
@@ -381,13 +430,15 @@ def imperfect_loop_source(scenario) -> LoopSource:
     for g, size in enumerate(groups):
         z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
         start += size
+    parameter_groups = run_parameter_groups(diagram, wired, scenario)
     try:
-        z, t, derivatives, outputs, updated, init = _evaluate_symbolic(
-            diagram, N, nc, groups, nn, readout
+        z, t, q, derivatives, outputs, updated, init = _evaluate_symbolic(
+            diagram, N, nc, groups, nn, readout, parameter_groups
         )
     except (RuntimeError, TypeError, AttributeError) as err:  # a block that does not convert
         raise Untranslatable(" ".join(str(err).split())[:160]) from None
     names = {v.get_id(): f"z[{i}]" for i, v in enumerate(z)}
+    names.update({v.get_id(): f"p[{j}]" for j, v in enumerate(q)})
     names[t.get_id()] = "t"
     rhs = SourceWriter(names)
     rhs_out = [rhs.expression(d) for d in derivatives] + ["0.0"] * (nd + nn)
@@ -450,6 +501,8 @@ def imperfect_loop_source(scenario) -> LoopSource:
         sample_period=period,
         noise_period=(1.0 / scenario.imperfections.noise_rate) if nn else None,
         imperfect=True,
+        parameter_groups=parameter_groups,
+        p0=run_parameters(scenario, parameter_groups),
     )
 
 
@@ -516,7 +569,7 @@ def load(source: LoopSource, directory: Path | None = None) -> CompiledLoop:
 def _warm_up(module, source: LoopSource) -> None:
     """Compiles (or loads) every function with the types the engine calls them with."""
     z = source.z0.copy()
-    p = np.zeros(source.m)
+    p = np.zeros(source.m) if source.p0 is None else source.p0.copy()
     out = np.empty(module.N_SIGNALS)
     module.signals(0.0, z, p, out)
     module.signals_at(np.zeros(1), z.reshape(1, -1), p)

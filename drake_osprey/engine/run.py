@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.imperfections import delay_samples
 
 __all__ = [
     "ENGINES",
@@ -157,12 +158,51 @@ RUN_TIME_FIELDS = (
 )
 
 
+def _placeholder(values) -> tuple:
+    """Per channel: 1.0 where ``values`` has a finite entry, inf where not (which channels a
+    block limits is structure; the magnitudes are run-time parameters)."""
+    return tuple(1.0 if math.isfinite(v) else math.inf for v in values)
+
+
+def structural_imperfections(scenario: Scenario):
+    """``scenario.imperfections`` with every magnitude that is a run-time parameter of the
+    generated code (:func:`run_parameters`) replaced by a placeholder: the noise level (the
+    held samples are scaled at run time), the saturation, rate-limit, lag and continuous
+    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor.
+    What stays: which imperfections are on, the noise rate, the measurement delay (its Pade
+    x(0) is part of the code) and, with a discrete-time controller, the delays in whole
+    samples."""
+    imp = scenario.imperfections
+    rate = scenario.controller.sample_rate
+    changes = dict(noise_seed=0, parameter_seed=0)
+    if any(imp.noise_std):
+        changes["noise_std"] = tuple(1.0 for _ in imp.noise_std)
+    if imp.saturation:
+        changes["saturation"] = _placeholder(imp.saturation)
+    if imp.rate_limit:
+        changes["rate_limit"] = _placeholder(imp.rate_limit)
+    if imp.rate_limit or imp.actuator_time_constant:
+        changes["actuator_time_constant"] = 1.0 if imp.actuator_time_constant else 0.0
+        changes["rate_limit_time_constant"] = 1.0
+    if imp.input_delay:
+        samples = delay_samples(imp.input_delay, rate) if rate is not None else 1
+        changes["input_delay"] = float(samples)
+    if imp.measurement_delay and rate is not None:
+        changes["measurement_delay"] = float(delay_samples(imp.measurement_delay, rate))
+    if imp.parameter_uncertainty:
+        changes["parameter_uncertainty"] = 0.5
+    if imp.gust_factor not in (0.0, 1.0):
+        changes["gust_factor"] = 2.0
+    return dataclasses.replace(imp, **changes)
+
+
 def structure_key(scenario: Scenario):
     """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
-    (x(0), final time, simulator settings, divergence bound, ...) and the noise seed (the
-    held noise is a run-time table, :func:`noise_table`). x(0) is part of it when the
-    measurement delay is a Pade approximation (its initial state is the steady state of
-    y(0) = C x(0), written into the block's default state)."""
+    (x(0), final time, simulator settings, divergence bound, ...) and the run-time
+    magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
+    controller is discrete). x(0) is part of it when the measurement delay is a Pade
+    approximation (its initial state is the steady state of y(0) = C x(0), written into the
+    block's default state)."""
     imperfections = scenario.imperfections
     key = []
     for f in dataclasses.fields(scenario):
@@ -170,7 +210,9 @@ def structure_key(scenario: Scenario):
             continue
         value = getattr(scenario, f.name)
         if f.name == "imperfections":
-            value = dataclasses.replace(value, noise_seed=0)
+            value = structural_imperfections(scenario)
+        elif f.name == "controller" and value.sample_rate is not None:
+            value = dataclasses.replace(value, sample_rate=1.0)
         key.append((f.name, value))
     if imperfections.measurement_delay and scenario.controller.sample_rate is None:
         key.append(("initial_state", scenario.initial_state))
@@ -228,12 +270,15 @@ def _periodic(period: float, final_time: float) -> np.ndarray:
 
 def event_times(scenario: Scenario, source) -> tuple[np.ndarray, np.ndarray]:
     """(stops, kinds): :func:`stop_times` plus every sample time of the discrete update
-    (kind bit 1) and of the held noise (bit 2) in [0, T) (``dopri5_template.py``); times in
-    s."""
+    (kind bit 1, every 1 / ``controller.sample_rate``) and of the held noise (bit 2, every
+    1 / ``imperfections.noise_rate``) in [0, T) (``dopri5_template.py``); times in s. The
+    periods are the scenario's, not the code's: the sample rate is a run-time input."""
     T = float(scenario.final_time)
     times = [stop_times(scenario)]
     bits = [np.zeros(times[0].size, dtype=np.int64)]
-    for period, bit in ((source.sample_period, 1), (source.noise_period, 2)):
+    sample = None if source.sample_period is None else 1.0 / scenario.controller.sample_rate
+    noise = None if source.noise_period is None else 1.0 / scenario.imperfections.noise_rate
+    for period, bit in ((sample, 1), (noise, 2)):
         if period is not None:
             times.append(_periodic(period, T))
             bits.append(np.full(times[-1].size, bit, dtype=np.int64))
@@ -286,6 +331,7 @@ def simulate_compiled(
     scenario: Scenario, parameters: EngineParameters | None = None, *, loop=None
 ):
     """Runs ``scenario`` on the compiled engine (see module docstring)."""
+    from drake_osprey.engine.build import run_parameters
     from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
 
     parameters = EngineParameters() if parameters is None else parameters
@@ -298,10 +344,13 @@ def simulate_compiled(
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
     z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
     if source.imperfect:
-        e0 = np.zeros(source.m)  # unused: e(0) is state, set by the initialization events
+        # p: the run's numeric parameters (the imperfections' magnitudes, build.run_parameters);
+        # e(0) is state there, set by the initialization events
+        e0 = run_parameters(scenario, source.parameter_groups)
         table = np.zeros((1, 1))
         if source.noise_period is not None:
-            table = noise_table(scenario)
+            std = np.array(scenario.imperfections.noise_std, dtype=float)
+            table = np.ascontiguousarray(noise_table(scenario) * std)  # the gain, at run time
             z0[source.noise_slice] = table[0]
         before = z0
         z0 = np.empty_like(before)

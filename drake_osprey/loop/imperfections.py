@@ -7,7 +7,7 @@ discrete-time controller (``controller.sample_rate``) go between them, as Drake
 primitives or our LeafSystems:
 
     y -> [+ noise: RandomSource -> Gain, Adder] -> [measurement delay] -> controller
-    controller u -> [input delay] -> [Saturation] -> [Actuator: lag, rate limit] -> plant
+    controller u -> [input delay] -> [saturation] -> [Actuator: lag, rate limit] -> plant
 
 With ``controller.sample_rate`` the discrete-time controller is
 :class:`~drake_osprey.systems.discrete_controller.DiscreteRobustController` (robust_optimal,
@@ -39,7 +39,6 @@ from pydrake.systems.primitives import (
     MatrixGain,
     Multiplexer,
     RandomSource,
-    Saturation,
 )
 
 from drake_osprey.scenario import Scenario
@@ -235,8 +234,10 @@ def add_imperfect_loop(
         builder.Connect(command, block.get_input_port())
         command = block.get_output_port()
     if imp.saturation:
-        limit = np.array(imp.saturation, dtype=float)
-        block = add("actuator_saturation", Saturation(-limit, limit))
+        from drake_osprey.systems.saturation import SymmetricSaturation
+
+        # Drake's Saturation(-L, L), with L a numeric parameter (the engine's run-time input)
+        block = add("actuator_saturation", SymmetricSaturation(imp.saturation))
         builder.Connect(command, block.get_input_port())
         command = block.get_output_port()
     if imp.rate_limit or imp.actuator_time_constant:

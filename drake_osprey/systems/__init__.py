@@ -32,6 +32,7 @@ from drake_osprey.systems.robust_controller import (
     RobustOptimalController,
     RobustOptimalController_,
 )
+from drake_osprey.systems.saturation import SymmetricSaturation, SymmetricSaturation_
 from drake_osprey.systems.self_tuning_controller import (
     SelfTuningController,
     SelfTuningController_,
@@ -71,5 +72,7 @@ __all__ = [
     "RobustOptimalController",
     "RobustOptimalController_",
     "StateLayout",
+    "SymmetricSaturation",
+    "SymmetricSaturation_",
     "SwitchingTimeWitnesses",
 ]

@@ -1,7 +1,10 @@
 """A first-order actuator with rate limits, as a Drake LeafSystem.
 
 u_a' = clip((u_c - u_a) / tau, -rate, rate) per channel, u_a(0) = 0 (at rest); tau (s) is
-the lag, rate (units/s, inf: none) the rate limit. Ports: input ``command`` (u_c, m),
+the lag, rate (units/s, inf: none) the rate limit. Both are the block's numeric parameter
+[tau, rate_1..rate_m] (default: the constructor's), so that the compiled engine runs every
+magnitude of a sweep with one generated code; which channels are rate limited (a finite
+rate) is fixed at construction. Ports: input ``command`` (u_c, m),
 output ``actuated`` (u_a, m). Continuous state: :func:`actuator_layout`.
 """
 
@@ -10,7 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, where
@@ -40,6 +43,10 @@ def Actuator_(T):
             m = rate.size
             self._args = (tau, tuple(rate))
             self._tau, self._rate = tau, rate
+            self._limited = [bool(math.isfinite(r)) for r in rate]
+            self._parameter = self.DeclareNumericParameter(
+                BasicVector_[T](np.concatenate([[tau], rate]))
+            )
             self._layout = actuator_layout(m)
             self._u_c = self.DeclareVectorInputPort("command", m)
             self.DeclareContinuousState(m)
@@ -63,11 +70,13 @@ def Actuator_(T):
         def DoCalcTimeDerivatives(self, context, derivatives):
             u_a = context.get_continuous_state_vector().CopyToVector()
             u_c = self._u_c.Eval(context)
+            parameter = context.get_numeric_parameter(self._parameter).CopyToVector()
+            tau = parameter[0]
             rates = []
             for i in range(len(u_a)):
-                v = (u_c[i] - u_a[i]) / self._tau
-                r = self._rate[i]
-                if math.isfinite(r):
+                v = (u_c[i] - u_a[i]) / tau
+                r = parameter[1 + i]
+                if self._limited[i]:
                     v = where(v > r, r + 0.0 * v, where(v < -r, -r + 0.0 * v, v))
                 rates.append(v)
             derivatives.get_mutable_vector().SetFromVector(as_vector(rates))

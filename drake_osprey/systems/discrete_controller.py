@@ -8,7 +8,10 @@ the integrals it holds, then advances them by forward Euler,
 
 and holds u_k until t_{k+1} (a zero-order hold: u is discrete state, so the output is
 piecewise constant and has no direct feedthrough). e(0) = y(0) - y_m(0) is captured by an
-initialization event. The error against the continuous controller is first order in h
+initialization event. h is also the block's numeric parameter ``sample_period`` (default
+1 / f_s; Drake's event period is fixed at construction, so change both together: the
+compiled engine sets both from the scenario, so that one generated code serves every f_s of a
+sweep). The error against the continuous controller is first order in h
 (forward Euler and the hold's mean delay of h / 2; ``tests/test_imperfections_blocks.py``).
 
 Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``control`` (u),
@@ -19,7 +22,7 @@ Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``contro
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
@@ -73,6 +76,7 @@ def DiscreteRobustController_(T):
             self._args = (D, controller, weights, sample_rate)
             self._c = ControllerMatrices.from_parameters(D, controller, weights)
             self._h = 1.0 / sample_rate
+            self._h_parameter = self.DeclareNumericParameter(BasicVector_[T]([self._h]))
             self._layout = discrete_controller_layout(m)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
@@ -99,7 +103,11 @@ def DiscreteRobustController_(T):
             """h = 1 / f_s (s)."""
             return self._h
 
-        def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance):
+        def _step(self, context):
+            """h (s): the numeric parameter ``sample_period`` of ``context``."""
+            return context.get_numeric_parameter(self._h_parameter).GetAtIndex(0)
+
+        def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance, h):
             u, w_hat, e, de, dsgn = robust_controller(
                 self._c, y, y_m, integral_e, integral_sgn, e0
             )
@@ -109,8 +117,8 @@ def DiscreteRobustController_(T):
             view.tracking_error[:] = e
             view.initial_error[:] = e0
             if advance:  # forward Euler over [t_k, t_k + h)
-                view.integral_e[:] = integral_e + self._h * de
-                view.integral_sgn_e[:] = integral_sgn + self._h * dsgn
+                view.integral_e[:] = integral_e + h * de
+                view.integral_sgn_e[:] = integral_sgn + h * dsgn
             else:
                 view.integral_e[:] = integral_e
                 view.integral_sgn_e[:] = integral_sgn
@@ -121,7 +129,7 @@ def DiscreteRobustController_(T):
             y, y_m = self._y.Eval(context), self._y_m.Eval(context)
             z = context.get_discrete_state_vector().CopyToVector()
             zero = 0.0 * (y - y_m)
-            self._write(z, y - y_m, zero, zero, y, y_m, discrete_state, advance=False)
+            self._write(z, y - y_m, zero, zero, y, y_m, discrete_state, False, self._h)
             return EventStatus.Succeeded()
 
         def _sample(self, context, discrete_state):
@@ -135,7 +143,8 @@ def DiscreteRobustController_(T):
                 self._y.Eval(context),
                 self._y_m.Eval(context),
                 discrete_state,
-                advance=True,
+                True,
+                self._step(context),
             )
             return EventStatus.Succeeded()
 

@@ -6,12 +6,14 @@ d_g < 2H; it outputs g = U_ds / (2 V0) [1 - cos(pi d_g / H)] times the direction
 on 0 <= d_g <= 2H and zero otherwise. Witness functions at the onset (t = t1) and at the
 end (d_g = 2H) make the integrator end a step exactly at both switches.
 
-Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g (m).
+Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g (m). U_ds is the
+block's numeric parameter ``design_gust_velocity`` (m/s, default the parameters'), so that the
+compiled engine runs every gust factor of a sweep with one generated code.
 """
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector, gust_distance_rate, gust_disturbance
@@ -38,8 +40,14 @@ def DiscreteGust_(T):
             self._n = n
             self._velocity = self.DeclareVectorInputPort("velocity", 1)
             self.DeclareContinuousState(1)
+            self._U_ds = self.DeclareNumericParameter(
+                BasicVector_[T]([float(gust.design_gust_velocity)])
+            )
             self._output = self.DeclareVectorOutputPort(
-                "disturbance", n, self._calc_disturbance, {self.time_ticket(), self.xc_ticket()}
+                "disturbance",
+                n,
+                self._calc_disturbance,
+                {self.time_ticket(), self.xc_ticket(), self.all_parameters_ticket()},
             )
             self._counter = GuardCounter()
             self._onset_witness, self._end_witness = make_gust_witnesses(
@@ -85,7 +93,8 @@ def DiscreteGust_(T):
             )
 
         def _calc_disturbance(self, context, output):
-            g = gust_disturbance(self._gust, context.get_time(), self._distance(context))
+            U_ds = context.get_numeric_parameter(self._U_ds).GetAtIndex(0)
+            g = gust_disturbance(self._gust, context.get_time(), self._distance(context), U_ds)
             output.SetFromVector(g)
 
         def DoCalcTimeDerivatives(self, context, derivatives):

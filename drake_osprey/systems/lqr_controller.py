@@ -32,7 +32,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import EventStatus, LeafSystem_
+from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector
@@ -176,6 +176,9 @@ def DiscreteLqrController_(T):
             self._args = (K_x, K_z, sample_rate, bool(initial_error_input))
             self._K_x, self._K_z = K_x, K_z
             self._h = 1.0 / sample_rate
+            # h as a numeric parameter too (see DiscreteRobustController: one generated code
+            # for every f_s; Drake's event period stays 1 / f_s)
+            self._h_parameter = self.DeclareNumericParameter(BasicVector_[T]([self._h]))
             self._layout = discrete_lqr_layout(m)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
@@ -219,7 +222,8 @@ def DiscreteLqrController_(T):
             integral = view.integral_e.copy() if advance else 0.0 * e
             view.control[:] = -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral
             view.tracking_error[:] = e
-            view.integral_e[:] = integral + self._h * e if advance else integral
+            h = context.get_numeric_parameter(self._h_parameter).GetAtIndex(0)
+            view.integral_e[:] = integral + h * e if advance else integral
             discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
             return EventStatus.Succeeded()
 

@@ -3,7 +3,9 @@
 G(s) = (1 - s T / 2) / (1 + s T / 2): x' = -(2 / T) x + u, y = (4 / T) x - u, with
 x(0) = (T / 2) u_before, the steady state of a signal that was u_before before t = 0.
 Ports: input ``signal`` (m), output ``delayed`` (m). For the continuous-time controller;
-a discrete-time loop uses Drake's ``DiscreteTimeDelay`` (whole samples) instead.
+a discrete-time loop uses Drake's ``DiscreteTimeDelay`` (whole samples) instead. T is the
+block's numeric parameter ``delay`` (default: the constructor's; x(0) uses the constructor's),
+so that the compiled engine runs every delay of a sweep with one generated code.
 """
 
 from __future__ import annotations
@@ -33,23 +35,33 @@ def PadeDelay_(T):
             m = before.size
             self._args = (delay, tuple(before))
             self._T = delay
+            self._delay = self.DeclareNumericParameter(BasicVector_[T]([delay]))
             self._u = self.DeclareVectorInputPort("signal", m)
             self.DeclareContinuousState(BasicVector_[T](as_vector(0.5 * delay * before)))
             self.DeclareVectorOutputPort(
-                "delayed", m, self._calc, {self.xc_ticket(), self.all_input_ports_ticket()}
+                "delayed",
+                m,
+                self._calc,
+                {self.xc_ticket(), self.all_input_ports_ticket(), self.all_parameters_ticket()},
             )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
+        def _seconds(self, context):
+            """T (s): the numeric parameter ``delay`` of ``context``."""
+            return context.get_numeric_parameter(self._delay).GetAtIndex(0)
+
         def _calc(self, context, output):
             x = context.get_continuous_state_vector().CopyToVector()
-            output.SetFromVector(as_vector((4.0 / self._T) * x - self._u.Eval(context)))
+            T_delay = self._seconds(context)
+            output.SetFromVector(as_vector((4.0 / T_delay) * x - self._u.Eval(context)))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             x = context.get_continuous_state_vector().CopyToVector()
             u = self._u.Eval(context)
-            derivatives.get_mutable_vector().SetFromVector(as_vector(-(2.0 / self._T) * x + u))
+            T_delay = self._seconds(context)
+            derivatives.get_mutable_vector().SetFromVector(as_vector(-(2.0 / T_delay) * x + u))
 
     return Impl
 

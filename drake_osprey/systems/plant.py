@@ -9,7 +9,9 @@ and ``state`` (x, n). The default state is ``initial_state``, so a default conte
 at x(0). With ``initial_state_input=True`` the plant also has an input ``initial_state``
 (n) and copies it into x at ``Simulator.Initialize()`` (an initialization event): a
 random x(0) from a ``RandomSource`` that ``SetRandomContext`` draws, as Drake's
-``MonteCarloSimulation`` needs.
+``MonteCarloSimulation`` needs. A and B are the block's numeric parameters ``A`` (n x n,
+row-major) and ``B`` (n x m, row-major), default the model's: the compiled engine runs every
+draw of a parametric-uncertainty study with one generated code.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ def AircraftPlant_(T):
             if x0.shape != (n,):
                 raise ValueError(f"initial_state: must have {n} entries, got shape {x0.shape}")
             self._initial_state = x0
+            self._A_parameter = self.DeclareNumericParameter(BasicVector_[T](self._A.reshape(-1)))
+            self._B_parameter = self.DeclareNumericParameter(BasicVector_[T](self._B.reshape(-1)))
             self._control = self.DeclareVectorInputPort("control", m)
             self._disturbance = self.DeclareVectorInputPort("disturbance", n)
             # the model value is the default state (a Python SetDefaultState override is
@@ -120,8 +124,11 @@ def AircraftPlant_(T):
             x = context.get_continuous_state_vector().CopyToVector()
             u = self._control.Eval(context)
             d = self._disturbance.Eval(context)
+            n, m = self._model.n, self._model.m
+            A = context.get_numeric_parameter(self._A_parameter).CopyToVector().reshape(n, n)
+            B = context.get_numeric_parameter(self._B_parameter).CopyToVector().reshape(n, m)
             derivatives.get_mutable_vector().SetFromVector(
-                plant_derivatives(self._A, self._B, self._model, x, u, d)
+                plant_derivatives(A, B, self._model, x, u, d)
             )
 
     return Impl
