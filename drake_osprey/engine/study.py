@@ -4,8 +4,11 @@
 it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
 :func:`~drake_osprey.engine.run.structure_key` (what decides the generated code); a group
 runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
-runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when
-its code is already loaded. ``"compiled"`` uses the engine for every supported group,
+runs (compiling costs seconds once per machine, a Drake run a fraction of one; with sample
+events, a discrete-time controller or sensor noise, :data:`MIN_SAMPLED_RUNS_TO_COMPILE`,
+since such a Drake run costs more than a compilation), or when its code is already loaded.
+A structure is everything but the run-time inputs: the magnitudes of a sweep are
+parameters of one code. ``"compiled"`` uses the engine for every supported group,
 ``"drake"`` never. The first compiled run of every group is run on both engines, in this
 process, before anything else (:func:`cross_check`): RMS errors that differ by more than
 ``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
@@ -31,6 +34,7 @@ __all__ = [
     "CHECK_ACCURACY",
     "INCONCLUSIVE_RMS",
     "MIN_RUNS_TO_COMPILE",
+    "MIN_SAMPLED_RUNS_TO_COMPILE",
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
     "EngineMismatch",
@@ -65,6 +69,10 @@ CHECK_ACCURACY = 1e-7
 INCONCLUSIVE_RMS = 1.0
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
+#: the same for a structure with sample events (a discrete-time controller or sensor noise):
+#: on Drake every sample is a Python event, and one 20 s run at 1 kHz takes about 12 s
+#: (``python -m benchmarks.engine_imperfections``), against about 2-3 s for a compilation
+MIN_SAMPLED_RUNS_TO_COMPILE = 2
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
 #: None: every check over the whole final time
 LATER_CHECK_HORIZON = 2.0
@@ -181,7 +189,11 @@ def assign_engines(
         loaded = any(
             structure_key(s) == structure_key(scenario) for s in engine_run.loaded_structures()
         )
-        if engine == "auto" and len(members) < min_runs and not loaded:
+        sampled = scenario.controller.sample_rate is not None or any(
+            scenario.imperfections.noise_std
+        )
+        fewest = min(min_runs, MIN_SAMPLED_RUNS_TO_COMPILE) if sampled else min_runs
+        if engine == "auto" and len(members) < fewest and not loaded:
             continue
         try:
             compiled_loop(scenario)
