@@ -76,9 +76,9 @@ class RobustnessParameters:
     specification: Specification = Specification()
     # for these sweeps draw 0 of every point runs first, the other draws only where it
     # passed (a point fails when any draw fails, so the verdicts are the same; a failing
-    # point costs one run). The default: the sweeps whose draws differ in structure (noise
-    # and parameter seeds), which always run on Drake; the others keep a point's draws in
-    # one batch, so the study runner's engine "auto" compiles a point with >= 20 draws.
+    # point costs one run). The default: the noise and parameter sweeps, the ones whose
+    # first level runs on Drake (one draw per point is too few runs to compile; after
+    # that the sweep's code is loaded and every draw runs on the engine)
     screened: tuple[str, ...] = ("noise", "parameter_uncertainty")
     first_draw_screens: bool = True  # False: no screening at all
     maps: tuple[str, ...] = tuple(MAPS)  # names of MAPS to draw
