@@ -20,3 +20,12 @@ def paper_result(paper):
     from drake_osprey.loop.simulate import simulate
 
     return simulate(paper)
+
+
+@pytest.fixture(autouse=True)
+def _fresh_engine_checks():
+    """Every test starts with no structure cross-checked (engine.study checks each
+    structure once per process)."""
+    from drake_osprey.engine.study import forget_checks
+
+    forget_checks()

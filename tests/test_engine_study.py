@@ -211,3 +211,27 @@ def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
     values["drake"] = 0.5
     with pytest.raises(EngineMismatch):
         engine_study.cross_check(short)
+
+
+def test_a_structure_is_checked_once_per_process(short, monkeypatch):
+    """A second study (another assign_engines call) of an already checked structure runs
+    no second check, another structure is checked, and forget_checks starts over."""
+    import drake_osprey.engine.study as engine_study
+
+    checked = []
+    monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
+    monkeypatch.setattr(
+        engine_study, "cross_check", lambda scenario, name: checked.append((scenario, name))
+    )
+    other = short.replace(
+        controller=dataclasses.replace(short.controller, boundary_layer_width=2e-3)
+    )
+    for scenarios in ([short, short], [short, short], [short, other]):
+        payloads = [{"name": f"run{i}"} for i in range(len(scenarios))]
+        engine_study.assign_engines(payloads, scenarios, "compiled")
+        assert [p["engine"] for p in payloads] == ["compiled"] * len(scenarios)
+    assert [s.controller for s, _ in checked] == [short.controller, other.controller]
+    assert checked[1][0].final_time == engine_study.LATER_CHECK_HORIZON  # not the first
+    engine_study.forget_checks()
+    engine_study.assign_engines([{"name": "again"}], [short], "compiled")
+    assert len(checked) == 3 and checked[2][0].final_time == short.final_time

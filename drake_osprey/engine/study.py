@@ -14,9 +14,13 @@ process, before anything else (:func:`cross_check`): RMS errors that differ by m
 ``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
 :class:`EngineMismatch`. The study's first checked run is compared over its whole final
 time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
-only (a sweep has one group per magnitude, and a Drake run of a 5 kHz discrete controller
-takes about 29 s for 20 s: checking every group in full made the Drake side of the checks
-cost more than the sweep). The generated module is loaded here, so forked workers inherit it.
+only (a Drake run of a 5 kHz discrete controller takes about 29 s for 20 s: checking every
+group in full made the Drake side of the checks cost more than the sweep). A structure is
+checked once per process: a study made of several ``run_study`` calls (the robustness
+study's bisection levels) checks each structure's first run, not every call's (the
+magnitudes are run-time inputs of the code, so a sweep is one structure; its later levels'
+checks were a Drake run each, about 30 s of every level). The generated module is loaded
+here, so forked workers inherit it.
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ __all__ = [
     "assign_engines",
     "check_scenario",
     "cross_check",
+    "forget_checks",
     "scenario_from_payload",
 ]
 
@@ -149,6 +154,16 @@ def cross_check_task(scenario_yaml: str, name: str) -> str | None:
     return None
 
 
+#: structures (structure_key) whose first run this process has cross-checked (or scheduled:
+#: a deferred check that fails stops the study and calls :func:`forget_checks`)
+_CHECKED: set = set()
+
+
+def forget_checks() -> None:
+    """Forgets every cross-check of this process: the next study checks again."""
+    _CHECKED.clear()
+
+
 def assign_engines(
     payloads,
     scenarios,
@@ -201,16 +216,19 @@ def assign_engines(
             note(str(err))
             continue
         base = scenario.to_yaml()
-        checked_scenario, what = scenario, f"first run {payload['name']!r}"
-        if checked and later_check_horizon is not None:
-            checked_scenario = check_scenario(scenario, later_check_horizon)
-            if checked_scenario is not scenario:
-                what += f" (its first {checked_scenario.final_time:g} s)"
-        checked += 1
-        if defer_checks:
-            checks.append((checked_scenario.to_yaml(), what))
-        else:
-            cross_check(checked_scenario, what)
+        key = structure_key(scenario)
+        if key not in _CHECKED:  # a structure is checked once per process (module docstring)
+            checked_scenario, what = scenario, f"first run {payload['name']!r}"
+            if (checked or _CHECKED) and later_check_horizon is not None:
+                checked_scenario = check_scenario(scenario, later_check_horizon)
+                if checked_scenario is not scenario:
+                    what += f" (its first {checked_scenario.final_time:g} s)"
+            checked += 1
+            if defer_checks:
+                checks.append((checked_scenario.to_yaml(), what))
+            else:
+                cross_check(checked_scenario, what)
+            _CHECKED.add(key)
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)

@@ -463,7 +463,12 @@ def run_study(
                 "metrics": metrics,
             }
         )
-    from drake_osprey.engine.study import EngineMismatch, assign_engines, cross_check_task
+    from drake_osprey.engine.study import (
+        EngineMismatch,
+        assign_engines,
+        cross_check_task,
+        forget_checks,
+    )
 
     by_name = {v.name: v.scenario for v in variations}
     pool_wanted = executor is not None or worker_count(max_workers, len(todo)) > 1
@@ -515,6 +520,7 @@ def run_study(
                 if chunk is None:  # a cross-check
                     mismatch = future.result()
                     if mismatch is not None:
+                        forget_checks()
                         raise EngineMismatch(mismatch)
                     pending_checks.discard(future)
                     if not pending_checks:
