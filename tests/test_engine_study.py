@@ -235,3 +235,21 @@ def test_a_structure_is_checked_once_per_process(short, monkeypatch):
     engine_study.forget_checks()
     engine_study.assign_engines([{"name": "again"}], [short], "compiled")
     assert len(checked) == 3 and checked[2][0].final_time == short.final_time
+
+
+def test_compact_payloads_carry_every_difference(short):
+    """A run whose controller differs from its group's first run only in the sample rate
+    (a run-time input of the code, so the same structure) gets its own full scenario, not
+    the first run's with x(0) changed; a run that differs in run-time fields only is
+    compact and reads back equal."""
+    import drake_osprey.engine.study as engine_study
+
+    a = short.replace(controller=dataclasses.replace(short.controller, sample_rate=1000.0))
+    b = a.replace(controller=dataclasses.replace(a.controller, sample_rate=100.0))
+    assert engine_study.structure_key(a) == engine_study.structure_key(b)
+    assert engine_study._run_time_changes(a, b) is None
+    c = a.replace(initial_state=tuple(v + 0.01 for v in a.initial_state))
+    changes = engine_study._run_time_changes(a, c)
+    assert set(changes) == {"initial_state"}
+    payload = {"scenario_base_yaml": a.to_yaml(), "scenario_changes": changes}
+    assert engine_study.scenario_from_payload(payload) == c

@@ -252,18 +252,14 @@ def check_scenario(scenario, horizon: float):
 
 def _run_time_changes(base, scenario) -> dict | None:
     """The fields of ``scenario`` that differ from ``base`` when all of them are run-time
-    fields (:data:`COMPACT_FIELDS`), else None."""
-    from drake_osprey.scenario.schema import SIMULATOR_CONFIG_FIELDS
+    fields (:data:`COMPACT_FIELDS`), else None. Every other field must be equal, not only
+    the structure: a magnitude that is a run-time input of the code (the sample rate, a
+    saturation level) is not a compact field."""
+    import dataclasses
 
-    for name in SIMULATOR_CONFIG_FIELDS:
-        if getattr(base.simulator, name) != getattr(scenario.simulator, name):
+    for f in dataclasses.fields(scenario):
+        if f.name not in COMPACT_FIELDS and getattr(base, f.name) != getattr(scenario, f.name):
             return None
-    if structure_key(base) != structure_key(scenario):
-        return None
-    if base.imperfections != scenario.imperfections:  # e.g. the noise seed: not compact
-        return None
-    if base.minimum_step_size != scenario.minimum_step_size:
-        return None
     return {
         name: getattr(scenario, name)
         for name in COMPACT_FIELDS
