@@ -4,16 +4,23 @@
 it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
 :func:`~drake_osprey.engine.run.structure_key` (what decides the generated code); a group
 runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
-runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when
-its code is already loaded. ``"compiled"`` uses the engine for every supported group,
+runs (compiling costs seconds once per machine, a Drake run a fraction of one; with sample
+events, a discrete-time controller or sensor noise, :data:`MIN_SAMPLED_RUNS_TO_COMPILE`,
+since such a Drake run costs more than a compilation), or when its code is already loaded.
+A structure is everything but the run-time inputs: the magnitudes of a sweep are
+parameters of one code. ``"compiled"`` uses the engine for every supported group,
 ``"drake"`` never. The first compiled run of every group is run on both engines, in this
 process, before anything else (:func:`cross_check`): RMS errors that differ by more than
 ``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
 :class:`EngineMismatch`. The study's first checked run is compared over its whole final
 time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
-only (a sweep has one group per magnitude, and a Drake run of a 5 kHz discrete controller
-takes about 29 s for 20 s: checking every group in full made the Drake side of the checks
-cost more than the sweep). The generated module is loaded here, so forked workers inherit it.
+only (a Drake run of a 5 kHz discrete controller takes about 29 s for 20 s: checking every
+group in full made the Drake side of the checks cost more than the sweep). A structure is
+checked once per process: a study made of several ``run_study`` calls (the robustness
+study's bisection levels) checks each structure's first run, not every call's (the
+magnitudes are run-time inputs of the code, so a sweep is one structure; its later levels'
+checks were a Drake run each, about 30 s of every level). The generated module is loaded
+here, so forked workers inherit it.
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ __all__ = [
     "CHECK_ACCURACY",
     "INCONCLUSIVE_RMS",
     "MIN_RUNS_TO_COMPILE",
+    "MIN_SAMPLED_RUNS_TO_COMPILE",
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
     "EngineMismatch",
@@ -38,6 +46,7 @@ __all__ = [
     "assign_engines",
     "check_scenario",
     "cross_check",
+    "forget_checks",
     "scenario_from_payload",
 ]
 
@@ -65,6 +74,10 @@ CHECK_ACCURACY = 1e-7
 INCONCLUSIVE_RMS = 1.0
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
+#: the same for a structure with sample events (a discrete-time controller or sensor noise):
+#: on Drake every sample is a Python event, and one 20 s run at 1 kHz takes about 12 s
+#: (``python -m benchmarks.engine_imperfections``), against about 2-3 s for a compilation
+MIN_SAMPLED_RUNS_TO_COMPILE = 2
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
 #: None: every check over the whole final time
 LATER_CHECK_HORIZON = 2.0
@@ -141,6 +154,16 @@ def cross_check_task(scenario_yaml: str, name: str) -> str | None:
     return None
 
 
+#: structures (structure_key) whose first run this process has cross-checked (or scheduled:
+#: a deferred check that fails stops the study and calls :func:`forget_checks`)
+_CHECKED: set = set()
+
+
+def forget_checks() -> None:
+    """Forgets every cross-check of this process: the next study checks again."""
+    _CHECKED.clear()
+
+
 def assign_engines(
     payloads,
     scenarios,
@@ -181,7 +204,11 @@ def assign_engines(
         loaded = any(
             structure_key(s) == structure_key(scenario) for s in engine_run.loaded_structures()
         )
-        if engine == "auto" and len(members) < min_runs and not loaded:
+        sampled = scenario.controller.sample_rate is not None or any(
+            scenario.imperfections.noise_std
+        )
+        fewest = min(min_runs, MIN_SAMPLED_RUNS_TO_COMPILE) if sampled else min_runs
+        if engine == "auto" and len(members) < fewest and not loaded:
             continue
         try:
             compiled_loop(scenario)
@@ -189,16 +216,19 @@ def assign_engines(
             note(str(err))
             continue
         base = scenario.to_yaml()
-        checked_scenario, what = scenario, f"first run {payload['name']!r}"
-        if checked and later_check_horizon is not None:
-            checked_scenario = check_scenario(scenario, later_check_horizon)
-            if checked_scenario is not scenario:
-                what += f" (its first {checked_scenario.final_time:g} s)"
-        checked += 1
-        if defer_checks:
-            checks.append((checked_scenario.to_yaml(), what))
-        else:
-            cross_check(checked_scenario, what)
+        key = structure_key(scenario)
+        if key not in _CHECKED:  # a structure is checked once per process (module docstring)
+            checked_scenario, what = scenario, f"first run {payload['name']!r}"
+            if (checked or _CHECKED) and later_check_horizon is not None:
+                checked_scenario = check_scenario(scenario, later_check_horizon)
+                if checked_scenario is not scenario:
+                    what += f" (its first {checked_scenario.final_time:g} s)"
+            checked += 1
+            if defer_checks:
+                checks.append((checked_scenario.to_yaml(), what))
+            else:
+                cross_check(checked_scenario, what)
+            _CHECKED.add(key)
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)
@@ -222,18 +252,14 @@ def check_scenario(scenario, horizon: float):
 
 def _run_time_changes(base, scenario) -> dict | None:
     """The fields of ``scenario`` that differ from ``base`` when all of them are run-time
-    fields (:data:`COMPACT_FIELDS`), else None."""
-    from drake_osprey.scenario.schema import SIMULATOR_CONFIG_FIELDS
+    fields (:data:`COMPACT_FIELDS`), else None. Every other field must be equal, not only
+    the structure: a magnitude that is a run-time input of the code (the sample rate, a
+    saturation level) is not a compact field."""
+    import dataclasses
 
-    for name in SIMULATOR_CONFIG_FIELDS:
-        if getattr(base.simulator, name) != getattr(scenario.simulator, name):
+    for f in dataclasses.fields(scenario):
+        if f.name not in COMPACT_FIELDS and getattr(base, f.name) != getattr(scenario, f.name):
             return None
-    if structure_key(base) != structure_key(scenario):
-        return None
-    if base.imperfections != scenario.imperfections:  # e.g. the noise seed: not compact
-        return None
-    if base.minimum_step_size != scenario.minimum_step_size:
-        return None
     return {
         name: getattr(scenario, name)
         for name in COMPACT_FIELDS
