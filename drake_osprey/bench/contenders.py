@@ -120,6 +120,27 @@ def run_drake(
     )
 
 
+def run_compiled_step_ends(scenario: Scenario, name: str) -> ContenderRun:
+    """The compiled engine with ``EngineParameters(sample_spacing=0)``: samples at the step
+    ends only, no dense-output samples in between (the integration's own cost)."""
+    from drake_osprey.engine.run import EngineParameters, simulate_compiled
+
+    start = time.perf_counter()
+    result = simulate_compiled(scenario, EngineParameters(sample_spacing=0.0))
+    wall = time.perf_counter() - start
+    return ContenderRun(
+        name=name,
+        final_time=scenario.final_time,
+        wall_s=wall,
+        sim_wall_s=result.wall_time_s,
+        evaluations=result.derivative_evaluations,
+        rms=result.rms_error(),
+        samples=len(result.t),
+        steps=result.steps,
+        notes={"rejected_steps": result.rejected_steps, "engine": result.engine},
+    )
+
+
 # ---------------------------------------------------------------- the closed loop in numpy
 
 

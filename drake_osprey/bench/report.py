@@ -10,6 +10,7 @@ import platform
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
     COMPILED,
+    COMPILED_STEP_ENDS,
     EXACT,
     FLATNESS_RTOL,
     PYTHON_CONTROL,
@@ -99,6 +100,16 @@ def format_report(report: BenchmarkReport) -> str:
         "RMS error within "
         f"{100 * AGREEMENT_RTOL:g}% of ours (default)."
     )
+    bare, compiled = report.summaries.get(COMPILED_STEP_ENDS), report.summaries.get(COMPILED)
+    if bare is not None and compiled is not None:
+        lines.append(
+            "The compiled engine logs dense-output samples at most "
+            "`EngineParameters.sample_spacing` = 1 ms apart (for the trapezoidal RMS); 'step "
+            "ends only' is the same engine with samples at its step ends (sample_spacing 0), "
+            "its integration alone. The default Drake path's simulation takes "
+            f"{report.ours.sim_wall_s / compiled.sim_wall_s:.0f}x the engine's and "
+            f"{report.ours.sim_wall_s / bare.sim_wall_s:.0f}x the step-ends-only engine's."
+        )
     pc = report.summaries.get(PYTHON_CONTROL)
     if pc is not None and pc.first.callbacks is not None:
         per = pc.first.callbacks / max(pc.evaluations, 1)
@@ -225,6 +236,7 @@ def engine_targets(report: BenchmarkReport) -> list[tuple[str, bool, str]]:
                 f"{'met' if ratio <= 35 else 'not met'}); RMS differs by {_pct(diff)}",
             )
         )
+
         out.append(
             (
                 "engines agree within 0.1% on the paper run",
