@@ -129,9 +129,9 @@ def _hermite(theta, h, y0, y1, f0, f1, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _dense(theta, h, y0, y1, K, out):
-    """The 4th-order DOPRI5 interpolant at t0 + theta h of the step y0 -> y1 with stages K."""
-    theta1 = 1.0 - theta
+def _dense_coefficients(h, y0, y1, K, R):
+    """The 4th-order DOPRI5 interpolant's coefficients r1..r5 (rows of R) of the step y0 ->
+    y1 with stages K, computed once per step (Hairer-Norsett-Wanner's CONTD5 form)."""
     for i in range(y0.size):
         r2 = y1[i] - y0[i]
         r3 = h * K[0, i] - r2
@@ -139,8 +139,29 @@ def _dense(theta, h, y0, y1, K, out):
         r5 = 0.0
         for j in range(7):
             r5 += _D[j] * K[j, i]
-        r5 *= h
-        out[i] = y0[i] + theta * (r2 + theta1 * (r3 + theta * (r4 + theta1 * r5)))
+        R[0, i] = y0[i]
+        R[1, i] = r2
+        R[2, i] = r3
+        R[3, i] = r4
+        R[4, i] = h * r5
+
+
+@njit(cache=True, error_model="numpy")
+def _dense_at(theta, R, out):
+    """The interpolant at t0 + theta h from the step's coefficients (``_dense_coefficients``)."""
+    theta1 = 1.0 - theta
+    for i in range(out.size):
+        out[i] = R[0, i] + theta * (
+            R[1, i] + theta1 * (R[2, i] + theta * (R[3, i] + theta1 * R[4, i]))
+        )
+
+
+@njit(cache=True, error_model="numpy")
+def _dense(theta, h, y0, y1, K, out):
+    """The 4th-order DOPRI5 interpolant at t0 + theta h of the step y0 -> y1 with stages K."""
+    R = np.empty((5, y0.size))
+    _dense_coefficients(h, y0, y1, K, R)
+    _dense_at(theta, R, out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -216,6 +237,7 @@ def integrate_events(
     y1 = np.empty(n)
     err = np.empty(n)
     probe = np.empty(n)
+    dense = np.empty((5, n))  # the dense-output coefficients of the step (_dense_coefficients)
     evaluations = 0
     accepted = 0
     rejected = 0
@@ -311,9 +333,11 @@ def integrate_events(
             accepted += 1
             step = t_new - t
             pieces = int(math.ceil(step / spacing)) if spacing > 0.0 else 1
+            if pieces > 1:
+                _dense_coefficients(step, y, y1, K, dense)
             for j in range(1, pieces):
                 theta = j / pieces
-                _dense(theta, step, y, y1, K, probe)
+                _dense_at(theta, dense, probe)
                 ts, zs, count = _record(ts, zs, count, t + theta * step, probe)
             t = t_new
             for i in range(n):
