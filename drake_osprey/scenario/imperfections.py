@@ -44,7 +44,8 @@ class Imperfections:
     ``noise_std`` (per output, output units; empty: none): Gaussian noise on the y the
     controller sees, a new sample every 1 / ``noise_rate`` s (held), from Drake's
     ``RandomSource`` seeded with ``noise_seed``.
-    ``saturation`` (per input; empty: none): |u_i| <= saturation_i (Drake's ``Saturation``).
+    ``saturation`` (per input; empty: none): |u_i| <= saturation_i
+    (``SymmetricSaturation``: Drake's ``Saturation(-L, L)`` with L a numeric parameter).
     ``rate_limit`` (per input, units/s; empty: none) and ``actuator_time_constant`` tau (s):
     the actuator u_a' = clip((u_c - u_a) / tau, -rate, rate), u_a(0) = 0; with a rate
     limit and tau = 0, tau = ``rate_limit_time_constant``.
