@@ -132,11 +132,16 @@ def callbacks_per_run(scenario: Scenario) -> dict:
     return out
 
 
-def process_times(out_dir: str, repeats: int = 3, timeout: float = 120.0) -> dict:
+#: whole-process timings per command: the import alone varied from 0.17 to 0.22 s between
+#: runs on the idle machine, so a median of 3 moved the ratio between 2.07 and 2.62
+PROCESS_REPEATS = 11
+
+
+def process_times(out_dir: str, repeats: int = PROCESS_REPEATS, timeout: float = 120.0) -> dict:
     """Median wall time in s of ``drake-osprey simulate --out DIR --no-figures`` and of
     ``python -c "import pydrake.systems.analysis"`` as whole processes, alternating
-    (``repeats`` of each; ``timeout`` per process, s), and ``ratio``, simulate over import
-    (dimensionless)."""
+    (``repeats`` of each; ``timeout`` per process, s), ``ratio``, simulate over import
+    (dimensionless), and ``repeats``."""
     commands = {
         "simulate": [
             sys.executable,
@@ -161,4 +166,5 @@ def process_times(out_dir: str, repeats: int = 3, timeout: float = 120.0) -> dic
             walls[name].append(time.perf_counter() - start)
     medians = {name: statistics.median(values) for name, values in walls.items()}
     medians["ratio"] = medians["simulate"] / medians["import pydrake.systems.analysis"]
+    medians["repeats"] = repeats
     return medians

@@ -202,7 +202,8 @@ def _engine_section(report: BenchmarkReport) -> list[str]:
     process = report.engine.get("process")
     if process:
         lines += [
-            "Whole processes (median of 3, alternating): `drake-osprey simulate --out DIR "
+            f"Whole processes (median of {process.get('repeats', 3)}, alternating): "
+            "`drake-osprey simulate --out DIR "
             f'--no-figures` {process["simulate"]:.2f} s, `python -c "import '
             f'pydrake.systems.analysis"` {process["import pydrake.systems.analysis"]:.2f} s '
             f"(ratio {process['ratio']:.2f}).",
