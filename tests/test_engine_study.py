@@ -253,3 +253,21 @@ def test_compact_payloads_carry_every_difference(short):
     assert set(changes) == {"initial_state"}
     payload = {"scenario_base_yaml": a.to_yaml(), "scenario_changes": changes}
     assert engine_study.scenario_from_payload(payload) == c
+
+
+def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch):
+    """Two runs of a discrete-time controller: on Drake when their sample events
+    (final_time x f_s, summed) are below SAMPLE_EVENTS_TO_COMPILE, compiled from there on."""
+    import drake_osprey.engine.run as engine_run
+    import drake_osprey.engine.study as engine_study
+
+    monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
+    monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
+    monkeypatch.setattr(engine_study, "cross_check", lambda scenario, name: None)
+    sampled = short.replace(controller=dataclasses.replace(short.controller, sample_rate=200.0))
+    assert engine_study.sample_events(sampled) == short.final_time * 200.0
+    for threshold, expected in ((4 * short.final_time * 200.0, "drake"), (1.0, "compiled")):
+        monkeypatch.setattr(engine_study, "SAMPLE_EVENTS_TO_COMPILE", threshold)
+        payloads = [{"name": "a"}, {"name": "b"}]
+        engine_study.assign_engines(payloads, [sampled, sampled], "auto")
+        assert [p["engine"] for p in payloads] == [expected, expected]

@@ -4,9 +4,10 @@
 it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
 :func:`~drake_osprey.engine.run.structure_key` (what decides the generated code); a group
 runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
-runs (compiling costs seconds once per machine, a Drake run a fraction of one; with sample
-events, a discrete-time controller or sensor noise, :data:`MIN_SAMPLED_RUNS_TO_COMPILE`,
-since such a Drake run costs more than a compilation), or when its code is already loaded.
+runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when its
+runs have at least :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a
+discrete-time controller's samples and sensor-noise samples are Python events on Drake), or
+when its code is already loaded.
 A structure is everything but the run-time inputs: the magnitudes of a sweep are
 parameters of one code. ``"compiled"`` uses the engine for every supported group,
 ``"drake"`` never. The first compiled run of every group is run on both engines, in this
@@ -38,7 +39,7 @@ __all__ = [
     "CHECK_ACCURACY",
     "INCONCLUSIVE_RMS",
     "MIN_RUNS_TO_COMPILE",
-    "MIN_SAMPLED_RUNS_TO_COMPILE",
+    "SAMPLE_EVENTS_TO_COMPILE",
     "RELATIVE_TOLERANCE",
     "STUDY_ENGINES",
     "EngineMismatch",
@@ -47,6 +48,7 @@ __all__ = [
     "check_scenario",
     "cross_check",
     "forget_checks",
+    "sample_events",
     "scenario_from_payload",
 ]
 
@@ -74,10 +76,13 @@ CHECK_ACCURACY = 1e-7
 INCONCLUSIVE_RMS = 1.0
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
-#: the same for a structure with sample events (a discrete-time controller or sensor noise):
-#: on Drake every sample is a Python event, and one 20 s run at 1 kHz takes about 12 s
-#: (``python -m benchmarks.engine_imperfections``), against about 2-3 s for a compilation
-MIN_SAMPLED_RUNS_TO_COMPILE = 2
+#: ``auto``: fewest sample events (final_time x (f_s + noise rate), summed over a group's
+#: runs) worth a compilation. On Drake every sample is a Python event: a 20 s run at 1 kHz
+#: (20,000 events) takes about 12 s (``python -m benchmarks.engine_imperfections``), a
+#: compilation with its cross-check about 4 s. A per-run-count rule (2 runs) compiled every
+#: candidate of a quick 200 Hz tuning search: 43.4 s against 13.6 s on Drake
+#: (``drake-osprey tune --quick --set controller.sample_rate=200``)
+SAMPLE_EVENTS_TO_COMPILE = 10_000
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
 #: None: every check over the whole final time
 LATER_CHECK_HORIZON = 2.0
@@ -204,11 +209,9 @@ def assign_engines(
         loaded = any(
             structure_key(s) == structure_key(scenario) for s in engine_run.loaded_structures()
         )
-        sampled = scenario.controller.sample_rate is not None or any(
-            scenario.imperfections.noise_std
-        )
-        fewest = min(min_runs, MIN_SAMPLED_RUNS_TO_COMPILE) if sampled else min_runs
-        if engine == "auto" and len(members) < fewest and not loaded:
+        many = len(members) >= min_runs
+        events = sum(sample_events(s) for _, s in members)
+        if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
             continue
         try:
             compiled_loop(scenario)
@@ -236,6 +239,15 @@ def assign_engines(
                 member["scenario_base_yaml"] = base
                 member["scenario_changes"] = changes
     return checks
+
+
+def sample_events(scenario) -> float:
+    """The discrete events of one run that are Python callbacks on Drake: final_time (s) x
+    (controller.sample_rate + imperfections.noise_rate when there is noise) (Hz)."""
+    rate = scenario.controller.sample_rate or 0.0
+    if any(scenario.imperfections.noise_std):
+        rate += scenario.imperfections.noise_rate
+    return float(scenario.final_time) * rate
 
 
 def check_scenario(scenario, horizon: float):
