@@ -97,6 +97,24 @@ def exact_sign_scenario(scenario: Scenario, accuracy: float = 1e-4) -> Scenario:
 # ---------------------------------------------------------------- ours
 
 
+def _timed_run(name: str, scenario: Scenario, run) -> ContenderRun:
+    """``run()`` (a SimulationResult) timed as a whole, as a ContenderRun named ``name``."""
+    start = time.perf_counter()
+    result = run()
+    wall = time.perf_counter() - start
+    return ContenderRun(
+        name=name,
+        final_time=scenario.final_time,
+        wall_s=wall,
+        sim_wall_s=result.wall_time_s,
+        evaluations=result.derivative_evaluations,
+        rms=result.rms_error(),
+        samples=len(result.t),
+        steps=result.steps,
+        notes={"rejected_steps": result.rejected_steps, "engine": result.engine},
+    )
+
+
 def run_drake(
     scenario: Scenario, name: str = "drake_osprey (default)", engine: str = "drake"
 ) -> ContenderRun:
@@ -104,20 +122,7 @@ def run_drake(
     default backend (the compiled engine: generated code already loaded, see warm-up)."""
     from drake_osprey.loop.simulate import simulate
 
-    start = time.perf_counter()
-    result = simulate(scenario, engine=engine)
-    wall = time.perf_counter() - start
-    return ContenderRun(
-        name=name,
-        final_time=scenario.final_time,
-        wall_s=wall,
-        sim_wall_s=result.wall_time_s,
-        evaluations=result.derivative_evaluations,
-        rms=result.rms_error(),
-        samples=len(result.t),
-        steps=result.steps,
-        notes={"rejected_steps": result.rejected_steps, "engine": result.engine},
-    )
+    return _timed_run(name, scenario, lambda: simulate(scenario, engine=engine))
 
 
 def run_compiled_step_ends(scenario: Scenario, name: str) -> ContenderRun:
@@ -125,20 +130,8 @@ def run_compiled_step_ends(scenario: Scenario, name: str) -> ContenderRun:
     ends only, no dense-output samples in between (the integration's own cost)."""
     from drake_osprey.engine.run import EngineParameters, simulate_compiled
 
-    start = time.perf_counter()
-    result = simulate_compiled(scenario, EngineParameters(sample_spacing=0.0))
-    wall = time.perf_counter() - start
-    return ContenderRun(
-        name=name,
-        final_time=scenario.final_time,
-        wall_s=wall,
-        sim_wall_s=result.wall_time_s,
-        evaluations=result.derivative_evaluations,
-        rms=result.rms_error(),
-        samples=len(result.t),
-        steps=result.steps,
-        notes={"rejected_steps": result.rejected_steps, "engine": result.engine},
-    )
+    parameters = EngineParameters(sample_spacing=0.0)
+    return _timed_run(name, scenario, lambda: simulate_compiled(scenario, parameters))
 
 
 # ---------------------------------------------------------------- the closed loop in numpy
