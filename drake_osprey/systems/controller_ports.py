@@ -5,16 +5,20 @@ The robust, self-tuning, discrete-time and LQR controllers all read ``output`` (
 (e = y - y_m), so the loop can swap one for another (``controller.kind``). This mixin gives
 them one set of Drake-style accessors (by port name, so each block declares its ports as it
 needs) and, for the continuous ones whose state layout has ``initial_error``, the
-initialization event that captures e(0) = y(0) - y_m(0) of eq. (24).
+initialization event that captures e(0) = y(0) - y_m(0) of eq. (24). :class:`SampledController`
+adds what the two discrete-time controllers share: the sample period h = 1 / f_s, its numeric
+parameter and their two events.
 """
 
 from __future__ import annotations
 
-from pydrake.systems.framework import EventStatus
+import math
+
+from pydrake.systems.framework import BasicVector_, EventStatus
 
 from drake_osprey.equations import as_vector
 
-__all__ = ["ControllerPorts"]
+__all__ = ["ControllerPorts", "SampledController"]
 
 
 class ControllerPorts:
@@ -71,3 +75,31 @@ class ControllerPorts:
         self._layout.view(xc).initial_error[:] = self._tracking_error(context)
         state.get_mutable_continuous_state().SetFromVector(as_vector(xc))
         return EventStatus.Succeeded()
+
+
+class SampledController:
+    """Mixin for a discrete-time controller LeafSystem_[T] with ``_initialize`` and ``_sample``
+    discrete-update callbacks: h = 1 / f_s (s) is Drake's period of ``_sample`` and also the
+    block's numeric parameter ``sample_period`` (so the compiled engine takes it at run time;
+    Drake's event period stays fixed at construction: change both together)."""
+
+    def _declare_sampling(self, sample_rate, T) -> float:
+        """Validates ``sample_rate`` (Hz), declares the parameter h and the initialization and
+        periodic discrete updates; returns the sample rate as a float."""
+        sample_rate = float(sample_rate)
+        if not (math.isfinite(sample_rate) and sample_rate > 0):
+            raise ValueError(f"sample_rate: must be positive and finite, got {sample_rate}")
+        self._h = 1.0 / sample_rate
+        self._h_parameter = self.DeclareNumericParameter(BasicVector_[T]([self._h]))
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._sample)
+        return sample_rate
+
+    @property
+    def sample_period(self) -> float:
+        """h = 1 / f_s (s), as constructed."""
+        return self._h
+
+    def _step(self, context):
+        """h (s): the numeric parameter ``sample_period`` of ``context``."""
+        return context.get_numeric_parameter(self._h_parameter).GetAtIndex(0)

@@ -22,12 +22,12 @@ Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``contro
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
+from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts
+from drake_osprey.systems.controller_ports import ControllerPorts, SampledController
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = [
@@ -54,7 +54,7 @@ def discrete_controller_layout(m: int) -> StateLayout:
 
 @TemplateSystem.define("DiscreteRobustController_")
 def DiscreteRobustController_(T):
-    class Impl(LeafSystem_[T], ControllerPorts):
+    class Impl(LeafSystem_[T], ControllerPorts, SampledController):
         """Eq. (23)-(24) sampled at ``sample_rate`` (Hz), integrals by forward Euler."""
 
         def _construct(
@@ -70,13 +70,9 @@ def DiscreteRobustController_(T):
             m = D.shape[0]
             if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
                 raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
-            sample_rate = float(sample_rate)
-            if not (np.isfinite(sample_rate) and sample_rate > 0):
-                raise ValueError(f"sample_rate: must be positive and finite, got {sample_rate}")
+            sample_rate = self._declare_sampling(sample_rate, T)
             self._args = (D, controller, weights, sample_rate)
             self._c = ControllerMatrices.from_parameters(D, controller, weights)
-            self._h = 1.0 / sample_rate
-            self._h_parameter = self.DeclareNumericParameter(BasicVector_[T]([self._h]))
             self._layout = discrete_controller_layout(m)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
@@ -92,20 +88,9 @@ def DiscreteRobustController_(T):
                     ),
                     ticket,
                 )
-            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-            self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._sample)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
-
-        @property
-        def sample_period(self) -> float:
-            """h = 1 / f_s (s)."""
-            return self._h
-
-        def _step(self, context):
-            """h (s): the numeric parameter ``sample_period`` of ``context``."""
-            return context.get_numeric_parameter(self._h_parameter).GetAtIndex(0)
 
         def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance, h):
             u, w_hat, e, de, dsgn = robust_controller(

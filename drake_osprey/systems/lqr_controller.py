@@ -32,13 +32,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
+from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.scenario.imperfections import LqrWeights
-from drake_osprey.systems.controller_ports import ControllerPorts
+from drake_osprey.systems.controller_ports import ControllerPorts, SampledController
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = [
@@ -158,7 +158,7 @@ scalar type T (float, AutoDiffXd, Expression); ``LqrController`` is the float on
 
 @TemplateSystem.define("DiscreteLqrController_")
 def DiscreteLqrController_(T):
-    class Impl(LeafSystem_[T], ControllerPorts):
+    class Impl(LeafSystem_[T], ControllerPorts, SampledController):
         """u_k = -K_x x_k - K_z z_k held over [t_k, t_{k+1}), z by forward Euler, at
         ``sample_rate`` (Hz) (module docstring)."""
 
@@ -170,15 +170,9 @@ def DiscreteLqrController_(T):
             m, n = K_x.shape
             if K_z.shape != (m, m):
                 raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
-            sample_rate = float(sample_rate)
-            if not (np.isfinite(sample_rate) and sample_rate > 0):
-                raise ValueError(f"sample_rate: must be positive and finite, got {sample_rate}")
+            sample_rate = self._declare_sampling(sample_rate, T)
             self._args = (K_x, K_z, sample_rate, bool(initial_error_input))
             self._K_x, self._K_z = K_x, K_z
-            self._h = 1.0 / sample_rate
-            # h as a numeric parameter too (see DiscreteRobustController: one generated code
-            # for every f_s; Drake's event period stays 1 / f_s)
-            self._h_parameter = self.DeclareNumericParameter(BasicVector_[T]([self._h]))
             self._layout = discrete_lqr_layout(m)
             self._y = self.DeclareVectorInputPort("output", m)
             self._y_m = self.DeclareVectorInputPort("reference_output", m)
@@ -200,16 +194,9 @@ def DiscreteLqrController_(T):
             self.DeclareVectorOutputPort(
                 "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
             )
-            self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-            self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._sample)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
-
-        @property
-        def sample_period(self) -> float:
-            """h = 1 / f_s (s)."""
-            return self._h
 
         def get_state_input_port(self):
             """x, the plant's state: n entries [state units]."""
@@ -222,8 +209,7 @@ def DiscreteLqrController_(T):
             integral = view.integral_e.copy() if advance else 0.0 * e
             view.control[:] = -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral
             view.tracking_error[:] = e
-            h = context.get_numeric_parameter(self._h_parameter).GetAtIndex(0)
-            view.integral_e[:] = integral + h * e if advance else integral
+            view.integral_e[:] = integral + self._step(context) * e if advance else integral
             discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
             return EventStatus.Succeeded()
 
