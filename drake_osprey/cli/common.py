@@ -35,6 +35,25 @@ def add_figure_style_flag(p) -> None:
     )
 
 
+def add_parallel_flags(p, dask: bool = True) -> None:
+    """--workers N and (``dask``) --dask ADDRESS: where a study's runs go (reproduce,
+    robustness, tune)."""
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes (default: all CPUs; never more than the CPUs or the runs)",
+    )
+    if dask:
+        p.add_argument(
+            "--dask",
+            default=None,
+            metavar="ADDRESS",
+            help="run on a Dask cluster: its scheduler's address, e.g. tcp://host:8786 "
+            "(needs the 'dask' extra)",
+        )
+
+
 def add_html_flag(p) -> None:
     """Adds --html FILE (a self-contained 3D replay page) to the subcommand parser ``p``."""
     p.add_argument(

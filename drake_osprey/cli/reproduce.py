@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from drake_osprey.cli.common import add_figure_style_flag
+from drake_osprey.cli.common import add_figure_style_flag, add_parallel_flags
 
 DESCRIPTION = """\
 Regenerate the paper's Figures 1-6 and Tables 1-4 (section 5) and write a report that puts
@@ -34,18 +34,7 @@ def add(sub) -> None:
     )
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument("--params", default=None, help="ReproductionParameters YAML file")
-    p.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help="worker processes (default: all CPUs; never more than the CPUs or the runs)",
-    )
-    p.add_argument(
-        "--dask",
-        default=None,
-        metavar="ADDRESS",
-        help="run the study on a Dask scheduler at ADDRESS (needs the 'dask' extra)",
-    )
+    add_parallel_flags(p)
     p.add_argument("--fresh", action="store_true", help="re-run every run (no resume)")
     add_figure_style_flag(p)
     p.add_argument("--no-progress", action="store_true", help="never show a progress bar")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from drake_osprey.cli.common import add_parallel_flags
+
 
 def add(sub) -> None:
     """Adds the ``robustness`` subcommand to the argparse subparsers ``sub``."""
@@ -26,18 +28,12 @@ def add(sub) -> None:
     )
     p.add_argument("--draws", type=int, default=None, help="Monte Carlo draws per point")
     p.add_argument("--iterations", type=int, default=None, help="bisection levels")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    add_parallel_flags(p)
     p.add_argument(
         "--controllers", default=None, help="comma-separated subset (robust_optimal,robust,lqr)"
     )
     p.add_argument("--imperfections", default=None, help="comma-separated subset to sweep")
     p.add_argument("--maps", default=None, help="comma-separated 2-D maps to draw ('' for none)")
-    p.add_argument(
-        "--dask",
-        default=None,
-        metavar="ADDRESS",
-        help="run on a Dask cluster (scheduler address, e.g. tcp://host:8786)",
-    )
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(run=_run)
 

@@ -6,7 +6,7 @@ import argparse
 import shlex
 import sys
 
-from drake_osprey.cli.common import add_scenario_flags
+from drake_osprey.cli.common import add_parallel_flags, add_scenario_flags
 
 DESCRIPTION = """\
 Search the diagonal gains K, beta, Lambda and the boundary-layer width of eq. (23)-(24)
@@ -68,7 +68,7 @@ def add(sub) -> None:
         default="python",
         help="backend of the held-out runs (default python: the Drake LeafSystems)",
     )
-    p.add_argument("--workers", type=int, default=None, help="parallel runs (default: the cores)")
+    add_parallel_flags(p, dask=False)
     add_scenario_flags(p)
     p.set_defaults(run=_run)
 
