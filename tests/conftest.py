@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
 import matplotlib
 import pytest
 
@@ -29,3 +35,28 @@ def _fresh_engine_checks():
     from drake_osprey.engine.study import forget_checks
 
     forget_checks()
+
+
+@pytest.fixture
+def run_python():
+    """``run_python(code, cwd)``: runs the dedented ``code`` in a fresh interpreter with the
+    drake_osprey under test first on PYTHONPATH and the Agg backend; a 120 s timeout."""
+    import drake_osprey
+
+    package_root = str(Path(drake_osprey.__file__).resolve().parents[1])
+
+    def run(code: str, cwd) -> subprocess.CompletedProcess:
+        env = dict(os.environ, MPLBACKEND="Agg")
+        env["PYTHONPATH"] = os.pathsep.join(
+            [package_root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])
+        )
+        return subprocess.run(
+            [sys.executable, "-c", textwrap.dedent(code)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=env,
+            cwd=cwd,
+        )
+
+    return run

@@ -9,10 +9,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -99,11 +95,9 @@ def test_refusals_still_come_from_the_python_parser(text, message):
     assert message in str(info.value)
 
 
-def test_simulate_process_imports_no_other_subcommand(tmp_path):
+def test_simulate_process_imports_no_other_subcommand(tmp_path, run_python):
     """``main(["simulate", ...])`` imports no module of another subcommand (bench,
     reproduce, robustness, tuning) and no matplotlib."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(REPO)] + [p for p in [env.get("PYTHONPATH")] if p])
     code = f"""
         import sys
         from drake_osprey.cli import main
@@ -112,14 +106,7 @@ def test_simulate_process_imports_no_other_subcommand(tmp_path):
                         "drake_osprey.bench", "drake_osprey.studies", "matplotlib")))
         print(code, others)
     """
-    proc = subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=env,
-        cwd=tmp_path,
-    )
+    proc = run_python(code, tmp_path)
     assert proc.returncode == 0, proc.stderr
     last = proc.stdout.strip().splitlines()[-1]
     assert last == "0 ['drake_osprey.cli.common', 'drake_osprey.cli.simulate']", last

@@ -7,10 +7,6 @@ Drake primitive's own log, a property of the draws), never against the code's ow
 from __future__ import annotations
 
 import dataclasses
-import os
-import subprocess
-import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -259,23 +255,7 @@ def test_forgotten_configure_simulator_names_it(backend):
 # ------------------------------------------------------------------ 7. import cost
 
 
-def _run_python(code: str, tmp_path) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(
-        [str(REPO)] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])
-    )
-    env["MPLBACKEND"] = "Agg"
-    return subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        env=env,
-        cwd=tmp_path,
-    )
-
-
-def test_import_and_cli_without_figures_do_not_import_matplotlib(tmp_path):
+def test_import_and_cli_without_figures_do_not_import_matplotlib(tmp_path, run_python):
     out = tmp_path / "out"
     code = f"""
         import sys
@@ -290,7 +270,7 @@ def test_import_and_cli_without_figures_do_not_import_matplotlib(tmp_path):
         assert not bad, "simulate --no-figures imported " + ", ".join(bad[:5])
         print("CLI_OK")
     """
-    proc = _run_python(code, tmp_path)
+    proc = run_python(code, tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "IMPORT_OK" in proc.stdout and "CLI_OK" in proc.stdout
     assert out.is_dir() and any(out.iterdir())
