@@ -154,10 +154,10 @@ def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
         assert a.ok and b.ok and a.metrics["rms_error"] == b.metrics["rms_error"]
 
 
-def test_later_groups_are_checked_over_the_horizon(short, monkeypatch):
-    """The study's first checked run is compared over its whole final time, the first runs
-    of the other groups over LATER_CHECK_HORIZON seconds (with a steady-state window that
-    fits), and every group still gets one check."""
+@pytest.fixture
+def recorded_checks(monkeypatch):
+    """engine.study with no code generation and every cross-check recorded, not run: the
+    list of (scenario, name) it was asked to check."""
     import drake_osprey.engine.study as engine_study
 
     checked = []
@@ -165,6 +165,16 @@ def test_later_groups_are_checked_over_the_horizon(short, monkeypatch):
     monkeypatch.setattr(
         engine_study, "cross_check", lambda scenario, name: checked.append((scenario, name))
     )
+    return checked
+
+
+def test_later_groups_are_checked_over_the_horizon(short, recorded_checks):
+    """The study's first checked run is compared over its whole final time, the first runs
+    of the other groups over LATER_CHECK_HORIZON seconds (with a steady-state window that
+    fits), and every group still gets one check."""
+    import drake_osprey.engine.study as engine_study
+
+    checked = recorded_checks
     other = short.replace(
         controller=dataclasses.replace(short.controller, boundary_layer_width=2e-3)
     )
@@ -213,16 +223,12 @@ def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
         engine_study.cross_check(short)
 
 
-def test_a_structure_is_checked_once_per_process(short, monkeypatch):
+def test_a_structure_is_checked_once_per_process(short, recorded_checks):
     """A second study (another assign_engines call) of an already checked structure runs
     no second check, another structure is checked, and forget_checks starts over."""
     import drake_osprey.engine.study as engine_study
 
-    checked = []
-    monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
-    monkeypatch.setattr(
-        engine_study, "cross_check", lambda scenario, name: checked.append((scenario, name))
-    )
+    checked = recorded_checks
     other = short.replace(
         controller=dataclasses.replace(short.controller, boundary_layer_width=2e-3)
     )
@@ -255,15 +261,13 @@ def test_compact_payloads_carry_every_difference(short):
     assert engine_study.scenario_from_payload(payload) == c
 
 
-def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch):
+def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch, recorded_checks):
     """Two runs of a discrete-time controller: on Drake when their sample events
     (final_time x f_s, summed) are below SAMPLE_EVENTS_TO_COMPILE, compiled from there on."""
     import drake_osprey.engine.run as engine_run
     import drake_osprey.engine.study as engine_study
 
     monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
-    monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
-    monkeypatch.setattr(engine_study, "cross_check", lambda scenario, name: None)
     sampled = short.replace(controller=dataclasses.replace(short.controller, sample_rate=200.0))
     assert engine_study.sample_events(sampled) == short.final_time * 200.0
     for threshold, expected in ((4 * short.final_time * 200.0, "drake"), (1.0, "compiled")):
