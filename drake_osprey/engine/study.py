@@ -184,7 +184,6 @@ def assign_engines(
     next to the compiled runs and publishes no compiled record before they pass.
     ``later_check_horizon`` (s): the horizon of every check after the first."""
     checks = []
-    checked = 0
     if engine not in STUDY_ENGINES:
         raise ValueError(f"engine: must be one of {', '.join(STUDY_ENGINES)}, got {engine!r}")
     groups: dict = {}
@@ -200,15 +199,14 @@ def assign_engines(
         groups.setdefault(key, []).append((payload, scenario))
     from drake_osprey.engine import run as engine_run
 
-    for members in groups.values():
+    for key, members in groups.items():
         payload, scenario = members[0]
         reason = unsupported_reason(scenario)
         if reason is not None:
             note(reason)
             continue
-        loaded = any(
-            structure_key(s) == structure_key(scenario) for s in engine_run.loaded_structures()
-        )
+        structure = structure_key(scenario)  # the group key, unless that is id(scenario)
+        loaded = any(structure_key(s) == structure for s in engine_run.loaded_structures())
         many = len(members) >= min_runs
         events = sum(sample_events(s) for _, s in members)
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
@@ -219,14 +217,12 @@ def assign_engines(
             note(str(err))
             continue
         base = scenario.to_yaml()
-        key = structure_key(scenario)
         if key not in _CHECKED:  # a structure is checked once per process (module docstring)
             checked_scenario, what = scenario, f"first run {payload['name']!r}"
-            if (checked or _CHECKED) and later_check_horizon is not None:
+            if _CHECKED and later_check_horizon is not None:  # not the process's first
                 checked_scenario = check_scenario(scenario, later_check_horizon)
                 if checked_scenario is not scenario:
                     what += f" (its first {checked_scenario.final_time:g} s)"
-            checked += 1
             if defer_checks:
                 checks.append((checked_scenario.to_yaml(), what))
             else:
