@@ -391,7 +391,14 @@ def run_parameters(scenario, groups: tuple) -> np.ndarray:
     if not groups:
         return np.zeros(1)
     diagram, _, _ = imperfect_diagram(scenario)
-    context = diagram.CreateDefaultContext()
+    return _parameter_values(diagram.CreateDefaultContext(), groups)
+
+
+def _parameter_values(context, groups: tuple) -> np.ndarray:
+    """The numeric parameter groups ``groups`` of ``context``, stacked (p; at least one
+    entry, the generated code's p is never empty)."""
+    if not groups:
+        return np.zeros(1)
     return np.concatenate(
         [context.get_numeric_parameter(g).CopyToVector() for g in groups]
     ).astype(float)
@@ -502,7 +509,7 @@ def imperfect_loop_source(scenario) -> LoopSource:
         noise_period=(1.0 / scenario.imperfections.noise_rate) if nn else None,
         imperfect=True,
         parameter_groups=parameter_groups,
-        p0=run_parameters(scenario, parameter_groups),
+        p0=_parameter_values(default, parameter_groups),  # this Diagram's own values
     )
 
 
