@@ -169,11 +169,13 @@ def test_dense_output_is_fourth_order_on_a_closed_form():
             ys = y0 + h * (dp._A[s, :s] @ K[:s])
             K[s] = f(dp._C[s] * h, ys)
         y1, out, error = ys, np.empty(2), 0.0
+        R = np.empty((5, 2))  # the step's coefficients, once, as the integrator does
+        dp._dense_coefficients.py_func(h, y0, y1, K, R)
         for theta in np.linspace(0.0, 1.0, 21):
-            dp._dense.py_func(theta, h, y0, y1, K, out)
+            dp._dense_at.py_func(theta, R, out)
             exact = [math.exp(-theta * h), math.sin(3.0 * theta * h) / 3.0]
             error = max(error, *np.abs(out - exact))
-        dp._dense.py_func(1.0, h, y0, y1, K, out)
+        dp._dense_at.py_func(1.0, R, out)
         np.testing.assert_allclose(out, y1, rtol=0, atol=1e-15)
         return error
 

@@ -157,14 +157,6 @@ def _dense_at(theta, R, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _dense(theta, h, y0, y1, K, out):
-    """The 4th-order DOPRI5 interpolant at t0 + theta h of the step y0 -> y1 with stages K."""
-    R = np.empty((5, y0.size))
-    _dense_coefficients(h, y0, y1, K, R)
-    _dense_at(theta, R, out)
-
-
-@njit(cache=True, error_model="numpy")
 def _record(ts, zs, count, t, z):
     """Appends the sample (t, z) as row ``count``, doubling the buffers when full; returns
     (ts, zs, count + 1)."""
