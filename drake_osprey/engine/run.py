@@ -319,9 +319,9 @@ def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarr
     return np.array(data[:rows], dtype=float, order="C")  # a writable copy
 
 
-def _fastest_entry(loop, t, z, e0) -> str:
+def _fastest_entry(loop, t, z, p) -> str:
     xdot = np.empty_like(z)
-    loop.rhs(t, z, e0, xdot)
+    loop.rhs(t, z, p, xdot)
     rate = np.abs(xdot) / np.maximum(1.0, np.abs(z))
     rate = np.where(np.isfinite(rate), rate, np.inf)
     return loop.source.entry_names[int(np.argmax(rate))]
@@ -344,9 +344,9 @@ def simulate_compiled(
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
     z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
     if source.imperfect:
-        # p: the run's numeric parameters (the imperfections' magnitudes, build.run_parameters);
-        # e(0) is state there, set by the initialization events
-        e0 = run_parameters(scenario, source.parameter_groups)
+        # p of the imperfect loop: the run's numeric parameters (the imperfections'
+        # magnitudes, build.run_parameters); e(0) is state there, set at initialization
+        p = run_parameters(scenario, source.parameter_groups)
         table = np.zeros((1, 1))
         if source.noise_period is not None:
             std = np.array(scenario.imperfections.noise_std, dtype=float)
@@ -354,15 +354,14 @@ def simulate_compiled(
             z0[source.noise_slice] = table[0]
         before = z0
         z0 = np.empty_like(before)
-        module.initialize(0.0, before, e0, z0)
+        module.initialize(0.0, before, p, z0)
         stops, kinds = event_times(scenario, source)
     else:
-        # e(0) = y(0) - y_m(0), from the signal expressions (y and y_m do not read e(0))
+        # p of the continuous loop is e(0) = y(0) - y_m(0), from the signal expressions (y
+        # and y_m do not read e(0))
         first = np.empty(module.N_SIGNALS)
         module.signals(0.0, z0, np.zeros(source.m), first)
-        e0 = (
-            first[source.signal_slices["output"]] - first[source.signal_slices["reference_output"]]
-        )
+        p = first[source.signal_slices["output"]] - first[source.signal_slices["reference_output"]]
         stops = stop_times(scenario)
         kinds = np.zeros(stops.size, dtype=np.int64)
         table = np.zeros((1, 1))
@@ -372,7 +371,7 @@ def simulate_compiled(
     start = time.perf_counter()
     ts, zs, counters, status, bad = module.integrate_events(
         z0,
-        e0,
+        p,
         stops,
         kinds,
         table,
@@ -392,7 +391,7 @@ def simulate_compiled(
         float(parameters.sample_spacing),
     )
     wall = time.perf_counter() - start
-    stacked = module.signals_at(ts, zs, e0)
+    stacked = module.signals_at(ts, zs, p)
     # views of the one stacked array (a copy per signal cost about 4 ms of a 20 ms study run)
     data = {s: stacked[:, cut] for s, cut in source.signal_slices.items()}
     evaluations, accepted, rejected, retries, guard_calls = (int(c) for c in counters)
@@ -408,7 +407,7 @@ def simulate_compiled(
         )
         message = f"simulation diverged at t = {t_end:.6g} s: {signal} = {shown}"
     elif status == 2:
-        signal = _fastest_entry(loop, t_end, zs[-1], e0)
+        signal = _fastest_entry(loop, t_end, zs[-1], p)
         message = (
             f"integrator failed at t = {t_end:.6g} s in {signal}: error control wants a step "
             f"below the minimum step size {h_min:g} s (minimum_step_size): the run is going "
