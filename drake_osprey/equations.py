@@ -49,6 +49,14 @@ def both(c1, c2):
     return bool(c1) and bool(c2)
 
 
+def clip(value, limit):
+    """``value`` clipped to [-limit, limit] for any scalar type (floats, AutoDiffXd,
+    symbolic: nested ``if_then_else``); ``limit`` > 0, in ``value``'s unit."""
+    return where(
+        value > limit, limit + 0.0 * value, where(value < -limit, -limit + 0.0 * value, value)
+    )
+
+
 def in_window(t, start: float, end: float):
     """start <= t < end, with infinite bounds dropped; t, start and end in s."""
     lower = True if start == -math.inf else (t >= start)

@@ -16,7 +16,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, where
+from drake_osprey.equations import as_vector, clip
 from drake_osprey.systems.layout import StateLayout
 
 __all__ = ["Actuator", "Actuator_", "actuator_layout"]
@@ -77,7 +77,7 @@ def Actuator_(T):
                 v = (u_c[i] - u_a[i]) / tau
                 r = parameter[1 + i]
                 if self._limited[i]:
-                    v = where(v > r, r + 0.0 * v, where(v < -r, -r + 0.0 * v, v))
+                    v = clip(v, r)
                 rates.append(v)
             derivatives.get_mutable_vector().SetFromVector(as_vector(rates))
 

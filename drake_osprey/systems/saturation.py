@@ -16,7 +16,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, where
+from drake_osprey.equations import as_vector, clip
 
 __all__ = ["SymmetricSaturation", "SymmetricSaturation_"]
 
@@ -48,15 +48,7 @@ def SymmetricSaturation_(T):
         def _calc(self, context, output):
             u = self._u.Eval(context)
             limit = context.get_numeric_parameter(self._limit).CopyToVector()
-            y = [
-                where(
-                    u[i] > limit[i],
-                    limit[i] + 0.0 * u[i],
-                    where(u[i] < -limit[i], -limit[i] + 0.0 * u[i], u[i]),
-                )
-                for i in range(len(u))
-            ]
-            output.SetFromVector(as_vector(y))
+            output.SetFromVector(as_vector([clip(u[i], limit[i]) for i in range(len(u))]))
 
     return Impl
 
