@@ -1,7 +1,10 @@
 """Summary numbers of a run, as time integrals over the integrator's own samples.
 
 Samples are not uniform (error-controlled steps, witness-isolated switches), so every
-average is a trapezoidal time integral divided by the duration, never a plain mean.
+average is a trapezoidal time integral divided by the duration, never a plain mean. When
+the integrator has integrated the products of e and u itself (the compiled engine's
+``SimulationResult.moments``), the ``*_from_moments`` forms give the same numbers from those
+integrals, without the trapezoid's error over long steps.
 """
 
 from __future__ import annotations
@@ -14,6 +17,9 @@ __all__ = [
     "max_steady_state_error",
     "mean_squared_error",
     "performance_index",
+    "rms_from_moments",
+    "mean_squared_from_moments",
+    "performance_index_from_moments",
 ]
 
 
@@ -61,3 +67,25 @@ def performance_index(t, e, v, Q, R) -> float:
     # row-wise quadratic forms; (e @ Q * e).sum(1) is 10x faster than an unoptimised einsum
     L = 0.5 * ((e @ Q) * e).sum(axis=1) + 0.5 * ((v @ R) * v).sum(axis=1)
     return float(time_integral(t, L))
+
+
+def rms_from_moments(M_ee, duration: float) -> np.ndarray:
+    """Per output: sqrt(int e_i^2 dt / T) from M_ee = int e e^T dt (output units^2 s) over
+    a run of ``duration`` T (s)."""
+    return np.sqrt(np.diag(np.asarray(M_ee, dtype=float)) / float(duration))
+
+
+def mean_squared_from_moments(M_ee, duration: float) -> float:
+    """(1/T) int (1/m) |e|^2 dt = trace(M_ee) / (m T) (Table 4), M_ee = int e e^T dt."""
+    M_ee = np.asarray(M_ee, dtype=float)
+    return float(np.trace(M_ee) / (M_ee.shape[0] * float(duration)))
+
+
+def performance_index_from_moments(M_ee, M_vv, Q, R) -> float:
+    """Eq. (11)-(12) from the integrals M_ee = int e e^T dt and M_vv = int v v^T dt:
+    J = 1/2 trace(Q M_ee) + 1/2 trace(R M_vv) (int x^T W x dt = trace(W int x x^T dt)).
+    For v = u_bar = -R^-1 e (eq. 19), M_vv = R^-1 M_ee R^-T."""
+    return float(
+        0.5 * np.sum(np.asarray(Q) * np.asarray(M_ee).T)
+        + 0.5 * np.sum(np.asarray(R) * np.asarray(M_vv).T)
+    )

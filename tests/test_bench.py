@@ -147,7 +147,6 @@ def test_contenders_agree_on_rms(report):
     assert set(report.summaries) == {
         runner.DEFAULT,
         runner.COMPILED,
-        runner.COMPILED_STEP_ENDS,
         runner.EXACT,
         runner.PYTHON_CONTROL,
         runner.SCIPY,
@@ -162,11 +161,11 @@ def test_contenders_agree_on_rms(report):
         assert report.agrees(name)
         assert summary.evaluations > 0
     text = runner.format_report(report)
-    assert text.count("PASS") == 6 and "FAIL" not in text
+    assert text.count("PASS") == 5 and "FAIL" not in text
     assert report.summaries[runner.COMPILED].first.notes["engine"] == "compiled"
-    # step ends only: no dense-output samples, so fewer samples than steps' worth of 1 ms
-    bare = report.summaries[runner.COMPILED_STEP_ENDS].first
-    assert bare.samples < report.summaries[runner.COMPILED].first.samples
+    # the engine logs its step ends (sample_spacing 0)
+    compiled = report.summaries[runner.COMPILED].first
+    assert compiled.samples == compiled.steps + 1
     callbacks = report.engine["callbacks"]
     assert callbacks["compiled"]["callbacks"] == 0 < callbacks["drake"]["callbacks"]
 

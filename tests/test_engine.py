@@ -62,13 +62,13 @@ def test_paper_run_agrees_with_drake(paper, drake_run):
     assert result.engine == "compiled" and result.python_callbacks == 0
     assert_rms_agree(drake_run.rms_error(), result.rms_error())
     assert result.t[0] == 0.0 and result.t[-1] == paper.final_time
-    # samples at the accepted steps and from the dense output between them (at most
-    # sample_spacing apart), every signal from the same expressions: e = y - y_m
+    # samples at the accepted steps (EngineParameters.sample_spacing = 0), every signal
+    # from the same expressions: e = y - y_m
     np.testing.assert_allclose(result.e, result.y - result.y_m, atol=1e-12)
     np.testing.assert_allclose(result.y, result.x @ paper.model.C_matrix.T, atol=1e-12)
-    assert result.t.size > result.steps + 1
+    assert engine_run.EngineParameters().sample_spacing == 0.0
+    assert result.t.size == result.steps + 1
     assert np.all(np.diff(result.t) > 0)
-    assert np.max(np.diff(result.t)) <= engine_run.EngineParameters().sample_spacing * (1 + 1e-9)
     assert result.rejected_steps < drake_run.rejected_steps
     J = drake_run.performance_index()
     assert abs(result.performance_index() - J) <= 1e-3 * J

@@ -36,10 +36,20 @@ def variations(scenario, count):
     return runs
 
 
+def scaled_error(result, factor: float):
+    """``result`` with e scaled by ``factor``: its samples and the integrals of e e^T and
+    e u^T its RMS comes from (``moments``, s = [e; u])."""
+    m = result.scenario.model.m
+    scale = np.ones(2 * m)
+    scale[:m] = factor
+    return dataclasses.replace(
+        result, e=factor * result.e, moments=result.moments * np.outer(scale, scale)
+    )
+
+
 def perturbed(scenario):
     """The compiled engine with e (and so its RMS) scaled by 1.002: must be caught."""
-    result = simulation.simulate_compiled(scenario)
-    return dataclasses.replace(result, e=1.002 * result.e)
+    return scaled_error(simulation.simulate_compiled(scenario), 1.002)
 
 
 def test_cross_check_passes_and_catches_a_perturbed_engine(short):
@@ -54,7 +64,7 @@ def test_study_stops_on_a_perturbed_engine(short, monkeypatch, tmp_path):
     monkeypatch.setattr(
         simulation,
         "simulate_compiled",
-        lambda scenario: dataclasses.replace(r := original(scenario), e=1.002 * r.e),
+        lambda scenario: scaled_error(original(scenario), 1.002),
     )
     with pytest.raises(EngineMismatch, match="differs from Drake in the RMS error"):
         run_study(variations(short, 3), tmp_path, max_workers=1, engine="compiled")

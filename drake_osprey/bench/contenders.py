@@ -125,15 +125,6 @@ def run_drake(
     return _timed_run(name, scenario, lambda: simulate(scenario, engine=engine))
 
 
-def run_compiled_step_ends(scenario: Scenario, name: str) -> ContenderRun:
-    """The compiled engine with ``EngineParameters(sample_spacing=0)``: samples at the step
-    ends only, no dense-output samples in between (the integration's own cost)."""
-    from drake_osprey.engine.run import EngineParameters, simulate_compiled
-
-    parameters = EngineParameters(sample_spacing=0.0)
-    return _timed_run(name, scenario, lambda: simulate_compiled(scenario, parameters))
-
-
 # ---------------------------------------------------------------- the closed loop in numpy
 
 

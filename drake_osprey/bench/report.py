@@ -10,7 +10,6 @@ import platform
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
     COMPILED,
-    COMPILED_STEP_ENDS,
     EXACT,
     FLATNESS_RTOL,
     PYTHON_CONTROL,
@@ -100,15 +99,14 @@ def format_report(report: BenchmarkReport) -> str:
         "RMS error within "
         f"{100 * AGREEMENT_RTOL:g}% of ours (default)."
     )
-    bare, compiled = report.summaries.get(COMPILED_STEP_ENDS), report.summaries.get(COMPILED)
-    if bare is not None and compiled is not None:
+    compiled = report.summaries.get(COMPILED)
+    if compiled is not None:
         lines.append(
-            "The compiled engine logs dense-output samples at most "
-            "`EngineParameters.sample_spacing` = 1 ms apart (for the trapezoidal RMS); 'step "
-            "ends only' is the same engine with samples at its step ends (sample_spacing 0), "
-            "its integration alone. The default Drake path's simulation takes "
-            f"{report.ours.sim_wall_s / compiled.sim_wall_s:.0f}x the engine's and "
-            f"{report.ours.sim_wall_s / bare.sim_wall_s:.0f}x the step-ends-only engine's."
+            "The compiled engine logs its step ends and integrates e e^T and u u^T on every "
+            "step's interpolant (3-point Gauss-Legendre): its RMS, MSE and J are those "
+            "integrals, the others' are trapezoids over their samples. The default Drake "
+            "path's simulation takes "
+            f"{report.ours.sim_wall_s / compiled.sim_wall_s:.0f}x the engine's."
         )
     pc = report.summaries.get(PYTHON_CONTROL)
     if pc is not None and pc.first.callbacks is not None:

@@ -19,7 +19,6 @@ from drake_osprey.bench.contenders import (
     PYTHON_TOLERANCES,
     ContenderRun,
     exact_sign_scenario,
-    run_compiled_step_ends,
     run_drake,
     run_python_control,
     run_scipy,
@@ -28,7 +27,6 @@ from drake_osprey.bench.report import format_report, machine_info, results_markd
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
     COMPILED,
-    COMPILED_STEP_ENDS,
     DEFAULT,
     EXACT,
     FLATNESS_RTOL,
@@ -74,7 +72,6 @@ def _contenders(scenario: Scenario, exact_accuracy: float):
     return [
         (DEFAULT, lambda: run_drake(scenario, DEFAULT)),
         (COMPILED, lambda: run_drake(scenario, COMPILED, engine="compiled")),
-        (COMPILED_STEP_ENDS, lambda: run_compiled_step_ends(scenario, COMPILED_STEP_ENDS)),
         (EXACT, lambda: run_drake(exact, EXACT)),
         (PYTHON_CONTROL, lambda: run_python_control(scenario, tolerances={"rtol": 1e-6})),
         (SCIPY, lambda: run_scipy(scenario, tolerances=PYTHON_TOLERANCES)),

@@ -10,7 +10,6 @@ from drake_osprey.bench.contenders import ContenderRun
 __all__ = [
     "AGREEMENT_RTOL",
     "COMPILED",
-    "COMPILED_STEP_ENDS",
     "DEFAULT",
     "EXACT",
     "FLATNESS_RTOL",
@@ -28,9 +27,6 @@ FLATNESS_RTOL = 0.20
 DEFAULT = "drake_osprey (default)"
 EXACT = "drake_osprey (exact sign, accuracy 1e-4)"
 COMPILED = "drake_osprey (compiled engine)"
-#: the engine with samples at its step ends only (EngineParameters.sample_spacing = 0): the
-#: integration alone, as the engine was before its dense-output samples
-COMPILED_STEP_ENDS = "drake_osprey (compiled engine, step ends only)"
 PYTHON_CONTROL = "python-control"
 SCIPY = "scipy solve_ivp"
 

@@ -100,7 +100,13 @@ def _function(name: str, writer: SourceWriter, outputs: list[str], doc: str, sta
 
 
 def _module_text(
-    sizes: dict, rhs: tuple, signals: tuple, guard: tuple, update: tuple, initialize: tuple
+    sizes: dict,
+    rhs: tuple,
+    signals: tuple,
+    guard: tuple,
+    update: tuple,
+    initialize: tuple,
+    integrands: tuple,
 ) -> str:
     """The generated module: constants, the loop's functions, then the integrator.
     Each function argument is (SourceWriter, output texts[, first output index])."""
@@ -122,6 +128,11 @@ def _module_text(
         "",
         *_function("rhs", *rhs[:2], "dz/dt of the closed loop at (t, z), e(0) = p."),
         *_function("signals", *signals[:2], "Every signal, stacked."),
+        *_function(
+            "integrands",
+            *integrands[:2],
+            "The signals whose products the integrator integrates (MOMENTS), stacked.",
+        ),
         *_function(
             "update",
             *update[:2],
@@ -149,7 +160,18 @@ def integrate_events(z0, p, stops, kinds, table, n_cont, *settings):
     beta, sample spacing (s)."""
     layout = np.array([n_cont, DISCRETE_START, N_DISCRETE, NOISE_START, N_NOISE])
     return _dopri5.integrate_events(
-        rhs, guard, update, z0, p, stops, kinds, table, layout.astype(np.int64), *settings
+        rhs,
+        guard,
+        update,
+        integrands,
+        N_INTEGRANDS,
+        z0,
+        p,
+        stops,
+        kinds,
+        table,
+        layout.astype(np.int64),
+        *settings,
     )
 
 
@@ -165,6 +187,18 @@ def signals_at(ts, zs, p):
     """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
     return _dopri5.signals_at(signals, N_SIGNALS, ts, zs, p)
 '''
+
+
+#: the signals whose products the integrator integrates over every step (the generated
+#: ``integrands``; ``SimulationResult.moments``: s = [e; u], the RMS, MSE and both J's)
+MOMENTS = ("tracking_error", "control")
+
+
+def _integrands(names: dict, values) -> tuple:
+    """(SourceWriter, output texts) of the generated ``integrands``: the entries of
+    ``values`` (one sequence of expressions per signal of MOMENTS), stacked."""
+    writer = SourceWriter(names)
+    return writer, [writer.expression(v) for signal in values for v in signal]
 
 
 def _identity(names: dict, variables) -> tuple:
@@ -224,6 +258,7 @@ def loop_source(scenario) -> LoopSource:
         signal_out += [readout.expression(v) for v in values]
         signal_slices[signal] = slice(start, start + len(values))
         start += len(values)
+    integrands = _integrands(names, [signals[s] for s in MOMENTS])
     gust_index = layout["gust"].start
     has_guard = bool(scenario.gust.enabled)
     guard = SourceWriter(names)
@@ -231,6 +266,7 @@ def loop_source(scenario) -> LoopSource:
     sizes = dict(
         N_STATE=len(z0),
         N_SIGNALS=start,
+        N_INTEGRANDS=len(integrands[1]),
         DISCRETE_START=len(z0),
         N_DISCRETE=0,
         NOISE_START=len(z0),
@@ -243,6 +279,7 @@ def loop_source(scenario) -> LoopSource:
         (guard, guard_out),
         (SourceWriter(names), []),
         _identity(names, z),
+        integrands,
     )
     entry_names = [""] * len(z0)
     layouts = {
@@ -456,6 +493,10 @@ def imperfect_loop_source(scenario) -> LoopSource:
         signal_out += [signal_writer.expression(v) for v in values]
         signal_slices[signal] = slice(count, count + len(values))
         count += len(values)
+    integrands = _integrands(
+        names,
+        [np.asarray(outputs[readout[s][0]], dtype=object)[readout[s][1]] for s in MOMENTS],
+    )
     update = SourceWriter(names)
     update_out = [update.expression(e) for e in updated]
     initialize = SourceWriter(names)
@@ -468,6 +509,7 @@ def imperfect_loop_source(scenario) -> LoopSource:
     sizes = dict(
         N_STATE=N,
         N_SIGNALS=count,
+        N_INTEGRANDS=len(integrands[1]),
         DISCRETE_START=nc,
         N_DISCRETE=nd,
         NOISE_START=nc + nd,
@@ -480,6 +522,7 @@ def imperfect_loop_source(scenario) -> LoopSource:
         (guard, guard_out),
         (update, update_out, nc),
         (initialize, initialize_out),
+        integrands,
     )
     entry_names = _continuous_names(diagram, loop)
     discrete_owners = [

@@ -1,5 +1,5 @@
 """The compiled engine's integrator, compiled once per machine (numba's cache) for every
-loop: the generated module's ``rhs``, ``guard``, ``update`` and ``signals`` come in as
+loop: the generated module's ``rhs``, ``guard``, ``update`` and ``integrands`` come in as
 first-class functions (numba ``FunctionType`` of :data:`LOOP_SIGNATURE` and
 :data:`GUARD_SIGNATURE`), so a new structure compiles only its own functions.
 
@@ -37,10 +37,12 @@ _LOOP = types.FunctionType(LOOP_SIGNATURE)
 _GUARD = types.FunctionType(GUARD_SIGNATURE)
 _F, _I = types.float64, types.int64
 _VECTOR, _MATRIX = types.float64[::1], types.float64[:, ::1]
-_INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I))(
+_INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
     _LOOP,
     _GUARD,
     _LOOP,
+    _LOOP,
+    _I,
     _VECTOR,
     _VECTOR,
     _VECTOR,
@@ -91,6 +93,11 @@ _A = np.array(
     ]
 )
 _E = np.array([_E1, 0.0, _E3, _E4, _E5, _E6, _E7])
+#: 3-point Gauss-Legendre nodes on [0, 1] and their weights: exact for polynomials of degree
+#: 5 in theta (the interpolant is of degree 4, so a quadratic form of a linear readout of it,
+#: of degree 8, has a relative quadrature error of order h^6 per step)
+_GAUSS_NODES = np.array([0.5 - 0.5 * math.sqrt(0.6), 0.5, 0.5 + 0.5 * math.sqrt(0.6)])
+_GAUSS_WEIGHTS = np.array([5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0])
 #: the dense output of DOPRI5 (Hairer, Norsett, Wanner I, II.6; ``dopri5.f``'s ``contd5``)
 _D = np.array(
     [
@@ -191,6 +198,8 @@ def integrate_events(
     rhs,
     guard,
     update,
+    integrands,
+    k,
     z0,
     p,
     stops,
@@ -212,11 +221,16 @@ def integrate_events(
     spacing,
 ):
     """Returns (t samples, z samples, counters [evaluations, accepted, rejected, event
-    retries, guard evaluations], status, failing entry). Samples: every step's end, plus,
-    when ``spacing`` (s) > 0, points of the dense output inside every step longer than it,
-    at most ``spacing`` apart (the RMS, MSE and J are trapezoids over the samples: over
-    Dormand-Prince's long steps on a smooth loop they were 0.2% off)."""
+    retries, guard evaluations], status, failing entry, moments). Samples: every step's
+    end, plus, when ``spacing`` (s) > 0, points of the dense output inside every step
+    longer than it, at most ``spacing`` apart. ``moments`` (k x k): the time integrals
+    int s_a s_b dt over the accepted steps of the k signals s = integrands(t, z, p), by
+    3-point Gauss-Legendre quadrature of every step's dense output (the RMS, MSE and J of
+    a run are these integrals; trapezoids over the step ends were 0.2% off on a smooth
+    loop's long steps)."""
     n = z0.size
+    moments = np.zeros((k, k))
+    readout = np.empty(k)
     ts = np.empty(4096)
     zs = np.empty((4096, n))
     y = z0.copy()
@@ -325,8 +339,16 @@ def integrate_events(
             accepted += 1
             step = t_new - t
             pieces = int(math.ceil(step / spacing)) if spacing > 0.0 else 1
-            if pieces > 1:
+            if pieces > 1 or k > 0:
                 _dense_coefficients(step, y, y1, K, dense)
+            for q in range(3 if k > 0 else 0):
+                _dense_at(_GAUSS_NODES[q], dense, probe)
+                integrands(t + _GAUSS_NODES[q] * step, probe, p, readout)
+                weight = _GAUSS_WEIGHTS[q] * step
+                for a in range(k):
+                    value = weight * readout[a]
+                    for b in range(a, k):
+                        moments[a, b] += value * readout[b]
             for j in range(1, pieces):
                 theta = j / pieces
                 _dense_at(theta, dense, probe)
@@ -378,7 +400,10 @@ def integrate_events(
                 status = 2
                 break
     counters = np.array([evaluations, accepted, rejected, retries, guard_calls], dtype=np.int64)
-    return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad
+    for a in range(k):
+        for b in range(a):
+            moments[a, b] = moments[b, a]
+    return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad, moments
 
 
 @njit(_MATRIX(_LOOP, _I, _VECTOR, _MATRIX, _VECTOR), cache=True, error_model="numpy")

@@ -68,10 +68,11 @@ class EngineParameters:
     ``minimum_step_size`` is 0 (h_min = step_floor * max(1, final_time));
     ``event_tolerance``: the gust end is isolated to ``event_tolerance * accuracy`` s;
     ``sample_spacing`` (s): the longest time between two logged samples, filled in from the
-    integrator's dense output inside longer steps (0: step ends only). The RMS, MSE and J
-    are trapezoids over the samples; over the long steps Dormand-Prince takes on a smooth
-    loop (LQR: 374 steps over 6 s at accuracy 1e-8) they were 0.2% off, with samples at most
-    1 ms apart they agree with Drake's (which steps more often) to 0.1%.
+    integrator's dense output inside longer steps (0, the default: step ends only, as on
+    Drake). The RMS, MSE and J do not depend on it: they come from the integrals the
+    integrator takes of e and u on every step's interpolant (``SimulationResult.moments``).
+    As trapezoids over the step ends they were 0.2% off over the long steps Dormand-Prince
+    takes on a smooth loop (LQR: 374 steps over 6 s at accuracy 1e-8).
     """
 
     safety: float = 0.9
@@ -81,7 +82,7 @@ class EngineParameters:
     max_steps: int = 10_000_000
     step_floor: float = 1e-14
     event_tolerance: float = 0.01
-    sample_spacing: float = 1e-3
+    sample_spacing: float = 0.0
 
     def __post_init__(self):
         checks = {
@@ -369,7 +370,7 @@ def simulate_compiled(
     h_min = scenario.minimum_step_size or parameters.step_floor * max(1.0, final_time)
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
-    ts, zs, counters, status, bad = module.integrate_events(
+    ts, zs, counters, status, bad, moments = module.integrate_events(
         z0,
         p,
         stops,
@@ -430,6 +431,7 @@ def simulate_compiled(
         engine="compiled",
         rejected_steps=rejected,
         python_callbacks=0,
+        moments=moments,
         **{key: data[s] for key, s in RESULT_SIGNALS.items()},
     )
     result.extras.update(

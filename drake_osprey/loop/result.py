@@ -11,8 +11,11 @@ from drake_osprey.loop.result_access import ResultAccessMixin
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
+    mean_squared_from_moments,
     performance_index,
+    performance_index_from_moments,
     rms_error,
+    rms_from_moments,
 )
 from drake_osprey.scenario import Scenario
 
@@ -66,6 +69,10 @@ class SimulationResult(ResultAccessMixin):
     engine: str = "drake"  # "drake" or "compiled" (drake_osprey.engine)
     rejected_steps: int | None = None  # steps rejected by error control
     python_callbacks: int | None = None  # Python calls from the integration loop, if counted
+    #: int s s^T dt over the run for s = [e; u] (2m x 2m; the units of e and u squared,
+    #: times s), integrated by the compiled engine on every step's interpolant; the RMS,
+    #: MSE and J come from it when it is there, else they are trapezoids over the samples
+    moments: np.ndarray | None = None
 
     @property
     def failed(self) -> bool:
@@ -95,7 +102,23 @@ class SimulationResult(ResultAccessMixin):
         None for a run that stopped before any time passed."""
         if not self.has_duration:
             return dict.fromkeys(self.output_names)
-        return dict(zip(self.output_names, map(float, rms_error(self.t, self.e))))
+        if self.moments is not None:
+            values = rms_from_moments(self._moment("e", "e"), self.duration)
+        else:
+            values = rms_error(self.t, self.e)
+        return dict(zip(self.output_names, map(float, values)))
+
+    @property
+    def duration(self) -> float:
+        """t[-1] - t[0] (s), 0 for a run without samples."""
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+    def _moment(self, a: str, b: str) -> np.ndarray:
+        """The block int a b^T dt of ``moments`` (a, b in "e", "u")."""
+        m = self.scenario.model.m
+        rows = slice(0, m) if a == "e" else slice(m, 2 * m)
+        cols = slice(0, m) if b == "e" else slice(m, 2 * m)
+        return self.moments[rows, cols]
 
     def max_steady_state_error(self, window: float | None = None) -> dict[str, float | None]:
         """Per output: max |e| over the last ``window`` s (default: the scenario's)."""
@@ -110,6 +133,8 @@ class SimulationResult(ResultAccessMixin):
         for a run that stopped before any time passed."""
         if not self.has_duration:
             return None
+        if self.moments is not None:
+            return mean_squared_from_moments(self._moment("e", "e"), self.duration)
         return mean_squared_error(self.t, self.e)
 
     def performance_index(self, J_input: str | None = None) -> float | None:
@@ -119,13 +144,32 @@ class SimulationResult(ResultAccessMixin):
             return None
         weights = self.scenario.weights
         R = weights.R_matrix
-        if J_input == "u_bar":
-            v = u_bar(np.linalg.inv(R), self.e)
-        elif J_input == "u":
-            v = self.u
-        else:
+        if J_input not in ("u_bar", "u"):
             raise ValueError(f"J_input: must be 'u_bar' or 'u', got {J_input!r}")
+        if self.moments is not None:
+            M_ee = self._moment("e", "e")
+            if J_input == "u_bar":
+                R_inv = np.linalg.inv(R)
+                M_vv = R_inv @ M_ee @ R_inv.T
+            else:
+                M_vv = self._moment("u", "u")
+            return performance_index_from_moments(M_ee, M_vv, weights.Q_matrix, R)
+        v = u_bar(np.linalg.inv(R), self.e) if J_input == "u_bar" else self.u
         return performance_index(self.t, self.e, v, weights.Q_matrix, R)
+
+    def quadratic_integral(self, signal: str, W) -> float | None:
+        """int s^T W s dt over the run (s in the signal's units, t in s) for s = e
+        (``signal="e"``) or the applied u (``"u"``): from ``moments`` when the integrator
+        took them, else the trapezoid over the samples; None without samples."""
+        if signal not in ("e", "u"):
+            raise ValueError(f"signal: must be 'e' or 'u', got {signal!r}")
+        if self.t.size == 0:
+            return None
+        W = np.asarray(W, dtype=float)
+        if self.moments is not None:
+            return float(np.sum(W * self._moment(signal, signal).T))
+        values = getattr(self, signal)
+        return float(np.trapezoid(((values @ W) * values).sum(axis=1), self.t))
 
     def summary(self) -> dict:
         """The numbers of ``summary.json`` (see README)."""

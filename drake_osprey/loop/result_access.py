@@ -109,17 +109,19 @@ class ResultAccessMixin:
         Every time-major signal is interpolated linearly between the logged integrator
         steps (``u_m`` is evaluated from the schedule instead); the step counts, the failure
         and the scenario are kept, and ``extras["sample_period"]`` records the period. The metrics
-        of a resampled result are trapezoidal sums on the new grid; those of the original
-        (integrator steps) remain the reference values.
+        of a resampled result are trapezoidal sums on the new grid (its ``moments``, the
+        engine's integrals, are dropped); those of the original remain the reference values.
         """
         t = np.asarray(self.t, dtype=float)
         if t.size == 0:
             raise ValueError("sample_period: the result has no samples to resample")
         grid = uniform_times(float(t[0]), float(t[-1]), period)
         changes = {"t": grid}
+        if getattr(self, "moments", None) is not None:
+            changes["moments"] = None  # not time-major; the new grid's trapezoids apply
         for item in dataclasses.fields(self):
             values = getattr(self, item.name)
-            if item.name == "t" or not isinstance(values, np.ndarray):
+            if item.name in changes or not isinstance(values, np.ndarray):
                 continue
             if values.ndim == 0 or values.shape[0] != t.size:
                 continue

@@ -60,8 +60,9 @@ __all__ = [
     "ProgressBar",
 ]
 
-#: bumped when the content of a run record changes, so old records are not reused
-FORMAT_VERSION = 1
+#: bumped when the content of a run record changes, so old records are not reused (2: the
+#: compiled engine's RMS, MSE and J come from its integrals of e and u, not trapezoids)
+FORMAT_VERSION = 2
 
 _OK = "ok"
 _FAILED = "failed"

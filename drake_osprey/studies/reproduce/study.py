@@ -6,7 +6,6 @@ import dataclasses
 
 import numpy as np
 
-from drake_osprey.metrics import performance_index
 from drake_osprey.scenario import Scenario, Weights
 from drake_osprey.studies.reproduce.parameters import (
     MonteCarloParameters,
@@ -130,9 +129,8 @@ def reproduction_metrics(result) -> dict:
     summary = default_metrics(result)
     weights = result.scenario.weights
     Q, R = weights.Q_matrix, weights.R_matrix
-    zeros = np.zeros_like(result.u)
-    summary["J_error_term"] = performance_index(result.t, result.e, zeros, Q, R)
-    summary["J_effort_term"] = performance_index(result.t, np.zeros_like(result.e), result.u, Q, R)
+    summary["J_error_term"] = 0.5 * result.quadratic_integral("e", Q)
+    summary["J_effort_term"] = 0.5 * result.quadratic_integral("u", R)
     names = result.output_names
     summary["initial_state"] = [float(v) for v in result.scenario.initial_state]
     summary["initial_error"] = dict(zip(names, map(float, result.e[0])))
@@ -152,7 +150,7 @@ def reproduction_metrics(result) -> dict:
 
 
 #: part of the variation hash: bump when reproduction_metrics' output changes
-reproduction_metrics.version = 2
+reproduction_metrics.version = 3
 
 
 def _integral_to(t, values, end: float) -> float:

@@ -199,12 +199,8 @@ def run_metrics(result, settling_band: float = 0.02) -> dict:
     """What the tuner needs of one run: ise = int e^T Q e dt, J_u, settling_time, RMS and
     steady-state errors, peak |u_i| (applied u) and |du_i/dt| (:func:`peak_control_rate`,
     None when it is not defined)."""
-    from drake_osprey.metrics import performance_index  # noqa: F401 (same integrals)
-
-    s = result.scenario
-    Q = s.weights.Q_matrix
-    q = np.einsum("ni,ij,nj->n", result.e, Q, result.e)
-    ise = float(np.trapezoid(q, result.t)) if result.t.size > 1 else None
+    Q = result.scenario.weights.Q_matrix
+    ise = result.quadratic_integral("e", Q) if result.t.size > 1 else None
     return {
         "ise": ise,
         "J_u": result.performance_index("u"),
