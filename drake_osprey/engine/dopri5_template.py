@@ -123,6 +123,35 @@ def _error_norm(err, y0, y1, rtol, atol):
 
 
 @njit(cache=True, error_model="numpy")
+def _stage_input(stage, h, y, K, out):
+    """y + h sum_j a_stage,j k_j: the state stage ``stage`` (1..6) is evaluated at, with
+    the Butcher coefficients as literals (a loop over a table row cost about a third of an
+    integration of the paper run)."""
+    if stage == 1:
+        for i in range(y.size):
+            out[i] = y[i] + h * (_A21 * K[0, i])
+    elif stage == 2:
+        for i in range(y.size):
+            out[i] = y[i] + h * (_A31 * K[0, i] + _A32 * K[1, i])
+    elif stage == 3:
+        for i in range(y.size):
+            out[i] = y[i] + h * (_A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i])
+    elif stage == 4:
+        for i in range(y.size):
+            out[i] = y[i] + h * (_A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i])
+    elif stage == 5:
+        for i in range(y.size):
+            out[i] = y[i] + h * (
+                _A61 * K[0, i] + _A62 * K[1, i] + _A63 * K[2, i] + _A64 * K[3, i] + _A65 * K[4, i]
+            )
+    else:
+        for i in range(y.size):
+            out[i] = y[i] + h * (
+                _B1 * K[0, i] + _B3 * K[2, i] + _B4 * K[3, i] + _B5 * K[4, i] + _B6 * K[5, i]
+            )
+
+
+@njit(cache=True, error_model="numpy")
 def _hermite(theta, h, y0, y1, f0, f1, out):
     for i in range(y0.size):
         d = y1[i] - y0[i]
@@ -295,20 +324,20 @@ def integrate_events(
         # stages 2-7 through one call site of rhs (seven inlined copies of a large rhs
         # made the compilation several times slower); stage 7 is at the new solution y1
         for stage in range(1, 7):
-            for i in range(n):
-                acc = 0.0
-                for j in range(stage):
-                    acc += _A[stage, j] * K[j, i]
-                tmp[i] = y[i] + h * acc
+            _stage_input(stage, h, y, K, tmp)
             if stage == 6:
                 for i in range(n):
                     y1[i] = tmp[i]
             rhs(min(t + _C[stage] * h, t_cap), tmp, p, K[stage])
         for i in range(n):
-            acc = 0.0
-            for j in range(7):
-                acc += _E[j] * K[j, i]
-            err[i] = h * acc
+            err[i] = h * (
+                _E1 * K[0, i]
+                + _E3 * K[2, i]
+                + _E4 * K[3, i]
+                + _E5 * K[4, i]
+                + _E6 * K[5, i]
+                + _E7 * K[6, i]
+            )
         evaluations += 6
         norm = _error_norm(err, y, y1, rtol, atol)
         if not math.isfinite(norm):
