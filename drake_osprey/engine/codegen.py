@@ -95,15 +95,47 @@ class SourceWriter:
         """Source for the logical not of a formula source."""
         return f"not ({part})"
 
+    #: if_then_else as an ``if`` statement that evaluates only the branch taken (the
+    #: scalar dialect): the paper loop's reference sin(t) and gust cos(.) were computed at
+    #: every right-hand side although they are used only inside their time windows
+    lazy_branches = True
+
     def __init__(self, names: dict[int, str], prefix: str = "_v"):
         self.names = names
         self.prefix = prefix
         self.lines: list[str] = []
         self._memo: dict[str, str] = {}
+        self._count = 0
+        self._indent = ""
+
+    def _name(self) -> str:
+        name = f"{self.prefix}{self._count}"
+        self._count += 1
+        return name
 
     def _temporary(self, text: str, key: str) -> str:
-        name = f"{self.prefix}{len(self.lines)}"
-        self.lines.append(f"{name} = {text}")
+        name = self._name()
+        self.lines.append(f"{self._indent}{name} = {text}")
+        self._memo[key] = name
+        return name
+
+    def _branch(self, name: str, expr) -> None:
+        """Writes ``name = expr`` one level deeper; the temporaries it makes stay local to
+        the branch (forgotten afterwards: the other branch and what follows never see
+        them)."""
+        saved, indent = dict(self._memo), self._indent
+        self._indent = indent + "    "
+        text = self.expression(expr)
+        self.lines.append(f"{self._indent}{name} = {text}")
+        self._memo, self._indent = saved, indent
+
+    def _lazy_if_then_else(self, args, key: str) -> str:
+        condition = self.formula(args[0])
+        name = self._name()
+        self.lines.append(f"{self._indent}if {condition}:")
+        self._branch(name, args[1])
+        self.lines.append(f"{self._indent}else:")
+        self._branch(name, args[2])
         self._memo[key] = name
         return name
 
@@ -140,6 +172,8 @@ class SourceWriter:
             text = f"{self.unary[kind]}({self.expression(args[0])})"
         elif kind in self.binary:
             text = f"{self.binary[kind]}({self.expression(args[0])}, {self.expression(args[1])})"
+        elif kind == ExpressionKind.IfThenElse and self.lazy_branches:
+            return self._lazy_if_then_else(args, key)
         elif kind == ExpressionKind.IfThenElse:
             condition = self.formula(args[0])
             then, other = self.expression(args[1]), self.expression(args[2])
@@ -204,6 +238,7 @@ class NumpySourceWriter(SourceWriter):
 
     unary = _NUMPY_UNARY
     binary = _NUMPY_BINARY
+    lazy_branches = False  # element-wise: both branches, np.where
 
     @staticmethod
     def constant(value: float) -> str:
