@@ -154,16 +154,24 @@ def _module_text(
 #: the generated module's entry points: the integrator of ``dopri5_template.py`` (compiled
 #: once per machine) called with this module's functions
 _WRAPPERS = '''
+# the functions as first-class values with their addresses looked up once
+_RHS = _dopri5.addressed(rhs, LOOP_SIGNATURE)
+_GUARD = _dopri5.addressed(guard, GUARD_SIGNATURE)
+_UPDATE = _dopri5.addressed(update, LOOP_SIGNATURE)
+_INTEGRANDS = _dopri5.addressed(integrands, LOOP_SIGNATURE)
+_SIGNALS = _dopri5.addressed(signals, LOOP_SIGNATURE)
+
+
 def integrate_events(z0, p, stops, kinds, table, n_cont, *settings):
     """dopri5_template.integrate_events with this loop's functions; ``settings``: h_max,
     h_min, rtol, atol, bound, guard_on, event_tol, max_steps, safety, fac_min, fac_max,
     beta, sample spacing (s)."""
     layout = np.array([n_cont, DISCRETE_START, N_DISCRETE, NOISE_START, N_NOISE])
     return _dopri5.integrate_events(
-        rhs,
-        guard,
-        update,
-        integrands,
+        _RHS,
+        _GUARD,
+        _UPDATE,
+        _INTEGRANDS,
         N_INTEGRANDS,
         z0,
         p,
@@ -185,7 +193,7 @@ def integrate(z0, p, stops, *settings):
 
 def signals_at(ts, zs, p):
     """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
-    return _dopri5.signals_at(signals, N_SIGNALS, ts, zs, p)
+    return _dopri5.signals_at(_SIGNALS, N_SIGNALS, ts, zs, p)
 '''
 
 

@@ -27,6 +27,11 @@ import math
 import numpy as np
 from numba import njit, types
 
+try:
+    from numba.experimental.function_type import _get_wrapper_address
+except ImportError:  # pragma: no cover - another numba layout (addressed() falls back)
+    _get_wrapper_address = None
+
 #: (t, z, p, out) -> None: rhs, update, initialize and signals of a generated module
 LOOP_SIGNATURE = types.void(
     types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
@@ -35,6 +40,34 @@ LOOP_SIGNATURE = types.void(
 GUARD_SIGNATURE = types.float64(types.float64, types.float64[::1], types.float64[::1])
 _LOOP = types.FunctionType(LOOP_SIGNATURE)
 _GUARD = types.FunctionType(GUARD_SIGNATURE)
+
+
+class FunctionAddress:
+    """A compiled function of a generated module as a numba first-class function value
+    whose machine-code address is looked up once (numba's wrapper address protocol,
+    ``numba.experimental.function_type``). Passing the dispatcher itself made numba look
+    its compile result up again at every call: about 25 us per function argument, 0.11
+    ms of a 2.4 ms paper run with four of them."""
+
+    def __init__(self, dispatcher, signature):
+        self.dispatcher = dispatcher  # keeps the machine code alive
+        self._numba_type_ = types.FunctionType(signature)
+        self._address = _get_wrapper_address(dispatcher, signature)
+
+    def __wrapper_address__(self) -> int:
+        """The address of the compiled C wrapper of the function."""
+        return self._address
+
+
+def addressed(dispatcher, signature):
+    """``dispatcher`` as a :class:`FunctionAddress`, or the dispatcher itself where this
+    numba does not provide the address lookup (slower calls, same results)."""
+    try:
+        return FunctionAddress(dispatcher, signature)
+    except Exception:  # another numba layout: the documented, slower path
+        return dispatcher
+
+
 _F, _I = types.float64, types.int64
 _VECTOR, _MATRIX = types.float64[::1], types.float64[:, ::1]
 _INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
