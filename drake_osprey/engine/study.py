@@ -60,10 +60,10 @@ STUDY_ENGINES = ("auto", "compiled", "drake")
 #: the first-run cross-check: relative and absolute RMS tolerance per output
 RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
-#: accuracy of the Drake side of a cross-check (when the scenario's is coarser). The RMS is
-#: a trapezoid over the logged samples, and on a smooth loop Drake's steps at the default
-#: 1e-5 are long: LQR with saturation, first 2 s, roll-rate RMS 0.0204500 at 1e-5 (236
-#: samples), 0.0204153 at 1e-7, 0.0204136 at 1e-9, the engine (dense samples <= 1 ms apart)
+#: accuracy of the Drake side of a cross-check (when the scenario's is coarser). Drake's RMS
+#: is a trapezoid over its steps, and on a smooth loop its steps at the default 1e-5 are
+#: long: LQR with saturation, first 2 s, roll-rate RMS 0.0204500 at 1e-5 (236 samples),
+#: 0.0204153 at 1e-7, 0.0204136 at 1e-9, the engine (then: dense samples <= 1 ms apart)
 #: 0.0204156. Checking against Drake's own 0.2% quadrature error stopped a robustness sweep.
 #: The engine runs the check at the same accuracy: near a stability boundary (Pade input
 #: delay 4.47 ms) the engine's RMS at 1e-5 was 0.165% from Drake's at 1e-7, the study's
