@@ -113,19 +113,6 @@ _B1, _B3, _B4, _B5, _B6 = (
 )
 _E1, _E3, _E4 = 71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0
 _E5, _E6, _E7 = -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0
-_C = np.array([0.0, _C2, _C3, _C4, _C5, 1.0, 1.0])
-_A = np.array(
-    [
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [_A21, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [_A31, _A32, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [_A41, _A42, _A43, 0.0, 0.0, 0.0, 0.0],
-        [_A51, _A52, _A53, _A54, 0.0, 0.0, 0.0],
-        [_A61, _A62, _A63, _A64, _A65, 0.0, 0.0],
-        [_B1, 0.0, _B3, _B4, _B5, _B6, 0.0],
-    ]
-)
-_E = np.array([_E1, 0.0, _E3, _E4, _E5, _E6, _E7])
 #: 3-point Gauss-Legendre nodes on [0, 1] and their weights: exact for polynomials of degree
 #: 5 in theta (the interpolant is of degree 4, so a quadratic form of a linear readout of it,
 #: of degree 8, has a relative quadrature error of order h^6 per step)
@@ -153,35 +140,6 @@ def _error_norm(err, y0, y1, rtol, atol):
         scale = atol + rtol * max(abs(y0[i]), abs(y1[i]))
         worst = max(worst, abs(err[i]) / scale)
     return worst
-
-
-@njit(cache=True, error_model="numpy")
-def _stage_input(stage, h, y, K, out):
-    """y + h sum_j a_stage,j k_j: the state stage ``stage`` (1..6) is evaluated at, with
-    the Butcher coefficients as literals (a loop over a table row cost about a third of an
-    integration of the paper run)."""
-    if stage == 1:
-        for i in range(y.size):
-            out[i] = y[i] + h * (_A21 * K[0, i])
-    elif stage == 2:
-        for i in range(y.size):
-            out[i] = y[i] + h * (_A31 * K[0, i] + _A32 * K[1, i])
-    elif stage == 3:
-        for i in range(y.size):
-            out[i] = y[i] + h * (_A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i])
-    elif stage == 4:
-        for i in range(y.size):
-            out[i] = y[i] + h * (_A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i])
-    elif stage == 5:
-        for i in range(y.size):
-            out[i] = y[i] + h * (
-                _A61 * K[0, i] + _A62 * K[1, i] + _A63 * K[2, i] + _A64 * K[3, i] + _A65 * K[4, i]
-            )
-    else:
-        for i in range(y.size):
-            out[i] = y[i] + h * (
-                _B1 * K[0, i] + _B3 * K[2, i] + _B4 * K[3, i] + _B5 * K[4, i] + _B6 * K[5, i]
-            )
 
 
 @njit(cache=True, error_model="numpy")
@@ -223,6 +181,16 @@ def _dense_at(theta, R, out):
         out[i] = R[0, i] + theta * (
             R[1, i] + theta1 * (R[2, i] + theta * (R[3, i] + theta1 * R[4, i]))
         )
+
+
+@njit(cache=True, error_model="numpy")
+def _grown(ts, zs):
+    """The sample buffers at twice their length, the samples so far copied."""
+    ts_new = np.empty(2 * ts.size)
+    zs_new = np.empty((2 * ts.size, zs.shape[1]))
+    ts_new[: ts.size] = ts
+    zs_new[: ts.size, :] = zs
+    return ts_new, zs_new
 
 
 @njit(cache=True, error_model="numpy")
@@ -299,8 +267,7 @@ def integrate_events(
     t = stops[0]
     ts, zs, count = _record(ts, zs, 0, t, y)
     K = np.empty((7, n))
-    k1 = K[0]
-    k7 = K[6]
+    k1, k2, k3, k4, k5, k6, k7 = K[0], K[1], K[2], K[3], K[4], K[5], K[6]
     tmp = np.empty(n)
     y1 = np.empty(n)
     err = np.empty(n)
@@ -354,14 +321,32 @@ def integrate_events(
             h = t_end - t
             at_stop = True
         t_cap = np.nextafter(t_end, -np.inf) if at_stop else t + h
-        # stages 2-7 through one call site of rhs (seven inlined copies of a large rhs
-        # made the compilation several times slower); stage 7 is at the new solution y1
-        for stage in range(1, 7):
-            _stage_input(stage, h, y, K, tmp)
-            if stage == 6:
-                for i in range(n):
-                    y1[i] = tmp[i]
-            rhs(min(t + _C[stage] * h, t_cap), tmp, p, K[stage])
+        # stages 2-7, the Butcher coefficients as literals, into fixed rows of K (a loop
+        # over a table row, and a view K[stage] per call, each an atomic reference-count
+        # update, were about a sixth of the integration); rhs is called through a
+        # function pointer, so six call sites do not compile it six times
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A21 * k1[i])
+        rhs(min(t + _C2 * h, t_cap), tmp, p, k2)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
+        rhs(min(t + _C3 * h, t_cap), tmp, p, k3)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
+        rhs(min(t + _C4 * h, t_cap), tmp, p, k4)
+        for i in range(n):
+            tmp[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
+        rhs(min(t + _C5 * h, t_cap), tmp, p, k5)
+        for i in range(n):
+            tmp[i] = y[i] + h * (
+                _A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i]
+            )
+        rhs(min(t + h, t_cap), tmp, p, k6)
+        for i in range(n):
+            y1[i] = y[i] + h * (
+                _B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i]
+            )
+        rhs(min(t + h, t_cap), y1, p, k7)  # stage 7: at the new solution (FSAL)
         for i in range(n):
             err[i] = h * (
                 _E1 * K[0, i]
@@ -428,7 +413,12 @@ def integrate_events(
             else:
                 for i in range(n):
                     k1[i] = k7[i]
-            ts, zs, count = _record(ts, zs, count, t, y)
+            if count == ts.size:  # the step-end sample, inline (no array tuple returned)
+                ts, zs = _grown(ts, zs)
+            ts[count] = t
+            for i in range(n):
+                zs[count, i] = y[i]
+            count += 1
             if kind != 0:
                 row = _events(update, t, y, p, kind, table, row, tmp, layout)
                 rhs(t, y, p, k1)
