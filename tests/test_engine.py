@@ -161,13 +161,25 @@ def test_dense_output_is_fourth_order_on_a_closed_form():
     def f(t, y):
         return np.array([-y[0], math.cos(3.0 * t)])
 
+    # the Dormand-Prince 5(4) tableau (Hairer, Norsett, Wanner I, Table II.5.2)
+    C = [0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0]
+    A = [
+        [],
+        [1 / 5],
+        [3 / 40, 9 / 40],
+        [44 / 45, -56 / 15, 32 / 9],
+        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+        [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+    ]
+
     def worst(h):
         y0 = np.array([1.0, 0.0])
         K = np.zeros((7, 2))
         K[0] = f(0.0, y0)
         for s in range(1, 7):
-            ys = y0 + h * (dp._A[s, :s] @ K[:s])
-            K[s] = f(dp._C[s] * h, ys)
+            ys = y0 + h * (np.array(A[s]) @ K[:s])
+            K[s] = f(C[s] * h, ys)
         y1, out, error = ys, np.empty(2), 0.0
         R = np.empty((5, 2))  # the step's coefficients, once, as the integrator does
         dp._dense_coefficients.py_func(h, y0, y1, K, R)
