@@ -43,8 +43,8 @@ def rms_error(t, e) -> np.ndarray:
 def max_steady_state_error(t, e, window: float) -> np.ndarray:
     """Per output: max |e_i| over the last ``window`` seconds of the run."""
     t = np.asarray(t)
-    mask = t >= t[-1] - window
-    return np.max(np.abs(np.asarray(e)[mask]), axis=0)
+    first = int(np.searchsorted(t, t[-1] - window, side="left"))  # t is increasing
+    return np.max(np.abs(np.asarray(e)[first:]), axis=0)
 
 
 def mean_squared_error(t, e) -> float:

@@ -93,9 +93,10 @@ class Variation:
 def default_metrics(result) -> dict:
     """The summary a worker sends back: ``SimulationResult.summary()`` plus both J's."""
     summary = result.summary()
-    for J_input in ("u_bar", "u"):  # the summary's J is one of them already
-        same = summary.get("J_input") == J_input and summary.get("J") is not None
-        summary[f"J_{J_input}"] = summary["J"] if same else result.performance_index(J_input)
+    # the summary has J (of its J_input) and J_with_u already
+    summary["J_u"] = summary["J_with_u"]
+    same = summary.get("J_input") == "u_bar" and summary.get("J") is not None
+    summary["J_u_bar"] = summary["J"] if same else result.performance_index("u_bar")
     return summary
 
 
