@@ -37,6 +37,7 @@ __all__ = [
     "atomic_write",
     "check_output_dir",
     "check_output_file",
+    "format_csv_rows",
     "format_summary",
     "trajectory_columns",
     "write_csv",
@@ -235,16 +236,36 @@ def trajectory_columns(result) -> tuple[list[str], np.ndarray]:
     return header, data
 
 
+#: rows formatted per ``%`` operation by :func:`format_csv_rows` (a few MB of text at most)
+CSV_CHUNK_ROWS = 4096
+
+
+def format_csv_rows(data, fmt: str = "%.10g") -> str:
+    """The rows of ``data`` (rows x columns) as CSV text, each value formatted with ``fmt``
+    (printf style), comma separated, one ``\n`` per row: the same text as
+    ``np.savetxt(f, data, delimiter=",", fmt=fmt)``, in about two thirds of its time
+    (one ``%`` on a whole chunk of Python floats instead of one per numpy row)."""
+    data = np.asarray(data, dtype=float)
+    if data.ndim != 2:
+        raise ValueError(f"data: must be a 2-D array (rows x columns), got shape {data.shape}")
+    rows, columns = data.shape
+    if rows == 0 or columns == 0:
+        return "\n" * rows if columns == 0 else ""
+    line = ",".join([fmt] * columns) + "\n"
+    parts = []
+    for start in range(0, rows, CSV_CHUNK_ROWS):
+        chunk = data[start : start + CSV_CHUNK_ROWS]
+        parts.append((line * chunk.shape[0]) % tuple(chunk.ravel().tolist()))
+    return "".join(parts)
+
+
 def write_csv(path: Path, header, data) -> None:
     """Writes a CSV file atomically: one header line of column names, then ``data`` (rows x
-    columns) with 10 significant digits.
+    columns) with 10 significant digits (``%.10g``, the text ``np.savetxt`` would write:
+    :func:`format_csv_rows`).
     """
-
-    def write(f):
-        f.write((",".join(header) + "\n").encode())
-        np.savetxt(f, data, delimiter=",", fmt="%.10g")
-
-    atomic_write(path, write)
+    text = ",".join(header) + "\n" + format_csv_rows(data)
+    atomic_write(path, lambda f: f.write(text.encode()))
 
 
 def _finite_or_none(value, nonfinite=lambda v: None):
