@@ -4,40 +4,92 @@ Zergeroglu for the Osprey UAV, as Drake systems you can wire into your own diagr
 ``import drake_osprey as osp; osp.simulate(osp.paper_scenario())`` runs the paper's
 closed loop; :func:`add_closed_loop` adds it to your own ``DiagramBuilder`` and
 :func:`configure_simulator` prepares a plain ``Simulator`` for it.
+
+The public names of :data:`__all__` are loaded on first use (a module ``__getattr__``,
+PEP 562): ``from drake_osprey import X`` and ``drake_osprey.X`` work as before, and a
+command that needs only some of them (``drake-osprey simulate``) does not import the
+rest (the LQR, discrete-time and self-tuning blocks).
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
 import drake_osprey._import_speed  # noqa: E402, F401  (before any template system)
-from drake_osprey.equations import K_from_eq25, u_bar  # noqa: E402
-from drake_osprey.lemma1 import sdu_factorize  # noqa: E402
-from drake_osprey.loop import (  # noqa: E402
-    BACKENDS,
-    CONNECTIONS,
-    SIGNALS,
-    ClosedLoop,
-    InitialStateDistribution,
-    SimulationError,
-    SimulationResult,
-    add_closed_loop,
-    build_closed_loop,
-    configure_simulator,
-    simulate,
-    simulate_diagram,
-)
-from drake_osprey.scenario import Scenario, load_scenario, paper_scenario  # noqa: E402
-from drake_osprey.systems import (  # noqa: E402
-    AircraftPlant,
-    AnalyticOptimalController,
-    DiscreteGust,
-    DiscreteLqrController,
-    DiscreteRobustController,
-    LqrController,
-    ReferenceCommand,
-    ReferenceModel,
-    RobustOptimalController,
-    SelfTuningController,
-)
+
+#: public name -> the module it is defined in (imported on first access)
+_EXPORTS = {
+    "K_from_eq25": "drake_osprey.equations",
+    "u_bar": "drake_osprey.equations",
+    "sdu_factorize": "drake_osprey.lemma1",
+    **dict.fromkeys(
+        (
+            "BACKENDS",
+            "CONNECTIONS",
+            "SIGNALS",
+            "ClosedLoop",
+            "InitialStateDistribution",
+            "SimulationError",
+            "SimulationResult",
+            "add_closed_loop",
+            "build_closed_loop",
+            "configure_simulator",
+            "simulate",
+            "simulate_diagram",
+        ),
+        "drake_osprey.loop",
+    ),
+    **dict.fromkeys(("Scenario", "load_scenario", "paper_scenario"), "drake_osprey.scenario"),
+    **dict.fromkeys(
+        (
+            "AircraftPlant",
+            "AnalyticOptimalController",
+            "DiscreteGust",
+            "DiscreteLqrController",
+            "DiscreteRobustController",
+            "LqrController",
+            "ReferenceCommand",
+            "ReferenceModel",
+            "RobustOptimalController",
+            "SelfTuningController",
+        ),
+        "drake_osprey.systems",
+    ),
+}
+
+if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ loads them
+    from drake_osprey.equations import K_from_eq25, u_bar
+    from drake_osprey.lemma1 import sdu_factorize
+    from drake_osprey.loop import (
+        BACKENDS,
+        CONNECTIONS,
+        SIGNALS,
+        ClosedLoop,
+        InitialStateDistribution,
+        SimulationError,
+        SimulationResult,
+        add_closed_loop,
+        build_closed_loop,
+        configure_simulator,
+        simulate,
+        simulate_diagram,
+    )
+    from drake_osprey.scenario import Scenario, load_scenario, paper_scenario
+    from drake_osprey.systems import (
+        AircraftPlant,
+        AnalyticOptimalController,
+        DiscreteGust,
+        DiscreteLqrController,
+        DiscreteRobustController,
+        LqrController,
+        ReferenceCommand,
+        ReferenceModel,
+        RobustOptimalController,
+        SelfTuningController,
+    )
 
 __all__ = [
     "BACKENDS",
@@ -69,3 +121,19 @@ __all__ = [
     "simulate_diagram",
     "u_bar",
 ]
+
+
+def __getattr__(name: str):
+    """A public name of :data:`__all__`, imported from its module on first access (then
+    cached in this module's namespace, so later lookups cost nothing)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """The module's names, the lazily loaded public ones included."""
+    return sorted(set(globals()) | set(__all__))

@@ -4,44 +4,88 @@ Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), referen
 (eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
 19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade delay),
 the self-tuning controller, the witness and latch helpers, and the named state layouts.
+
+Each name is imported on first use (a module ``__getattr__``, PEP 562), so a run that
+needs only the paper's blocks does not load the robustness and self-tuning ones.
 """
 
-from drake_osprey.systems.actuator import Actuator, Actuator_
-from drake_osprey.systems.analytic_controller import (
-    AnalyticOptimalController,
-    AnalyticOptimalController_,
-)
-from drake_osprey.systems.discrete_controller import (
-    DiscreteRobustController,
-    DiscreteRobustController_,
-)
-from drake_osprey.systems.gust import DiscreteGust, DiscreteGust_
-from drake_osprey.systems.layout import StateLayout
-from drake_osprey.systems.lqr_controller import (
-    DiscreteLqrController,
-    DiscreteLqrController_,
-    LqrController,
-    LqrController_,
-    lqr_design,
-)
-from drake_osprey.systems.pade_delay import PadeDelay, PadeDelay_
-from drake_osprey.systems.plant import AircraftPlant, AircraftPlant_
-from drake_osprey.systems.reference_command import ReferenceCommand, ReferenceCommand_
-from drake_osprey.systems.reference_model import ReferenceModel, ReferenceModel_
-from drake_osprey.systems.robust_controller import (
-    RobustOptimalController,
-    RobustOptimalController_,
-)
-from drake_osprey.systems.saturation import SymmetricSaturation, SymmetricSaturation_
-from drake_osprey.systems.self_tuning_controller import (
-    SelfTuningController,
-    SelfTuningController_,
-)
-from drake_osprey.systems.witnesses import (
-    GustWitnesses,
-    InitialValueLatch,
-    SwitchingTimeWitnesses,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: public name -> the module it is defined in (imported on first access)
+_EXPORTS = {
+    "Actuator": "drake_osprey.systems.actuator",
+    "Actuator_": "drake_osprey.systems.actuator",
+    "DiscreteRobustController": "drake_osprey.systems.discrete_controller",
+    "DiscreteRobustController_": "drake_osprey.systems.discrete_controller",
+    "DiscreteLqrController": "drake_osprey.systems.lqr_controller",
+    "DiscreteLqrController_": "drake_osprey.systems.lqr_controller",
+    "LqrController": "drake_osprey.systems.lqr_controller",
+    "LqrController_": "drake_osprey.systems.lqr_controller",
+    "PadeDelay": "drake_osprey.systems.pade_delay",
+    "PadeDelay_": "drake_osprey.systems.pade_delay",
+    "SelfTuningController": "drake_osprey.systems.self_tuning_controller",
+    "SelfTuningController_": "drake_osprey.systems.self_tuning_controller",
+    "lqr_design": "drake_osprey.systems.lqr_controller",
+    "AircraftPlant": "drake_osprey.systems.plant",
+    "AircraftPlant_": "drake_osprey.systems.plant",
+    "AnalyticOptimalController": "drake_osprey.systems.analytic_controller",
+    "AnalyticOptimalController_": "drake_osprey.systems.analytic_controller",
+    "DiscreteGust": "drake_osprey.systems.gust",
+    "DiscreteGust_": "drake_osprey.systems.gust",
+    "GustWitnesses": "drake_osprey.systems.witnesses",
+    "InitialValueLatch": "drake_osprey.systems.witnesses",
+    "ReferenceCommand": "drake_osprey.systems.reference_command",
+    "ReferenceCommand_": "drake_osprey.systems.reference_command",
+    "ReferenceModel": "drake_osprey.systems.reference_model",
+    "ReferenceModel_": "drake_osprey.systems.reference_model",
+    "RobustOptimalController": "drake_osprey.systems.robust_controller",
+    "RobustOptimalController_": "drake_osprey.systems.robust_controller",
+    "StateLayout": "drake_osprey.systems.layout",
+    "SymmetricSaturation": "drake_osprey.systems.saturation",
+    "SymmetricSaturation_": "drake_osprey.systems.saturation",
+    "SwitchingTimeWitnesses": "drake_osprey.systems.witnesses",
+}
+
+if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ loads them
+    from drake_osprey.systems.actuator import Actuator, Actuator_
+    from drake_osprey.systems.analytic_controller import (
+        AnalyticOptimalController,
+        AnalyticOptimalController_,
+    )
+    from drake_osprey.systems.discrete_controller import (
+        DiscreteRobustController,
+        DiscreteRobustController_,
+    )
+    from drake_osprey.systems.gust import DiscreteGust, DiscreteGust_
+    from drake_osprey.systems.layout import StateLayout
+    from drake_osprey.systems.lqr_controller import (
+        DiscreteLqrController,
+        DiscreteLqrController_,
+        LqrController,
+        LqrController_,
+        lqr_design,
+    )
+    from drake_osprey.systems.pade_delay import PadeDelay, PadeDelay_
+    from drake_osprey.systems.plant import AircraftPlant, AircraftPlant_
+    from drake_osprey.systems.reference_command import ReferenceCommand, ReferenceCommand_
+    from drake_osprey.systems.reference_model import ReferenceModel, ReferenceModel_
+    from drake_osprey.systems.robust_controller import (
+        RobustOptimalController,
+        RobustOptimalController_,
+    )
+    from drake_osprey.systems.saturation import SymmetricSaturation, SymmetricSaturation_
+    from drake_osprey.systems.self_tuning_controller import (
+        SelfTuningController,
+        SelfTuningController_,
+    )
+    from drake_osprey.systems.witnesses import (
+        GustWitnesses,
+        InitialValueLatch,
+        SwitchingTimeWitnesses,
+    )
 
 __all__ = [
     "Actuator",
@@ -76,3 +120,19 @@ __all__ = [
     "SymmetricSaturation_",
     "SwitchingTimeWitnesses",
 ]
+
+
+def __getattr__(name: str):
+    """A public name of :data:`__all__`, imported from its module on first access (then
+    cached in this package's namespace)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    """The package's names, the lazily loaded public ones included."""
+    return sorted(set(globals()) | set(__all__))
