@@ -10,7 +10,7 @@ factors S, D, U of C B, computed by that check, are cached (:attr:`Scenario.lemm
 from __future__ import annotations
 
 import dataclasses
-import importlib.resources
+import os
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -310,12 +310,26 @@ class Scenario:
         return dump_yaml(self)
 
 
+#: the paper scenario's YAML file, beside this module (package data)
+PAPER_SCENARIO_FILE = os.path.join(os.path.dirname(__file__), "data", "paper_scenario.yaml")
+
+
 def _paper_text() -> str:
-    return (
-        importlib.resources.files("drake_osprey.scenario")
-        .joinpath("data/paper_scenario.yaml")
-        .read_text(encoding="utf-8")
-    )
+    """The text of the paper scenario's YAML file (package data). Read from the package's
+    folder when it is one (every wheel and checkout install); ``importlib.resources`` (and
+    the zipfile machinery it imports, a few ms of every ``simulate``) only when the package
+    is not a plain folder, e.g. run from a zip archive."""
+    try:
+        with open(PAPER_SCENARIO_FILE, encoding="utf-8") as f:
+            return f.read()
+    except OSError:
+        import importlib.resources
+
+        return (
+            importlib.resources.files("drake_osprey.scenario")
+            .joinpath("data/paper_scenario.yaml")
+            .read_text(encoding="utf-8")
+        )
 
 
 def load_scenario(
