@@ -1,18 +1,21 @@
 """The ``drake-osprey`` command: one module per subcommand, each with ``add(subparsers)``.
 
 ``main(argv)`` parses and runs; ``build_parser()`` gives the parser; the exit codes are in
-:data:`DESCRIPTION`.
+:data:`DESCRIPTION`. ``run()`` is the program (``python -m drake_osprey.cli``): ``main`` on
+``sys.argv``, then the exit, without the interpreter's teardown after a finished
+``simulate`` (:func:`exit_fast`).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from drake_osprey import __version__
 
-__all__ = ["main", "build_parser"]
+__all__ = ["build_parser", "exit_fast", "main", "run"]
 
 #: the top-level --help text (plain text for a terminal)
 DESCRIPTION = """drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
@@ -136,3 +139,51 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
+
+
+#: subcommands whose finished process ends with :func:`exit_fast` (writes nothing at exit)
+FAST_EXIT_COMMANDS = frozenset({"simulate"})
+#: set (to anything but "" or "0") to always end with the interpreter's full teardown
+FULL_EXIT_VARIABLE = "DRAKE_OSPREY_FULL_EXIT"
+
+
+def exit_fast(code: int) -> None:
+    """Ends the process with exit status ``code`` after the ``atexit`` handlers and a flush
+    of stdout and stderr, but without the interpreter's teardown (freeing every module,
+    object and pydrake's C++ statics: about 25 ms of a ``simulate`` process, measured).
+
+    Everything a run writes is closed before this (atomic writes, published folders); the
+    teardown only frees memory. It falls back to ``sys.exit(code)`` (the full teardown)
+    when another thread is alive, ``code`` is not 0 or 1, a flush fails (the normal exit
+    then reports it as usual), the interpreter has no ``atexit._run_exitfuncs``, or
+    :data:`FULL_EXIT_VARIABLE` is set.
+    """
+    import atexit
+    import threading
+
+    run_exitfuncs = getattr(atexit, "_run_exitfuncs", None)
+    if (
+        code not in (0, 1)
+        or run_exitfuncs is None
+        or threading.active_count() > 1
+        or os.environ.get(FULL_EXIT_VARIABLE, "") not in ("", "0")
+    ):
+        sys.exit(code)
+    run_exitfuncs()  # logging's flush, coverage's data file, weakref finalizers, ...
+    try:
+        for stream in (sys.stdout, sys.stderr):
+            if stream is not None:
+                stream.flush()
+    except (OSError, ValueError):
+        sys.exit(code)
+    os._exit(code)
+
+
+def run() -> None:
+    """The ``drake-osprey`` program: :func:`main` on ``sys.argv``, then exits with its code;
+    a command of :data:`FAST_EXIT_COMMANDS` ends with :func:`exit_fast`."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    if argv and argv[0] in FAST_EXIT_COMMANDS:
+        exit_fast(code)
+    sys.exit(code)

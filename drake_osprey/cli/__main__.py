@@ -1,7 +1,5 @@
 """python -m drake_osprey.cli"""
 
-import sys
+from drake_osprey.cli import run
 
-from drake_osprey.cli import main
-
-sys.exit(main())
+run()
