@@ -199,3 +199,18 @@ def test_other_exits_keep_the_teardown(tmp_path, args, env, code):
     assert proc.returncode == code, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[-2:] == ["atexit handler ran", "teardown ran"]
+
+
+def test_a_profiler_still_writes_its_results(tmp_path):
+    """Under ``python -m cProfile`` the process exits normally, so the profile is written."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "cProfile", "-o", "prof.out", "-m", "drake_osprey.cli"]
+        + ["simulate", "--out", "out", "--no-figures"],
+        capture_output=True,
+        text=True,
+        timeout=PYTHON_TIMEOUT,
+        env=_env(),
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "prof.out").stat().st_size > 0

@@ -155,8 +155,9 @@ def exit_fast(code: int) -> None:
     Everything a run writes is closed before this (atomic writes, published folders); the
     teardown only frees memory. It falls back to ``sys.exit(code)`` (the full teardown)
     when another thread is alive, ``code`` is not 0 or 1, a flush fails (the normal exit
-    then reports it as usual), the interpreter has no ``atexit._run_exitfuncs``, or
-    :data:`FULL_EXIT_VARIABLE` is set.
+    then reports it as usual), the interpreter has no ``atexit._run_exitfuncs``,
+    :data:`FULL_EXIT_VARIABLE` is set, or a profiler or tracer is active (``python -m
+    cProfile``, ``trace``, a debugger: they write their results after the program returns).
     """
     import atexit
     import threading
@@ -166,6 +167,8 @@ def exit_fast(code: int) -> None:
         code not in (0, 1)
         or run_exitfuncs is None
         or threading.active_count() > 1
+        or sys.getprofile() is not None
+        or sys.gettrace() is not None
         or os.environ.get(FULL_EXIT_VARIABLE, "") not in ("", "0")
     ):
         sys.exit(code)
