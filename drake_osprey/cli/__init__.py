@@ -150,7 +150,7 @@ FULL_EXIT_VARIABLE = "DRAKE_OSPREY_FULL_EXIT"
 def exit_fast(code: int) -> None:
     """Ends the process with exit status ``code`` after the ``atexit`` handlers and a flush
     of stdout and stderr, but without the interpreter's teardown (freeing every module,
-    object and pydrake's C++ statics: about 25 ms of a ``simulate`` process, measured).
+    object and pydrake's C++ statics: about 30 ms of a ``simulate`` process, measured).
 
     Everything a run writes is closed before this (atomic writes, published folders); the
     teardown only frees memory. It falls back to ``sys.exit(code)`` (the full teardown)
