@@ -48,6 +48,7 @@ NOT_IMPORTED = (
     "drake_osprey.systems.lqr_controller",
     "drake_osprey.systems.pade_delay",
     "drake_osprey.systems.saturation",
+    "drake_osprey.systems.self_tuning_controller",
 )
 
 

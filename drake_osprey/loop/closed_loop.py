@@ -41,7 +41,6 @@ from drake_osprey.systems.plant import AircraftPlant
 from drake_osprey.systems.reference_command import ReferenceCommand
 from drake_osprey.systems.reference_model import ReferenceModel
 from drake_osprey.systems.robust_controller import RobustOptimalController
-from drake_osprey.systems.self_tuning_controller import SelfTuningController, self_tuning_layout
 from drake_osprey.systems.witnesses import InitialValueLatch
 
 __all__ = [
@@ -290,6 +289,8 @@ class ClosedLoop:
 
             return lqr_layout(self.scenario.model.m)
         if self.scenario.controller.self_tuning is not None:
+            from drake_osprey.systems.self_tuning_controller import self_tuning_layout
+
             return self_tuning_layout(self.scenario.model.m, self.initial_error_latch is None)
         return controller_layout(self.scenario.model.m, self.initial_error_latch is None)
 
@@ -349,12 +350,17 @@ def add_python_blocks(
     n = model.n
     factors = scenario.lemma1  # the true plant's, for the analytic (full-knowledge) controller
     design = scenario if design is None else design
+    controller = RobustOptimalController
+    if scenario.controller.self_tuning:  # its module is imported only for it
+        from drake_osprey.systems.self_tuning_controller import SelfTuningController
+
+        controller = SelfTuningController
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
-        "controller": (
-            SelfTuningController if scenario.controller.self_tuning else RobustOptimalController
-        )(design.lemma1.D, scenario.controller, scenario.weights, initial_error_input),
+        "controller": controller(
+            design.lemma1.D, scenario.controller, scenario.weights, initial_error_input
+        ),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),
