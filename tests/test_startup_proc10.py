@@ -28,7 +28,6 @@ import drake_osprey
 import drake_osprey.systems
 from drake_osprey.io.files import format_csv_rows, trajectory_columns, write_run
 
-REPO = Path(__file__).resolve().parents[1]
 PYTHON_TIMEOUT = 120  # s, per subprocess
 
 #: modules a default ``simulate --no-figures`` run must not import
@@ -53,9 +52,12 @@ NOT_IMPORTED = (
 
 
 def _env() -> dict:
+    """The environment of a subprocess: the drake_osprey under test (the checkout, or the
+    installed wheel in CI's second run) first on PYTHONPATH, the Agg backend."""
     env = dict(os.environ, MPLBACKEND="Agg")
+    package_root = str(Path(drake_osprey.__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join(
-        [str(REPO)] + ([env["PYTHONPATH"]] * ("PYTHONPATH" in env))
+        [package_root] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])
     )
     env.pop("DRAKE_OSPREY_FULL_EXIT", None)
     return env
