@@ -47,17 +47,27 @@ _SUCCEEDED = EventStatus.Succeeded()
 #: crosses 2H is almost never taken unarmed, and short enough that the guard runs on a few
 #: dozen steps only; a step that does cross unarmed is undone and taken again)
 GUST_END_LOOKAHEAD = 0.25
-#: lean fused loop leaves whose state the undo restores or that have none that changes
-_WATCHABLE = frozenset(
-    {
-        "SymbolicVectorSystem",
-        "AffineSystem",
-        "VectorLogSink",
-        "InitialValueLatch",
-        "SwitchingTimeWitnesses",
-        "GustWitnesses",
-    }
-)
+
+
+def _watchable_types() -> tuple:
+    """The leaf types of the lean fused loop whose state the undo restores or that have
+    none that changes (exact types: a subclass, e.g. LinearSystem, is not one of them)."""
+    from pydrake.systems.primitives import AffineSystem, SymbolicVectorSystem, VectorLogSink
+
+    from drake_osprey.systems.witnesses import (
+        GustWitnesses,
+        InitialValueLatch,
+        SwitchingTimeWitnesses,
+    )
+
+    return (
+        SymbolicVectorSystem,
+        AffineSystem,
+        VectorLogSink,
+        InitialValueLatch,
+        SwitchingTimeWitnesses,
+        GustWitnesses,
+    )
 
 
 class GustEndWatch:
@@ -72,7 +82,7 @@ class GustEndWatch:
         self.system = gust_system
         self.index = int(index)
         self.offset = float(offset)
-        self.two_h = 2.0 * float(gust_system._gust.gust_length)
+        self.two_h = 2.0 * float(gust_system.gust.gust_length)
         self.lookahead = GUST_END_LOOKAHEAD if lookahead is None else float(lookahead)
         gust_system.lazy_end = True
         gust_system.armed = False
@@ -145,7 +155,7 @@ def keep_latest_samples(t) -> np.ndarray:
 
 def watch_gust_end(diagram, loop) -> GustEndWatch | None:
     """A :class:`GustEndWatch` for ``diagram`` when it is the default lean fused loop
-    (only the leaf kinds of :data:`_WATCHABLE`, one enabled gust, a fixed x(0)), else None
+    (only the leaf types of :func:`_watchable_types`, one enabled gust, a fixed x(0)), else None
     (the end witness is then offered on every step while d_g < 2H, as before)."""
     from drake_osprey.loop.simulator import _leaves, state_entry_names
     from drake_osprey.systems.witnesses import GustWitnesses
@@ -153,10 +163,11 @@ def watch_gust_end(diagram, loop) -> GustEndWatch | None:
     if loop.fused is None or loop.fused.initial_state_latch is not None:
         return None
     leaves = list(_leaves(diagram))
-    if any(type(s).__name__.split("_\U0001d4e3")[0] not in _WATCHABLE for s in leaves):
+    watchable = _watchable_types()
+    if any(type(s) not in watchable for s in leaves):
         return None
     gusts = [s for s in leaves if isinstance(s, GustWitnesses)]
-    if len(gusts) != 1 or not gusts[0]._gust.enabled:
+    if len(gusts) != 1 or not gusts[0].gust.enabled:
         return None
     _, fused_at = state_entry_names(diagram, loop)
     if len(fused_at) != 1 or diagram.num_continuous_states() != fused_at[0][0].stop:
@@ -178,7 +189,7 @@ class RunLimits:
         # root state per step serves both (_shared_vector caches the state object)
         self._shared = None
         self._limit_sq = None  # (divergence bound - max |z(0)|)^2, once z(0) is known
-        if watch is not None and getattr(monitor, "_quick_core", None) is not None:
+        if watch is not None and getattr(monitor, "quick_core", None) is not None:
             self._shared = (None, None)
         self._arm = EventStatus.ReachedTermination(
             simulator.get_system(), "arming the gust-end witness"
@@ -210,14 +221,14 @@ class RunLimits:
         inner = self._inner
         state = None
         if inner is not None:
-            if self._shared is not None and inner._offset is not None:
+            if self._shared is not None and inner.offset_peak is not None:
                 # the lean loop: the root state is the core's z', read once for the
                 # quick divergence test and the gust-end watch. |z'|_2 + max|z(0)| <=
                 # bound implies max|z| <= bound: a sufficient test, one dot product
                 # (NaN and overflow fail it, then the full test decides)
                 state = self._shared_vector(root_context).CopyToVector()
                 if self._limit_sq is None:
-                    margin = inner.bound - inner._offset_peak
+                    margin = inner.bound - inner.offset_peak
                     self._limit_sq = margin * margin if margin > 0.0 else -1.0
                 fine = float(np.dot(state, state)) <= self._limit_sq
             else:

@@ -75,6 +75,18 @@ class DivergenceMonitor:
                 self._quick_core = core
         self.failure: dict = {}
 
+    @property
+    def quick_core(self):
+        """The fused core whose own state vector the quick test reads (it holds every
+        non-inert state of the diagram), or None when the quick test does not apply."""
+        return self._quick_core
+
+    @property
+    def offset_peak(self) -> float | None:
+        """max |z(0)| of the fused loop (state units), None before :meth:`state` has read
+        z(0) at the run's start."""
+        return None if self._offset is None else self._offset_peak
+
     def state(self, root_context) -> np.ndarray:
         """The diagram's continuous state with the fused loop's deviation state z' turned
         back into the blocks' state z = z' + z(0)."""

@@ -249,6 +249,11 @@ def GustWitnesses_(T):
             self.lazy_end = False
             self.armed = False
 
+        @property
+        def gust(self):
+            """The gust parameters (eq. 51: onset, length H, amplitude) it locates."""
+            return self._gust
+
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
