@@ -136,6 +136,6 @@ def test_gust_that_never_ends_never_arms():
     diagram = builder.Build()
     result = simulate_diagram(diagram, loop)
     assert result.extras["gust_end_armed"] == 0
-    gust = loop.system.GetSubsystemByName("gust_witnesses")
+    gust = diagram.GetSubsystemByName("gust_witnesses")  # the lean loop adds it to builder
     assert gust.guard_evaluations == 0
     assert result.t[-1] == pytest.approx(scenario.final_time)

@@ -199,21 +199,32 @@ def add_fused_loop(
         except Untranslatable:
             derived = None
     if lean and not open_vars and x0 is None and derived is not None:
+        # the lean loop's few systems go straight into the caller's builder: a Diagram
+        # around them made every state access and cache invalidation one level deeper
+        # (about 8% of a paper run: 84 against 78 ms for the bare core, RK3 at 1e-5)
         lean_loop = _lean_loop(
-            inner, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived
+            builder,
+            scenario,
+            t,
+            z_dev,
+            e0,
+            derivatives,
+            signals,
+            state_slices,
+            z0,
+            derived,
+            prefix,
         )
         if lean_loop is not None:
-            diagram = inner.Build()
-            diagram.set_name(name("osprey_closed_loop_fused"))
-            diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
-            return lean_loop(diagram, connections)
+            return lean_loop(connections)
+    core_input = np.concatenate([v for _, v in core_inputs])
     core = inner.AddNamedSystem(
         "closed_loop_cpp",
         SymbolicVectorSystem(
             time=t,
             state=z_dev,
-            input=np.concatenate([v for _, v in core_inputs]),
-            dynamics=derivatives,
+            input=core_input,
+            dynamics=flatten_affine(derivatives, list(z_dev) + list(core_input)),
             output=np.concatenate([np.asarray(e, dtype=object) for _, e in core_out]),
         ),
     )
@@ -308,10 +319,70 @@ def add_fused_loop(
     )
 
 
-def _lean_loop(inner, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived):
-    """The lean fused loop in ``inner`` (see :func:`add_fused_loop`); returns a function
-    (diagram, connections) -> ClosedLoop, or None when e(0) = y(0) - y_m(0) is not affine
-    in z' (then the caller builds the full loop)."""
+def flatten_affine(expressions, variables) -> list:
+    """``expressions`` rewritten as c_i + sum_k a_ik v_k + r_i(...) with the affine part in
+    ``variables`` (v) collected into one flat sum per expression and every other term
+    (sin, tanh, if_then_else, products of variables, ...) kept as it is in r_i.
+
+    The same functions (the terms are only regrouped; rounding may differ in the last
+    bits). ``ToSymbolic()`` composes the blocks' equations into nested sums of scaled
+    sums, in which a state variable occurs once per block that reads it; Drake's
+    ``SymbolicVectorSystem`` evaluates every occurrence with an environment lookup, so the
+    flat form evaluates faster (the paper loop: 128 variable occurrences against 101)."""
+    from pydrake.symbolic import ExpressionKind
+
+    index = {v.get_id(): k for k, v in enumerate(variables)}
+    size = len(index)
+
+    def split(e):
+        """(coefficients over ``variables``, constant, remainder) of e."""
+        e = e if isinstance(e, Expression) else Expression(e)
+        kind = e.get_kind()
+        coefficients = np.zeros(size)
+        if kind == ExpressionKind.Constant:
+            return coefficients, e.Evaluate(), Expression(0.0)
+        if kind == ExpressionKind.Var:
+            (variable,) = e.GetVariables()
+            k = index.get(variable.get_id())
+            if k is None:
+                return coefficients, 0.0, e
+            coefficients[k] = 1.0
+            return coefficients, 0.0, Expression(0.0)
+        if kind == ExpressionKind.Add:
+            constant, rest = 0.0, Expression(0.0)
+            for term in e.Unapply()[1]:
+                c, k, r = split(term)
+                coefficients += c
+                constant += k
+                rest = rest + r
+            return coefficients, constant, rest
+        if kind == ExpressionKind.Mul:
+            factors = [a if isinstance(a, Expression) else Expression(a) for a in e.Unapply()[1]]
+            constants = [a.Evaluate() for a in factors if a.get_kind() == ExpressionKind.Constant]
+            others = [a for a in factors if a.get_kind() != ExpressionKind.Constant]
+            if len(others) == 1:
+                scale = float(np.prod(constants)) if constants else 1.0
+                c, k, r = split(others[0])
+                return scale * c, scale * k, scale * r
+        return coefficients, 0.0, e
+
+    flat = []
+    for expression in expressions:
+        coefficients, constant, rest = split(expression)
+        total = Expression(float(constant))
+        for k in np.flatnonzero(coefficients):
+            total = total + float(coefficients[k]) * variables[k]
+        flat.append(total + rest)
+    return flat
+
+
+def _lean_loop(
+    builder, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived, prefix=""
+):
+    """The lean fused loop's systems, added to ``builder`` (see :func:`add_fused_loop`;
+    their names start with ``prefix``); returns a function connections -> ClosedLoop
+    (``system`` None: there is no Diagram of its own), or None when e(0) = y(0) - y_m(0)
+    is not affine in z' (then the caller builds the full loop, and nothing was added)."""
     from pydrake.symbolic import DecomposeAffineExpressions
     from pydrake.systems.primitives import AffineSystem
 
@@ -322,27 +393,30 @@ def _lean_loop(inner, scenario, t, z_dev, e0, derivatives, signals, state_slices
     except RuntimeError:
         return None
     m = len(e0)
-    core = inner.AddNamedSystem(
-        "closed_loop_cpp",
-        SymbolicVectorSystem(time=t, state=z_dev, input=e0, dynamics=derivatives, output=z_dev),
+    dynamics = flatten_affine(derivatives, list(z_dev) + list(e0))
+    core = builder.AddNamedSystem(
+        f"{prefix}closed_loop_cpp",
+        SymbolicVectorSystem(time=t, state=z_dev, input=e0, dynamics=dynamics, output=z_dev),
     )
     # e(0) = y(0) - y_m(0) from z' (C++, stateless: evaluated only at Initialize)
-    error_of_state = inner.AddNamedSystem("initial_error_of_state", AffineSystem(D=D, y0=y0))
-    e0_latch = inner.AddNamedSystem("initial_error_latch", InitialValueLatch(m))
-    inner.Connect(core.get_output_port(), error_of_state.get_input_port())
-    inner.Connect(error_of_state.get_output_port(), e0_latch.GetInputPort("plus"))
-    inner.Connect(e0_latch.GetOutputPort("value"), core.get_input_port())
-    inner.AddNamedSystem(
-        "reference_command_witnesses",
+    error_of_state = builder.AddNamedSystem(
+        f"{prefix}initial_error_of_state", AffineSystem(D=D, y0=y0)
+    )
+    e0_latch = builder.AddNamedSystem(f"{prefix}initial_error_latch", InitialValueLatch(m))
+    builder.Connect(core.get_output_port(), error_of_state.get_input_port())
+    builder.Connect(error_of_state.get_output_port(), e0_latch.GetInputPort("plus"))
+    builder.Connect(e0_latch.GetOutputPort("value"), core.get_input_port())
+    builder.AddNamedSystem(
+        f"{prefix}reference_command_witnesses",
         SwitchingTimeWitnesses(scenario.reference_command.switching_times()),
     )
-    gust = inner.AddNamedSystem(
-        "gust_witnesses", GustWitnesses(scenario.gust, len(z_dev), state_slices["gust"].start)
+    gust = builder.AddNamedSystem(
+        f"{prefix}gust_witnesses",
+        GustWitnesses(scenario.gust, len(z_dev), state_slices["gust"].start),
     )
-    inner.Connect(core.get_output_port(), gust.GetInputPort("state"))
-    inner.ExportOutput(core.get_output_port(), "raw_state")
+    builder.Connect(core.get_output_port(), gust.GetInputPort("state"))
 
-    def finish(diagram, connections):
+    def finish(connections):
         internals = FusedInternals(core, state_slices, np.array(z0, dtype=float), None, 0)
         return ClosedLoop(
             scenario=scenario,
@@ -350,8 +424,8 @@ def _lean_loop(inner, scenario, t, z_dev, e0, derivatives, signals, state_slices
             connections=connections,
             outputs={},
             inputs={},
-            system=diagram,
-            log_sources=[(diagram.GetOutputPort("raw_state"), _Derive(derived, e0_latch, None))],
+            system=None,
+            log_sources=[(core.get_output_port(), _Derive(derived, e0_latch, None))],
             fused=internals,
             initial_error_latch=e0_latch,
         )

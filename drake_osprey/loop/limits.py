@@ -221,7 +221,11 @@ class RunLimits:
         inner = self._inner
         state = None
         if inner is not None:
-            if self._shared is not None and inner.offset_peak is not None:
+            if self._limit_sq is not None and self._shared[0] is root_context:
+                # the lean loop, z(0) known (below): the same test without the lookups
+                state = self._shared[1].CopyToVector()
+                fine = state.dot(state) <= self._limit_sq
+            elif self._shared is not None and inner.offset_peak is not None:
                 # the lean loop: the root state is the core's z', read once for the
                 # quick divergence test and the gust-end watch. |z'|_2 + max|z(0)| <=
                 # bound implies max|z| <= bound: a sufficient test, one dot product
