@@ -142,7 +142,7 @@ class ClosedLoop:
     outputs: dict  # signal name -> OutputPort (in the caller's builder)
     inputs: dict  # open connection name -> InputPort (in the caller's builder)
     blocks: dict = field(default_factory=dict)  # python: block name -> LeafSystem
-    system: Diagram | None = None  # fused: the Diagram that stands for the blocks
+    system: Diagram | None = None  # fused: the Diagram that stands for the blocks (lean: None)
     initial_state_distribution: InitialStateDistribution | None = None
     # backend internals: how to log, name the state and write initial conditions
     # [(OutputPort, {signal: slice} or derive(t, logged values, root_context) -> signals)]
@@ -449,7 +449,9 @@ def add_closed_loop(
     uncertainty); default ``scenario``. ``signal_ports=False`` (``fused`` only, what
     :func:`~drake_osprey.loop.simulate.simulate` uses when nothing is wired in): the
     loop may omit its signal output ports, so that no signal is evaluated during a run
-    (the loggers still give every signal, computed after the run). Simulate with a
+    (the loggers still give every signal, computed after the run); that lean loop adds its
+    few systems to ``builder`` itself, without a Diagram of its own (``loop.system`` is
+    None), because every level of nesting slowed the integrator. Simulate with a
     plain ``Simulator`` after :func:`~drake_osprey.loop.simulator.configure_simulator`.
     """
     check_backend(backend)
