@@ -60,3 +60,34 @@ def test_untaken_branch_is_not_evaluated():
     eager, _ = _compile(NumpySourceWriter, [expression], (x, y))
     with np.errstate(invalid="ignore"):
         assert eager(np.array(-1.0), np.array(0.0))[0] == 0.0
+
+
+def test_flatten_affine_keeps_the_functions():
+    """loop.fused.flatten_affine regroups nested scaled sums into one affine sum plus the
+    other terms: the same values as the original at random points (1e-14 relative), the
+    affine part collected (fewer occurrences of the variables), the rest untouched."""
+    from pydrake.symbolic import Variable as V
+    from pydrake.symbolic import tanh
+
+    from drake_osprey.loop.fused import flatten_affine
+
+    x, y, z, t = V("x"), V("y"), V("z"), V("t")
+    expressions = [
+        0.5 * (x - 2.0 * (y + 3.0 * (x - z))) + 4.0 * sin(x) - 1.5 * (2.0 - y),
+        2.0 * (x * y + 3.0 * z) + if_then_else(t >= 1.0, 0.2 * x, -y) + 7.0,
+        -3.0 * (tanh(10.0 * (x - y)) + z) + t,
+        3.0,
+    ]
+    flat = flatten_affine(expressions, [x, y, z])
+    rng = np.random.default_rng(5)
+    for values in rng.uniform(-2, 2, size=(100, 4)):
+        env = dict(zip((x, y, z, t), values))
+        for before, after in zip(expressions, flat):
+            a, b = (
+                before.Evaluate(env) if hasattr(before, "Evaluate") else before,
+                after.Evaluate(env),
+            )
+            assert b == pytest.approx(a, rel=1e-14, abs=1e-14)
+    # 0.5 (x - 2 (y + 3 (x - z))) - 1.5 (2 - y) = -2.5 x + 0.5 y + 3 z - 3: x, y, z once each
+    assert str(flat[0]).count("x") == 2  # once in the sum, once in sin(x)
+    assert "tanh" in str(flat[2])
