@@ -186,7 +186,7 @@ class RunLimits:
         self.simulator = simulator
         self.watch = watch  # a GustEndWatch or None
         # with a watch (the lean fused loop) and a quick divergence test, one read of the
-        # root state per step serves both (_shared_vector caches the state object)
+        # root state per step serves both (the state object is kept per context)
         self._shared = None
         self._limit_sq = None  # (divergence bound - max |z(0)|)^2, once z(0) is known
         if watch is not None and getattr(monitor, "quick_core", None) is not None:
@@ -221,20 +221,22 @@ class RunLimits:
         inner = self._inner
         state = None
         if inner is not None:
-            if self._limit_sq is not None and self._shared[0] is root_context:
-                # the lean loop, z(0) known (below): the same test without the lookups
-                state = self._shared[1].CopyToVector()
-                fine = state.dot(state) <= self._limit_sq
-            elif self._shared is not None and inner.offset_peak is not None:
+            if self._shared is not None and (
+                self._limit_sq is not None or inner.offset_peak is not None
+            ):
                 # the lean loop: the root state is the core's z', read once for the
                 # quick divergence test and the gust-end watch. |z'|_2 + max|z(0)| <=
                 # bound implies max|z| <= bound: a sufficient test, one dot product
                 # (NaN and overflow fail it, then the full test decides)
-                state = self._shared_vector(root_context).CopyToVector()
+                context, vector = self._shared
+                if context is not root_context:  # Drake's state object, kept per context
+                    vector = root_context.get_continuous_state_vector()
+                    self._shared = (root_context, vector)
+                state = vector.CopyToVector()
                 if self._limit_sq is None:
                     margin = inner.bound - inner.offset_peak
                     self._limit_sq = margin * margin if margin > 0.0 else -1.0
-                fine = float(np.dot(state, state)) <= self._limit_sq
+                fine = state.dot(state) <= self._limit_sq
             else:
                 fine = self._quick is not None and self._quick(root_context)
             if not fine:
@@ -280,15 +282,6 @@ class RunLimits:
         if self.watch is not None and self.watch.check(root_context, now, state):
             return self._arm
         return EventStatus.Succeeded()
-
-    def _shared_vector(self, root_context):
-        """The root context's continuous state vector (Drake's object, cached for the
-        context it came from)."""
-        context, vector = self._shared
-        if context is not root_context:
-            vector = root_context.get_continuous_state_vector()
-            self._shared = (root_context, vector)
-        return vector
 
     @property
     def calls(self) -> int:
