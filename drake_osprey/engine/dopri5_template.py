@@ -198,11 +198,7 @@ def _record(ts, zs, count, t, z):
     """Appends the sample (t, z) as row ``count``, doubling the buffers when full; returns
     (ts, zs, count + 1)."""
     if count == ts.size:
-        ts_new = np.empty(2 * ts.size)
-        zs_new = np.empty((2 * ts.size, zs.shape[1]))
-        ts_new[:count] = ts[:count]
-        zs_new[:count, :] = zs[:count, :]
-        ts, zs = ts_new, zs_new
+        ts, zs = _grown(ts, zs)
     ts[count] = t
     zs[count, :] = z
     return ts, zs, count + 1
@@ -349,12 +345,7 @@ def integrate_events(
         rhs(min(t + h, t_cap), y1, p, k7)  # stage 7: at the new solution (FSAL)
         for i in range(n):
             err[i] = h * (
-                _E1 * K[0, i]
-                + _E3 * K[2, i]
-                + _E4 * K[3, i]
-                + _E5 * K[4, i]
-                + _E6 * K[5, i]
-                + _E7 * K[6, i]
+                _E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i] + _E6 * k6[i] + _E7 * k7[i]
             )
         evaluations += 6
         norm = _error_norm(err, y, y1, rtol, atol)
