@@ -13,12 +13,11 @@ rest (the LQR, discrete-time and self-tuning blocks).
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-import drake_osprey._import_speed  # noqa: E402, F401  (before any template system)
+from drake_osprey._import_speed import lazy_exports  # noqa: E402  (installs it first)
 
 #: public name -> the module it is defined in (imported on first access)
 _EXPORTS = {
@@ -122,18 +121,4 @@ __all__ = [
     "u_bar",
 ]
 
-
-def __getattr__(name: str):
-    """A public name of :data:`__all__`, imported from its module on first access (then
-    cached in this module's namespace, so later lookups cost nothing)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    """The module's names, the lazily loaded public ones included."""
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS, __all__)

@@ -9,13 +9,18 @@ scans ``sys.modules`` for each. Under a deep import it cost about 0.75 s of the 
 the same answer read from the caller frame's globals (``sys._getframe``), falling back
 to pydrake's own lookup when that gives no module. Installed once, on import of
 ``drake_osprey``; the result of every lookup is the module pydrake would find.
+
+:func:`lazy_exports` gives a package the module ``__getattr__``/``__dir__`` (PEP 562) that
+import its public names on first use (``drake_osprey`` and ``drake_osprey.systems``), so a
+command loads only the blocks it uses.
 """
 
 from __future__ import annotations
 
+import importlib
 import sys
 
-__all__ = ["install"]
+__all__ = ["install", "lazy_exports"]
 
 
 def install() -> None:
@@ -39,6 +44,25 @@ def install() -> None:
     cpp_template._get_module_from_stack = get_module_from_stack
     if hasattr(scalar_conversion, "_get_module_from_stack"):
         scalar_conversion._get_module_from_stack = get_module_from_stack
+
+
+def lazy_exports(namespace: dict, exports: dict, public) -> tuple:
+    """(``__getattr__``, ``__dir__``) for the module whose globals are ``namespace``:
+    a name of ``exports`` (name -> defining module) is imported on first access and then
+    kept in ``namespace`` (later lookups cost nothing); ``__dir__`` lists ``public`` too."""
+
+    def __getattr__(name: str):
+        module = exports.get(name)
+        if module is None:
+            raise AttributeError(f"module {namespace['__name__']!r} has no attribute {name!r}")
+        value = getattr(importlib.import_module(module), name)
+        namespace[name] = value
+        return value
+
+    def __dir__() -> list[str]:
+        return sorted(set(namespace) | set(public))
+
+    return __getattr__, __dir__
 
 
 install()

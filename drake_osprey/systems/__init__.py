@@ -11,8 +11,9 @@ needs only the paper's blocks does not load the robustness and self-tuning ones.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from drake_osprey._import_speed import lazy_exports
 
 #: public name -> the module it is defined in (imported on first access)
 _EXPORTS = {
@@ -121,18 +122,4 @@ __all__ = [
     "SwitchingTimeWitnesses",
 ]
 
-
-def __getattr__(name: str):
-    """A public name of :data:`__all__`, imported from its module on first access (then
-    cached in this package's namespace)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    """The package's names, the lazily loaded public ones included."""
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(globals(), _EXPORTS, __all__)
