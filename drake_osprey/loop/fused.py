@@ -201,7 +201,7 @@ def add_fused_loop(
     if lean and not open_vars and x0 is None and derived is not None:
         # the lean loop's few systems go straight into the caller's builder: a Diagram
         # around them made every state access and cache invalidation one level deeper
-        # (about 8% of a paper run: 84 against 78 ms for the bare core, RK3 at 1e-5)
+        # (the bare core one level down: 85.8 against 81.2 ms, benchmarks/diagram_depth.py)
         lean_loop = _lean_loop(
             builder,
             scenario,
