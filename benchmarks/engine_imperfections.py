@@ -22,7 +22,7 @@ import time
 
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.run import compiled_loop, simulate_compiled
-from drake_osprey.loop.result import SimulationError
+from drake_osprey.result import SimulationError
 from drake_osprey.scenario.imperfections import Imperfections
 
 #: the robustness study's base saturation (elevator, throttle, aileron, rudder)

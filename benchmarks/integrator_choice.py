@@ -15,7 +15,7 @@ import argparse
 import os
 
 from drake_osprey import paper_scenario
-from drake_osprey.loop.simulate import SimulationError, simulate
+from drake_osprey.simulation import SimulationError, simulate
 
 #: (scheme, accuracy, max step) candidates
 CANDIDATES = [

@@ -31,16 +31,15 @@ _EXPORTS = {
             "SIGNALS",
             "ClosedLoop",
             "InitialStateDistribution",
-            "SimulationError",
-            "SimulationResult",
             "add_closed_loop",
             "build_closed_loop",
             "configure_simulator",
-            "simulate",
             "simulate_diagram",
         ),
         "drake_osprey.loop",
     ),
+    **dict.fromkeys(("SimulationError", "SimulationResult"), "drake_osprey.result"),
+    "simulate": "drake_osprey.simulation",
     **dict.fromkeys(("Scenario", "load_scenario", "paper_scenario"), "drake_osprey.scenario"),
     **dict.fromkeys(
         (
@@ -68,15 +67,14 @@ if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ lo
         SIGNALS,
         ClosedLoop,
         InitialStateDistribution,
-        SimulationError,
-        SimulationResult,
         add_closed_loop,
         build_closed_loop,
         configure_simulator,
-        simulate,
         simulate_diagram,
     )
+    from drake_osprey.result import SimulationError, SimulationResult
     from drake_osprey.scenario import Scenario, load_scenario, paper_scenario
+    from drake_osprey.simulation import simulate
     from drake_osprey.systems import (
         AircraftPlant,
         AnalyticOptimalController,

@@ -23,7 +23,7 @@ def paper():
 
 @pytest.fixture(scope="session")
 def paper_result(paper):
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
 
     return simulate(paper)
 
@@ -32,7 +32,7 @@ def paper_result(paper):
 def _fresh_engine_checks():
     """Every test starts with no structure cross-checked (engine.study checks each
     structure once per process)."""
-    from drake_osprey.engine.study import forget_checks
+    from drake_osprey.studies.engines import forget_checks
 
     forget_checks()
 

@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_osprey.loop.simulate import SimulationError, simulate
+from drake_osprey.simulation import SimulationError, simulate
 from drake_osprey.systems.robust_controller import RobustOptimalController
 
 

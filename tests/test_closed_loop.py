@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from drake_osprey.loop.closed_loop import SIGNALS, build_closed_loop
-from drake_osprey.loop.simulate import simulate
+from drake_osprey.simulation import simulate
 
 
 def test_tracks_last_five_seconds(paper_result):

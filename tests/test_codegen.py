@@ -1,4 +1,4 @@
-"""The engine's code generator (drake_osprey.engine.codegen) against Drake's own
+"""The engine's code generator (drake_osprey.symbolic.codegen) against Drake's own
 ``Expression.Evaluate``: shared subexpressions, if_then_else evaluated lazily."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydrake.symbolic import Variable, cos, if_then_else, log, sin
 
-from drake_osprey.engine.codegen import NumpySourceWriter, SourceWriter
+from drake_osprey.symbolic.codegen import NumpySourceWriter, SourceWriter
 
 
 def _compile(writer_class, expressions, variables):

@@ -10,7 +10,7 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_osprey import add_closed_loop, configure_simulator, paper_scenario
 from drake_osprey.bench.callbacks import count_python_callbacks
 from drake_osprey.bench.runner import with_final_time
-from drake_osprey.loop.simulate import simulate
+from drake_osprey.simulation import simulate
 from drake_osprey.systems.witnesses import SWITCH_WINDOW, windowed
 
 PAPER = paper_scenario()

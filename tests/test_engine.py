@@ -10,7 +10,7 @@ import drake_osprey.engine.run as engine_run
 from drake_osprey import paper_scenario, simulate
 from drake_osprey.engine.run import compiled_loop, simulate_compiled, stop_times
 from drake_osprey.loop.closed_loop import add_closed_loop
-from drake_osprey.loop.result import SimulationError
+from drake_osprey.result import SimulationError
 
 pytest.importorskip("numba")
 

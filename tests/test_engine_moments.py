@@ -11,7 +11,6 @@ import pytest
 
 from drake_osprey import paper_scenario
 from drake_osprey.engine.run import EngineParameters, simulate_compiled
-from drake_osprey.loop.result import SimulationError
 from drake_osprey.metrics import (
     mean_squared_error,
     mean_squared_from_moments,
@@ -20,6 +19,7 @@ from drake_osprey.metrics import (
     rms_error,
     rms_from_moments,
 )
+from drake_osprey.result import SimulationError
 
 pytest.importorskip("numba")
 

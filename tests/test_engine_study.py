@@ -13,13 +13,13 @@ from pydrake.systems.primitives import LinearSystem
 
 from drake_osprey import paper_scenario
 from drake_osprey.bench.callbacks import count_python_callbacks
-from drake_osprey.engine.study import EngineMismatch, cross_check
+from drake_osprey.studies.engines import EngineMismatch, cross_check
 from drake_osprey.studies.runner import Variation, run_study
 
 pytest.importorskip("numba")
 
 # the module (drake_osprey.loop re-exports the function under the same name)
-simulation = importlib.import_module("drake_osprey.loop.simulate")
+simulation = importlib.import_module("drake_osprey.loop.run")
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +143,7 @@ def test_pool_study_defers_the_check_and_publishes_nothing_on_a_mismatch(
 ):
     """With workers the first-run check runs in the pool next to the compiled runs; a
     mismatch stops the study and no compiled record is written."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
     from drake_osprey.studies.runner import available_cpus
 
     if available_cpus() < 2:
@@ -168,7 +168,7 @@ def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
 def recorded_checks(monkeypatch):
     """engine.study with no code generation and every cross-check recorded, not run: the
     list of (scenario, name) it was asked to check."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     checked = []
     monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
@@ -182,7 +182,7 @@ def test_later_groups_are_checked_over_the_horizon(short, recorded_checks):
     """The study's first checked run is compared over its whole final time, the first runs
     of the other groups over LATER_CHECK_HORIZON seconds (with a steady-state window that
     fits), and every group still gets one check."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     checked = recorded_checks
     other = short.replace(
@@ -203,7 +203,7 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
     """Both sides of a check run at CHECK_ACCURACY when the scenario's is coarser (the
     check is of the equations; at 1e-5 Drake's trapezoidal RMS over long steps was the
     less accurate one), at the scenario's own when it is finer."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     seen = {}
 
@@ -221,7 +221,7 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
 def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
     """Two runs far outside any specification (RMS above INCONCLUSIVE_RMS on both engines)
     are not compared; one stable and one unstable run still stop the study."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     values = {"drake": 165.0, "compiled": 168.5}
     monkeypatch.setattr(
@@ -236,7 +236,7 @@ def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
 def test_a_structure_is_checked_once_per_process(short, recorded_checks):
     """A second study (another assign_engines call) of an already checked structure runs
     no second check, another structure is checked, and forget_checks starts over."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     checked = recorded_checks
     other = short.replace(
@@ -258,7 +258,7 @@ def test_compact_payloads_carry_every_difference(short):
     (a run-time input of the code, so the same structure) gets its own full scenario, not
     the first run's with x(0) changed; a run that differs in run-time fields only is
     compact and reads back equal."""
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     a = short.replace(controller=dataclasses.replace(short.controller, sample_rate=1000.0))
     b = a.replace(controller=dataclasses.replace(a.controller, sample_rate=100.0))
@@ -275,7 +275,7 @@ def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch,
     """Two runs of a discrete-time controller: on Drake when their sample events
     (final_time x f_s, summed) are below SAMPLE_EVENTS_TO_COMPILE, compiled from there on."""
     import drake_osprey.engine.run as engine_run
-    import drake_osprey.engine.study as engine_study
+    import drake_osprey.studies.engines as engine_study
 
     monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
     sampled = short.replace(controller=dataclasses.replace(short.controller, sample_rate=200.0))

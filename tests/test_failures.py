@@ -15,13 +15,13 @@ import pytest
 
 from drake_osprey.cli import main
 from drake_osprey.io.files import atomic_write, write_run
-from drake_osprey.loop.simulate import SimulationError, simulate
 from drake_osprey.scenario import (
     MetricsParameters,
     load_scenario,
     paper_scenario,
     validation_bypassed,
 )
+from drake_osprey.simulation import SimulationError, simulate
 
 SHORT = ["final_time=2", "metrics.steady_state_window=1"]
 

@@ -13,7 +13,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 import drake_osprey as osp
 from drake_osprey.lemma1 import sdu_factorize
-from drake_osprey.loop.imperfections import (
+from drake_osprey.loop.imperfect import (
     add_imperfect_loop,
     loop_scenario,
     make_delay,

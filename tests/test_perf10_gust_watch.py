@@ -21,10 +21,11 @@ import drake_osprey.loop.limits as limits
 from drake_osprey import add_closed_loop, paper_scenario
 from drake_osprey.bench.runner import with_final_time
 from drake_osprey.loop.limits import keep_latest_samples
-from drake_osprey.loop.simulate import simulate, simulate_diagram
+from drake_osprey.loop.run import simulate_diagram
+from drake_osprey.simulation import simulate
 
 PAPER = paper_scenario()
-SIMULATE_MODULE = sys.modules["drake_osprey.loop.simulate"]
+SIMULATE_MODULE = sys.modules["drake_osprey.loop.run"]
 
 
 def _gust(scenario, **changes):

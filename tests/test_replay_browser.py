@@ -15,7 +15,7 @@ from matplotlib.image import imread
 from pydrake.geometry import Meshcat
 
 from drake_osprey.io.replay import ReplayParameters, write_replay_html
-from drake_osprey.loop.simulate import simulate
+from drake_osprey.simulation import simulate
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 WINDOW = (800, 600)

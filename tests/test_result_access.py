@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from drake_osprey.io.files import write_run
-from drake_osprey.loop.result_access import uniform_times
-from drake_osprey.loop.simulate import simulate
+from drake_osprey.result_access import uniform_times
+from drake_osprey.simulation import simulate
 
 
 def test_names_select_the_rows_of_C(paper_result):

@@ -11,8 +11,8 @@ from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoD
 from pydrake.systems.primitives import Linearize
 
 from drake_osprey.loop.closed_loop import build_closed_loop
-from drake_osprey.loop.simulate import simulate
 from drake_osprey.scenario import paper_scenario
+from drake_osprey.simulation import simulate
 
 T_OP = 12.0  # s
 

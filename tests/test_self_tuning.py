@@ -163,7 +163,7 @@ def test_frozen_run_reproduces_the_paper_run(paper, backend, rtol):
     LeafSystem equations, extra constant states) the runs are identical sample for sample:
     the same integrator steps, bit-equal e and u. The fused backend's symbolic form of the
     self-tuning block differs, so its steps differ and the RMS agrees to 1e-6."""
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
 
     final_time = 5.0 if backend == "python" else 20.0
     base = paper.replace(final_time=final_time)

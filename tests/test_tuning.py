@@ -22,7 +22,7 @@ def test_control_rate_against_finite_differences(paper):
     logged u on a finely stepped run."""
     import dataclasses
 
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
     from drake_osprey.studies.tuning.runs import control_rate
 
     metrics = dataclasses.replace(paper.metrics, steady_state_window=0.5)
@@ -183,7 +183,7 @@ def test_sampled_control_rate_is_the_largest_jump_times_fs(paper):
     """Discrete-time controller at 200 Hz: the logged u is piecewise constant, changing
     only at the sample instants k / f_s; the sampled du/dt's peak equals the largest jump
     between consecutive logged values times f_s, and run_metrics uses it."""
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
     from drake_osprey.studies.tuning.runs import (
         du_dt_definition,
         run_metrics,

@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_osprey.loop.simulate import SimulationError, simulate
 from drake_osprey.scenario import MetricsParameters, Scenario, load_scenario
 from drake_osprey.scenario.yaml_io import apply_overrides, from_data
+from drake_osprey.simulation import SimulationError, simulate
 
 # Short runs; a step floor so that a mutation making the loop stiff fails fast, loudly.
 BASE = load_scenario(

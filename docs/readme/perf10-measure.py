@@ -25,9 +25,10 @@ import time
 
 def callbacks() -> None:
     """Target A: callbacks per step and the RMS errors, lazy against eager witness."""
+    from drake_osprey.loop.simulate import simulate
+
     from drake_osprey import paper_scenario
     from drake_osprey.bench.callbacks import count_python_callbacks
-    from drake_osprey.loop.simulate import simulate
 
     module = sys.modules["drake_osprey.loop.simulate"]
     lazy_watch = module.watch_gust_end

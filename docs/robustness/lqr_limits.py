@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.loop.simulate import simulate
+from drake_osprey.simulation import simulate
 from drake_osprey.studies.robustness.parameters import (
     FULL,
     IMPERFECTIONS,

@@ -1,7 +1,7 @@
 """Benchmark: our closed loop against python-control and SciPy on the paper scenario.
 
 Runs in one process, alternating the contenders, several repetitions of:
-  1. the paper scenario with our default settings (drake_osprey.loop.simulate.simulate);
+  1. the paper scenario with our default settings (drake_osprey.loop.run.simulate);
   2. the same with the exact signum of eq. (24) at accuracy 1e-4;
   3. the same closed loop as python-control blocks (control.nlsys: plant, reference model,
      controller, gust) joined with control.interconnect and simulated with

@@ -118,9 +118,9 @@ def _timed_run(name: str, scenario: Scenario, run) -> ContenderRun:
 def run_drake(
     scenario: Scenario, name: str = "drake_osprey (default)", engine: str = "drake"
 ) -> ContenderRun:
-    """``drake_osprey.loop.simulate.simulate(scenario, engine=engine)``: build + simulate,
+    """``drake_osprey.loop.run.simulate(scenario, engine=engine)``: build + simulate,
     default backend (the compiled engine: generated code already loaded, see warm-up)."""
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
 
     return _timed_run(name, scenario, lambda: simulate(scenario, engine=engine))
 

@@ -116,7 +116,7 @@ def monte_carlo(scenario: Scenario, runs: int = 200, workers=(1, 2), drake: bool
 def callbacks_per_run(scenario: Scenario) -> dict:
     """Python callbacks of one run during the integration (untimed), per engine."""
     from drake_osprey.bench.callbacks import count_python_callbacks
-    from drake_osprey.loop.simulate import simulate
+    from drake_osprey.simulation import simulate
 
     out = {}
     for engine in ("drake", "compiled"):

@@ -67,7 +67,7 @@ def _run(args) -> int:
                 f"{flag}: must lie in controller.self_tuning.{name} [{lower:g}, {upper:g}], "
                 f"got {getattr(args, flag):g}"
             )
-    from drake_osprey.loop.result import SimulationError
+    from drake_osprey.result import SimulationError
     from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
 
     try:

@@ -100,7 +100,7 @@ def add(sub) -> None:
 def _run_simulate(args) -> int:
     from drake_osprey.io.files import format_summary, write_run
     from drake_osprey.loop.limits import INTERRUPTED
-    from drake_osprey.loop.simulate import SimulationError, simulate
+    from drake_osprey.simulation import SimulationError, simulate
 
     if args.sample_period is not None and not (
         math.isfinite(args.sample_period) and args.sample_period > 0

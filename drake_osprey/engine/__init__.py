@@ -8,12 +8,11 @@ Imperfections and the discrete-time controller run on it too: the Drake path's i
 Diagram is converted the same way, with its periodic discrete update and initialization
 events, and the seeded sensor noise comes in as a table drawn by Drake's own
 ``RandomSource``. ``simulate(scenario, engine="compiled")`` uses it; studies use it by default
-(:func:`drake_osprey.engine.study.study_engines`). Needs numba (the ``fast`` extra);
+(:func:`drake_osprey.studies.engines.study_engines`). Needs numba (the ``fast`` extra);
 without it every run falls back to Drake with a one-line note.
 """
 
 from drake_osprey.engine.run import (
-    ENGINES,
     EngineParameters,
     EngineUnsupported,
     numba_available,
@@ -21,7 +20,6 @@ from drake_osprey.engine.run import (
 )
 
 __all__ = [
-    "ENGINES",
     "EngineParameters",
     "EngineUnsupported",
     "numba_available",

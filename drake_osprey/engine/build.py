@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.engine.codegen import SourceWriter, Untranslatable
+from drake_osprey.symbolic.codegen import SourceWriter, Untranslatable
 
 __all__ = [
     "CompiledLoop",
@@ -216,10 +216,10 @@ def _identity(names: dict, variables) -> tuple:
 
 def loop_source(scenario) -> LoopSource:
     """The generated source for ``scenario`` (all connections closed). Raises
-    :class:`~drake_osprey.engine.codegen.Untranslatable` for what it cannot express.
+    :class:`~drake_osprey.symbolic.codegen.Untranslatable` for what it cannot express.
     A scenario with imperfections or a discrete-time controller goes to
     :func:`imperfect_loop_source`."""
-    from drake_osprey.loop.imperfections import needs_wiring
+    from drake_osprey.loop.imperfect import needs_wiring
 
     if needs_wiring(scenario):
         return imperfect_loop_source(scenario)
@@ -314,7 +314,7 @@ def loop_source(scenario) -> LoopSource:
 
 
 def imperfect_diagram(scenario):
-    """The Drake path's imperfect loop (:func:`~drake_osprey.loop.imperfections
+    """The Drake path's imperfect loop (:func:`~drake_osprey.loop.imperfect
     .add_imperfect_loop`, ``python`` backend: the blocks themselves) with the seeded
     ``RandomSource`` and its ``noise_std`` gain replaced by an input port ``noise`` (the
     held sample times noise_std: the engine scales its table at run time, so the noise level
@@ -322,7 +322,7 @@ def imperfect_diagram(scenario):
     {signal: (output port name, slice)})."""
     from pydrake.systems.framework import DiagramBuilder
 
-    from drake_osprey.loop.imperfections import add_imperfect_loop
+    from drake_osprey.loop.imperfect import add_imperfect_loop
 
     builder = DiagramBuilder()
     wired = add_imperfect_loop(builder, scenario, backend="python")

@@ -6,10 +6,10 @@ form; with imperfections or a discrete-time controller, from the Drake path's im
 Diagram, with its discrete update at every sample time and the held noise of
 :func:`noise_table`); the integrator is the adaptive Dormand-Prince 5(4) of
 ``dopri5_template.py``. The result is the same
-:class:`~drake_osprey.loop.result.SimulationResult` as the Drake path: samples at the
+:class:`~drake_osprey.result.SimulationResult` as the Drake path: samples at the
 accepted steps, every signal evaluated afterwards from the same
 expressions, the same divergence and failure messages (raised as
-:class:`~drake_osprey.loop.result.SimulationError` with the partial result).
+:class:`~drake_osprey.result.SimulationError` with the partial result).
 """
 
 from __future__ import annotations
@@ -26,7 +26,6 @@ from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.imperfections import delay_samples
 
 __all__ = [
-    "ENGINES",
     "EngineParameters",
     "EngineUnsupported",
     "compiled_loop",
@@ -40,8 +39,6 @@ __all__ = [
     "unsupported_reason",
 ]
 
-#: the engines of :func:`drake_osprey.loop.simulate.simulate`
-ENGINES = ("drake", "compiled")
 #: controller kinds the engine is checked on (tests/test_engine*.py); others run on Drake
 SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
 #: the accuracy the rate-limit comparisons below were made at (tests). A rate-limited
@@ -122,16 +119,10 @@ def note(reason: str) -> str:
     return line
 
 
-def unsupported_reason(scenario, *, connect=None, customize=None, distribution=None):
-    """Why the compiled engine cannot run this case, or None."""
+def unsupported_reason(scenario):
+    """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
         return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
-    if connect is not None and not all(bool(v) for v in dict(connect).values()):
-        return "open connections (connect=...) need the Drake diagram"
-    if customize is not None:
-        return "a customize callback adds Drake blocks"
-    if distribution is not None:
-        return "initial_state_distribution draws x(0) with Drake's RandomSource"
     if scenario.controller.kind not in SUPPORTED_CONTROLLERS:
         return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
@@ -142,7 +133,7 @@ def unsupported_reason(scenario, *, connect=None, customize=None, distribution=N
 
 
 def _wired(scenario) -> bool:
-    from drake_osprey.loop.imperfections import needs_wiring
+    from drake_osprey.loop.imperfect import needs_wiring
 
     return needs_wiring(scenario)
 
@@ -233,7 +224,7 @@ def compiled_loop(scenario: Scenario):
     """The :class:`~drake_osprey.engine.build.CompiledLoop` of ``scenario``'s structure
     (generated once per process and structure, compiled once per machine)."""
     from drake_osprey.engine.build import load, loop_source
-    from drake_osprey.engine.codegen import Untranslatable
+    from drake_osprey.symbolic.codegen import Untranslatable
 
     key = structure_key(scenario)
     try:
@@ -293,7 +284,7 @@ def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarr
     """The held sensor-noise samples of a run (rows of m, before ``noise_std``): row 0 the
     one drawn by ``SetRandomContext`` (seen at initialization), row j + 1 the one drawn at
     t = j / noise_rate. They come from Drake itself: the same ``RandomSource`` as
-    :func:`~drake_osprey.loop.imperfections.add_imperfect_loop`, seeded the same way
+    :func:`~drake_osprey.loop.imperfect.add_imperfect_loop`, seeded the same way
     (``RandomGenerator(noise_seed)``), simulated alone (C++ only, a few ms). ``final_time``
     (s) defaults to the scenario's; the samples are dimensionless (unit variance)."""
     from pydrake.common import RandomDistribution, RandomGenerator
@@ -333,7 +324,7 @@ def simulate_compiled(
 ):
     """Runs ``scenario`` on the compiled engine (see module docstring)."""
     from drake_osprey.engine.build import run_parameters
-    from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
+    from drake_osprey.result import RESULT_SIGNALS, SimulationError, SimulationResult
 
     parameters = EngineParameters() if parameters is None else parameters
     loop = compiled_loop(scenario) if loop is None else loop

@@ -18,7 +18,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from drake_osprey.loop.backends import DEFAULT_BACKEND
-from drake_osprey.loop.simulate import SimulationResult, simulate
 from drake_osprey.scenario import (
     AircraftModel,
     ControllerParameters,
@@ -29,6 +28,7 @@ from drake_osprey.scenario import (
     Weights,
     paper_scenario,
 )
+from drake_osprey.simulation import SimulationResult, simulate
 
 __all__ = [
     "LONGITUDINAL",

@@ -23,7 +23,7 @@ from pydrake.systems.primitives import Adder, Gain, LogVectorOutput, RandomSourc
 
 from drake_osprey.loop.backends import DEFAULT_BACKEND
 from drake_osprey.loop.closed_loop import add_closed_loop
-from drake_osprey.loop.simulate import simulate_diagram
+from drake_osprey.loop.run import simulate_diagram
 from drake_osprey.metrics import max_steady_state_error
 from drake_osprey.scenario import Scenario, paper_scenario
 

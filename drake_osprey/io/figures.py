@@ -1,4 +1,4 @@
-"""The paper's Figures 1-6 from a :class:`~drake_osprey.loop.result.SimulationResult`.
+"""The paper's Figures 1-6 from a :class:`~drake_osprey.result.SimulationResult`.
 
 Two styles (``--figure-style`` of ``simulate`` and ``reproduce``):
 

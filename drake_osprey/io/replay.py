@@ -223,7 +223,7 @@ def replay_html(t, x, parameters: ReplayParameters | None = None) -> str:
 
 
 def write_replay_html(result, path, parameters: ReplayParameters | None = None) -> Path:
-    """Writes the replay of a :class:`~drake_osprey.loop.simulate.SimulationResult` to
+    """Writes the replay of a :class:`~drake_osprey.loop.run.SimulationResult` to
     ``path`` (atomically) and returns the path."""
     from drake_osprey.io.files import atomic_write
 

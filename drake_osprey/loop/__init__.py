@@ -9,8 +9,7 @@ from drake_osprey.loop.closed_loop import (
     add_closed_loop,
     build_closed_loop,
 )
-from drake_osprey.loop.result import SimulationError, SimulationResult
-from drake_osprey.loop.simulate import simulate, simulate_diagram
+from drake_osprey.loop.run import simulate_diagram
 from drake_osprey.loop.simulator import DivergenceMonitor, configure_simulator
 
 __all__ = [
@@ -21,11 +20,8 @@ __all__ = [
     "ClosedLoop",
     "DivergenceMonitor",
     "InitialStateDistribution",
-    "SimulationError",
-    "SimulationResult",
     "add_closed_loop",
     "build_closed_loop",
     "configure_simulator",
-    "simulate",
     "simulate_diagram",
 ]

@@ -297,7 +297,7 @@ class ClosedLoop:
     # ------------------------------------------------------------------ logging
     def add_loggers(self, builder: DiagramBuilder) -> None:
         """Adds loggers of every signal at the integrator's steps (before ``Build``), for
-        :func:`~drake_osprey.loop.simulate.simulate_diagram`. A periodic logger would
+        :func:`~drake_osprey.loop.run.simulate_diagram`. A periodic logger would
         force extra steps."""
         from pydrake.systems.primitives import LogVectorOutput
 
@@ -447,7 +447,7 @@ def add_closed_loop(
     C++ system) or "python" (the LeafSystems). ``design``: the scenario the controllers are
     designed on (Lemma 1's D, the LQR model) when the plant differs from it (parametric
     uncertainty); default ``scenario``. ``signal_ports=False`` (``fused`` only, what
-    :func:`~drake_osprey.loop.simulate.simulate` uses when nothing is wired in): the
+    :func:`~drake_osprey.loop.run.simulate` uses when nothing is wired in): the
     loop may omit its signal output ports, so that no signal is evaluated during a run
     (the loggers still give every signal, computed after the run); that lean loop adds its
     few systems to ``builder`` itself, without a Diagram of its own (``loop.system`` is

@@ -37,8 +37,8 @@ from drake_osprey.loop.closed_loop import (
     add_initial_state_source,
     add_python_blocks,
 )
-from drake_osprey.loop.readout import NumpyReadout, Untranslatable
 from drake_osprey.scenario import Scenario
+from drake_osprey.symbolic.readout import NumpyReadout, Untranslatable
 from drake_osprey.systems.witnesses import (
     GustWitnesses,
     InitialValueLatch,
@@ -141,7 +141,7 @@ def add_fused_loop(
 ):
     """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`.
 
-    ``lean``: no signal output ports (for :func:`~drake_osprey.loop.simulate.simulate`
+    ``lean``: no signal output ports (for :func:`~drake_osprey.loop.run.simulate`
     without ``customize``): just the core, its witnesses and the e(0) latch, so no
     readout is evaluated during the run (the signals come from the logged z' after it).
     Applies to a closed loop with a fixed x(0) whose signals translate; otherwise the

@@ -2,7 +2,7 @@
 
 :func:`run_study` takes a list of :class:`Variation` (a name and a
 :class:`~drake_osprey.scenario.Scenario`) and runs each through
-:func:`~drake_osprey.loop.simulate.simulate` on a ``concurrent.futures.Executor``:
+:func:`~drake_osprey.loop.run.simulate` on a ``concurrent.futures.Executor``:
 
 - by default a process pool over the machine's cores (``max_workers=1`` runs in this
   process, no pool); any Executor a user passes works the same, for instance the one a
@@ -179,8 +179,8 @@ def run_variation(payload: dict) -> dict:
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
     metrics function. Never raises for a failing run: the error goes into the record.
     """
-    from drake_osprey.engine.study import scenario_from_payload
-    from drake_osprey.loop.simulate import SimulationError, simulate
+    from drake_osprey.simulation import SimulationError, simulate
+    from drake_osprey.studies.engines import scenario_from_payload
 
     start = time.perf_counter()
     record = {
@@ -440,7 +440,7 @@ def run_study(
     successful records found there for the same variation hash are reused instead of
     re-run. ``progress``: None picks a bar (terminal) or lines; False shows nothing.
     ``engine``: "auto" (default), "compiled" or "drake" (see
-    :mod:`drake_osprey.engine.study`; the first compiled run is checked against Drake).
+    :mod:`drake_osprey.studies.engines`; the first compiled run is checked against Drake).
     """
     _check_variations(variations)
     out = Path(out_dir) if out_dir is not None else None
@@ -465,7 +465,7 @@ def run_study(
                 "metrics": metrics,
             }
         )
-    from drake_osprey.engine.study import (
+    from drake_osprey.studies.engines import (
         EngineMismatch,
         assign_engines,
         cross_check_task,

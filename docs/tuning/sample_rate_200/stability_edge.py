@@ -12,8 +12,8 @@ import dataclasses
 
 import numpy as np
 
-from drake_osprey.loop.simulate import SimulationError, simulate
 from drake_osprey.scenario import paper_scenario
+from drake_osprey.simulation import SimulationError, simulate
 from drake_osprey.studies.tuning.common import fixed_gain_scenario
 
 TUNED = (280.5, 109.4, 9.4, 5.09e-4)  # docs/tuning/sample_rate_200/tuned_gains.yaml, rounded

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.loop.simulate import SimulationError, simulate
 from drake_osprey.scenario import load_scenario
+from drake_osprey.simulation import SimulationError, simulate
 from drake_osprey.studies.tuning.runs import run_metrics
 
 

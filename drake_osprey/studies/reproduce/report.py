@@ -142,7 +142,7 @@ def reproduce(
     in the paper; :mod:`drake_osprey.io.figures`).
     """
     from drake_osprey.io.files import format_summary, write_run
-    from drake_osprey.loop.simulate import SimulationError, simulate
+    from drake_osprey.simulation import SimulationError, simulate
 
     start = time.perf_counter()
     params = ReproductionParameters() if params is None else params
@@ -315,8 +315,8 @@ CONVERGENCE_FACTOR = 10.0
 def _table_1_convergence(base: Scenario, params: ReproductionParameters) -> str:
     """Table 1's max steady-state errors of the paper scenario at the study's accuracy, a
     tenfold tighter one and the scenario's default (three short runs)."""
-    from drake_osprey.loop.simulate import SimulationError, simulate
     from drake_osprey.scenario import default_simulator_config
+    from drake_osprey.simulation import SimulationError, simulate
 
     default = default_simulator_config().accuracy
     accuracy = base.simulator.accuracy

@@ -1,6 +1,6 @@
 """Runs with logged gains, and the per-run metrics of the tuner.
 
-:func:`simulate_with_gains` runs a scenario like :func:`drake_osprey.simulate` and also
+:func:`simulate_with_gains` runs a scenario like :func:`drake_osprey.simulation` and also
 logs the controller's gains [diag K, diag beta, diag Lambda] at the integrator's steps: on
 the python backend from the self-tuning block's ``gains`` port, on the fused backend from
 the controller's slice of the fused state z' (z = z' + z(0), the gains' z(0) is constant).
@@ -16,7 +16,7 @@ from pydrake.systems.primitives import AffineSystem, LogVectorOutput
 
 from drake_osprey.equations import state_disturbance
 from drake_osprey.loop import add_closed_loop, simulate_diagram
-from drake_osprey.loop.result import SimulationError
+from drake_osprey.result import SimulationError
 from drake_osprey.scenario import Scenario
 
 __all__ = [

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_osprey.engine.codegen import NumpySourceWriter, Untranslatable
+from drake_osprey.symbolic.codegen import NumpySourceWriter, Untranslatable
 
 __all__ = ["NumpyReadout", "Untranslatable"]
 

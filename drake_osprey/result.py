@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_osprey.equations import u_bar
-from drake_osprey.loop.result_access import ResultAccessMixin
 from drake_osprey.metrics import (
     max_steady_state_error,
     mean_squared_error,
@@ -17,6 +16,7 @@ from drake_osprey.metrics import (
     rms_error,
     rms_from_moments,
 )
+from drake_osprey.result_access import ResultAccessMixin
 from drake_osprey.scenario import Scenario
 
 __all__ = ["RESULT_SIGNALS", "SimulationError", "SimulationResult"]

@@ -93,7 +93,7 @@ class EngineMismatch(RuntimeError):
 
 
 def _rms_or_failure(scenario, engine):
-    from drake_osprey.loop.simulate import SimulationError, simulate
+    from drake_osprey.simulation import SimulationError, simulate
 
     try:
         return simulate(scenario, engine=engine).rms_error(), None
@@ -107,7 +107,7 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
     raises :class:`EngineMismatch` when an output's RMS
     error differs by more than the tolerances (or one engine fails and the other not).
     Returns {output: (drake, compiled)}. ``simulate_compiled`` replaces the engine (tests)."""
-    from drake_osprey.loop.simulate import SimulationError
+    from drake_osprey.result import SimulationError
 
     reference = scenario
     if scenario.simulator.use_error_control and scenario.simulator.accuracy > CHECK_ACCURACY:

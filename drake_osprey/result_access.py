@@ -5,7 +5,7 @@ The names are those of the columns of ``trajectory.csv`` (and of the per-output 
 ``e_<output>``; ``u_<input>``; ``w_hat_<output>``; ``w_<output>``; ``u_star_<input>``.
 
 :class:`ResultAccessMixin` is a base class of
-:class:`~drake_osprey.loop.result.SimulationResult`; it needs only the attributes ``t``,
+:class:`~drake_osprey.result.SimulationResult`; it needs only the attributes ``t``,
 ``y``, ``y_m``, ``e``, ``u``, ``w_hat``, ``w``, ``u_star`` and ``output_names`` and
 ``input_names``.
 

@@ -5,7 +5,7 @@ lets ``customize(builder, loop)`` add blocks between the open connections, logs 
 signal at the integrator's own steps (a periodic logger would force extra steps), runs a
 ``Simulator`` prepared by :func:`~drake_osprey.loop.simulator.configure_simulator`
 (error-controlled by default, context accuracy for witness isolation, divergence monitor)
-and returns a :class:`~drake_osprey.loop.result.SimulationResult`.
+and returns a :class:`~drake_osprey.result.SimulationResult`.
 :func:`simulate_diagram` does the same for a Diagram the caller built.
 """
 
@@ -17,72 +17,30 @@ import time
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_osprey.engine.run import (
-    ENGINES,
-    EngineUnsupported,
-    note,
-    simulate_compiled,
-    unsupported_reason,
-)
-from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND, check_backend
+from drake_osprey.loop.backends import DEFAULT_BACKEND
 from drake_osprey.loop.closed_loop import add_closed_loop
 from drake_osprey.loop.limits import RunLimits, keep_latest_samples, watch_gust_end
-from drake_osprey.loop.result import RESULT_SIGNALS, SimulationError, SimulationResult
 from drake_osprey.loop.simulator import configure_simulator
-from drake_osprey.scenario import Scenario, paper_scenario
+from drake_osprey.result import RESULT_SIGNALS, SimulationError, SimulationResult
+from drake_osprey.scenario import Scenario
 
-__all__ = [
-    "BACKENDS",
-    "SimulationError",
-    "SimulationResult",
-    "simulate",
-    "simulate_diagram",
-]
+__all__ = ["simulate_diagram", "simulate_on_drake"]
 
 
-def simulate(
-    scenario: Scenario | None = None,
+def simulate_on_drake(
+    scenario: Scenario,
     *,
     backend: str = DEFAULT_BACKEND,
-    final_time: float | None = None,
     connect=None,
     customize=None,
     initial_state_distribution=None,
-    engine: str = "drake",
 ) -> SimulationResult:
-    """Runs ``scenario`` (default: the paper's) to ``final_time`` [s] (default: the
-    scenario's) and returns the logged signals.
+    """The Drake path of :func:`drake_osprey.simulation.simulate`: builds the loop, lets
+    ``customize(builder, loop)`` add blocks, logs every signal at the integrator's steps and
+    runs it with :func:`simulate_diagram`."""
+    from drake_osprey.loop.imperfect import needs_wiring, simulate_imperfect
 
-    ``backend``: "fused" (default) or "python" (:data:`BACKENDS`), the same equations.
-    ``connect`` and ``customize(builder, loop)``: leave connections open and wire your own
-    blocks into them (e.g. a ``ZeroOrderHold`` between controller and plant). Raises
-    ValueError for bad input before anything is built, and
-    :class:`~drake_osprey.loop.result.SimulationError` (with the partial result) for a
-    run that diverges or whose integrator fails.
-
-    ``engine``: "drake" (default) or "compiled" (:mod:`drake_osprey.engine`: the same
-    closed loop generated from the blocks' symbolic form and compiled with numba; what it
-    does not support runs on Drake with a one-line note on stderr).
-    """
-    scenario = paper_scenario() if scenario is None else scenario
-    if final_time is not None:
-        scenario = scenario.replace(final_time=final_time)
-    if engine not in ENGINES:
-        raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
-    from drake_osprey.loop.imperfections import needs_wiring, simulate_imperfect
-
-    wiring = needs_wiring(scenario)  # imperfections, discrete-time controller (issue 11)
-    if engine == "compiled":
-        check_backend(backend)
-        reason = unsupported_reason(
-            scenario, connect=connect, customize=customize, distribution=initial_state_distribution
-        )
-        if reason is None:
-            try:
-                return simulate_compiled(scenario)
-            except EngineUnsupported as err:
-                reason = str(err)
-        note(reason)
+    wiring = needs_wiring(scenario)
     if wiring:
         return simulate_imperfect(
             scenario,

@@ -19,7 +19,7 @@ discrete controller reads the (measured) y and y_m; the continuous controller in
 loop still runs on the measured y but drives nothing. Parametric uncertainty and the gust
 factor change the loop's plant (:func:`loop_scenario`); the controllers keep the nominal
 model. The logs record the applied u (at the plant), the true e = y - y_m and the driving
-controller's w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.simulate.simulate`
+controller's w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.run.simulate`
 calls when :func:`needs_wiring`.
 """
 
@@ -271,10 +271,11 @@ def simulate_imperfect(
     customize=None,
     initial_state_distribution=None,
 ):
-    """:func:`~drake_osprey.loop.simulate.simulate` for a scenario that
+    """:func:`~drake_osprey.loop.run.simulate` for a scenario that
     :func:`needs_wiring`; ``result.extras["imperfections"]`` holds :func:`loop_scenario`'s
     info. The noise is seeded with ``imperfections.noise_seed``."""
-    from drake_osprey.loop.simulate import SimulationError, simulate_diagram
+    from drake_osprey.loop.run import simulate_diagram
+    from drake_osprey.result import SimulationError
 
     builder = DiagramBuilder()
     wired = add_imperfect_loop(

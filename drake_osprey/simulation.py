@@ -1,0 +1,99 @@
+"""One run of a scenario: :func:`simulate`, the one place that chooses the engine.
+
+Two engines compute the same closed loop (the Diagram that
+:func:`~drake_osprey.loop.build.add_closed_loop` builds):
+
+- ``drake``: the Diagram itself, run by a Drake ``Simulator`` with an error-controlled
+  integrator and witness functions (:func:`drake_osprey.loop.run.simulate_on_drake`);
+- ``compiled``: the same Diagram's symbolic form, generated as numba code and integrated by
+  an adaptive Dormand-Prince 5(4) (:func:`drake_osprey.engine.run.simulate_compiled`).
+
+:func:`engine_unsupported` says why a case must run on Drake; the study runner asks it too
+(:mod:`drake_osprey.studies.engines`), so both choose the same way.
+"""
+
+from __future__ import annotations
+
+from drake_osprey.loop.backends import DEFAULT_BACKEND, check_backend
+from drake_osprey.result import SimulationError, SimulationResult
+from drake_osprey.scenario import Scenario, paper_scenario
+
+__all__ = ["ENGINES", "SimulationError", "SimulationResult", "engine_unsupported", "simulate"]
+
+#: the engines of :func:`simulate`
+ENGINES = ("drake", "compiled")
+
+
+def check_engine(engine: str) -> str:
+    """``engine`` if it is one of :data:`ENGINES`, else a one-line ValueError."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine: must be one of {', '.join(ENGINES)}, got {engine!r}")
+    return engine
+
+
+def engine_unsupported(scenario, *, connect=None, customize=None, distribution=None):
+    """Why the compiled engine cannot run this case (one line), or None."""
+    from drake_osprey.engine.run import unsupported_reason
+
+    if connect is not None and not all(bool(v) for v in dict(connect).values()):
+        return "open connections (connect=...) need the Drake diagram"
+    if customize is not None:
+        return "a customize callback adds Drake blocks"
+    if distribution is not None:
+        return "initial_state_distribution draws x(0) with Drake's RandomSource"
+    return unsupported_reason(scenario)
+
+
+def simulate(
+    scenario: Scenario | None = None,
+    *,
+    backend: str = DEFAULT_BACKEND,
+    final_time: float | None = None,
+    connect=None,
+    customize=None,
+    initial_state_distribution=None,
+    engine: str = "drake",
+) -> SimulationResult:
+    """Runs ``scenario`` (default: the paper's) to ``final_time`` [s] (default: the
+    scenario's) and returns the logged signals.
+
+    ``backend``: "fused" (default) or "python" (:data:`~drake_osprey.loop.backends.BACKENDS`),
+    the same equations. ``connect`` and ``customize(builder, loop)``: leave connections
+    open and wire your own blocks into them (e.g. a ``ZeroOrderHold`` between controller and
+    plant). Raises ValueError for bad input before anything is built, and
+    :class:`~drake_osprey.result.SimulationError` (with the partial result) for a run that
+    diverges or whose integrator fails.
+
+    ``engine``: "drake" (default) or "compiled" (:mod:`drake_osprey.engine`: the same closed
+    loop generated from the blocks' symbolic form and compiled with numba; what it does not
+    support runs on Drake with a one-line note on stderr).
+    """
+    if scenario is None:
+        scenario = paper_scenario()
+    elif not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+    if final_time is not None:
+        scenario = scenario.replace(final_time=final_time)
+    check_engine(engine)
+    check_backend(backend)
+    if engine == "compiled":
+        from drake_osprey.engine.run import EngineUnsupported, note, simulate_compiled
+
+        reason = engine_unsupported(
+            scenario, connect=connect, customize=customize, distribution=initial_state_distribution
+        )
+        if reason is None:
+            try:
+                return simulate_compiled(scenario)
+            except EngineUnsupported as err:
+                reason = str(err)
+        note(reason)
+    from drake_osprey.loop.run import simulate_on_drake
+
+    return simulate_on_drake(
+        scenario,
+        backend=backend,
+        connect=connect,
+        customize=customize,
+        initial_state_distribution=initial_state_distribution,
+    )
