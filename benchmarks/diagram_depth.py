@@ -6,7 +6,7 @@ monitor, witnesses or latch) with RK3 at accuracy 1e-5, maximum step 0.05 s, ove
 scenario's final time, with the core in the root Diagram (depth 1), one Diagram down
 (depth 2, as the lean loop was inside ``osprey_closed_loop_fused``) and two down, each
 with the dynamics as ``ToSymbolic()`` composed them (nested) and regrouped by
-``loop.fused.flatten_affine`` (flat). It prints the median ``AdvanceTo`` wall time of
+``symbolic.affine.flatten_affine`` (flat). It prints the median ``AdvanceTo`` wall time of
 ``--repeats`` runs per case, alternating the cases.
 """
 
@@ -17,31 +17,30 @@ import statistics
 import time
 
 import numpy as np
+from pydrake.symbolic import MakeVectorVariable, Variable
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, SymbolicVectorSystem, VectorLogSink
 
 from drake_osprey import paper_scenario
-from drake_osprey.loop import fused
-from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.python import python_diagram
+from drake_osprey.symbolic.affine import flatten_affine
+from drake_osprey.symbolic.extract import symbolic_form
 
 
 def core_expressions(scenario):
-    """(t, z', e0, dynamics as composed, e(0) of the scenario's x(0)) of the lean loop's
-    core, captured while ``add_closed_loop(..., signal_ports=False)`` builds it."""
-    captured = {}
-    original = fused._lean_loop
-
-    def capture(builder, scenario, t, z_dev, e0, derivatives, *args, **kwargs):
-        captured.update(t=t, z=z_dev, e0=e0, dynamics=derivatives)
-        return original(builder, scenario, t, z_dev, e0, derivatives, *args, **kwargs)
-
-    fused._lean_loop = capture
-    try:
-        add_closed_loop(DiagramBuilder(), scenario, signal_ports=False)
-    finally:
-        fused._lean_loop = original
-    return captured
+    """(t, z', e0, dynamics as composed) of the lean loop's core: the Python blocks'
+    Diagram in symbolic form on the deviation state z' = z - z(0), as the fused backend
+    builds it."""
+    diagram, _ = python_diagram(scenario)
+    z0 = diagram.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
+    z = MakeVectorVariable(len(z0), "z")
+    e0 = MakeVectorVariable(scenario.model.m, "e0")
+    t = Variable("t")
+    with np.errstate(invalid="ignore"):  # flags left by Drake's C++ (NaN placeholders)
+        state = z + z0
+    form = symbolic_form(diagram, t, state, inputs={"initial_error": e0})
+    return {"t": t, "z": z, "e0": e0, "dynamics": form.derivatives}
 
 
 def _diagram(core_args, e0_value, depth: int):
@@ -81,7 +80,7 @@ def main(argv=None) -> None:
     z, e0 = captured["z"], captured["e0"]
     forms = {
         "nested": captured["dynamics"],
-        "flat": fused.flatten_affine(captured["dynamics"], list(z) + list(e0)),
+        "flat": flatten_affine(captured["dynamics"], list(z) + list(e0)),
     }
     e0_value = np.asarray(scenario.model.C_matrix @ scenario.initial_state_vector)
     cases = [(form, depth) for form in forms for depth in (1, 2, 3)]

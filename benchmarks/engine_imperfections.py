@@ -21,7 +21,8 @@ import dataclasses
 import time
 
 from drake_osprey import paper_scenario, simulate
-from drake_osprey.engine.run import compiled_loop, simulate_compiled
+from drake_osprey.engine.run import simulate_compiled
+from drake_osprey.engine.structure import compiled_loop
 from drake_osprey.result import SimulationError
 from drake_osprey.scenario.imperfections import Imperfections
 

@@ -21,7 +21,7 @@ from drake_osprey.scenario import Scenario
 
 __all__ = ["RESULT_SIGNALS", "SimulationError", "SimulationResult"]
 
-#: result attribute -> closed-loop signal (drake_osprey.loop.closed_loop.SIGNALS)
+#: result attribute -> closed-loop signal (drake_osprey.loop.ports.SIGNALS)
 RESULT_SIGNALS = {
     "x": "state",
     "y": "output",
@@ -73,6 +73,37 @@ class SimulationResult(ResultAccessMixin):
     #: times s), integrated by the compiled engine on every step's interpolant; the RMS,
     #: MSE and J come from it when it is there, else they are trapezoids over the samples
     moments: np.ndarray | None = None
+
+    @classmethod
+    def from_signals(
+        cls,
+        scenario: Scenario,
+        backend: str,
+        t: np.ndarray,
+        signals: dict,
+        *,
+        failure: tuple | None = None,
+        extras: dict | None = None,
+        **counters,
+    ) -> SimulationResult:
+        """The result of a run of either engine: ``signals`` maps every closed-loop signal
+        of :data:`RESULT_SIGNALS` (``SIGNALS`` names) to its samples at times ``t`` (s);
+        ``failure``: (message, time in s, signal) of a run that stopped early, recorded in
+        ``extras`` as ``failure_time`` and ``failure_signal``; ``counters``: steps,
+        derivative_evaluations, wall_time_s, engine, rejected_steps, python_callbacks,
+        moments. Raise :meth:`SimulationError.of` for a failed result."""
+        result = cls(
+            scenario=scenario,
+            backend=backend,
+            t=t,
+            failure=None if failure is None else failure[0],
+            **{key: signals[signal] for key, signal in RESULT_SIGNALS.items()},
+            **counters,
+        )
+        result.extras.update(extras or {})
+        if failure is not None:
+            result.extras.update(failure_time=failure[1], failure_signal=failure[2])
+        return result
 
     @property
     def failed(self) -> bool:
@@ -222,3 +253,9 @@ class SimulationError(RuntimeError):
         self.time = time
         self.signal = signal
         self.result = result
+
+    @classmethod
+    def of(cls, result: SimulationResult) -> SimulationError:
+        """The error of a failed ``result`` (made by :meth:`SimulationResult.from_signals`)."""
+        extras = result.extras
+        return cls(result.failure, extras["failure_time"], extras["failure_signal"], result)

@@ -71,7 +71,7 @@ def simulate(
     if scenario is None:
         scenario = paper_scenario()
     elif not isinstance(scenario, Scenario):
-        raise TypeError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+        raise ValueError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
     check_engine(engine)

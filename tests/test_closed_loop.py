@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_osprey.loop.closed_loop import SIGNALS, build_closed_loop
+from drake_osprey.loop import SIGNALS, build_closed_loop
 from drake_osprey.simulation import simulate
 
 

@@ -63,13 +63,13 @@ def test_untaken_branch_is_not_evaluated():
 
 
 def test_flatten_affine_keeps_the_functions():
-    """loop.fused.flatten_affine regroups nested scaled sums into one affine sum plus the
+    """symbolic.affine.flatten_affine regroups nested scaled sums into one affine sum plus the
     other terms: the same values as the original at random points (1e-14 relative), the
     affine part collected (fewer occurrences of the variables), the rest untouched."""
     from pydrake.symbolic import Variable as V
     from pydrake.symbolic import tanh
 
-    from drake_osprey.loop.fused import flatten_affine
+    from drake_osprey.symbolic.affine import flatten_affine
 
     x, y, z, t = V("x"), V("y"), V("z"), V("t")
     expressions = [

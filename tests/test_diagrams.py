@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from drake_osprey.io import graphviz as diagrams
-from drake_osprey.loop.closed_loop import SIGNALS, build_closed_loop
+from drake_osprey.loop import SIGNALS, build_closed_loop
 from drake_osprey.scenario import paper_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -19,7 +19,7 @@ COMMITTED_SVG = ROOT / "diagrams" / "closed_loop.svg"
 _OTHER_PROCESS = """
 import sys
 from pydrake.systems.primitives import ConstantVectorSource
-from drake_osprey.loop.closed_loop import build_closed_loop
+from drake_osprey.loop import build_closed_loop
 from drake_osprey.scenario import paper_scenario
 junk = [bytearray(1000 * i) for i in range(40)]
 keep = [ConstantVectorSource([1.0]) for _ in range(5)]

@@ -26,20 +26,20 @@ def test_lean_signals_equal_the_symbolic_readout_at_the_logged_samples():
     loop = add_closed_loop(builder, short)  # the full loop: signal ports
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
-    core = loop.fused.system
+    core = loop.internals.fused.system
     core_context = core.GetMyMutableContextFromRoot(context)
-    latch = loop.initial_error_latch
+    latch = loop.internals.initial_error_latch
     latch.GetMyMutableContextFromRoot(context).get_mutable_discrete_state(0).SetFromVector(
         result.e[0]
     )
-    offset = loop.fused.constant_offset
+    offset = loop.internals.fused.constant_offset
     indices = np.linspace(0, len(result.t) - 1, 15).astype(int)
     for k in indices:
         context.SetTime(result.t[k])
         z = np.concatenate([result.x[k], result.x_m[k]])
         raw = core_context.get_continuous_state_vector().CopyToVector()
-        plant = loop.fused.state_slices["plant"]
-        reference = loop.fused.state_slices["reference_model"]
+        plant = loop.internals.fused.state_slices["plant"]
+        reference = loop.internals.fused.state_slices["reference_model"]
         # the other blocks' states from the logged signals are not all exported: set z'
         # from the run's own state trajectory where it is (x, x_m) and compare those
         # signals that read only them and time

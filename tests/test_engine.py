@@ -8,8 +8,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 import drake_osprey.engine.run as engine_run
 from drake_osprey import paper_scenario, simulate
-from drake_osprey.engine.run import compiled_loop, simulate_compiled, stop_times
-from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.engine.events import stop_times
+from drake_osprey.engine.run import simulate_compiled
+from drake_osprey.engine.structure import compiled_loop
+from drake_osprey.loop import add_closed_loop
 from drake_osprey.result import SimulationError
 
 pytest.importorskip("numba")
@@ -37,8 +39,8 @@ def test_rhs_equals_fused_time_derivatives(paper):
     EvalTimeDerivatives at random states, times and e(0), to 1e-12 relative."""
     builder = DiagramBuilder()
     loop = add_closed_loop(builder, paper, backend="fused")
-    core = loop.fused.system
-    offset = loop.fused.constant_offset
+    core = loop.internals.fused.system
+    offset = loop.internals.fused.constant_offset
     context = core.CreateDefaultContext()
     compiled = compiled_loop(paper)
     rng = np.random.default_rng(10)

@@ -17,21 +17,19 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_osprey import paper_scenario, simulate
-from drake_osprey.engine.build import imperfect_diagram, run_parameters
-from drake_osprey.engine.run import (
-    RATE_LIMIT_ACCURACY,
-    compiled_loop,
-    event_times,
-    noise_table,
-    structure_key,
-    unsupported_reason,
-)
+from drake_osprey.engine.events import event_times, noise_table
+from drake_osprey.engine.imperfect_source import imperfect_diagram, run_parameters
+from drake_osprey.engine.run import unsupported_reason
+from drake_osprey.engine.structure import compiled_loop, structure_key
 from drake_osprey.scenario.imperfections import Imperfections
 
 pytest.importorskip("numba")
 
 RTOL, ATOL = 1e-3, 1e-6  # the issue's agreement: 0.1% or 1e-6 absolute
 FINAL_TIME = 3.0  # s: past the first reference switching, short enough for Drake at 1 kHz
+#: the accuracy of the rate-limited comparisons: with the clipped rate, Drake's RMS converges
+#: slowly with the accuracy, so both engines are compared where both have converged
+RATE_LIMIT_ACCURACY = 1e-7
 
 
 def _short(scenario):
@@ -129,7 +127,7 @@ def _check_against_diagram(scenario, seed, generated_from=None):
     diagram, _, _ = imperfect_diagram(scenario)
     context = diagram.CreateDefaultContext()
     rng = np.random.default_rng(seed)
-    p = run_parameters(scenario, source.parameter_groups)  # the blocks' numeric parameters
+    p = run_parameters(scenario, source)  # the blocks' numeric parameters
     for _ in range(10):
         z = _random_state(source, rng)
         t = rng.uniform(0, scenario.final_time)
@@ -173,7 +171,7 @@ def _check_initialization(scenario):
     for g in range(context.num_discrete_state_groups()):
         expected = np.concatenate([expected, context.get_discrete_state(g).CopyToVector()])
     got = np.empty_like(z)
-    module.initialize(0.0, z, run_parameters(scenario, source.parameter_groups), got)
+    module.initialize(0.0, z, run_parameters(scenario, source), got)
     np.testing.assert_allclose(got[: expected.size], expected, rtol=1e-12, atol=1e-15)
 
 
@@ -198,7 +196,7 @@ def test_discrete_run_agrees_with_drake(discrete):
     assert result.engine == "compiled" and result.python_callbacks == 0
     assert_rms_agree(drake.rms_error(), result.rms_error())
     # steps end at every sample time t_k = k / f_s (and the switching times)
-    stops, kinds = event_times(discrete, compiled_loop(discrete).source)
+    stops, kinds = event_times(discrete, *_periods(compiled_loop(discrete).source))
     samples = stops[kinds & 1 == 1]
     assert samples.size == 3000 and set(samples.tolist()) <= set(result.t.tolist())
     # u is held between samples: it changes only across a sample time (zero-order hold)
@@ -338,8 +336,8 @@ def test_magnitudes_are_not_structure(continuous, discrete):
         assert structure_key(base) == structure_key(other)
         assert compiled_loop(other) is compiled_loop(base)  # no second code generation
         assert not np.array_equal(
-            run_parameters(base, compiled_loop(base).source.parameter_groups),
-            run_parameters(other, compiled_loop(base).source.parameter_groups),
+            run_parameters(base, compiled_loop(base).source),
+            run_parameters(other, compiled_loop(base).source),
         )
     # what changes the code: a second sample of delay, saturation off
     imp = discrete.imperfections
@@ -369,3 +367,8 @@ def test_discrete_code_other_magnitudes_run_agrees_with_drake(discrete):
     samples = np.arange(500) / 500.0  # every 2 ms sample time is a step end (a logged time)
     nearest = np.abs(result.t[None, :] - samples[:, None]).min(axis=1)
     assert nearest.max() <= 1e-12
+
+
+def _periods(source):
+    """(sample period, noise period) of a generated loop, in s."""
+    return source.sample_period, source.noise_period

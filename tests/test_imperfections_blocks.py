@@ -13,8 +13,8 @@ from pydrake.trajectories import PiecewisePolynomial
 
 import drake_osprey as osp
 from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop import add_closed_loop
 from drake_osprey.loop.imperfect import (
-    add_imperfect_loop,
     loop_scenario,
     make_delay,
     needs_wiring,
@@ -202,4 +202,4 @@ def test_wired_loop_refuses_taken_connections():
 
     s = load_scenario(overrides=[("imperfections.gust_factor", 2.0)])
     with pytest.raises(ValueError, match="connect: \\['control'\\]"):
-        add_imperfect_loop(Builder(), s, connect={"control": False})
+        add_closed_loop(Builder(), s, connect={"control": False})

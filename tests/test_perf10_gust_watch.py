@@ -45,9 +45,9 @@ def _run(scenario):
     diagram = builder.Build()
     simulator = Simulator(diagram)
     result = simulate_diagram(diagram, loop, simulator=simulator)
-    log = loop.loggers[0][0].FindLog(simulator.get_context())
-    cut = loop.fused.state_slices["gust"].start
-    distance = log.data()[cut] + loop.fused.constant_offset[cut]
+    log = loop.internals.loggers[0][0].FindLog(simulator.get_context())
+    cut = loop.internals.fused.state_slices["gust"].start
+    distance = log.data()[cut] + loop.internals.fused.constant_offset[cut]
     return result, log.sample_times().copy(), distance
 
 

@@ -10,7 +10,7 @@ import pytest
 from pydrake.autodiffutils import ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.systems.primitives import Linearize
 
-from drake_osprey.loop.closed_loop import build_closed_loop
+from drake_osprey.loop import build_closed_loop
 from drake_osprey.scenario import paper_scenario
 from drake_osprey.simulation import simulate
 

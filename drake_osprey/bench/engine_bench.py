@@ -41,7 +41,9 @@ def random_variations(scenario: Scenario, runs: int, seed: int = 0, spread=MONTE
 
 
 def _plain_loop(variations) -> float:
-    from drake_osprey.engine.run import EngineParameters, compiled_loop, stop_times
+    from drake_osprey.engine.events import stop_times
+    from drake_osprey.engine.run import EngineParameters
+    from drake_osprey.engine.structure import compiled_loop
 
     loop = compiled_loop(variations[0].scenario)
     module, source = loop.module, loop.source
@@ -81,7 +83,7 @@ def _plain_loop(variations) -> float:
 
 def monte_carlo(scenario: Scenario, runs: int = 200, workers=(1, 2), drake: bool = True) -> dict:
     """The Monte Carlo row (see module docstring)."""
-    from drake_osprey.engine.run import compiled_loop
+    from drake_osprey.engine.structure import compiled_loop
     from drake_osprey.studies.runner import run_study
 
     variations = random_variations(scenario, runs)

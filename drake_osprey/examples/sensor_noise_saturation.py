@@ -21,8 +21,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Gain, LogVectorOutput, RandomSource, Saturation
 
+from drake_osprey.loop import add_closed_loop
 from drake_osprey.loop.backends import DEFAULT_BACKEND
-from drake_osprey.loop.closed_loop import add_closed_loop
 from drake_osprey.loop.run import simulate_diagram
 from drake_osprey.metrics import max_steady_state_error
 from drake_osprey.scenario import Scenario, paper_scenario

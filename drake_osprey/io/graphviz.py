@@ -19,7 +19,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from drake_osprey.loop.closed_loop import build_closed_loop
+from drake_osprey.loop import build_closed_loop
 from drake_osprey.scenario import paper_scenario
 
 __all__ = ["closed_loop_graphviz", "normalize_graphviz", "render_svg", "main"]

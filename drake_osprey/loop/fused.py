@@ -30,15 +30,13 @@ from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
-from drake_osprey.loop.closed_loop import (
-    CONNECTIONS,
-    SIGNALS,
-    ClosedLoop,
-    add_initial_state_source,
-    add_python_blocks,
-)
+from drake_osprey.loop.ports import CONNECTIONS, SIGNALS, ClosedLoop, LoopInternals
+from drake_osprey.loop.python import add_initial_state_source, block_state_slices, python_diagram
 from drake_osprey.scenario import Scenario
-from drake_osprey.symbolic.readout import NumpyReadout, Untranslatable
+from drake_osprey.symbolic.affine import flatten_affine
+from drake_osprey.symbolic.codegen import Untranslatable
+from drake_osprey.symbolic.extract import symbolic_form
+from drake_osprey.symbolic.readout import NumpyReadout
 from drake_osprey.systems.witnesses import (
     GustWitnesses,
     InitialValueLatch,
@@ -69,7 +67,7 @@ class FusedInternals:
         )
         return offset
 
-    def set_initial_conditions(self, root_context, x0, x_m0, loop) -> None:
+    def set_initial_conditions(self, root_context, x0, x_m0) -> None:
         """Writes x(0) and x_m(0) (n entries each, state units) into the fused state of
         ``root_context`` as z' = z - offset (x(0) left alone when it comes from a latch);
         what :meth:`ClosedLoop.set_initial_conditions` calls on this backend."""
@@ -81,36 +79,6 @@ class FusedInternals:
             state[plant] = x0 - base[plant]
         state[reference] = x_m0 - base[reference]
         context.SetContinuousState(state)
-
-
-def _state_layout(diagram, blocks) -> dict:
-    """Slices of the diagram's continuous state vector owned by each block, found by
-    writing markers into each block's own context."""
-    context = diagram.CreateDefaultContext()
-    layout = {}
-    for name in ("plant", "reference_model", "controller", "gust"):
-        sub = blocks[name].GetMyMutableContextFromRoot(context)
-        size = sub.num_continuous_states()
-        context.SetContinuousState(np.zeros(context.num_continuous_states()))
-        sub.SetContinuousState(np.arange(1, size + 1, dtype=float))
-        where = np.flatnonzero(context.get_continuous_state_vector().CopyToVector())
-        if not (where.size == size and np.all(np.diff(where) == 1)):
-            raise RuntimeError(f"fuse: state of {name!r} is not contiguous")
-        layout[name] = slice(int(where[0]), int(where[0]) + size)
-    return layout
-
-
-def _python_diagram(scenario: Scenario, connections: dict, design=None):
-    builder = DiagramBuilder()
-    blocks, outputs, inputs, _ = add_python_blocks(
-        builder, scenario, connections, initial_error_input=True, design=design
-    )
-    for signal, port in outputs.items():
-        builder.ExportOutput(port, signal)
-    for connection, port in inputs.items():
-        builder.ExportInput(port, connection)
-    builder.ExportInput(blocks["controller"].get_initial_error_input_port(), "initial_error")
-    return builder.Build(), blocks
 
 
 def _reads(expressions, variables) -> bool:
@@ -146,14 +114,11 @@ def add_fused_loop(
     readout is evaluated during the run (the signals come from the logged z' after it).
     Applies to a closed loop with a fixed x(0) whose signals translate; otherwise the
     full loop is built."""
-    python_diagram, blocks = _python_diagram(scenario, connections, design)
-    state_slices = _state_layout(python_diagram, blocks)
+    diagram, blocks = python_diagram(scenario, connections, design)
+    state_slices = block_state_slices(diagram, blocks)
     model = scenario.model
     n, m = model.n, model.m
-
-    symbolic = python_diagram.ToSymbolic()
-    context = symbolic.CreateDefaultContext()
-    z0 = python_diagram.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
+    z0 = diagram.CreateDefaultContext().get_continuous_state_vector().CopyToVector()
     z_dev = MakeVectorVariable(len(z0), "z")  # z' = z - z(0)
     e0 = MakeVectorVariable(m, "e0")  # from the latch, as the controller's input
     x0 = MakeVectorVariable(n, "x0") if distribution is not None else None
@@ -161,22 +126,21 @@ def add_fused_loop(
     offset = np.array(z0, dtype=object)
     if x0 is not None:
         offset[state_slices["plant"]] = x0
-    # numpy's object loops report flags left set by Drake's C++ (NaN placeholders),
-    # meaningless for symbolic arithmetic
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"):  # flags left by Drake's C++ (NaN placeholders)
         z_full = z_dev + offset
-    symbolic.GetInputPort("initial_error").FixValue(context, e0)
-    open_vars = {}
-    for connection in CONNECTIONS:
-        if not connections[connection]:
-            port = symbolic.GetInputPort(connection)
-            open_vars[connection] = MakeVectorVariable(port.size(), connection)
-            port.FixValue(context, open_vars[connection])
-    context.SetTime(Expression(t))
-    context.SetContinuousState(z_full)
-    with np.errstate(invalid="ignore"):
-        derivatives = symbolic.EvalTimeDerivatives(context).CopyToVector()
-        signals = {name: symbolic.GetOutputPort(name).Eval(context) for name in SIGNALS}
+    open_vars = {
+        connection: MakeVectorVariable(diagram.GetInputPort(connection).size(), connection)
+        for connection in CONNECTIONS
+        if not connections[connection]
+    }
+    form = symbolic_form(
+        diagram,
+        t,
+        z_full,
+        inputs={"initial_error": e0, **open_vars},
+        outputs=tuple(SIGNALS),
+    )
+    derivatives, signals = form.derivatives, form.outputs
 
     def name(base):
         return f"{prefix}{base}"
@@ -200,8 +164,8 @@ def add_fused_loop(
             derived = None
     if lean and not open_vars and x0 is None and derived is not None:
         # the lean loop's few systems go straight into the caller's builder: a Diagram
-        # around them made every state access and cache invalidation one level deeper
-        # (the bare core one level down: 85.8 against 81.2 ms, benchmarks/diagram_depth.py)
+        # around them makes every state access and cache invalidation one level deeper
+        # (benchmarks/diagram_depth.py measures the cost)
         lean_loop = _lean_loop(
             builder,
             scenario,
@@ -299,81 +263,27 @@ def add_fused_loop(
     diagram = inner.Build()
     diagram.set_name(name("osprey_closed_loop_fused"))
     diagram = builder.AddNamedSystem(name("osprey_closed_loop_fused"), diagram)
-    internals = FusedInternals(
+    fused = FusedInternals(
         core, state_slices, np.array(z0, dtype=float), x0_latch, len(systems) - 1
     )
     if derived is not None:
         log_sources.insert(0, ("signals", _Derive(derived, e0_latch, x0_latch)))
+    internals = LoopInternals(
+        outputs={s: diagram.GetOutputPort(s) for s in SIGNALS},
+        inputs={c: diagram.GetInputPort(c) for c in open_vars},
+        log_sources=[(diagram.GetOutputPort(p), cuts) for p, cuts in log_sources],
+        fused=fused,
+        initial_error_latch=e0_latch,
+        initial_state_latch=x0_latch,
+    )
     return ClosedLoop(
         scenario=scenario,
         backend="fused",
         connections=connections,
-        outputs={s: diagram.GetOutputPort(s) for s in SIGNALS},
-        inputs={c: diagram.GetInputPort(c) for c in open_vars},
+        internals=internals,
         system=diagram,
         initial_state_distribution=distribution,
-        log_sources=[(diagram.GetOutputPort(p), cuts) for p, cuts in log_sources],
-        fused=internals,
-        initial_error_latch=e0_latch,
-        initial_state_latch=x0_latch,
     )
-
-
-def flatten_affine(expressions, variables) -> list:
-    """``expressions`` rewritten as c_i + sum_k a_ik v_k + r_i(...) with the affine part in
-    ``variables`` (v) collected into one flat sum per expression and every other term
-    (sin, tanh, if_then_else, products of variables, ...) kept as it is in r_i.
-
-    The same functions (the terms are only regrouped; rounding may differ in the last
-    bits). ``ToSymbolic()`` composes the blocks' equations into nested sums of scaled
-    sums, in which a state variable occurs once per block that reads it; Drake's
-    ``SymbolicVectorSystem`` evaluates every occurrence with an environment lookup, so the
-    flat form evaluates faster (the paper loop: 128 variable occurrences against 101)."""
-    from pydrake.symbolic import ExpressionKind
-
-    index = {v.get_id(): k for k, v in enumerate(variables)}
-    size = len(index)
-
-    def split(e):
-        """(coefficients over ``variables``, constant, remainder) of e."""
-        e = e if isinstance(e, Expression) else Expression(e)
-        kind = e.get_kind()
-        coefficients = np.zeros(size)
-        if kind == ExpressionKind.Constant:
-            return coefficients, e.Evaluate(), Expression(0.0)
-        if kind == ExpressionKind.Var:
-            (variable,) = e.GetVariables()
-            k = index.get(variable.get_id())
-            if k is None:
-                return coefficients, 0.0, e
-            coefficients[k] = 1.0
-            return coefficients, 0.0, Expression(0.0)
-        if kind == ExpressionKind.Add:
-            constant, rest = 0.0, Expression(0.0)
-            for term in e.Unapply()[1]:
-                c, k, r = split(term)
-                coefficients += c
-                constant += k
-                rest = rest + r
-            return coefficients, constant, rest
-        if kind == ExpressionKind.Mul:
-            factors = [a if isinstance(a, Expression) else Expression(a) for a in e.Unapply()[1]]
-            constants = [a.Evaluate() for a in factors if a.get_kind() == ExpressionKind.Constant]
-            others = [a for a in factors if a.get_kind() != ExpressionKind.Constant]
-            if len(others) == 1:
-                scale = float(np.prod(constants)) if constants else 1.0
-                c, k, r = split(others[0])
-                return scale * c, scale * k, scale * r
-        return coefficients, 0.0, e
-
-    flat = []
-    for expression in expressions:
-        coefficients, constant, rest = split(expression)
-        total = Expression(float(constant))
-        for k in np.flatnonzero(coefficients):
-            total = total + float(coefficients[k]) * variables[k]
-        flat.append(total + rest)
-    return flat
 
 
 def _lean_loop(
@@ -417,17 +327,16 @@ def _lean_loop(
     builder.Connect(core.get_output_port(), gust.GetInputPort("state"))
 
     def finish(connections):
-        internals = FusedInternals(core, state_slices, np.array(z0, dtype=float), None, 0)
-        return ClosedLoop(
-            scenario=scenario,
-            backend="fused",
-            connections=connections,
+        fused = FusedInternals(core, state_slices, np.array(z0, dtype=float), None, 0)
+        internals = LoopInternals(
             outputs={},
             inputs={},
-            system=None,
             log_sources=[(core.get_output_port(), _Derive(derived, e0_latch, None))],
-            fused=internals,
+            fused=fused,
             initial_error_latch=e0_latch,
+        )
+        return ClosedLoop(
+            scenario=scenario, backend="fused", connections=connections, internals=internals
         )
 
     return finish

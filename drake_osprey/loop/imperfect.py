@@ -19,18 +19,17 @@ discrete controller reads the (measured) y and y_m; the continuous controller in
 loop still runs on the measured y but drives nothing. Parametric uncertainty and the gust
 factor change the loop's plant (:func:`loop_scenario`); the controllers keep the nominal
 model. The logs record the applied u (at the plant), the true e = y - y_m and the driving
-controller's w_hat. :func:`simulate_imperfect` is what :func:`~drake_osprey.loop.run.simulate`
-calls when :func:`needs_wiring`.
+controller's w_hat. :func:`~drake_osprey.loop.build.add_closed_loop` builds this loop for
+every scenario that :func:`needs_wiring`, so the loop a user composes is the one the
+package simulates.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common import RandomDistribution, RandomGenerator
-from pydrake.systems.analysis import Simulator
+from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
@@ -41,17 +40,18 @@ from pydrake.systems.primitives import (
     RandomSource,
 )
 
+from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.loop.ideal import add_ideal_loop
+from drake_osprey.loop.ports import ClosedLoop
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.imperfections import delay_samples
 
 __all__ = [
-    "ImperfectLoop",
     "add_imperfect_loop",
     "loop_scenario",
     "make_delay",
     "needs_wiring",
     "perturbed_model",
-    "simulate_imperfect",
 ]
 
 
@@ -77,8 +77,6 @@ def perturbed_model(scenario: Scenario):
     new = dataclasses.replace(
         model, A=tuple(map(tuple, A.tolist())), B=tuple(map(tuple, B.tolist()))
     )
-    from drake_osprey.lemma1 import sdu_factorize
-
     try:
         _, D, _ = sdu_factorize(new.C_matrix @ new.B_matrix)
         changed = not np.array_equal(np.diag(D), np.diag(scenario.lemma1.D))
@@ -108,22 +106,6 @@ def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
     return dataclasses.replace(scenario, model=model, gust=gust), info
 
 
-@dataclass
-class ImperfectLoop:
-    """The loop (:class:`~drake_osprey.loop.closed_loop.ClosedLoop`) and what was added."""
-
-    loop: object
-    blocks: dict = field(default_factory=dict)  # name -> added system
-    noise_sources: list = field(default_factory=list)  # RandomSources to seed
-    info: dict = field(default_factory=dict)
-
-    def seed(self, root_context, seed: int) -> None:
-        """Draws the noise sources' state from ``RandomGenerator(seed)``."""
-        generator = RandomGenerator(int(seed))
-        for source in self.noise_sources:
-            source.SetRandomContext(source.GetMyMutableContextFromRoot(root_context), generator)
-
-
 def make_delay(seconds: float, sample_rate: float | None, before):
     """A delay of ``seconds`` (s) on len(before) channels: ``DiscreteTimeDelay`` of whole
     samples at ``sample_rate`` (Hz), or (None) a first-order Pade approximation whose input was
@@ -139,42 +121,41 @@ def make_delay(seconds: float, sample_rate: float | None, before):
 def add_imperfect_loop(
     builder: DiagramBuilder,
     scenario: Scenario,
+    connections: dict,
     *,
     backend: str = "fused",
-    connect=None,
     initial_state_distribution=None,
     prefix: str = "",
-) -> ImperfectLoop:
+) -> ClosedLoop:
     """Adds the loop with ``scenario.imperfections`` and the discrete-time controller
-    (module docstring). ``connect`` may leave other connections open, not ``control`` or
-    ``output_feedback`` (the imperfections use them)."""
-    from drake_osprey.loop.closed_loop import add_closed_loop
-
-    connect = dict(connect or {})
-    taken = sorted(c for c in ("control", "output_feedback") if connect.get(c) is False)
+    (module docstring) and returns its handle. ``connections`` (name -> connected) may leave
+    other connections open, not ``control`` or ``output_feedback`` (the imperfections use
+    them)."""
+    taken = sorted(c for c in ("control", "output_feedback") if not connections[c])
     if taken:
         raise ValueError(
             f"connect: {taken} carry the imperfections of this scenario; leave them connected"
         )
-    connect.update(control=False, output_feedback=False)
+    inner = dict(connections, control=False, output_feedback=False)
     plant_scenario, info = loop_scenario(scenario)
-    loop = add_closed_loop(
+    loop = add_ideal_loop(
         builder,
         plant_scenario,
+        inner,
         backend=backend,
-        connect=connect,
-        initial_state_distribution=initial_state_distribution,
+        distribution=initial_state_distribution,
         design=scenario,  # the controllers know the nominal model only
         prefix=prefix,
     )
     imp = scenario.imperfections
     m = scenario.model.m
     rate = scenario.controller.sample_rate
-    result = ImperfectLoop(loop=loop, info=info)
+    internals = loop.internals
+    internals.imperfections = info
 
     def add(label, system):
         system = builder.AddNamedSystem(f"{prefix}{label}", system)
-        result.blocks[label] = system
+        loop.blocks[label] = system
         return system
 
     def delay(label, seconds, before):
@@ -189,7 +170,7 @@ def add_imperfect_loop(
             "sensor_noise",
             RandomSource(RandomDistribution.kGaussian, m, 1.0 / imp.noise_rate),
         )
-        result.noise_sources.append(source)
+        internals.noise_sources.append(source)
         scale = add("sensor_noise_std", Gain(np.array(imp.noise_std, dtype=float)))
         adder = add("sensor_noise_adder", Adder(2, m))
         builder.Connect(source.get_output_port(), scale.get_input_port())
@@ -250,53 +231,19 @@ def add_imperfect_loop(
         command = block.get_output_port()
     builder.Connect(command, loop.get_plant_control_input_port())
 
-    # logs: the applied u, the true e = y - y_m, the driving controller's w_hat
+    # the signals: the applied u, the true e = y - y_m, the driving controller's w_hat
     mux = add("true_error_inputs", Multiplexer([m, m]))
     builder.Connect(y, mux.get_input_port(0))
     builder.Connect(y_m, mux.get_input_port(1))
     error = add("true_error", MatrixGain(np.hstack([np.eye(m), -np.eye(m)])))
     builder.Connect(mux.get_output_port(), error.get_input_port())
-    loop.log_sources.append((command, {"control": slice(None)}))
-    loop.log_sources.append((error.get_output_port(), {"tracking_error": slice(None)}))
+    signals = {"control": command, "tracking_error": error.get_output_port()}
     if w_hat is not None:
-        loop.log_sources.append((w_hat, {"w_hat": slice(None)}))
-    return result
-
-
-def simulate_imperfect(
-    scenario: Scenario,
-    *,
-    backend: str = "fused",
-    connect=None,
-    customize=None,
-    initial_state_distribution=None,
-):
-    """:func:`~drake_osprey.loop.run.simulate` for a scenario that
-    :func:`needs_wiring`; ``result.extras["imperfections"]`` holds :func:`loop_scenario`'s
-    info. The noise is seeded with ``imperfections.noise_seed``."""
-    from drake_osprey.loop.run import simulate_diagram
-    from drake_osprey.result import SimulationError
-
-    builder = DiagramBuilder()
-    wired = add_imperfect_loop(
-        builder,
-        scenario,
-        backend=backend,
-        connect=connect,
-        initial_state_distribution=initial_state_distribution,
-    )
-    if customize is not None:
-        customize(builder, wired.loop)
-    wired.loop.add_loggers(builder)
-    diagram = builder.Build()
-    diagram.set_name("osprey_closed_loop")
-    simulator = Simulator(diagram)
-    wired.seed(simulator.get_mutable_context(), scenario.imperfections.noise_seed)
-    try:
-        result = simulate_diagram(diagram, wired.loop, simulator=simulator)
-    except SimulationError as err:
-        if err.result is not None:
-            err.result.extras["imperfections"] = wired.info
-        raise
-    result.extras["imperfections"] = wired.info
-    return result
+        signals["w_hat"] = w_hat
+    for signal, port in signals.items():
+        internals.outputs[signal] = port
+        internals.log_sources.append((port, {signal: slice(None)}))
+    for connection in ("control", "output_feedback"):
+        del internals.inputs[connection]
+    loop.connections = dict(connections)
+    return loop

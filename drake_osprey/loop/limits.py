@@ -3,9 +3,10 @@
 :class:`RunLimits` wraps the simulator's monitor (called after every integrator step):
 the run stops cleanly, as an integrator failure with its partial result, when its wall time
 exceeds ``scenario.wall_clock_limit`` or when SIGINT arrives (a second SIGINT raises
-``KeyboardInterrupt`` at once). It also sets the integrator's minimum step size to
-``scenario.minimum_step`` (the default is derived from the final time and the accuracy), so
-that a collapsing step is an integrator failure instead of a step that shrinks forever.
+``KeyboardInterrupt`` at once), or when the step stays below ``scenario.minimum_step`` for
+:data:`COLLAPSED_STEPS` steps (the floor that
+:func:`~drake_osprey.loop.simulator.configure_simulator` gives the integrator), so that a
+collapsing step is an integrator failure instead of a step that shrinks forever.
 
 :class:`GustEndWatch` (on the default lean fused loop) lets the gust-end witness
 (d_g = 2H, eq. 51) be offered only near the end: the monitor, which runs after every step
@@ -160,7 +161,8 @@ def watch_gust_end(diagram, loop) -> GustEndWatch | None:
     from drake_osprey.loop.simulator import _leaves, state_entry_names
     from drake_osprey.systems.witnesses import GustWitnesses
 
-    if loop.fused is None or loop.fused.initial_state_latch is not None:
+    fused = loop.internals.fused
+    if fused is None or fused.initial_state_latch is not None:
         return None
     leaves = list(_leaves(diagram))
     watchable = _watchable_types()
@@ -172,8 +174,8 @@ def watch_gust_end(diagram, loop) -> GustEndWatch | None:
     _, fused_at = state_entry_names(diagram, loop)
     if len(fused_at) != 1 or diagram.num_continuous_states() != fused_at[0][0].stop:
         return None
-    where = fused_at[0][0].start + loop.fused.state_slices["gust"].start
-    offset = loop.fused.constant_offset[loop.fused.state_slices["gust"].start]
+    where = fused_at[0][0].start + fused.state_slices["gust"].start
+    offset = fused.constant_offset[fused.state_slices["gust"].start]
     return GustEndWatch(gusts[0], where, offset)
 
 
@@ -205,10 +207,6 @@ class RunLimits:
         self._last_time = -math.inf
         self._tiny_steps = 0
         self._calls = 0
-        integrator = simulator.get_mutable_integrator()
-        if scenario.simulator.use_error_control:
-            integrator.set_requested_minimum_step_size(scenario.minimum_step)
-            integrator.set_throw_on_minimum_step_size_violation(True)
         simulator.set_monitor(self)
 
     def __call__(self, root_context):

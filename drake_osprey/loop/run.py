@@ -1,11 +1,11 @@
-"""Running the closed loop: :func:`simulate` and :func:`simulate_diagram`.
+"""The Drake path: :func:`simulate_on_drake` and :func:`simulate_diagram`.
 
-:func:`simulate` builds the loop (:func:`~drake_osprey.loop.closed_loop.add_closed_loop`),
+:func:`simulate_on_drake` builds the loop (:func:`~drake_osprey.loop.build.add_closed_loop`),
 lets ``customize(builder, loop)`` add blocks between the open connections, logs every
 signal at the integrator's own steps (a periodic logger would force extra steps), runs a
 ``Simulator`` prepared by :func:`~drake_osprey.loop.simulator.configure_simulator`
-(error-controlled by default, context accuracy for witness isolation, divergence monitor)
-and returns a :class:`~drake_osprey.result.SimulationResult`.
+(error-controlled by default, context accuracy for witness isolation, divergence monitor,
+seeded noise) and returns a :class:`~drake_osprey.result.SimulationResult`.
 :func:`simulate_diagram` does the same for a Diagram the caller built.
 """
 
@@ -18,10 +18,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_osprey.loop.backends import DEFAULT_BACKEND
-from drake_osprey.loop.closed_loop import add_closed_loop
+from drake_osprey.loop.build import add_closed_loop
 from drake_osprey.loop.limits import RunLimits, keep_latest_samples, watch_gust_end
 from drake_osprey.loop.simulator import configure_simulator
-from drake_osprey.result import RESULT_SIGNALS, SimulationError, SimulationResult
+from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
 
 __all__ = ["simulate_diagram", "simulate_on_drake"]
@@ -38,17 +38,6 @@ def simulate_on_drake(
     """The Drake path of :func:`drake_osprey.simulation.simulate`: builds the loop, lets
     ``customize(builder, loop)`` add blocks, logs every signal at the integrator's steps and
     runs it with :func:`simulate_diagram`."""
-    from drake_osprey.loop.imperfect import needs_wiring, simulate_imperfect
-
-    wiring = needs_wiring(scenario)
-    if wiring:
-        return simulate_imperfect(
-            scenario,
-            backend=backend,
-            connect=connect,
-            customize=customize,
-            initial_state_distribution=initial_state_distribution,
-        )
     builder = DiagramBuilder()
     loop = add_closed_loop(
         builder,
@@ -72,7 +61,7 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
     result, logs and metrics as :func:`simulate`."""
     scenario = loop.scenario
     final_time = scenario.final_time if final_time is None else float(final_time)
-    if not loop.loggers:
+    if not loop.has_loggers:
         raise ValueError("loop: no loggers; call loop.add_loggers(builder) before Build")
     simulator = Simulator(diagram) if simulator is None else simulator
     monitor = configure_simulator(simulator, loop)
@@ -135,27 +124,30 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
     if watch is not None and watch.arms:
         keep = keep_latest_samples(t)  # a re-initialization logs its time again
         t, data = t[keep], {signal: values[keep] for signal, values in data.items()}
-    result = SimulationResult(
-        scenario=scenario,
-        backend=loop.backend,
-        t=t,
-        steps=steps,
-        derivative_evaluations=evaluations,
-        wall_time_s=wall,
-        failure=message,
-        rejected_steps=rejected,
-        python_callbacks=callbacks,
-        **{key: data[signal] for key, signal in RESULT_SIGNALS.items()},
-    )
+    extras = {}
     if watch is not None:
-        result.extras.update(
+        extras.update(
             gust_end_armed=watch.arms,
             gust_end_undone_steps=watch.undone_steps,
             gust_end_arming_callbacks=resume_calls,
         )
-    if message is not None:
-        result.extras.update(failure_time=failure_time, failure_signal=failure_signal)
-        raise SimulationError(message, failure_time, failure_signal, result)
+    if loop.imperfections is not None:
+        extras["imperfections"] = loop.imperfections
+    result = SimulationResult.from_signals(
+        scenario,
+        loop.backend,
+        t,
+        data,
+        failure=None if message is None else (message, failure_time, failure_signal),
+        extras=extras,
+        steps=steps,
+        derivative_evaluations=evaluations,
+        wall_time_s=wall,
+        rejected_steps=rejected,
+        python_callbacks=callbacks,
+    )
+    if result.failed:
+        raise SimulationError.of(result)
     return result
 
 

@@ -3,9 +3,10 @@
 It does what a user of the blocks would otherwise have to know: applies the scenario's
 ``SimulatorConfig``, sets the *context* accuracy (Drake isolates witness functions, here
 the step-input switching times and the gust's onset and end, only with it;
-``ApplySimulatorConfig`` sets just the integrator's), sets the minimum step size, writes
-the initial conditions and attaches a :class:`DivergenceMonitor` that stops a run whose
-state turns NaN/inf or leaves ``divergence_bound``, naming the time and the signal.
+``ApplySimulatorConfig`` sets just the integrator's), sets the minimum step size
+(``Scenario.minimum_step``), writes the initial conditions, seeds the sensor noise and
+attaches a :class:`DivergenceMonitor` that stops a run whose state turns NaN/inf or leaves
+``divergence_bound``, naming the time and the signal.
 """
 
 from __future__ import annotations
@@ -32,22 +33,23 @@ def state_entry_names(diagram, loop) -> tuple[list[str], dict]:
     """A name for every entry of ``diagram``'s continuous state vector, and
     [(root slice, fused internals)] where the fused loop's deviation state z' lies."""
     layouts = loop.state_layouts()
+    fused = loop.internals.fused
     by_id = {}
     for block, layout in layouts.items():
         system = loop.blocks.get(block)
         if system is not None:
             by_id[id(system)] = layout.entry_names()
     fused_names = None
-    if loop.fused is not None:
-        fused_names = [""] * loop.fused.system.num_continuous_states()
-        for block, cut in loop.fused.state_slices.items():
+    if fused is not None:
+        fused_names = [""] * fused.system.num_continuous_states()
+        for block, cut in fused.state_slices.items():
             fused_names[cut] = layouts[block].entry_names()
     names, fused_at, start = [], [], 0
     for system in _leaves(diagram):
         size = system.num_continuous_states()
-        if loop.fused is not None and system is loop.fused.system:
+        if fused is not None and system is fused.system:
             entries = fused_names
-            fused_at.append((slice(start, start + size), loop.fused))
+            fused_at.append((slice(start, start + size), fused))
         else:
             entries = by_id.get(id(system)) or [f"{system.get_name()}[{i}]" for i in range(size)]
         names += list(entries)
@@ -68,10 +70,10 @@ class DivergenceMonitor:
         # the quick test applies when the fused core holds every non-inert state
         self._quick_core = None
         if len(self._fused_at) == 1:
-            core = loop.fused.system
-            if diagram.num_continuous_states() == core.num_continuous_states() + getattr(
-                loop.fused, "inert_states", -1
-            ):
+            fused = self._fused_at[0][1]
+            core = fused.system
+            inert = fused.inert_states
+            if diagram.num_continuous_states() == core.num_continuous_states() + inert:
                 self._quick_core = core
         self.failure: dict = {}
 
@@ -156,13 +158,14 @@ def configure_simulator(simulator, loop, scenario=None, *, monitor: bool = True)
     scenario = loop.scenario if scenario is None else scenario
     config = scenario.simulator
     ApplySimulatorConfig(config, simulator)
-    if scenario.minimum_step_size > 0:
+    if config.use_error_control or scenario.minimum_step_size > 0:
         integrator = simulator.get_mutable_integrator()
-        integrator.set_requested_minimum_step_size(scenario.minimum_step_size)
+        integrator.set_requested_minimum_step_size(scenario.minimum_step)
         integrator.set_throw_on_minimum_step_size_violation(True)
     context = simulator.get_mutable_context()
     context.SetAccuracy(config.accuracy)  # witness isolation needs the context accuracy
     loop.set_initial_conditions(context)
+    loop.seed_noise(context)
     if not monitor:
         return None
     watcher = DivergenceMonitor(simulator.get_system(), loop, scenario.divergence_bound)

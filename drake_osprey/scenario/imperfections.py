@@ -2,7 +2,7 @@
 
 Every imperfection is off by default (the paper's run is unchanged). They are applied by
 :mod:`drake_osprey.loop.imperfect` around the closed loop, through the open
-connections of :func:`~drake_osprey.loop.closed_loop.add_closed_loop`. Validated once, by
+connections of :func:`~drake_osprey.loop.build.add_closed_loop`. Validated once, by
 :class:`~drake_osprey.scenario.Scenario`, with one-line errors naming the dotted path.
 """
 

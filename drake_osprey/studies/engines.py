@@ -2,7 +2,7 @@
 
 :func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before
 it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
-:func:`~drake_osprey.engine.run.structure_key` (what decides the generated code); a group
+:func:`~drake_osprey.engine.structure.structure_key` (what decides the generated code); a group
 runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
 runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when its
 runs have at least :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a
@@ -15,24 +15,26 @@ process, before anything else (:func:`cross_check`): RMS errors that differ by m
 ``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
 :class:`EngineMismatch`. The study's first checked run is compared over its whole final
 time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
-only (a Drake run of a 5 kHz discrete controller takes about 29 s for 20 s: checking every
-group in full made the Drake side of the checks cost more than the sweep). A structure is
+only (a Drake run of a fast-sampled discrete controller is slow: checking every group in
+full would make the Drake side of the checks cost more than the sweep). A structure is
 checked once per process: a study made of several ``run_study`` calls (the robustness
 study's bisection levels) checks each structure's first run, not every call's (the
-magnitudes are run-time inputs of the code, so a sweep is one structure; its later levels'
-checks were a Drake run each, about 30 s of every level). The generated module is loaded
-here, so forked workers inherit it.
+magnitudes are run-time inputs of the code, so a sweep is one structure). The generated
+module is loaded here, so forked workers inherit it. Whether a case can run on the
+engine at all is :func:`drake_osprey.simulation.engine_unsupported`'s answer, the same as
+for a single run.
 """
 
 from __future__ import annotations
 
-from drake_osprey.engine.run import (
+from drake_osprey.engine.run import note
+from drake_osprey.engine.structure import (
     EngineUnsupported,
     compiled_loop,
-    note,
+    loaded_structures,
     structure_key,
-    unsupported_reason,
 )
+from drake_osprey.simulation import ENGINES, engine_unsupported
 
 __all__ = [
     "ABSOLUTE_TOLERANCE",
@@ -55,33 +57,26 @@ __all__ = [
 #: top-level Scenario fields a compact payload may change (plain, picklable values)
 COMPACT_FIELDS = ("initial_state", "final_time", "divergence_bound", "seed", "metrics")
 
-#: the engine choices of run_study
-STUDY_ENGINES = ("auto", "compiled", "drake")
+#: the engine choices of run_study: "auto" (module docstring) or one of the engines
+STUDY_ENGINES = ("auto", *ENGINES)
 #: the first-run cross-check: relative and absolute RMS tolerance per output
 RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
-#: accuracy of the Drake side of a cross-check (when the scenario's is coarser). Drake's RMS
-#: is a trapezoid over its steps, and on a smooth loop its steps at the default 1e-5 are
-#: long: LQR with saturation, first 2 s, roll-rate RMS 0.0204500 at 1e-5 (236 samples),
-#: 0.0204153 at 1e-7, 0.0204136 at 1e-9, the engine (then: dense samples <= 1 ms apart)
-#: 0.0204156. Checking against Drake's own 0.2% quadrature error stopped a robustness sweep.
-#: The engine runs the check at the same accuracy: near a stability boundary (Pade input
-#: delay 4.47 ms) the engine's RMS at 1e-5 was 0.165% from Drake's at 1e-7, the study's
-#: accuracy showing, not a difference in the equations.
+#: accuracy of both sides of a cross-check (when the scenario's is coarser): the check is of
+#: the equations, not of the study's accuracy. Drake's RMS is a trapezoid over its steps,
+#: whose quadrature error at a coarse accuracy (long steps on a smooth loop) can exceed the
+#: tolerance by itself; near a stability boundary both engines' accuracy shows in the RMS.
 CHECK_ACCURACY = 1e-7
 #: a check whose runs both have an RMS error above this (output units: rad/s, m/s) on some
-#: output is inconclusive and passes: such a run is unstable (the spec is RMS <= 1.5 x about
-#: 0.1), and differences at the integrators' accuracy grow exponentially there (a 220 Hz
-#: discrete controller: roll-rate RMS 168.5 against 165.0 after 2 s, both still running)
+#: output is inconclusive and passes: such a run is unstable (far outside any tracking
+#: specification), and differences at the integrators' accuracy grow exponentially there
 INCONCLUSIVE_RMS = 1.0
 #: ``auto``: fewest runs of one structure worth a compilation
 MIN_RUNS_TO_COMPILE = 20
 #: ``auto``: fewest sample events (final_time x (f_s + noise rate), summed over a group's
-#: runs) worth a compilation. On Drake every sample is a Python event: a 20 s run at 1 kHz
-#: (20,000 events) takes about 12 s (``python -m benchmarks.engine_imperfections``), a
-#: compilation with its cross-check about 4 s. A per-run-count rule (2 runs) compiled every
-#: candidate of a quick 200 Hz tuning search: 43.4 s against 13.6 s on Drake
-#: (``drake-osprey tune --quick --set controller.sample_rate=200``)
+#: runs) worth a compilation: on Drake every sample is a Python event, so many sampled
+#: runs cost more than one compilation with its cross-check
+#: (``python -m benchmarks.engine_imperfections`` measures both)
 SAMPLE_EVENTS_TO_COMPILE = 10_000
 #: horizon (s) of the cross-check of every group but the study's first (module docstring);
 #: None: every check over the whole final time
@@ -197,16 +192,14 @@ def assign_engines(
         except TypeError:
             key = id(scenario)
         groups.setdefault(key, []).append((payload, scenario))
-    from drake_osprey.engine import run as engine_run
-
     for key, members in groups.items():
         payload, scenario = members[0]
-        reason = unsupported_reason(scenario)
+        reason = engine_unsupported(scenario)
         if reason is not None:
             note(reason)
             continue
         structure = structure_key(scenario)  # the group key, unless that is id(scenario)
-        loaded = any(structure_key(s) == structure for s in engine_run.loaded_structures())
+        loaded = any(structure_key(s) == structure for s in loaded_structures())
         many = len(members) >= min_runs
         events = sum(sample_events(s) for _, s in members)
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):

@@ -1,7 +1,7 @@
 """Signals computed after a run from the same symbolic expressions, on every sample at once.
 
 The fused loop (:mod:`drake_osprey.loop.fused`) logs only its state z' during the run;
-every signal of :data:`~drake_osprey.loop.closed_loop.SIGNALS` (y, e, u, w_hat, w, u*, ...)
+every signal of :data:`~drake_osprey.loop.ports.SIGNALS` (y, e, u, w_hat, w, u*, ...)
 is a function of (t, z', e(0), x(0)) given by the expressions the ``ToSymbolic()`` form
 of the blocks produced. Evaluating them at every integrator step inside the run cost
 about 10% of ``AdvanceTo`` (a 57-entry output per step); :class:`NumpyReadout` evaluates

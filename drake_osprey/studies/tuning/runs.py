@@ -69,19 +69,19 @@ def _gain_port(builder, loop):
     scenario = loop.scenario
     if scenario.controller.self_tuning is None:
         return None
-    if loop.fused is None:
+    if loop.internals.fused is None:
         return loop.controller.get_gains_output_port()
     m = scenario.model.m
-    cut = loop.fused.state_slices["controller"]
+    cut = loop.internals.fused.state_slices["controller"]
     layout = loop.state_layouts()["controller"]
-    size = loop.fused.system.num_continuous_states()
+    size = loop.internals.fused.system.num_continuous_states()
     selector = np.zeros((3 * m, size))
     rows = []
     for g in ("K", "beta", "Lambda"):
         s = layout.slice(g)
         rows += list(range(cut.start + s.start, cut.start + s.stop))
     selector[np.arange(3 * m), rows] = 1.0
-    offset = loop.fused.constant_offset[rows]
+    offset = loop.internals.fused.constant_offset[rows]
     # the fused diagram's "signals" output starts with the raw state z'
     signals = loop.system.GetOutputPort("signals")
     pad = np.zeros((3 * m, signals.size() - size))

@@ -1,0 +1,136 @@
+"""What decides the generated code: :func:`structure_key`, and the loaded loops.
+
+A structure is everything about a scenario but the run-time inputs of its code: x(0), the
+final time, the simulator settings, ... and the magnitudes of the imperfections (which are
+numeric parameters of the blocks, inputs p of the code). A sweep of magnitudes is then one
+structure, compiled once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from drake_osprey.engine.cache import load
+from drake_osprey.engine.imperfect_source import imperfect_loop_source
+from drake_osprey.engine.source import loop_source
+from drake_osprey.loop.imperfect import needs_wiring
+from drake_osprey.scenario import Scenario
+from drake_osprey.scenario.imperfections import delay_samples
+from drake_osprey.symbolic.codegen import Untranslatable
+
+__all__ = [
+    "EngineUnsupported",
+    "RUN_TIME_FIELDS",
+    "compiled_loop",
+    "loaded_structures",
+    "structural_imperfections",
+    "structure_key",
+]
+
+
+class EngineUnsupported(ValueError):
+    """The compiled engine cannot run this case (the caller falls back to Drake)."""
+
+
+#: Scenario fields that are run-time inputs of the generated code, not part of it
+RUN_TIME_FIELDS = (
+    "initial_state",
+    "final_time",
+    "simulator",
+    "divergence_bound",
+    "seed",
+    "metrics",
+    "minimum_step_size",
+)
+
+
+def _placeholder(values) -> tuple:
+    """Per channel: 1.0 where ``values`` has a finite entry, inf where not (which channels a
+    block limits is structure; the magnitudes are run-time parameters)."""
+    return tuple(1.0 if math.isfinite(v) else math.inf for v in values)
+
+
+def structural_imperfections(scenario: Scenario):
+    """``scenario.imperfections`` with every magnitude that is a run-time parameter of the
+    generated code (:func:`run_parameters`) replaced by a placeholder: the noise level (the
+    held samples are scaled at run time), the saturation, rate-limit, lag and continuous
+    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor.
+    What stays: which imperfections are on, the noise rate, the measurement delay (its Pade
+    x(0) is part of the code) and, with a discrete-time controller, the delays in whole
+    samples."""
+    imp = scenario.imperfections
+    rate = scenario.controller.sample_rate
+    changes = dict(noise_seed=0, parameter_seed=0)
+    if any(imp.noise_std):
+        changes["noise_std"] = tuple(1.0 for _ in imp.noise_std)
+    if imp.saturation:
+        changes["saturation"] = _placeholder(imp.saturation)
+    if imp.rate_limit:
+        changes["rate_limit"] = _placeholder(imp.rate_limit)
+    if imp.rate_limit or imp.actuator_time_constant:
+        changes["actuator_time_constant"] = 1.0 if imp.actuator_time_constant else 0.0
+        changes["rate_limit_time_constant"] = 1.0
+    if imp.input_delay:
+        samples = delay_samples(imp.input_delay, rate) if rate is not None else 1
+        changes["input_delay"] = float(samples)
+    if imp.measurement_delay and rate is not None:
+        changes["measurement_delay"] = float(delay_samples(imp.measurement_delay, rate))
+    if imp.parameter_uncertainty:
+        changes["parameter_uncertainty"] = 0.5
+    if imp.gust_factor not in (0.0, 1.0):
+        changes["gust_factor"] = 2.0
+    return dataclasses.replace(imp, **changes)
+
+
+def structure_key(scenario: Scenario):
+    """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
+    (x(0), final time, simulator settings, divergence bound, ...) and the run-time
+    magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
+    controller is discrete). x(0) is part of it when the measurement delay is a Pade
+    approximation (its initial state is the steady state of y(0) = C x(0), written into the
+    block's default state)."""
+    imperfections = scenario.imperfections
+    key = []
+    for f in dataclasses.fields(scenario):
+        if f.name in RUN_TIME_FIELDS:
+            continue
+        value = getattr(scenario, f.name)
+        if f.name == "imperfections":
+            value = structural_imperfections(scenario)
+        elif f.name == "controller" and value.sample_rate is not None:
+            value = dataclasses.replace(value, sample_rate=1.0)
+        key.append((f.name, value))
+    if imperfections.measurement_delay and scenario.controller.sample_rate is None:
+        key.append(("initial_state", scenario.initial_state))
+    return tuple(key)
+
+
+_SOURCES: dict = {}
+_SCENARIOS: list = []  # one scenario per loaded structure
+
+
+def loaded_structures() -> list:
+    """A scenario of every structure whose compiled code this process has loaded."""
+    return list(_SCENARIOS)
+
+
+def compiled_loop(scenario: Scenario):
+    """The :class:`~drake_osprey.engine.cache.CompiledLoop` of ``scenario``'s structure
+    (generated once per process and structure, compiled once per machine): the loop with
+    imperfections when the scenario :func:`~drake_osprey.loop.imperfect.needs_wiring`."""
+    key = structure_key(scenario)
+    try:
+        hash(key)
+    except TypeError:
+        key = scenario.replace(initial_state=tuple(0.0 for _ in scenario.initial_state))
+        key = key.to_yaml()
+    if key not in _SOURCES:
+        try:
+            wired = needs_wiring(scenario)
+            source = imperfect_loop_source(scenario) if wired else loop_source(scenario)
+            _SOURCES[key] = load(source)
+            _SCENARIOS.append(scenario)
+        except Untranslatable as err:
+            raise EngineUnsupported(f"not expressible: {err}") from None
+    return _SOURCES[key]
