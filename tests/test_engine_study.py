@@ -11,15 +11,17 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 from pydrake.systems.primitives import LinearSystem
 
+import drake_osprey.studies.engines as engine_study
 from drake_osprey import paper_scenario
 from drake_osprey.bench.callbacks import count_python_callbacks
+from drake_osprey.simulation import simulate
 from drake_osprey.studies.engines import EngineMismatch, cross_check
 from drake_osprey.studies.runner import Variation, run_study
 
 pytest.importorskip("numba")
 
-# the module (drake_osprey.loop re-exports the function under the same name)
-simulation = importlib.import_module("drake_osprey.loop.run")
+# the module whose simulate_compiled drake_osprey.simulation.simulate calls
+engine_run = importlib.import_module("drake_osprey.engine.run")
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +51,7 @@ def scaled_error(result, factor: float):
 
 def perturbed(scenario):
     """The compiled engine with e (and so its RMS) scaled by 1.002: must be caught."""
-    return scaled_error(simulation.simulate_compiled(scenario), 1.002)
+    return scaled_error(engine_run.simulate_compiled(scenario), 1.002)
 
 
 def test_cross_check_passes_and_catches_a_perturbed_engine(short):
@@ -60,9 +62,9 @@ def test_cross_check_passes_and_catches_a_perturbed_engine(short):
 
 
 def test_study_stops_on_a_perturbed_engine(short, monkeypatch, tmp_path):
-    original = simulation.simulate_compiled
+    original = engine_run.simulate_compiled
     monkeypatch.setattr(
-        simulation,
+        engine_run,
         "simulate_compiled",
         lambda scenario: scaled_error(original(scenario), 1.002),
     )
@@ -82,14 +84,12 @@ def test_study_engines(short):
         assert c.metrics["engine"] == "compiled"  # the code is loaded in this process
         for output, value in b.metrics["rms_error"].items():
             assert abs(a.metrics["rms_error"][output] - value) <= max(1e-3 * value, 1e-6)
-    with pytest.raises(ValueError, match=r"^engine: must be one of auto, compiled, drake"):
+    with pytest.raises(ValueError, match=r"^engine: must be one of auto, drake, compiled"):
         run_study(runs, max_workers=1, engine="fast")
 
 
 def test_auto_keeps_small_uncompiled_groups_on_drake(short, monkeypatch):
-    import drake_osprey.engine.run as engine_run
-
-    monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
+    monkeypatch.setattr(engine_study, "loaded_structures", lambda: [])
     study = run_study(variations(short, 2), max_workers=1)
     assert [r.metrics["engine"] for r in study.records] == ["drake", "drake"]
 
@@ -115,9 +115,9 @@ def test_callback_counter_counts_a_monitor_per_step():
 
 
 def test_callbacks_per_step_of_both_engines(short):
-    result, callbacks, _ = count_python_callbacks(simulation.simulate, short)
+    result, callbacks, _ = count_python_callbacks(simulate, short)
     assert 0 < callbacks <= 10 * result.steps  # the default Drake path has Python guards
-    result, callbacks, _ = count_python_callbacks(simulation.simulate, short, engine="compiled")
+    result, callbacks, _ = count_python_callbacks(simulate, short, engine="compiled")
     assert callbacks == 0 and result.steps > 0
 
 
@@ -143,7 +143,6 @@ def test_pool_study_defers_the_check_and_publishes_nothing_on_a_mismatch(
 ):
     """With workers the first-run check runs in the pool next to the compiled runs; a
     mismatch stops the study and no compiled record is written."""
-    import drake_osprey.studies.engines as engine_study
     from drake_osprey.studies.runner import available_cpus
 
     if available_cpus() < 2:
@@ -168,7 +167,6 @@ def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
 def recorded_checks(monkeypatch):
     """engine.study with no code generation and every cross-check recorded, not run: the
     list of (scenario, name) it was asked to check."""
-    import drake_osprey.studies.engines as engine_study
 
     checked = []
     monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
@@ -182,7 +180,6 @@ def test_later_groups_are_checked_over_the_horizon(short, recorded_checks):
     """The study's first checked run is compared over its whole final time, the first runs
     of the other groups over LATER_CHECK_HORIZON seconds (with a steady-state window that
     fits), and every group still gets one check."""
-    import drake_osprey.studies.engines as engine_study
 
     checked = recorded_checks
     other = short.replace(
@@ -203,7 +200,6 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
     """Both sides of a check run at CHECK_ACCURACY when the scenario's is coarser (the
     check is of the equations; at 1e-5 Drake's trapezoidal RMS over long steps was the
     less accurate one), at the scenario's own when it is finer."""
-    import drake_osprey.studies.engines as engine_study
 
     seen = {}
 
@@ -221,7 +217,6 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
 def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
     """Two runs far outside any specification (RMS above INCONCLUSIVE_RMS on both engines)
     are not compared; one stable and one unstable run still stop the study."""
-    import drake_osprey.studies.engines as engine_study
 
     values = {"drake": 165.0, "compiled": 168.5}
     monkeypatch.setattr(
@@ -236,7 +231,6 @@ def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
 def test_a_structure_is_checked_once_per_process(short, recorded_checks):
     """A second study (another assign_engines call) of an already checked structure runs
     no second check, another structure is checked, and forget_checks starts over."""
-    import drake_osprey.studies.engines as engine_study
 
     checked = recorded_checks
     other = short.replace(
@@ -258,7 +252,6 @@ def test_compact_payloads_carry_every_difference(short):
     (a run-time input of the code, so the same structure) gets its own full scenario, not
     the first run's with x(0) changed; a run that differs in run-time fields only is
     compact and reads back equal."""
-    import drake_osprey.studies.engines as engine_study
 
     a = short.replace(controller=dataclasses.replace(short.controller, sample_rate=1000.0))
     b = a.replace(controller=dataclasses.replace(a.controller, sample_rate=100.0))
@@ -274,10 +267,8 @@ def test_compact_payloads_carry_every_difference(short):
 def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch, recorded_checks):
     """Two runs of a discrete-time controller: on Drake when their sample events
     (final_time x f_s, summed) are below SAMPLE_EVENTS_TO_COMPILE, compiled from there on."""
-    import drake_osprey.engine.run as engine_run
-    import drake_osprey.studies.engines as engine_study
 
-    monkeypatch.setattr(engine_run, "loaded_structures", lambda: [])
+    monkeypatch.setattr(engine_study, "loaded_structures", lambda: [])
     sampled = short.replace(controller=dataclasses.replace(short.controller, sample_rate=200.0))
     assert engine_study.sample_events(sampled) == short.final_time * 200.0
     for threshold, expected in ((4 * short.final_time * 200.0, "drake"), (1.0, "compiled")):
