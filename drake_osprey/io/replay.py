@@ -223,11 +223,11 @@ def replay_html(t, x, parameters: ReplayParameters | None = None) -> str:
 
 
 def write_replay_html(result, path, parameters: ReplayParameters | None = None) -> Path:
-    """Writes the replay of a :class:`~drake_osprey.loop.run.SimulationResult` to
+    """Writes the replay of a :class:`~drake_osprey.result.SimulationResult` to
     ``path`` (atomically) and returns the path."""
-    from drake_osprey.io.files import atomic_write
+    from drake_osprey.io.atomic import write_text
 
     html = replay_html(result.t, result.x, parameters)
     path = Path(path)
-    atomic_write(path, lambda f: f.write(html.encode("utf-8")))
+    write_text(path, html)
     return path

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from string import Template
 
+from drake_osprey.io.atomic import write_text
 from drake_osprey.io.figures import DEFAULT_FIGURE_STYLE, FIGURE_STYLES
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.reproduce import analysis
@@ -115,12 +116,6 @@ def _factor_range(ratios) -> str:
     return render("factor_range", low=_fmt(span[0]), high=_fmt(span[1]))
 
 
-def _write_text(path: Path, text: str) -> None:
-    from drake_osprey.io.files import atomic_write
-
-    atomic_write(path, lambda f: f.write(text.encode()))
-
-
 def reproduce(
     out_dir: str | os.PathLike,
     params: ReproductionParameters | None = None,
@@ -184,10 +179,8 @@ def reproduce(
         records, paper, params, base.final_time
     )
     for table in tables.values():
-        _write_text(
-            out / "tables" / f"{table.key}.md", f"{table.title}\n\n{table.to_markdown()}\n"
-        )
-        _write_text(out / "tables" / f"{table.key}.csv", table.to_csv())
+        write_text(out / "tables" / f"{table.key}.md", f"{table.title}\n\n{table.to_markdown()}\n")
+        write_text(out / "tables" / f"{table.key}.csv", table.to_csv())
     trends = analysis.check_trends(tables, records, params)
 
     sections = _sections(tables, study, figure_text, figure_style)
@@ -213,7 +206,7 @@ def reproduce(
         cores=os.cpu_count(),
     )
     report = out / "report.md"
-    _write_text(report, text + "\n")
+    write_text(report, text + "\n")
     return Reproduction(out, tables, trends, study, report, wall)
 
 
@@ -446,5 +439,5 @@ def write_docs_copy(out_dir: str | os.PathLike, target: str | os.PathLike) -> Pa
     text = re.sub(r"\]\((paper_run|tables)/", lambda m: f"]({prefix}/{m.group(1)}/", text)
     note = render("docs_copy_note")
     text = text.replace("\n## Study\n", f"\n## Study\n\n{note}\n", 1)
-    _write_text(target, text)
+    write_text(target, text)
     return target

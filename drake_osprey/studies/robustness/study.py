@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.io.files import write_text
+from drake_osprey.io.atomic import write_text
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,

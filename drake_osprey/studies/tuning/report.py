@@ -87,7 +87,8 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     import cma
     from pydrake.common.yaml import yaml_dump
 
-    from drake_osprey.io.files import write_json, write_text
+    from drake_osprey.io.atomic import write_text
+    from drake_osprey.io.files import write_json
     from drake_osprey.scenario.yaml_io import dump_yaml
     from drake_osprey.studies.tuning.figures import plot_objective_history
 

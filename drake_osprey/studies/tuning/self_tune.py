@@ -115,7 +115,8 @@ def self_tune(
 
 def write_self_tune(result: SelfTuneResult, out_dir, command: str, params=None) -> Path:
     """gains.png, self_tuning.md, tuned_gains.yaml, tuned_scenario.yaml, self_tuning.json."""
-    from drake_osprey.io.files import write_json, write_text
+    from drake_osprey.io.atomic import write_text
+    from drake_osprey.io.files import write_json
     from drake_osprey.scenario.yaml_io import dump_yaml
     from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
     from drake_osprey.studies.tuning.figures import plot_gains
