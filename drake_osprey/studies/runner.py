@@ -2,7 +2,7 @@
 
 :func:`run_study` takes a list of :class:`Variation` (a name and a
 :class:`~drake_osprey.scenario.Scenario`) and runs each through
-:func:`~drake_osprey.loop.run.simulate` on a ``concurrent.futures.Executor``:
+:func:`~drake_osprey.simulation.simulate` on a ``concurrent.futures.Executor``:
 
 - by default a process pool over the machine's cores (``max_workers=1`` runs in this
   process, no pool); any Executor a user passes works the same, for instance the one a
@@ -20,52 +20,46 @@
   run whose file holds a successful result for the same variation hash (resume);
 - progress on stderr (:class:`~drake_osprey.studies.progress.ProgressBar`): a tqdm bar on a
   terminal, one line per finished run otherwise, nothing with ``progress=False``.
+
+The parts it is made of: the run records and their files
+(:mod:`drake_osprey.studies.records`), what a worker runs
+(:mod:`drake_osprey.studies.worker`), the process pool (:mod:`drake_osprey.studies.pool`)
+and the engine each run gets (:mod:`drake_osprey.studies.engines`). The names the study
+code and tests import from here stay importable here: ``RunRecord``, ``StudyResult``,
+``FORMAT_VERSION``, ``run_variation``, ``run_batch``, ``available_cpus``,
+``worker_count``, ``default_executor`` (looked up here by :func:`run_study`, so replacing
+``runner.default_executor`` changes the pool it makes) and ``ProgressBar``.
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import dataclasses
 import hashlib
-import json
-import multiprocessing
 import os
 import re
-import threading
 import time
-import traceback
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.io.files import atomic_write
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.studies.pool import available_cpus as available_cpus
+from drake_osprey.studies.pool import default_executor, terminate, worker_count
 from drake_osprey.studies.progress import ProgressBar
+from drake_osprey.studies.records import (
+    FORMAT_VERSION,
+    RunRecord,
+    StudyResult,
+    load_record,
+    save_record,
+)
+from drake_osprey.studies.worker import chunks, failed_batch, run_batch, run_variation
 
-__all__ = [
-    "FORMAT_VERSION",
-    "Variation",
-    "RunRecord",
-    "StudyResult",
-    "default_metrics",
-    "run_rng",
-    "run_batch",
-    "run_variation",
-    "run_study",
-    "variation_hash",
-    "ProgressBar",
-]
-
-#: bumped when the content of a run record changes, so old records are not reused (2: the
-#: compiled engine's RMS, MSE and J come from its integrals of e and u, not trapezoids)
-FORMAT_VERSION = 2
-
-_OK = "ok"
-_FAILED = "failed"
+__all__ = ["Variation", "default_metrics", "run_rng", "run_study", "variation_hash"]
 
 
 def run_rng(seed: int, index: int) -> np.random.Generator:
@@ -109,9 +103,9 @@ def _function_name(function: Callable) -> str:
 
 def scenario_digest_text(scenario: Scenario) -> str:
     """The text a variation's hash is taken of: the scenario's ``repr`` (a frozen
-    dataclass tree of floats, tuples and strings; ``repr`` round-trips every float, and
-    costs about 0.2 ms against about 15 ms for its YAML), or its YAML when the ``repr``
-    could be abridged (a numpy array in a field)."""
+    dataclass tree of floats, tuples and strings; ``repr`` round-trips every float and is
+    far cheaper to make than the YAML), or its YAML when the ``repr`` could be abridged (a
+    numpy array in a field)."""
     text = repr(scenario)
     if "array(" in text or "..." in text:
         return scenario.to_yaml()
@@ -133,150 +127,6 @@ def variation_hash(
         ]
     )
     return hashlib.sha256(text.encode()).hexdigest()
-
-
-@dataclass(frozen=True)
-class RunRecord:
-    """What a study keeps of one run (also the content of ``<name>.json``).
-
-    ``status`` is "ok" or "failed"; a failed run has ``error`` (the message) and, when the
-    simulation got that far, the metrics of its partial result.
-    """
-
-    name: str
-    hash: str
-    status: str
-    metrics: dict = field(default_factory=dict)
-    error: str | None = None
-    labels: dict = field(default_factory=dict)
-    wall_time_s: float = 0.0
-    resumed: bool = False  # True when read back from a previous study, not re-run
-
-    @property
-    def ok(self) -> bool:
-        """Whether the run succeeded (``status`` is "ok")."""
-        return self.status == _OK
-
-    def to_json(self) -> dict:
-        """The record as the JSON object of ``<name>.json``: its fields (``wall_time_s`` in
-        s) without ``resumed``, plus ``format`` (FORMAT_VERSION)."""
-        data = dataclasses.asdict(self)
-        data.pop("resumed")
-        data["format"] = FORMAT_VERSION
-        return data
-
-    @classmethod
-    def from_json(cls, data: dict) -> RunRecord:
-        """The record read back from a :meth:`to_json` object, marked ``resumed``."""
-        data = dict(data)
-        data.pop("format", None)
-        return cls(**data, resumed=True)
-
-
-def run_variation(payload: dict) -> dict:
-    """Worker entry point: runs one variation given as plain data, returns a record dict.
-
-    ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
-    metrics function. Never raises for a failing run: the error goes into the record.
-    """
-    from drake_osprey.simulation import SimulationError, simulate
-    from drake_osprey.studies.engines import scenario_from_payload
-
-    start = time.perf_counter()
-    record = {
-        "name": payload["name"],
-        "hash": payload["hash"],
-        "labels": dict(payload["labels"]),
-        "metrics": {},
-        "error": None,
-    }
-    metrics = payload["metrics"]
-    try:
-        scenario = scenario_from_payload(payload)  # the full YAML, or a base and changes
-        try:
-            result = simulate(
-                scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
-            )
-        except SimulationError as err:
-            record["status"] = _FAILED
-            record["error"] = f"SimulationError: {err}"
-            if err.result is not None and len(err.result.t) > 1:
-                try:
-                    record["metrics"] = _plain(metrics(err.result))
-                except Exception:  # partial metrics are a bonus, never a second failure
-                    pass
-        else:
-            record["metrics"] = _plain(metrics(result))
-            record["status"] = _OK
-    except Exception as err:  # a failing run is recorded, never lost
-        record["status"] = _FAILED
-        record["error"] = f"{type(err).__name__}: {err}\n{traceback.format_exc(limit=8)}"
-    record["wall_time_s"] = time.perf_counter() - start
-    return record
-
-
-#: compiled runs (a few ms each) go to a worker in chunks of at most this many, so that
-#: one submission's overhead (pickling, a pipe round trip) is shared; Drake runs
-#: (hundreds of ms) go one by one
-COMPILED_CHUNK = 25
-
-
-def run_batch(payloads: list[dict]) -> list[dict]:
-    """Worker entry point for several runs: :func:`run_variation` on each, in order."""
-    return [run_variation(payload) for payload in payloads]
-
-
-def _chunks(todo: list[dict], workers: int) -> list[list[dict]]:
-    """Drake runs one per chunk; compiled runs in chunks of at most COMPILED_CHUNK, at
-    least four chunks per worker (so a slow chunk does not leave a worker idle)."""
-    compiled = [p for p in todo if p.get("engine") == "compiled"]
-    chunks = [[p] for p in todo if p.get("engine") != "compiled"]
-    size = max(1, min(COMPILED_CHUNK, -(-len(compiled) // (4 * workers))))
-    chunks += [compiled[i : i + size] for i in range(0, len(compiled), size)]
-    return chunks
-
-
-def _plain(value):
-    """Numpy scalars/arrays to JSON-friendly Python values."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-@dataclass
-class StudyResult:
-    """The records of a study, in the order of its variations."""
-
-    records: list[RunRecord]
-    wall_time_s: float
-    workers: int
-
-    @property
-    def ok(self) -> list[RunRecord]:
-        """The records of the runs that succeeded, in the variations' order."""
-        return [r for r in self.records if r.ok]
-
-    @property
-    def failed(self) -> list[RunRecord]:
-        """The records of the runs that failed, in the variations' order."""
-        return [r for r in self.records if not r.ok]
-
-    @property
-    def resumed(self) -> list[RunRecord]:
-        """The records read back from a previous study instead of re-run."""
-        return [r for r in self.records if r.resumed]
-
-    def __getitem__(self, name: str) -> RunRecord:
-        for record in self.records:
-            if record.name == name:
-                return record
-        raise KeyError(name)
 
 
 #: a run's name is its record's file name: safe characters only, no leading dot
@@ -307,113 +157,6 @@ def _check_variations(variations: Sequence[Variation]) -> None:
             variation.scenario.validate()
         except ValueError as err:
             raise ValueError(f"{where}.scenario ({name!r}): {err}") from None
-
-
-def _load_record(path: Path, digest: str) -> RunRecord | None:
-    """The successful record saved at ``path`` for hash ``digest``, else None."""
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        record = RunRecord.from_json(data)
-    except (OSError, ValueError, TypeError):
-        return None
-    if data.get("format") != FORMAT_VERSION or record.hash != digest or not record.ok:
-        return None
-    if not _well_formed(record, path.stem):  # a valid hash does not make valid content
-        return None
-    return record
-
-
-def _well_formed(record: RunRecord, name: str) -> bool:
-    """The fields of a saved record have the types a fresh record has."""
-    number = (int, float)
-    return (
-        record.name == name
-        and isinstance(record.metrics, dict)
-        and all(isinstance(k, str) for k in record.metrics)
-        and isinstance(record.labels, dict)
-        and (record.error is None or isinstance(record.error, str))
-        and isinstance(record.wall_time_s, number)
-        and not isinstance(record.wall_time_s, bool)
-    )
-
-
-def _save(out: Path | None, record: RunRecord) -> None:
-    if out is None:
-        return
-    text = json.dumps(record.to_json(), indent=2, allow_nan=True) + "\n"
-    atomic_write(out / f"{record.name}.json", lambda f: f.write(text.encode()))
-
-
-def available_cpus() -> int:
-    """The CPUs this process may run on (its affinity), at least 1."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def worker_count(max_workers: int | None, runs: int) -> int:
-    """Processes for ``runs`` runs: ``max_workers`` (default: all CPUs), capped at the
-    number of runs and of CPUs, at least 1."""
-    wanted = available_cpus() if max_workers is None else int(max_workers)
-    return max(1, min(wanted, runs, available_cpus()))
-
-
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent() -> None:
-    """Worker initializer: the kernel kills this worker when its parent dies (Linux
-    prctl(PR_SET_PDEATHSIG, SIGKILL)), so a killed study leaves no workers behind."""
-    import ctypes
-    import signal
-
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):  # not Linux: the pool's own shutdown still applies
-        pass
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-
-
-def default_executor(max_workers: int | None = None) -> concurrent.futures.Executor:
-    """A process pool over ``max_workers`` (default: all CPUs, never more) processes that
-    die with this process.
-
-    While this process runs only its main thread, workers are forked: they start at once
-    with pydrake and the simulation already imported. Otherwise (a Dask client, a GUI,
-    any thread: forking then is unsafe) they come from a "forkserver" that imports them
-    once ("spawn" where neither exists).
-    """
-    methods = multiprocessing.get_all_start_methods()
-    if "fork" in methods and threading.active_count() == 1:
-        method = "fork"
-    elif "forkserver" in methods:
-        method = "forkserver"
-    else:
-        method = "spawn"
-    context = multiprocessing.get_context(method)
-    if method == "forkserver":
-        context.set_forkserver_preload(["drake_osprey.studies.runner"])
-    return concurrent.futures.ProcessPoolExecutor(
-        max_workers=min(max_workers or available_cpus(), available_cpus()),
-        mp_context=context,
-        initializer=_die_with_parent,
-    )
-
-
-def _terminate(executor) -> None:
-    """Cancels pending runs and kills the pool's worker processes (finished records are
-    already saved)."""
-    processes = list(getattr(executor, "_processes", {}).values())
-    executor.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        try:
-            process.kill()
-        except (OSError, ValueError):
-            pass
-    for process in processes:
-        process.join(timeout=5)
 
 
 def run_study(
@@ -452,7 +195,7 @@ def run_study(
     for variation in variations:
         digest = variation_hash(variation, metrics)
         if resume and out is not None:
-            previous = _load_record(out / f"{variation.name}.json", digest)
+            previous = load_record(out / f"{variation.name}.json", digest)
             if previous is not None:
                 records[variation.name] = previous
                 continue
@@ -493,7 +236,7 @@ def run_study(
             return
         record = RunRecord(**record_data)
         records[record.name] = record
-        _save(out, record)
+        save_record(out, record)
         bar.update(record.ok, record.name)
 
     pending_checks = set()
@@ -515,7 +258,7 @@ def run_study(
                 pending_checks.add(future)
             futures.update(
                 (executor.submit(run_batch, chunk), chunk)
-                for chunk in _chunks(todo, max(int(workers or 1), 1))
+                for chunk in chunks(todo, max(int(workers or 1), 1))
             )
             for future in concurrent.futures.as_completed(futures):
                 chunk = futures[future]
@@ -533,21 +276,12 @@ def run_study(
                 try:
                     batch = future.result()
                 except Exception as err:  # the worker itself died (killed, out of memory)
-                    batch = [
-                        {
-                            "name": payload["name"],
-                            "hash": payload["hash"],
-                            "labels": dict(payload["labels"]),
-                            "status": _FAILED,
-                            "error": f"worker failure: {type(err).__name__}: {err}",
-                        }
-                        for payload in chunk
-                    ]
+                    batch = failed_batch(chunk, err)
                 for payload, record_data in zip(chunk, batch):
                     finish(record_data, payload.get("engine", "drake"))
     except BaseException:  # Ctrl-C, or a failure in this process: stop the workers now
         if own_executor is not None:
-            _terminate(own_executor)
+            terminate(own_executor)
             own_executor = None
         raise
     finally:
