@@ -165,7 +165,7 @@ def test_cli_figure_style_reaches_the_paper_run_figures(full, style, monkeypatch
     for name, axes in drawn.items():  # one axis (paper), one per channel (panels)
         assert axes == (1 if style == "paper" or name in PAPER_FIGURES else m), name
     # the report says which layout its figures have
-    from drake_osprey.studies.reproduce.report import FIGURE_LAYOUTS
+    from drake_osprey.studies.reproduce.sections import FIGURE_LAYOUTS
 
     assert FIGURE_LAYOUTS[style] in full.report.read_text()
 

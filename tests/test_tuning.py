@@ -13,7 +13,7 @@ import pytest
 from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
 from drake_osprey.scenario.tuning import TuningParameters
-from drake_osprey.studies.runner import RunRecord
+from drake_osprey.studies.records import RunRecord
 from drake_osprey.studies.tuning.gain_search import decode, encode, score
 
 

@@ -1,6 +1,6 @@
 """The numbers behind the report's text: trends, window sensitivity, the differences.
 
-Every function here computes; :mod:`drake_osprey.studies.reproduce.report` words the
+Every function here computes; :mod:`drake_osprey.studies.reproduce.sections` words the
 results through the templates.
 """
 
@@ -11,10 +11,10 @@ import math
 import numpy as np
 
 from drake_osprey.scenario import Scenario
+from drake_osprey.studies.records import RunRecord
 from drake_osprey.studies.reproduce.parameters import PaperTables, ReproductionParameters
 from drake_osprey.studies.reproduce.study import qr_name
 from drake_osprey.studies.reproduce.tables import Table, monte_carlo_records
-from drake_osprey.studies.runner import RunRecord
 
 __all__ = [
     "best_window",

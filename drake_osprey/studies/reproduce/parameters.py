@@ -99,8 +99,9 @@ class ReproductionParameters:
     paper's exact signum (its chattering makes tighter accuracies costly: at 1e-5 it takes
     about 90,000 RK5 steps), compared in the report with the boundary-layer default.
     ``integration_scheme``: the scheme of every run of the study (None: the scenario's).
-    RK5, not the scenario default RK3: at the study's accuracy 1e-8 the paper run took 0.41 s
-    on RK5 against 0.87 s on RK3, and the exact-sign run 1.4 s against 2.8 s (issue 10).
+    RK5, not the scenario default RK3: at the study's tight accuracy (1e-8) the higher order
+    takes far fewer steps for the same error, so the paper run and the exact-sign run
+    finish sooner on RK5.
     """
 
     monte_carlo: MonteCarloParameters = field(default_factory=MonteCarloParameters)

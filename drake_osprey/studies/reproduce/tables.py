@@ -9,13 +9,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from drake_osprey.studies.records import RunRecord
 from drake_osprey.studies.reproduce.parameters import (
     OutputTable,
     PaperTables,
     ReproductionParameters,
 )
 from drake_osprey.studies.reproduce.study import qr_name
-from drake_osprey.studies.runner import RunRecord
 
 __all__ = ["Table", "compute_tables", "monte_carlo_records"]
 
