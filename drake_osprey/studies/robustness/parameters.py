@@ -10,6 +10,7 @@ __all__ = [
     "IMPERFECTIONS",
     "MAPS",
     "MapGrid",
+    "NOT_APPLICABLE",
     "RobustnessParameters",
     "Specification",
 ]
@@ -28,6 +29,9 @@ IMPERFECTIONS = {
 SATURATION_BASE = (1.0, 100.0, 1.0, 14.0)
 RATE_BASE = (10.0, 1000.0, 10.0, 140.0)
 
+#: (controller, imperfection) pairs not swept, and why (the report lists them)
+NOT_APPLICABLE: dict = {}
+
 
 @dataclass(frozen=True)
 class MapGrid:
@@ -41,7 +45,7 @@ class MapGrid:
     y_values: tuple[float, ...]
 
 
-#: the two maps of issue 11: sample rate x input delay, sensor noise x saturation
+#: the two maps: sample rate x input delay, sensor noise x saturation
 MAPS = {
     "sample_rate_delay": MapGrid(
         "sample_rate", (1000.0, 500.0, 250.0, 125.0), "delay_samples", (0.0, 1.0, 2.0, 4.0)
@@ -95,7 +99,7 @@ FULL = RobustnessParameters()
 # 5 s of the paper's run, after the sinusoid that ends at 10 s; with 16 s the LQR baseline's
 # slowest pole, -0.48 1/s, has not settled and its nominal run fails), fewer magnitudes and
 # draws, a 2 x 2 noise x saturation map; no sample-rate sweep (every sample is a Python
-# event) and no input-delay sweep (the Pade pole 2/T makes those runs stiff: 3-15 s each)
+# event) and no input-delay sweep (the Pade pole 2/T makes those runs stiff, hence slow)
 QUICK = RobustnessParameters(
     controllers=("robust_optimal", "lqr"),
     imperfections=("noise", "parameter_uncertainty", "gust_factor"),

@@ -5,31 +5,25 @@ study runner (parallel, resumable, failures recorded, engine "auto")."""
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import importlib.resources
-import io
-import string
 from pathlib import Path
 
 import numpy as np
 
-from drake_osprey.io.atomic import write_text
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
     MAPS,
+    NOT_APPLICABLE,
     RATE_BASE,
     SATURATION_BASE,
     RobustnessParameters,
 )
+from drake_osprey.studies.robustness.report import write_envelope, write_maps
 from drake_osprey.studies.robustness.search import Sweep, find_boundaries
 from drake_osprey.studies.runner import Variation, run_rng, run_study
 
 __all__ = ["robustness_metrics", "run_robustness", "check_parameters"]
-
-#: (controller, imperfection) pairs not swept, and why
-NOT_APPLICABLE: dict = {}
 
 
 def robustness_metrics(result) -> dict:
@@ -257,8 +251,8 @@ def run_robustness(
             }
         )
     nominal_ok = all(r.ok for r in nominal.values())
-    _write_outputs(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
-    _write_maps(out, p, cells, figures)
+    write_envelope(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
+    write_maps(out, p, cells, figures)
     return {"rows": rows, "records": records, "cells": cells}
 
 
@@ -300,179 +294,6 @@ def _maps(base, states, p, study, nominal) -> list[dict]:
             }
         )
     return cells
-
-
-def _write_maps(out, p, cells, figures) -> None:
-    """maps.csv (one row per map cell and controller) and map_<name>.png."""
-    fields = ["map", "controller", "x", "y", "passed", "worst_max_tail", "failed_runs", "runs"]
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=fields, lineterminator="\n")
-    writer.writeheader()
-    for cell in cells:
-        writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in cell.items()})
-    write_text(out / "maps.csv", buffer.getvalue())
-    if figures:
-        from drake_osprey.studies.robustness.figures import map_figure
-
-        for name in p.maps:
-            mine = [c for c in cells if c["map"] == name]
-            if mine:
-                map_figure(name, p.grid(name), mine, p).savefig(out / f"map_{name}.png", dpi=90)
-
-
-def _g(value) -> str:
-    return "n/a" if value is None else f"{value:.4g}"
-
-
-def _write_outputs(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal, cells):
-    fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
-              "failing", "runs", "sign_pattern_changes"]  # fmt: skip
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=fields, extrasaction="ignore", lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in row.items()})
-    write_text(out / "envelope.csv", buffer.getvalue())
-    lines = [
-        "| controller | imperfection | boundary | bracket [passes, fails] | unit | runs |",
-        "|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        lines.append(
-            f"| {r['controller']} | {r['imperfection']} | {_g(r['boundary'])} "
-            f"({r['status']}) | [{_g(r['passing'])}, {_g(r['failing'])}] | {r['unit']} "
-            f"| {r['runs']} |"
-        )
-    table = "\n".join(lines) + "\n"
-    write_text(out / "envelope.md", table)
-    sentences = _sentences(p, rows)
-    skipped = [
-        f"- {c} x {i}: {why}" for (c, i), why in NOT_APPLICABLE.items()
-        if c in p.controllers and i in p.imperfections
-    ]  # fmt: skip
-    template = string.Template(
-        importlib.resources.files("drake_osprey.studies.robustness")
-        .joinpath("templates/report.md")
-        .read_text(encoding="utf-8")
-    )
-    spec = p.specification
-    report = template.substitute(
-        draws=p.draws,
-        spread=f"{p.initial_state_spread:g}",
-        iterations=p.iterations,
-        final_time=f"{p.final_time:g}",
-        window=f"{spec.window:g}",
-        max_error=f"{spec.max_error:g}",
-        rms_factor=f"{spec.rms_factor:g}",
-        total_runs=total_runs,
-        nominal="holds" if nominal_ok else "does NOT hold (see runs/)",
-        table=table,
-        sentences=sentences,
-        screening=(
-            f"In the sweeps of {', '.join(p.screened)}, draw 0 of every point runs first and "
-            "the other draws only where it passed (a point fails when any draw fails, so a "
-            "failing point there may count fewer runs)."
-            if p.first_draw_screens and p.screened
-            else "Every draw of every point runs."
-        ),
-        maps=_map_sentences(p, cells),
-        skipped="\n".join(skipped) or "- none",
-    )
-    write_text(out / "report.md", report)
-    if figures:
-        from drake_osprey.studies.robustness.figures import curves_figure
-
-        for name in dict.fromkeys(r["imperfection"] for r in rows):
-            figure = curves_figure(name, rows, point_runs, nominal, p)
-            figure.savefig(out / f"curves_{name}.png", dpi=90)
-
-
-#: what the boundary of each sweep is, in a sentence; the four of issue 11's report first
-VERBS = {
-    "sample_rate": "minimum sample rate",
-    "input_delay": "maximum input delay",
-    "noise": "maximum sensor noise standard deviation",
-    "parameter_uncertainty": "maximum parametric uncertainty p",
-    "actuator_lag": "maximum actuator time constant",
-    "saturation": "smallest saturation scale",
-    "rate_limit": "smallest rate-limit scale",
-    "gust_factor": "largest gust factor",
-}
-
-
-def _sentence(r) -> str:
-    """One row of the envelope as a sentence, with its bracket [passes, fails]."""
-    what = VERBS[r["imperfection"]]
-    if r["status"] == "bracketed":
-        text = (
-            f"{what} the specification survives: {_g(r['passing'])} {r['unit']} "
-            f"(bracket [{_g(r['passing'])}, {_g(r['failing'])}]: it holds at "
-            f"{_g(r['passing'])} and fails at {_g(r['failing'])}; {r['runs']} runs)."
-        )
-    elif r["status"] == "holds everywhere":
-        text = (
-            f"{what}: the specification holds over the whole range swept, as far as its "
-            f"severe end {_g(r['passing'])} {r['unit']}, so the boundary lies beyond it "
-            f"({r['runs']} runs)."
-        )
-    else:
-        text = (
-            f"{what}: the specification fails already at the mildest magnitude swept, "
-            f"{_g(r['good_end'])} {r['unit']}, so the boundary lies before it ({r['runs']} "
-            f"runs)."
-        )
-    if r["sign_pattern_changes"]:
-        text += (
-            f" {r['sign_pattern_changes']} of its parameter draws changed Lemma 1's D: "
-            f"the theory does not cover them."
-        )
-    return text[0].upper() + text[1:]
-
-
-def _sentences(p, rows) -> str:
-    """The report's per-controller paragraphs: minimum sample rate, maximum delay, maximum
-    noise and maximum parametric uncertainty first, then the other sweeps; a quantity not
-    swept is said to be so."""
-    first = ("sample_rate", "input_delay", "noise", "parameter_uncertainty")
-    lines = []
-    for c in p.controllers:
-        mine = {r["imperfection"]: r for r in rows if r["controller"] == c}
-        lines.append(f"### {c}\n")
-        for name in first + tuple(n for n in VERBS if n not in first):
-            if name in mine:
-                lines.append(f"- {_sentence(mine[name])}")
-            elif name in first:
-                lines.append(
-                    f"- {VERBS[name][0].upper()}{VERBS[name][1:]}: not swept in this run."
-                )
-        lines.append("")
-    return "\n".join(lines).rstrip()
-
-
-def _axis_text(axis: str, value: float) -> str:
-    if axis == "delay_samples":
-        return f"input delay {value:g} samples"
-    return f"{axis.replace('_', ' ')} {value:g} {IMPERFECTIONS[axis][3]}"
-
-
-def _map_sentences(p, cells) -> str:
-    """Per map and controller: how many cells pass, and which."""
-    lines = []
-    for name in p.maps:
-        grid = p.grid(name)
-        lines.append(f"### {name} (`map_{name}.png`, `maps.csv`)\n")
-        for c in p.controllers:
-            mine = [x for x in cells if x["map"] == name and x["controller"] == c]
-            passing = [x for x in mine if x["passed"]]
-            where = "; ".join(
-                f"{_axis_text(grid.x, x['x'])} with {_axis_text(grid.y, x['y'])}" for x in passing
-            )
-            lines.append(
-                f"- {c}: the specification holds in {len(passing)} of {len(mine)} cells"
-                + (f" ({where})." if passing else ".")
-            )
-        lines.append("")
-    return "\n".join(lines).rstrip() or "No maps in this run."
 
 
 def worst_tail(runs) -> float:
