@@ -1,4 +1,4 @@
-"""Offline tuning (issue 12): du/dt against finite differences, the search box and the
+"""Offline tuning: du/dt against finite differences, the search box and the
 scoring, `tune --quick` end to end with a resumed re-run, bad inputs."""
 
 from __future__ import annotations
@@ -14,7 +14,8 @@ from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
 from drake_osprey.scenario.tuning import TuningParameters
 from drake_osprey.studies.records import RunRecord
-from drake_osprey.studies.tuning.gain_search import decode, encode, score
+from drake_osprey.studies.tuning.gain_search import decode, encode
+from drake_osprey.studies.tuning.scoring import score
 
 
 def test_control_rate_against_finite_differences(paper):

@@ -7,7 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
-from drake_osprey.studies.tuning.gain_search import CONSTRAINTS, VALIDATION_SEED_OFFSET, TuneResult
+from drake_osprey.studies.tuning.gain_search import VALIDATION_SEED_OFFSET, TuneResult
+from drake_osprey.studies.tuning.scoring import CONSTRAINTS, score
 
 __all__ = ["write_tune"]
 
@@ -239,8 +240,6 @@ def _failure_text(label: str, records) -> str:
 
 
 def _score_one(record, params, final_time):
-    from drake_osprey.studies.tuning.gain_search import score
-
     return score([record], params, final_time)
 
 
