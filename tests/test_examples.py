@@ -29,8 +29,8 @@ def test_noise_leaves_a_bounded_tracking_error(noise_runs):
     std = np.array(parameters.noise_std)
     assert np.all(np.isfinite(noisy.e))
     # Bounded: the true error stays within a few noise standard deviations in steady
-    # state (measured 1.4-3.5 std with the defaults); after the first second the worst
-    # error is the elevator-saturation transient at the pitch step (measured 0.17 rad/s).
+    # state; after the first second the worst error is the elevator-saturation transient
+    # at the pitch step, well below 0.3 rad/s.
     assert np.all(noisy.max_steady_state_error < 5 * std)
     assert np.max(np.abs(noisy.e[noisy.t > 1.0])) < 0.3
     # ... and bigger than without noise (same saturation), by orders of magnitude.
@@ -98,8 +98,8 @@ def test_longitudinal_has_its_own_factorisation():
 def test_longitudinal_tracks_its_reference():
     result = longitudinal.run()
     errors = result.max_steady_state_error()  # last 5 s
-    assert errors["pitch_rate"] < 1e-4  # rad/s (measured ~6e-6)
-    assert errors["velocity"] < 1e-4  # m/s (measured ~2e-8)
+    assert errors["pitch_rate"] < 1e-4  # rad/s
+    assert errors["velocity"] < 1e-4  # m/s
     assert result.y.shape[1] == 2 and result.x.shape[1] == 4
 
 

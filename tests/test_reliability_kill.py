@@ -1,4 +1,4 @@
-"""kill -9 of ``simulate`` at random moments (issue 13): the output folder holds one
+"""kill -9 of ``simulate`` at random moments: the output folder holds one
 complete run, either the previous one or the new one, never a mix or a partial run."""
 
 from __future__ import annotations

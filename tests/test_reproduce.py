@@ -235,7 +235,7 @@ def test_exact_sign_run_agrees_with_boundary_layer(full):
     assert "exact signum (controller.sign = exact" in full.report.read_text()
 
 
-# Report fidelity (issue 13)
+# Report fidelity: the report's sentences say what its tables hold
 def test_table_4_gives_both_error_definitions(full):
     """The sum column equals the sum over outputs of RMS_i^2 (= (1/T) int e_i^2 dt), an
     independent route through the records' RMS errors; the summary counts both ways."""

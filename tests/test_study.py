@@ -164,7 +164,7 @@ def test_bad_variations_raise_before_any_run(tmp_path):
 
 
 def test_progress_bar_is_a_line_per_run_unless_a_terminal():
-    # issue 14: not a terminal, one plain line per finished run; disabled, nothing
+    # not a terminal: one plain line per finished run; disabled: nothing
     stream = io.StringIO()
     bar = ProgressBar(3, stream=stream)
     for _ in range(3):

@@ -83,7 +83,7 @@ def _mark_switches(ax, times, label: bool) -> None:
 
 
 def _figure(**kwargs) -> Figure:
-    from matplotlib.figure import Figure  # matplotlib only when drawing (about 0.5 s)
+    from matplotlib.figure import Figure  # matplotlib only when drawing (a slow import)
 
     return Figure(**kwargs)
 

@@ -3,9 +3,10 @@
 A simple aircraft built from Drake shapes (ellipsoid fuselage, box wings, tailplane and
 fin) hovers above the origin of Meshcat's z-up world; its attitude follows the run: pitch
 theta (state ``pitch_angle``), bank phi (``bank_angle``) and heading psi = int r dt, the
-time integral of the yaw rate state (the issue's convention; the exact Euler kinematics
-psi_dot = (q sin phi + r cos phi) / cos theta are not used). The states are perturbations
-about trim, so the aircraft rotates in place; the grid shows the heading change.
+time integral of the yaw rate state (a simplification for the replay; the exact Euler
+kinematics psi_dot = (q sin phi + r cos phi) / cos theta are not used). The states are
+perturbations about trim, so the aircraft rotates in place; the grid shows the heading
+change.
 
 The attitude is the aerospace Z-Y-X sequence (yaw, pitch, roll) written in Drake's
 x-forward, y-left, z-up frame: R = Rz(-psi) Ry(-theta) Rx(phi). Positive theta lifts the

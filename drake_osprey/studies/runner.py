@@ -174,9 +174,10 @@ def run_study(
     """Runs ``variations`` and returns their records (in the order given).
 
     ``executor``: any ``concurrent.futures.Executor`` (left open; the caller owns it).
-    Without one, :func:`worker_count` processes (``max_workers`` capped at the number of
-    runs and of CPUs) of :func:`default_executor` (closed at the end, killed on Ctrl-C);
-    one worker runs in this process. ``metrics``: a picklable module-level
+    Without one, :func:`~drake_osprey.studies.pool.worker_count` processes
+    (``max_workers`` capped at the number of runs and of CPUs) of
+    :func:`~drake_osprey.studies.pool.default_executor` (closed at the end, killed on
+    Ctrl-C); one worker runs in this process. ``metrics``: a picklable module-level
     function ``SimulationResult -> dict`` run in the worker (its name and ``version``
     attribute, not its code, enter the hash: bump ``version`` when it changes).
     ``out_dir``: the study folder, one ``<name>.json`` per run; with ``resume`` the
