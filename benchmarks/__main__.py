@@ -2,7 +2,7 @@
 
 import sys
 
-from drake_osprey.bench.runner import main
+from drake_osprey.cli.bench import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -18,12 +18,9 @@ pytest.importorskip("control")
 
 from drake_osprey import equations  # noqa: E402
 from drake_osprey.bench import runner  # noqa: E402
-from drake_osprey.bench.contenders import (  # noqa: E402
-    ContenderRun,
-    LoopData,
-    python_control_closed_loop,
-    time_grid,
-)
+from drake_osprey.bench.contenders import ContenderRun, time_grid  # noqa: E402
+from drake_osprey.bench.numpy_loop import LoopData  # noqa: E402
+from drake_osprey.bench.python_control_contender import python_control_closed_loop  # noqa: E402
 from drake_osprey.cli import main as cli_main  # noqa: E402
 from drake_osprey.lemma1 import sdu_factorize  # noqa: E402
 from drake_osprey.scenario import paper_scenario  # noqa: E402

@@ -12,13 +12,14 @@ loaded from numba's cache) before the clock starts and reported separately.
 
 from __future__ import annotations
 
-import statistics
-import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
+import drake_osprey
+from drake_osprey.bench.processes import Command, compile_bytecode, time_processes
 from drake_osprey.scenario import Scenario
 
 __all__ = ["MONTE_CARLO_SPREAD", "callbacks_per_run", "monte_carlo", "process_times"]
@@ -132,55 +133,28 @@ def callbacks_per_run(scenario: Scenario) -> dict:
     return out
 
 
-#: whole-process timings per command: the import alone varied from 0.17 to 0.22 s between
-#: runs on the idle machine, so a median of 3 moved the ratio between 2.07 and 2.62
+#: whole-process timings per command: one process's wall time varies by tens of percent
+#: from run to run on a shared machine, so the ratio of two medians needs many rounds
 PROCESS_REPEATS = 11
-
-
-def _compile_bytecode() -> None:
-    """Writes the ``.pyc`` files of the drake_osprey being timed (``compileall``), as pip
-    does at install for every package, pydrake included. In a checkout with
-    ``PYTHONDONTWRITEBYTECODE`` set (this machine's shells) every ``simulate`` process
-    compiled our modules from source, about 40 ms, while the import it is compared with
-    read pydrake's from ``.pyc``. A read-only install is left as it is."""
-    import compileall
-    from pathlib import Path
-
-    import drake_osprey
-
-    compileall.compile_dir(str(Path(drake_osprey.__file__).parent), quiet=2)
 
 
 def process_times(out_dir: str, repeats: int = PROCESS_REPEATS, timeout: float = 120.0) -> dict:
     """Median wall time in s of ``drake-osprey simulate --out DIR --no-figures`` and of
     ``python -c "import pydrake.systems.analysis"`` as whole processes, alternating
     (``repeats`` of each; ``timeout`` per process, s), ``ratio``, simulate over import
-    (dimensionless), and ``repeats``; our bytecode is written first (``_compile_bytecode``),
-    as an installed package has it."""
-    commands = {
-        "simulate": [
-            sys.executable,
-            "-m",
-            "drake_osprey.cli",
-            "simulate",
-            "--out",
-            out_dir,
-            "--no-figures",
-        ],
-        "import pydrake.systems.analysis": [
-            sys.executable,
-            "-c",
+    (dimensionless), and ``repeats``; our bytecode is written first
+    (:func:`drake_osprey.bench.processes.compile_bytecode`), as an installed package has it."""
+    simulate = ("-m", "drake_osprey.cli", "simulate", "--out", out_dir, "--no-figures")
+    commands = [
+        Command("simulate", (sys.executable, *simulate)),
+        Command(
             "import pydrake.systems.analysis",
-        ],
-    }
-    _compile_bytecode()
-    walls: dict = {name: [] for name in commands}
-    for _ in range(repeats):
-        for name, command in commands.items():
-            start = time.perf_counter()
-            subprocess.run(command, check=True, capture_output=True, timeout=timeout)
-            walls[name].append(time.perf_counter() - start)
-    medians = {name: statistics.median(values) for name, values in walls.items()}
+            (sys.executable, "-c", "import pydrake.systems.analysis"),
+        ),
+    ]
+    compile_bytecode(Path(drake_osprey.__file__).parent)
+    times = time_processes(commands, repeats, timeout=timeout)
+    medians: dict = {name: t.median_wall for name, t in times.items()}
     medians["ratio"] = medians["simulate"] / medians["import pydrake.systems.analysis"]
     medians["repeats"] = repeats
     return medians

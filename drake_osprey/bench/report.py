@@ -210,12 +210,15 @@ def _engine_section(report: BenchmarkReport) -> list[str]:
     return lines
 
 
-#: issue 10: Python callbacks per integrator step on the default Drake run ("about one")
+#: the most Python callbacks per integrator step on the default Drake run ("about one":
+#: the monitor once per step, the witness guards only near an event)
 CALLBACKS_PER_STEP_TARGET = 1.2
 
 
 def engine_targets(report: BenchmarkReport) -> list[tuple[str, bool, str]]:
-    """Issue 10's targets the report holds: [(name, met, sentence)], for ``--check``
+    """The engine's targets the report holds (the Drake path against the compiled engine,
+    callbacks per step, the Monte Carlo ratios, engine agreement, the whole ``simulate``
+    process against the pydrake import): [(name, met, sentence)], for ``--check``
     (:func:`drake_osprey.bench.runner.check_targets`) and the report's target list."""
     out = []
 

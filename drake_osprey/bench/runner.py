@@ -1,7 +1,8 @@
 """Runs the benchmark: repetitions alternating the contenders, medians, checks, tables.
 
-One repetition runs, in this order: ours (default), ours (exact signum, accuracy 1e-4),
-python-control, SciPy, then ours at the longer final times of the scaling study. Wall
+One repetition runs, in this order: ours (default), ours on the compiled engine, ours
+(exact signum, accuracy 1e-4), python-control, SciPy, then ours at the longer final times
+of the scaling study. Wall
 times are medians over the repetitions; RMS errors are deterministic and taken from the
 first repetition. One untimed warm-up (1 s of simulated time per contender) runs first so
 imports and first-call costs do not land in repetition 1.
@@ -9,9 +10,7 @@ imports and first-call costs do not land in repetition 1.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import os
 import sys
 import time
 
@@ -20,10 +19,10 @@ from drake_osprey.bench.contenders import (
     ContenderRun,
     exact_sign_scenario,
     run_drake,
-    run_python_control,
-    run_scipy,
 )
+from drake_osprey.bench.python_control_contender import run_python_control
 from drake_osprey.bench.report import format_report, machine_info, results_markdown
+from drake_osprey.bench.scipy_contender import run_scipy
 from drake_osprey.bench.summary import (
     AGREEMENT_RTOL,
     COMPILED,
@@ -47,12 +46,9 @@ __all__ = [
     "SCIPY",
     "BenchmarkReport",
     "Summary",
-    "add_arguments",
     "check_targets",
     "format_report",
     "machine_info",
-    "main",
-    "run",
     "results_markdown",
     "run_benchmark",
     "study_scaling",
@@ -193,7 +189,7 @@ def check_targets(report: BenchmarkReport) -> dict[str, bool]:
     Default run at least 10x faster than python-control by median wall time, with every RMS
     error within 0.1% of python-control's; exact signum at accuracy 1e-4 within 3 s of median
     wall time; cost per simulated second flat within FLATNESS_RTOL over the scaling times;
-    the study runner's 2-worker speedup at least 1.7x; and issue 10's targets
+    the study runner's 2-worker speedup at least 1.7x; and the engine's targets
     (:func:`drake_osprey.bench.report.engine_targets`): Drake path within 50x of the
     compiled engine, about one Python callback per step, the Monte Carlo ratios, engine
     agreement, the whole ``simulate`` process within 2.5x of the pydrake import.
@@ -217,7 +213,7 @@ def check_targets(report: BenchmarkReport) -> dict[str, bool]:
         targets["study runner speedup >= 1.7x"] = bool(study["target_met"])
     from drake_osprey.bench.report import engine_targets
 
-    for name, met, _ in engine_targets(report):  # issue 10
+    for name, met, _ in engine_targets(report):
         targets[name] = bool(met)
     return targets
 
@@ -230,128 +226,3 @@ def check_exit_code(report: BenchmarkReport, check: bool, stream=None) -> int:
     for name in missed:
         print(f"FAIL: target not met: {name}", file=stream or sys.stderr)
     return 1 if missed else 0
-
-
-# ---------------------------------------------------------------- command line
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Adds the benchmark's options (``--repeats``, ``--final-time`` in s,
-    ``--scaling-times`` in s, ``--write``, ``--check``, ...) to ``parser``; shared by
-    ``python -m benchmarks`` and ``drake-osprey bench``."""
-    parser.add_argument(
-        "--repeats", type=int, default=5, help="repetitions per contender (default 5)"
-    )
-    parser.add_argument(
-        "--final-time",
-        type=float,
-        default=None,
-        help="final time of contenders 1-4, s (default: the scenario's, 20)",
-    )
-    parser.add_argument(
-        "--scaling-times",
-        type=float,
-        nargs="+",
-        default=[20.0, 40.0, 80.0],
-        help="final times of the cost-growth study, s (default 20 40 80)",
-    )
-    parser.add_argument(
-        "--write",
-        nargs="?",
-        const="benchmarks/results.md",
-        default=None,
-        metavar="PATH",
-        help="write the results as Markdown (default path: benchmarks/results.md)",
-    )
-    parser.add_argument(
-        "--skip-study", action="store_true", help="skip the study-runner scaling test"
-    )
-    parser.add_argument("--no-warmup", action="store_true", help="skip the untimed warm-up")
-    parser.add_argument(
-        "--check",
-        action="store_true",
-        help="exit with code 1 when a speed target is missed (always when a contender's "
-        "RMS errors disagree); the targets include issue 10's: Drake path within 50x of "
-        "the compiled engine, about one Python callback per step, the Monte Carlo ratios, "
-        "engine agreement, the whole simulate process within 2.5x of the pydrake import",
-    )
-    parser.add_argument(
-        "--quiet", action="store_true", help="no progress messages (the report is printed)"
-    )
-    parser.add_argument(
-        "--monte-carlo-runs",
-        type=int,
-        default=200,
-        help="runs of the Monte Carlo row (compiled vs Drake study runner; 0 skips it)",
-    )
-    parser.add_argument(
-        "--skip-process", action="store_true", help="skip the whole-process timing"
-    )
-
-
-def run(args, command: str | None = None) -> int:
-    """Runs the benchmark from parsed arguments. Exit 1 when a contender disagrees, or with
-    ``--check`` when a target is missed."""
-    missing = [name for name in ("control", "scipy") if not _importable(name)]
-    if missing:
-        from drake_osprey.cli.common import install_hint
-
-        hint = install_hint("bench", ["control>=0.10", "scipy"])
-        print(f"error: the benchmark needs {', '.join(missing)}: {hint}", file=sys.stderr)
-        return 2
-    if args.repeats < 1:
-        raise ValueError(f"--repeats: must be at least 1, got {args.repeats}")
-    if args.monte_carlo_runs < 0:
-        raise ValueError(f"--monte-carlo-runs: must be >= 0, got {args.monte_carlo_runs}")
-    report = run_benchmark(
-        args.repeats,
-        final_time=args.final_time,
-        scaling_times=args.scaling_times,
-        study=not args.skip_study,
-        warmup=not args.no_warmup,
-        monte_carlo_runs=args.monte_carlo_runs,
-        process=not args.skip_process,
-        progress=None
-        if getattr(args, "quiet", False)
-        else (lambda message: print(message, file=sys.stderr, flush=True)),
-    )
-    report.command = command or "python -m benchmarks"
-    report.machine = machine_info()
-    print(format_report(report))
-    if args.write:
-        directory = os.path.dirname(args.write)
-        if directory:
-            os.makedirs(directory, exist_ok=True)
-        with open(args.write, "w", encoding="utf-8") as handle:
-            handle.write(results_markdown(report))
-        print(f"wrote {args.write}")
-    if not report.all_agree:
-        failing = [name for name in report.summaries if not report.agrees(name)]
-        print(f"FAIL: RMS disagreement for {', '.join(failing)}", file=sys.stderr)
-        return 1
-    return check_exit_code(report, getattr(args, "check", False))
-
-
-def _importable(name: str) -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec(name) is not None
-
-
-def main(argv=None) -> int:
-    """``python -m benchmarks``: parses ``argv`` (default ``sys.argv[1:]``) and runs the
-    benchmark; returns the exit code (0, 1 on a disagreement or a missed ``--check``
-    target, 2 on an invalid argument)."""
-    parser = argparse.ArgumentParser(
-        prog="python -m benchmarks",
-        description=__import__("drake_osprey.cli.bench", fromlist=["DESCRIPTION"]).DESCRIPTION,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    add_arguments(parser)
-    argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(argv)
-    try:
-        return run(args, " ".join(["python -m benchmarks"] + argv))
-    except ValueError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
