@@ -8,7 +8,9 @@ short run.
 
 from __future__ import annotations
 
+import ast
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -186,3 +188,31 @@ def test_bad_repeats_is_rejected_before_running():
     assert cli_main(["bench", "--repeats", "0"]) == 2
     with pytest.raises(ValueError, match="repeats"):
         runner.run_benchmark(0)
+
+
+def _imported_names(tree: ast.AST) -> list[str]:
+    """Every module name ``tree`` imports: import statements (``from a import b`` gives a and
+    a.b) and string arguments of ``__import__`` and ``importlib.import_module`` calls."""
+    names = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+        elif isinstance(node, ast.Call) and node.args:
+            func = node.func
+            name = func.id if isinstance(func, ast.Name) else getattr(func, "attr", "")
+            first = node.args[0]
+            if name in ("__import__", "import_module") and isinstance(first, ast.Constant):
+                names.append(str(first.value))
+    return names
+
+
+def test_bench_imports_nothing_from_the_cli():
+    """drake_osprey.bench sits below drake_osprey.cli: no module of it imports the CLI, at
+    module level, inside a function or through __import__."""
+    package = Path(runner.__file__).parent
+    for path in sorted(package.glob("*.py")):
+        names = _imported_names(ast.parse(path.read_text(encoding="utf-8")))
+        cli = [n for n in names if n == "drake_osprey.cli" or n.startswith("drake_osprey.cli.")]
+        assert not cli, (path.name, cli)
