@@ -4,7 +4,7 @@
 lean loop's ``SymbolicVectorSystem`` with e(0) held constant and a state logger; no
 monitor, witnesses or latch) with RK3 at accuracy 1e-5, maximum step 0.05 s, over the
 scenario's final time, with the core in the root Diagram (depth 1), one Diagram down
-(depth 2, as the lean loop was inside ``osprey_closed_loop_fused``) and two down, each
+(depth 2, the lean loop inside a Diagram of its own) and two down, each
 with the dynamics as ``ToSymbolic()`` composed them (nested) and regrouped by
 ``loop.fused.flatten_affine`` (flat). It prints the median ``AdvanceTo`` wall time of
 ``--repeats`` runs per case, alternating the cases.

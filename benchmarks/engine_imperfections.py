@@ -9,10 +9,9 @@ clock starts and is printed apart. Wall times are whole ``simulate`` calls (the 
 include its noise table and result; Drake's its Diagram build).
 
 A second table: the LQR baseline's RMS on a 4 s paper run at accuracy 1e-5 and 1e-9 on
-both engines (with the engine's dense-output samples at most 1 ms apart, both agree
-at 1e-5; without them its trapezoidal RMS over long steps was 2.4% off).
+both engines.
 
-Run: ``python -m benchmarks.engine_imperfections`` (about 40 s; prints Markdown tables).
+Run: ``python -m benchmarks.engine_imperfections`` (prints Markdown tables).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 with each candidate setting and prints a Markdown table: derivative evaluations, steps,
 rejected steps, the simulation's wall time (best of ``--repeats``) and the largest
 relative RMS-error difference over the outputs against a reference run at accuracy 1e-8
-(RK5, maximum step 0.01 s). The criterion (issue 10): RMS errors unchanged within 0.01%
+(RK5, maximum step 0.01 s). The criterion: RMS errors unchanged within 0.01%
 of the reference; among the settings that meet it, the fewest evaluations (the wall
 time is noisy on a shared machine, the evaluation count is not).
 """

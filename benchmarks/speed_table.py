@@ -1,7 +1,7 @@
 """The README's "Speed" table: simulation wall time, steps and RHS evaluations of the paper
 run per backend, integrator and sign mode (best of two for fused, one run for python).
 
-Run: ``python -m benchmarks.speed_table`` (about 80 s; prints a Markdown table).
+Run: ``python -m benchmarks.speed_table`` (prints a Markdown table).
 """
 
 from __future__ import annotations
