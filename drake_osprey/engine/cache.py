@@ -10,7 +10,6 @@ from __future__ import annotations
 import importlib.util
 import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_osprey.engine.code import LoopSource
+from drake_osprey.io.atomic import write_text
 
 __all__ = ["CompiledLoop", "cache_dir", "load"]
 
@@ -58,18 +58,6 @@ class CompiledLoop:
 _LOADED: dict[str, CompiledLoop] = {}
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".py")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
 def load(source: LoopSource, directory: Path | None = None) -> CompiledLoop:
     """Imports (writing it first if needed) the module of ``source`` and compiles it
     (numba loads the machine code from its cache when another process compiled it)."""
@@ -80,7 +68,7 @@ def load(source: LoopSource, directory: Path | None = None) -> CompiledLoop:
     path = directory / f"{name}.py"
     start = time.perf_counter()
     if not path.exists() or path.read_text(encoding="utf-8") != source.text:
-        _write_atomic(path, source.text)
+        write_text(path, source.text)
     cached = any((directory / "__pycache__").glob(f"{name}.rhs-*.nbi"))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
