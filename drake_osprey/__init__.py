@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-from drake_osprey._import_speed import lazy_exports  # noqa: E402  (installs it first)
+from drake_osprey._lazy import lazy_exports  # noqa: E402
 
 #: public name -> the module it is defined in (imported on first access)
 _EXPORTS = {

@@ -74,7 +74,7 @@ def test_import_drake_osprey_loads_no_block(run_python, tmp_path):
         tmp_path,
     )
     assert proc.returncode == 0, proc.stderr
-    base = ["drake_osprey", "drake_osprey._import_speed"]
+    base = ["drake_osprey", "drake_osprey._lazy"]
     assert proc.stdout.splitlines() == [str(base), str(base + ["drake_osprey.lemma1"])]
 
 

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.symbolic import Expression
 
+from drake_osprey._lazy import fast_template_lookup
+
 __all__ = ["SymbolicForm", "symbolic_form"]
 
 
@@ -53,7 +55,8 @@ def symbolic_form(
     index -> values (the group becomes symbolic; others keep the Diagram's defaults);
     ``outputs``: the output ports to evaluate; ``update`` / ``initialization``: also the
     periodic discrete update and the state after the initialization events."""
-    symbolic = diagram.ToSymbolic()
+    with fast_template_lookup():  # the blocks' Expression instantiations are made here
+        symbolic = diagram.ToSymbolic()
     context = symbolic.CreateDefaultContext()
     for group, values in (parameters or {}).items():
         context.get_mutable_numeric_parameter(group).SetFromVector(values)

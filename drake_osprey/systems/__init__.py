@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from drake_osprey._import_speed import lazy_exports
+from drake_osprey._lazy import lazy_exports
 
 #: public name -> the module it is defined in (imported on first access)
 _EXPORTS = {
