@@ -239,9 +239,9 @@ def integrate_events(
             at_stop = True
         t_cap = np.nextafter(t_end, -np.inf) if at_stop else t + h
         # stages 2-7, the Butcher coefficients as literals, into fixed rows of K (a loop
-        # over a table row, and a view K[stage] per call, each an atomic reference-count
-        # update, were about a sixth of the integration); rhs is called through a
-        # function pointer, so six call sites do not compile it six times
+        # over a table row, or a view K[stage] per call, would cost an atomic
+        # reference-count update each); rhs is called through a function pointer, so six
+        # call sites do not compile it six times
         for i in range(n):
             tmp[i] = y[i] + h * (_A21 * k1[i])
         rhs(min(t + _C2 * h, t_cap), tmp, p, k2)

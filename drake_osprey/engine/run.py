@@ -188,7 +188,7 @@ def simulate_compiled(
     )
     wall = time.perf_counter() - start
     stacked = module.signals_at(ts, zs, p)
-    # views of the one stacked array (a copy per signal cost about 4 ms of a 20 ms study run)
+    # views of the one stacked array (a copy per signal is a large part of a study run)
     data = {s: stacked[:, cut] for s, cut in source.signal_slices.items()}
     evaluations, accepted, rejected, retries, guard_calls = (int(c) for c in counters)
     message = signal = None

@@ -36,8 +36,8 @@ INTERRUPTED = "interrupted"
 #: this many consecutive steps shorter than the minimum step are a collapsed step size
 #: (Drake's own check misses a NaN error estimate; a few short steps near an event are fine)
 COLLAPSED_STEPS = 100
-#: the wall-clock limit is read every this many steps (a clock read costs about 1 us; a
-#: step of the default run about 40 us, so the limit is overshot by well under 1 ms)
+#: the wall-clock limit is read every this many steps (a clock read costs a fraction of a
+#: step, and the limit is overshot by at most this many steps)
 CLOCK_EVERY = 16
 
 _SUCCEEDED = EventStatus.Succeeded()

@@ -80,7 +80,7 @@ def add_python_blocks(
     selector = np.zeros((1, n))
     selector[0, scenario.gust.velocity_index] = 1.0
     blocks["velocity_selector"] = MatrixGain(selector)
-    if scenario.controller.kind == "lqr":  # the model-based baseline (issue 11)
+    if scenario.controller.kind == "lqr":  # the model-based baseline
         from drake_osprey.systems.lqr_controller import LqrController, lqr_design
 
         gains = lqr_design(design.model, scenario.lqr)

@@ -104,7 +104,7 @@ class DivergenceMonitor:
 
     def quick(self, root_context) -> bool:
         """True when the state is certainly finite and within the bound (a sufficient
-        test, about 3 us against 10 us for :meth:`__call__`): on the fused loop alone,
+        test, cheaper than :meth:`__call__`): on the fused loop alone,
         max |z'| + max |z(0)| <= bound read from the core's own state vector (the
         readouts' inert states are always zero). False means "run the full test"."""
         fused = self._quick_core

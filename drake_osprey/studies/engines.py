@@ -288,7 +288,7 @@ def scenario_from_payload(payload: dict):
         return base
     # The calling process validated this very scenario (run_study checks every
     # variation), and only run-time fields differ from the validated base: no second
-    # check (about 1 ms of a 3 ms run); the Lemma 1 factors are the base's (same model).
+    # check (a large part of a compiled run); the Lemma 1 factors are the base's (same model).
     from drake_osprey.scenario.checks import validation_bypassed
 
     with validation_bypassed():

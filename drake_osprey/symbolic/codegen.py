@@ -96,8 +96,8 @@ class SourceWriter:
         return f"not ({part})"
 
     #: if_then_else as an ``if`` statement that evaluates only the branch taken (the
-    #: scalar dialect): the paper loop's reference sin(t) and gust cos(.) were computed at
-    #: every right-hand side although they are used only inside their time windows
+    #: scalar dialect): the paper loop's reference sin(t) and gust cos(.) are used only
+    #: inside their time windows, so they are not computed at every right-hand side
     lazy_branches = True
 
     def __init__(self, names: dict[int, str], prefix: str = "_v"):

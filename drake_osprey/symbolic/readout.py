@@ -3,12 +3,11 @@
 The fused loop (:mod:`drake_osprey.loop.fused`) logs only its state z' during the run;
 every signal of :data:`~drake_osprey.loop.ports.SIGNALS` (y, e, u, w_hat, w, u*, ...)
 is a function of (t, z', e(0), x(0)) given by the expressions the ``ToSymbolic()`` form
-of the blocks produced. Evaluating them at every integrator step inside the run cost
-about 10% of ``AdvanceTo`` (a 57-entry output per step); :class:`NumpyReadout` evaluates
-them once after the run, vectorised over the samples with numpy (the same expression
-trees, written as numpy source: ``if_then_else`` becomes ``np.where``, comparisons are
-element-wise). Within double rounding the values equal the ``SymbolicVectorSystem``
-output at each sample (tested).
+of the blocks produced. Rather than evaluating a many-entry output at every integrator
+step inside the run, :class:`NumpyReadout` evaluates them once after the run, vectorised
+over the samples with numpy (the same expression trees, written as numpy source:
+``if_then_else`` becomes ``np.where``, comparisons are element-wise). Within double
+rounding the values equal the ``SymbolicVectorSystem`` output at each sample (tested).
 """
 
 from __future__ import annotations
