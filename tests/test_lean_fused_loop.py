@@ -1,5 +1,5 @@
-"""Issue 10, the Drake path at its floor: the lean fused loop, signals computed after the
-run, windowed switching witnesses, callbacks per step, the deferred first-run check."""
+"""The Drake path's lean fused loop: signals computed after the run, windowed switching
+witnesses, Python callbacks per step, the deferred first-run check."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 10, target A: the gust-end witness (d_g = 2H, eq. 51) offered only near the end.
+"""The gust-end witness (d_g = 2H, eq. 51) offered only near the end of the gust.
 
 The per-step monitor watches d_g (loop/limits.py GustEndWatch) and arms the witness when
 d_g could reach 2H within GUST_END_LOOKAHEAD; a step that crosses 2H unarmed is undone
