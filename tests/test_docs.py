@@ -43,7 +43,8 @@ def test_docs_build_without_warnings(tmp_path):
     import drake_osprey
 
     package = Path(drake_osprey.__file__).parent
-    for page in ("systems", "loop", "scenario", "studies", "io", "bench", "examples", "cli"):
+    pages = ("systems", "loop", "engine", "symbolic", "scenario", "studies", "io", "bench")
+    for page in (*pages, "examples", "cli"):
         html = (out / f"{page}.html").read_text()
         for path in sorted((package / page).rglob("*.py")):
             parts = path.relative_to(package.parent).with_suffix("").parts
@@ -54,4 +55,7 @@ def test_docs_build_without_warnings(tmp_path):
             assert f'id="module-{".".join(parts)}"' in html, (page, parts)
     composition = (out / "composition.html").read_text()
     assert "ZeroOrderHold" in composition and "configure_simulator" in composition
-    assert "to_dataframe" in (out / "loop.html").read_text()
+    package_page = (out / "package.html").read_text()
+    for module in ("simulation", "result", "result_access"):
+        assert f'id="module-drake_osprey.{module}"' in package_page, module
+    assert "to_dataframe" in package_page
