@@ -30,7 +30,7 @@ def paper_result(paper):
 
 @pytest.fixture(autouse=True)
 def _fresh_engine_checks():
-    """Every test starts with no structure cross-checked (engine.study checks each
+    """Every test starts with no structure cross-checked (studies.engines checks each
     structure once per process)."""
     from drake_osprey.studies.engines import forget_checks
 

@@ -165,7 +165,7 @@ def test_pool_study_on_the_compiled_engine_matches_one_worker(short):
 
 @pytest.fixture
 def recorded_checks(monkeypatch):
-    """engine.study with no code generation and every cross-check recorded, not run: the
+    """studies.engines with no code generation and every cross-check recorded, not run: the
     list of (scenario, name) it was asked to check."""
 
     checked = []
