@@ -60,8 +60,14 @@ def _composed_run(scenario, backend: str):
     return logs
 
 
-@pytest.mark.parametrize("backend", ["fused", "python"])
-@pytest.mark.parametrize("case", sorted(CASES))
+#: every case on the default backend, and the continuous-time ones on the Python blocks too
+#: (the sampled ones there cost a Python event per sample, and test the same wiring)
+RUNS = [(case, "fused") for case in sorted(CASES)] + [
+    (case, "python") for case in ("saturation", "pade_input_delay", "parameter_uncertainty")
+]
+
+
+@pytest.mark.parametrize(("case", "backend"), RUNS)
 def test_composed_loop_runs_the_scenario_that_simulate_runs(case, backend):
     """The same x(t), applied u(t) and true e(t) at the end of the run, both ways, within
     the integrators' accuracy (both are error-controlled at the scenario's accuracy, with
