@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from drake_osprey.cli import COMMAND_MODULES, build_parser, main
-from drake_osprey.scenario import schema, yaml_io
+from drake_osprey.scenario import schema, yaml_strict
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -73,12 +73,12 @@ def test_libyaml_gives_the_python_composers_data():
         "a: off\nb: '1'\nc: 1:30\nd: .inf\ne: 0x1f\nf: ~\ng: [1, 2.5, true]\n",
     ]
     for text in texts:
-        loader = yaml_io._StrictLoader(text)
+        loader = yaml_strict._StrictLoader(text)
         try:
-            expected = yaml_io._construct(loader.get_single_node(), "", 0)
+            expected = yaml_strict._construct(loader.get_single_node(), "", 0)
         finally:
             loader.dispose()
-        assert yaml_io._parse_with_libyaml(text) == expected
+        assert yaml_strict._parse_with_libyaml(text) == expected
 
 
 @pytest.mark.parametrize(
@@ -91,7 +91,7 @@ def test_libyaml_gives_the_python_composers_data():
 )
 def test_refusals_still_come_from_the_python_parser(text, message):
     with pytest.raises(ValueError, match="^<t>: ") as info:
-        yaml_io.strict_yaml_data(text, "<t>")
+        yaml_strict.strict_yaml_data(text, "<t>")
     assert message in str(info.value)
 
 

@@ -20,7 +20,7 @@ from drake_osprey.cli import main
 from drake_osprey.io import files
 from drake_osprey.io.files import check_output_dir, check_output_file
 from drake_osprey.scenario import load_scenario
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 from drake_osprey.simulation import SimulationError, simulate
 from drake_osprey.studies.runner import available_cpus, worker_count
 

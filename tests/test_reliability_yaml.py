@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
 from drake_osprey.scenario.schema import _paper_text
-from drake_osprey.scenario.yaml_io import MAX_YAML_BYTES
+from drake_osprey.scenario.yaml_strict import MAX_YAML_BYTES
 
 MEMORY_LIMIT = 1 << 30  # address space of the child, bytes: `scenario` needs under 800 MiB
 CLI = [sys.executable, "-m", "drake_osprey.cli"]

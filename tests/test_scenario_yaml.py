@@ -11,7 +11,8 @@ from pydrake.common.yaml import yaml_load_data
 
 from drake_osprey.cli import main
 from drake_osprey.scenario import Scenario, load_scenario, paper_scenario
-from drake_osprey.scenario.yaml_io import apply_overrides, from_data, parse_override
+from drake_osprey.scenario.overrides import apply_overrides, parse_override
+from drake_osprey.scenario.yaml_io import from_data
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,8 @@ from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_osprey.scenario import MetricsParameters, Scenario, load_scenario
-from drake_osprey.scenario.yaml_io import apply_overrides, from_data
+from drake_osprey.scenario.overrides import apply_overrides
+from drake_osprey.scenario.yaml_io import from_data
 from drake_osprey.simulation import SimulationError, simulate
 
 # Short runs; a step floor so that a mutation making the loop stiff fails fast, loudly.

@@ -75,13 +75,10 @@ def add(sub) -> None:
 
 def tuning_from_args(args):
     """TuningParameters from --quick, --tuning FILE and the --set tuning.* overrides."""
+    from drake_osprey.scenario.overrides import apply_overrides, parse_override
     from drake_osprey.scenario.tuning import TuningParameters
-    from drake_osprey.scenario.yaml_io import (
-        apply_overrides,
-        from_data,
-        parse_override,
-        parse_yaml,
-    )
+    from drake_osprey.scenario.yaml_io import from_data
+    from drake_osprey.scenario.yaml_strict import parse_yaml
 
     data = dict(QUICK) if args.quick else {}
     if args.tuning is not None:

@@ -14,7 +14,7 @@ import re
 
 import numpy as np
 
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 
 _BYPASS = contextvars.ContextVar("validation_bypassed", default=False)
 

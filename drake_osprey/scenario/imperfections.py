@@ -20,7 +20,7 @@ from drake_osprey.scenario.checks import (
     _number,
     _positive,
 )
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 
 Vector = tuple[float, ...]
 

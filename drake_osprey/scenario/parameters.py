@@ -30,8 +30,8 @@ from drake_osprey.scenario.checks import (
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
+from drake_osprey.scenario.messages import short_repr
 from drake_osprey.scenario.tuning import SelfTuningParameters
-from drake_osprey.scenario.yaml_io import short_repr
 
 Matrix = tuple[tuple[float, ...], ...]
 Vector = tuple[float, ...]

@@ -31,6 +31,8 @@ from drake_osprey.scenario.checks import (
     validation_is_bypassed,
 )
 from drake_osprey.scenario.imperfections import Imperfections, LqrWeights
+from drake_osprey.scenario.messages import short_repr
+from drake_osprey.scenario.overrides import apply_overrides
 from drake_osprey.scenario.parameters import (
     AircraftModel,
     ControllerParameters,
@@ -41,13 +43,7 @@ from drake_osprey.scenario.parameters import (
     Vector,
     Weights,
 )
-from drake_osprey.scenario.yaml_io import (
-    apply_overrides,
-    dump_yaml,
-    from_data,
-    load_yaml,
-    short_repr,
-)
+from drake_osprey.scenario.yaml_io import dump_yaml, from_data, load_yaml
 
 INTEGRATION_SCHEMES = (
     "bogacki_shampine3",

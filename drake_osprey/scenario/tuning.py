@@ -26,7 +26,7 @@ from drake_osprey.scenario.checks import (
     _positive,
     validation_is_bypassed,
 )
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 
 __all__ = ["OBJECTIVES", "SelfTuningParameters", "TuningParameters"]
 

@@ -43,7 +43,7 @@ import numpy as np
 from drake_osprey.io.files import atomic_write
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 from drake_osprey.studies.progress import ProgressBar
 
 __all__ = [

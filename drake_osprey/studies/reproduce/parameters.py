@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import INTEGRATION_SCHEMES, Scenario
-from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml, read_text_bounded
+from drake_osprey.scenario.yaml_io import dump_yaml, load_yaml
+from drake_osprey.scenario.yaml_strict import read_text_bounded
 
 __all__ = [
     "ComparisonTable",
