@@ -17,13 +17,11 @@ from drake_osprey.scenario.parameters import (
     GustParameters,
     Matrix,
     MetricsParameters,
-    ReferenceModelParameters,
-    ReferenceSchedule,
-    Segment,
     SinusoidalTerm,
     Vector,
     Weights,
 )
+from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule, Segment
 from drake_osprey.scenario.schema import (
     INTEGRATION_SCHEMES,
     SIMULATOR_CONFIG_FIELDS,

@@ -38,11 +38,10 @@ from drake_osprey.scenario.parameters import (
     ControllerParameters,
     GustParameters,
     MetricsParameters,
-    ReferenceModelParameters,
-    ReferenceSchedule,
     Vector,
     Weights,
 )
+from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule
 from drake_osprey.scenario.yaml_io import dump_yaml, from_data, load_yaml
 
 INTEGRATION_SCHEMES = (
