@@ -109,13 +109,18 @@ def write_html(args, result) -> None:
 
 def scenario_from_args(args):
     """The effective scenario: --scenario file (or the paper's), then each --set in order,
-    then the shortcut flags (--sign, --controller, --final-time, --accuracy); validated."""
+    then the shortcut flags (--sign, --controller, --final-time, --accuracy, --timeout).
+    --controller NAME applies the registered kind's ``scenario_changes``
+    (:data:`~drake_osprey.scenario.controllers.CONTROLLER_KINDS`)."""
     from drake_osprey.scenario import load_scenario
+    from drake_osprey.scenario.controllers import CONTROLLER_KINDS
 
     overrides = list(getattr(args, "overrides", None) or [])
+    controller = getattr(args, "controller", None)
+    if controller is not None:
+        overrides += CONTROLLER_KINDS[controller].scenario_changes
     for flag, path in (
         ("sign", "controller.sign"),
-        ("controller", "controller.kind"),
         ("final_time", "final_time"),
         ("accuracy", "simulator.accuracy"),
         ("timeout", "wall_clock_limit"),

@@ -30,12 +30,22 @@ def add(sub) -> None:
     p.add_argument("--iterations", type=int, default=None, help="bisection levels")
     add_parallel_flags(p)
     p.add_argument(
-        "--controllers", default=None, help="comma-separated subset (robust_optimal,robust,lqr)"
+        "--controllers",
+        default=None,
+        help="comma-separated subset of the controllers with a discrete-time version (the "
+        f"sweep includes the sample rate): {','.join(_swept_controllers())}",
     )
     p.add_argument("--imperfections", default=None, help="comma-separated subset to sweep")
     p.add_argument("--maps", default=None, help="comma-separated 2-D maps to draw ('' for none)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.set_defaults(run=_run)
+
+
+def _swept_controllers() -> tuple[str, ...]:
+    """The ``controller.kind`` values that have a discrete-time version (registry order)."""
+    from drake_osprey.scenario.controllers import CONTROLLER_KINDS, KIND_VALUES
+
+    return tuple(k for k in KIND_VALUES if CONTROLLER_KINDS[k].discrete_time)
 
 
 def _run(args) -> int:

@@ -25,6 +25,9 @@ integrator and write into --out:
   summary.json     RMS and steady-state errors, J, integrator statistics, the scenario
 and print the summary as a table.
 
+Controllers (--controller NAME; default: the scenario's, robust_optimal in the paper's):
+{controllers}
+
 Exit codes: 0 success, 1 the run failed (diverged or the integrator failed; files up to
 that time are still written), 2 bad input (one line: error: <parameter>: <what is wrong>).
 """
@@ -35,11 +38,14 @@ def add(sub) -> None:
     ``--final-time`` in s, ``--sample-period`` in s, the scenario flags, ...) on the
     subparsers ``sub``."""
     from drake_osprey.loop.backends import BACKENDS, DEFAULT_BACKEND
+    from drake_osprey.scenario import SIGN_MODES
+    from drake_osprey.scenario.controllers import CONTROLLER_KINDS, kinds_help
+    from drake_osprey.simulation import ENGINES
 
     p = sub.add_parser(
         "simulate",
         help="run the paper scenario and write figures, CSV and summary",
-        description=DESCRIPTION,
+        description=DESCRIPTION.format(controllers=kinds_help()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(
@@ -57,22 +63,22 @@ def add(sub) -> None:
     )
     p.add_argument(
         "--engine",
-        choices=("drake", "compiled"),
+        choices=ENGINES,
         default="drake",
         help="drake: Drake's Simulator (default); compiled: the same loop compiled with "
         "numba (drake_osprey.engine), falls back to Drake with a note when unsupported",
     )
     p.add_argument(
         "--sign",
-        choices=("boundary_layer", "exact"),
+        choices=SIGN_MODES,
         default=None,
         help="Sgn of eq. (24): boundary layer tanh(e/eps) (default) or exact",
     )
     p.add_argument(
         "--controller",
-        choices=("robust_optimal", "robust", "analytic"),
+        choices=tuple(CONTROLLER_KINDS),
         default=None,
-        help="controller driving the plant (default robust_optimal)",
+        help="controller driving the plant (see Controllers above; default: the scenario's)",
     )
     p.add_argument("--final-time", type=float, default=None, help="final time, s (default 20)")
     p.add_argument(

@@ -7,8 +7,8 @@ from drake_osprey.scenario.checks import (
     validation_bypassed,
     validation_is_bypassed,
 )
+from drake_osprey.scenario.controllers import CONTROLLER_KINDS, ControllerKind
 from drake_osprey.scenario.parameters import (
-    CONTROLLER_KINDS,
     DISTANCE_RATES,
     J_INPUTS,
     SIGN_MODES,
@@ -42,6 +42,7 @@ __all__ = [
     "SIGN_MODES",
     "SIMULATOR_CONFIG_FIELDS",
     "AircraftModel",
+    "ControllerKind",
     "ControllerParameters",
     "GustParameters",
     "Matrix",

@@ -30,6 +30,12 @@ from drake_osprey.scenario.checks import (
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
+from drake_osprey.scenario.controllers import (
+    CONTROLLER_KINDS,
+    DEFAULT_CONTROLLER,
+    KIND_VALUES,
+    kinds_text,
+)
 from drake_osprey.scenario.messages import short_repr
 from drake_osprey.scenario.tuning import SelfTuningParameters
 
@@ -37,7 +43,6 @@ Matrix = tuple[tuple[float, ...], ...]
 Vector = tuple[float, ...]
 
 SIGN_MODES = ("boundary_layer", "exact")
-CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic", "lqr")
 J_INPUTS = ("u_bar", "u")
 DISTANCE_RATES = ("velocity_state", "airspeed")
 #: output units appear in figure labels: a short plain text, no mathtext ($) or controls
@@ -221,10 +226,14 @@ class GustParameters:
 
 @dataclass(frozen=True)
 class ControllerParameters:
-    """The robust optimal controller of eq. (23)-(25) and its options.
+    """The controller driving the plant (the robust optimal one of eq. (23)-(25) by default)
+    and its options.
 
     ``kind``: "robust_optimal" (eq. 23), "robust" (eq. 23 without the -D R^-1 e term, the
-    baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
+    baseline of Table 4), "analytic" (eq. 9 with eq. 19, from the true model and state) or
+    "lqr" (the model-based baseline, weights ``Scenario.lqr``): the values of
+    :data:`~drake_osprey.scenario.controllers.KIND_VALUES`, described in
+    :data:`~drake_osprey.scenario.controllers.CONTROLLER_KINDS`.
     ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
     K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
     (:func:`drake_osprey.equations.K_from_eq25`); the paper's own K of eq. (54) does not have
@@ -235,43 +244,47 @@ class ControllerParameters:
     K: Matrix
     beta: Matrix
     Lambda: Matrix
-    kind: str = "robust_optimal"
+    kind: str = DEFAULT_CONTROLLER  # a value of KIND_VALUES (scenario/controllers.py)
     sign: str = "boundary_layer"
     boundary_layer_width: float = 1e-3  # eps, in the units of e
     # f_s (Hz) of the discrete-time controller (eq. 23-25 discretised, see
     # drake_osprey.systems.discrete_controller); None: continuous time
     sample_rate: float | None = None
-    # adaptive gains (issue 12, scenario/tuning.py); None: fixed gains
+    # adaptive gains (scenario/tuning.py), robust kinds in continuous time; None: fixed gains
     self_tuning: SelfTuningParameters | None = None
 
     @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
         """Checks K, beta, Lambda (positive diagonal m x m), kind, sign, the boundary-layer width
-        eps (> 0, output units), the sample rate f_s (> 0 Hz, robust kinds only) and the self-
-        tuning options, and returns the parameters; ValueError with the field's path otherwise.
+        eps (> 0, output units), the sample rate f_s (> 0 Hz, kinds with a discrete-time
+        version only) and the self-tuning options, and returns the parameters; ValueError with
+        the field's path otherwise.
         """
         for name in ("K", "beta", "Lambda"):
             rows = getattr(self, name)
             value = _square(rows, f"{path}.{name}", m, "a positive diagonal")
             check_positive_diagonal(value, f"{path}.{name}", m, rows)
-        _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
+        _choice(self.kind, f"{path}.kind", KIND_VALUES)
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
+        kind = CONTROLLER_KINDS[self.kind]
         if self.sample_rate is not None:
             _positive(self.sample_rate, f"{path}.sample_rate")
-            if self.kind not in ("robust_optimal", "robust", "lqr"):
+            if not kind.discrete_time:
+                discrete = kinds_text(k for k in KIND_VALUES if CONTROLLER_KINDS[k].discrete_time)
                 raise ValueError(
-                    f"{path}.sample_rate: the discrete-time controller is robust_optimal, "
-                    f"robust or lqr only, got kind {self.kind!r} (use null)"
+                    f"{path}.sample_rate: the discrete-time controller is {discrete} only, "
+                    f"got kind {self.kind!r} (use null)"
                 )
         if self.self_tuning is not None:
             _instance(self.self_tuning, SelfTuningParameters, f"{path}.self_tuning")
             self.self_tuning.validate(f"{path}.self_tuning")
             self.self_tuning.check_initial_gains(self, path)
-            if self.kind not in ("robust_optimal", "robust") or self.sample_rate is not None:
+            if not kind.self_tuning or self.sample_rate is not None:
+                tunable = kinds_text(k for k in KIND_VALUES if CONTROLLER_KINDS[k].self_tuning)
                 raise ValueError(
-                    f"{path}.self_tuning: needs the continuous-time robust_optimal or robust "
-                    f"controller (kind {self.kind!r}, sample_rate {self.sample_rate}); use null"
+                    f"{path}.self_tuning: needs the continuous-time {tunable} controller "
+                    f"(kind {self.kind!r}, sample_rate {self.sample_rate}); use null"
                 )
         return self
 
