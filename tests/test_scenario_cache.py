@@ -11,6 +11,7 @@ import pytest
 import drake_osprey.lemma1
 from drake_osprey.scenario import (
     Lemma1Factors,
+    MetricsParameters,
     Scenario,
     load_scenario,
     paper_scenario,
@@ -157,3 +158,78 @@ def test_paper_scenario_is_validated_at_load(counting):
     assert len(counting) == 1
     assert scenario.validate() is scenario
     assert len(counting) == 1
+
+
+def _run_setting_changes(paper: Scenario) -> list[dict]:
+    return [
+        dict(final_time=30.0),
+        dict(initial_state=tuple(0.5 * v for v in paper.initial_state), seed=7),
+        dict(metrics=MetricsParameters(steady_state_window=1.0, J_input="u")),
+        dict(simulator=paper.with_simulator(accuracy=1e-7).simulator, divergence_bound=1e4),
+        dict(minimum_step_size=1e-9, wall_clock_limit=30.0),
+    ]
+
+
+def test_with_run_settings_is_replace_without_a_second_factorisation(paper, counting):
+    for changes in _run_setting_changes(paper):
+        expected = paper.replace(**changes)
+        calls = len(counting)
+        changed = paper.with_run_settings(**changes)
+        assert len(counting) == calls  # the base's factors, not computed again
+        assert changed == expected and changed.to_yaml() == expected.to_yaml()
+        assert changed.lemma1 is paper.lemma1
+        assert changed.validate() is changed and len(counting) == calls
+        assert paper.final_time == 20.0  # the base is unchanged
+
+
+def test_with_run_settings_reports_the_errors_of_replace(paper):
+    bad = [
+        (dict(final_time=-1.0), "final_time: must be positive and finite, got -1.0"),
+        (
+            dict(final_time=2.0),
+            "metrics.steady_state_window: must be in (0, final_time = 2], got 5.0",
+        ),
+        (dict(initial_state=(1.0,)), None),
+        (dict(divergence_bound=0.1), None),
+        (dict(seed=-1), "seed: must be an integer in >= 0, got -1"),
+        (dict(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
+        (dict(minimum_step_size=1.0), None),
+        (dict(wall_clock_limit=0.0), "wall_clock_limit: must be positive and finite, got 0.0"),
+    ]
+    for changes, message in bad:
+        with pytest.raises(ValueError) as by_replace:
+            paper.replace(**changes)
+        with pytest.raises(ValueError) as by_run_settings:
+            paper.with_run_settings(**changes)
+        assert str(by_run_settings.value) == str(by_replace.value)
+        if message is not None:
+            assert str(by_run_settings.value) == message
+
+
+def test_with_run_settings_refuses_the_blocks_parameters(paper):
+    with pytest.raises(ValueError, match=r"^controller: not a run setting \(run settings: "):
+        paper.with_run_settings(controller=paper.controller)
+    with pytest.raises(ValueError, match=r"^imperfections: not a run setting"):
+        paper.with_run_settings(final_time=2.0, imperfections=paper.imperfections)
+
+
+def test_with_run_settings_checks_a_bypassed_scenario_in_full(paper):
+    with validation_bypassed():
+        unchecked = paper.replace(controller=_negative_K(paper))
+    with pytest.raises(ValueError, match=K_MESSAGE):
+        unchecked.with_run_settings(final_time=2.0)
+
+
+def test_shortened_runs_to_the_new_final_time(paper):
+    assert (paper.final_time, paper.metrics.steady_state_window) == (20.0, 5.0)
+    expected = {(2, None): 2.0, (8.0, None): 5.0, (3.0, 0.5): 0.5, (6.0, 6.0): 6.0}
+    for (final_time, window), want in expected.items():
+        short = paper.shortened(final_time, window)
+        assert short.final_time == float(final_time) and type(short.final_time) is float
+        assert short.metrics == MetricsParameters(steady_state_window=want, J_input="u_bar")
+        assert short.replace(final_time=20.0, metrics=paper.metrics) == paper
+    with pytest.raises(ValueError) as info:
+        paper.shortened(0.1, 0.5)
+    assert str(info.value) == (
+        "metrics.steady_state_window: must be in (0, final_time = 0.1], got 0.5"
+    )

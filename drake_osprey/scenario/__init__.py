@@ -23,14 +23,17 @@ from drake_osprey.scenario.parameters import (
 )
 from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule, Segment
 from drake_osprey.scenario.schema import (
-    INTEGRATION_SCHEMES,
-    SIMULATOR_CONFIG_FIELDS,
+    RUN_SETTINGS,
     Lemma1Factors,
     Scenario,
-    copy_simulator_config,
-    default_simulator_config,
     load_scenario,
     paper_scenario,
+)
+from drake_osprey.scenario.simulator import (
+    INTEGRATION_SCHEMES,
+    SIMULATOR_CONFIG_FIELDS,
+    copy_simulator_config,
+    default_simulator_config,
 )
 
 __all__ = [
@@ -39,6 +42,7 @@ __all__ = [
     "INTEGRATION_SCHEMES",
     "J_INPUTS",
     "Lemma1Factors",
+    "RUN_SETTINGS",
     "SIGN_MODES",
     "SIMULATOR_CONFIG_FIELDS",
     "AircraftModel",

@@ -1,6 +1,7 @@
 """Generic validation helpers: one-line ``ValueError`` messages naming the dotted path.
 
-``validation_bypassed()`` turns every ``validate()`` (and ``check_hurwitz``) into a no-op, for
+They are the pieces of the ``validate`` methods that :class:`~drake_osprey.scenario.Scenario`
+runs when it is constructed. ``validation_bypassed()`` skips that construction-time check, for
 tests that inject failures into the run-time monitor.
 """
 
@@ -8,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
-import functools
 import math
 import re
 
@@ -21,10 +21,10 @@ _BYPASS = contextvars.ContextVar("validation_bypassed", default=False)
 
 @contextlib.contextmanager
 def validation_bypassed():
-    """Within this block every ``validate()`` of this module (and ``check_hurwitz``) does
-    nothing, so the blocks accept data they would reject. For tests that inject failures
-    (an unstable A_m, a negative gain) to exercise the run-time monitor; never for real runs.
-    ``simulate(..., validate=False)`` uses it."""
+    """Within this block a Scenario is constructed without its check (``Scenario.validate()``
+    checks it later), so the blocks get data they would reject. For tests that inject
+    failures (an unstable A_m, a negative gain) to exercise the run-time monitor; never for
+    real runs. The ``validate`` methods of the parts still check when called."""
     token = _BYPASS.set(True)
     try:
         yield
@@ -35,18 +35,6 @@ def validation_bypassed():
 def validation_is_bypassed() -> bool:
     """True inside :func:`validation_bypassed`."""
     return _BYPASS.get()
-
-
-def _checked(method):
-    """Makes a ``validate`` method a no-op inside :func:`validation_bypassed`."""
-
-    @functools.wraps(method)
-    def wrapper(self, *args, **kwargs):
-        if _BYPASS.get():
-            return self
-        return method(self, *args, **kwargs)
-
-    return wrapper
 
 
 def _given(value):
@@ -211,10 +199,7 @@ def _square(rows, path: str, m: int, what: str) -> np.ndarray:
 
 
 def check_hurwitz(A_m: np.ndarray, path: str) -> None:
-    """Raises unless every eigenvalue of ``A_m`` has a negative real part (no-op inside
-    :func:`validation_bypassed`)."""
-    if _BYPASS.get():
-        return
+    """Raises unless every eigenvalue of ``A_m`` has a negative real part."""
     try:
         worst = float(np.max(np.linalg.eigvals(A_m).real))
     except np.linalg.LinAlgError as err:

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 from drake_osprey.scenario.checks import (
     _array,
-    _checked,
     _given,
     _integer,
     _is_number,
@@ -82,7 +81,6 @@ class Imperfections:
             or self.gust_factor != 1.0
         )
 
-    @_checked
     def validate(
         self, m: int, sample_rate: float | None = None, path: str = "imperfections"
     ) -> Imperfections:
@@ -140,7 +138,6 @@ class LqrWeights:
     integral_weight: float = 1.0e6
     input_weight: float = 1.0
 
-    @_checked
     def validate(self, path: str = "lqr") -> LqrWeights:
         """Checks the weights (state weight >= 0, integral and input weights > 0)."""
         _number(self.state_weight, f"{path}.state_weight", low=0.0, what="non-negative")

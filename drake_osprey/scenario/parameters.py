@@ -16,7 +16,6 @@ import numpy as np
 from drake_osprey.scenario.checks import (
     _array,
     _boolean,
-    _checked,
     _choice,
     _given,
     _instance,
@@ -103,7 +102,6 @@ class AircraftModel:
         """C of eq. (2) as an m x n float array (y = C x)."""
         return np.array(self.C, dtype=float)
 
-    @_checked
     def validate(self, path: str = "model") -> AircraftModel:
         """Checks the model once (shapes of A, B, C with 0 < m < n, the disturbance terms' indices,
         names and units) and returns it; ValueError with the field's path otherwise.
@@ -208,7 +206,6 @@ class GustParameters:
         """
         return np.array(self.direction, dtype=float)
 
-    @_checked
     def validate(self, n: int, path: str = "gust") -> GustParameters:
         """Checks the gust (positive U_ds, H, V0; an n-vector direction; a state index; onset time
         t1 >= 0 s; the distance rate) and returns it; ValueError with the field's path
@@ -253,7 +250,6 @@ class ControllerParameters:
     # adaptive gains (scenario/tuning.py), robust kinds in continuous time; None: fixed gains
     self_tuning: SelfTuningParameters | None = None
 
-    @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
         """Checks K, beta, Lambda (positive diagonal m x m), kind, sign, the boundary-layer width
         eps (> 0, output units), the sample rate f_s (> 0 Hz, kinds with a discrete-time
@@ -307,7 +303,6 @@ class Weights:
         """R of eq. (12) as an m x m float array."""
         return np.array(self.R, dtype=float)
 
-    @_checked
     def validate(self, m: int, path: str = "weights") -> Weights:
         """Checks that Q and R are m x m, symmetric positive definite and well conditioned
         (condition number < 1e12), and returns the weights; ValueError with the field's path
@@ -341,7 +336,6 @@ class MetricsParameters:
     steady_state_window: float = 5.0
     J_input: str = "u_bar"
 
-    @_checked
     def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
         """Checks the steady-state window (0 < window <= final_time, both in s) and J_input, and
         returns the parameters; ValueError with the field's path otherwise.

@@ -12,7 +12,6 @@ import numpy as np
 
 from drake_osprey.scenario.checks import (
     _array,
-    _checked,
     _given,
     _instance,
     _is_number,
@@ -52,7 +51,6 @@ class ReferenceModelParameters:
         """x_m(0) as an n-vector of floats [state units] (zeros when not given)."""
         return np.array(self.initial_state, dtype=float) if self.initial_state else np.zeros(n)
 
-    @_checked
     def validate(self, n: int, m: int, path: str = "reference_model") -> ReferenceModelParameters:
         """Checks the shapes of A_m (n x n, Hurwitz), B_m (n x m) and x_m(0) (n) and returns the
         parameters; ValueError with the field's path otherwise.
@@ -105,7 +103,6 @@ class ReferenceSchedule:
                     out[i] += seg.offset + seg.amplitude * math.sin(seg.frequency * t + seg.phase)
         return out
 
-    @_checked
     def validate(self, m: int, path: str = "reference_command") -> ReferenceSchedule:
         """Checks m channels of segments (finite offset, amplitude, frequency in rad/s and phase in
         rad; 0 <= start < end in s, starts increasing; at most MAX_REFERENCE_SEGMENTS in all)

@@ -2,13 +2,16 @@
 
 Every number of the paper lives in ``drake_osprey/scenario/data/paper_scenario.yaml`` and nowhere
 else in the code; :func:`paper_scenario` loads it. Constructing a Scenario (directly,
-through ``replace``/``with_simulator`` or from YAML) checks every field and raises a one-line
-``ValueError`` naming the dotted path, unless inside :func:`validation_bypassed`. The Lemma 1
-factors S, D, U of C B, computed by that check, are cached (:attr:`Scenario.lemma1`).
+through ``replace``/``with_simulator``/``with_run_settings``/``shortened`` or from YAML) is
+the one place a scenario is checked: every field, by the ``validate`` methods of its parts,
+with a one-line ``ValueError`` naming the dotted path, unless inside
+:func:`validation_bypassed` (for tests that inject failures). The Lemma 1 factors S, D, U of
+C B, computed by that check, are cached (:attr:`Scenario.lemma1`).
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import os
 from dataclasses import dataclass, field
@@ -21,7 +24,6 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_osprey import lemma1 as lemma1_module
 from drake_osprey.scenario.checks import (
     _array,
-    _choice,
     _given,
     _instance,
     _integer,
@@ -42,20 +44,15 @@ from drake_osprey.scenario.parameters import (
     Weights,
 )
 from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule
-from drake_osprey.scenario.yaml_io import dump_yaml, from_data, load_yaml
-
-INTEGRATION_SCHEMES = (
-    "bogacki_shampine3",
-    "explicit_euler",
-    "implicit_euler",
-    "radau1",
-    "radau3",
-    "runge_kutta2",
-    "runge_kutta3",
-    "runge_kutta5",
-    "semi_explicit_euler",
-    "velocity_implicit_euler",
+from drake_osprey.scenario.simulator import (
+    MINIMUM_STEP_FACTOR,
+    SIMULATOR_CONFIG_FIELDS,
+    TIME_RESOLUTION,
+    check_simulator,
+    copy_simulator_config,
+    default_simulator_config,
 )
+from drake_osprey.scenario.yaml_io import dump_yaml, from_data, load_yaml
 
 
 class Lemma1Factors(NamedTuple):
@@ -82,39 +79,19 @@ def _factor(model: AircraftModel) -> Lemma1Factors:
     return Lemma1Factors(*arrays)
 
 
-#: the default minimum step is max(MINIMUM_STEP_FACTOR accuracy, TIME_RESOLUTION final_time)
-MINIMUM_STEP_FACTOR = 1e-6
-TIME_RESOLUTION = 1e-14
-
-
-def default_simulator_config() -> SimulatorConfig:
-    """Error-controlled RK3, accuracy 1e-5, maximum step 0.05 s: chosen by measurement
-    (README, Speed): RMS errors within 0.01% of an accuracy-1e-8 run at the fewest
-    derivative evaluations of Drake's error-controlled schemes."""
-    return SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        accuracy=1e-5,
-        max_step_size=0.05,
-        use_error_control=True,
-        publish_every_time_step=False,
-    )
-
-
-#: every field of Drake's SimulatorConfig
-SIMULATOR_CONFIG_FIELDS = (
-    "integration_scheme",
-    "max_step_size",
-    "accuracy",
-    "use_error_control",
-    "start_time",
-    "target_realtime_rate",
-    "publish_every_time_step",
+#: the fields that are run settings (the horizon, x(0), the integrator, the stop criteria, the
+#: seed, the metrics) rather than parameters of the blocks: no check of the blocks reads
+#: them, so :meth:`Scenario.with_run_settings` checks only these again
+RUN_SETTINGS = (
+    "initial_state",
+    "final_time",
+    "metrics",
+    "simulator",
+    "divergence_bound",
+    "seed",
+    "minimum_step_size",
+    "wall_clock_limit",
 )
-
-
-def copy_simulator_config(config: SimulatorConfig) -> SimulatorConfig:
-    """A field-by-field copy of a (mutable) SimulatorConfig."""
-    return SimulatorConfig(**{name: getattr(config, name) for name in SIMULATOR_CONFIG_FIELDS})
 
 
 @dataclass(frozen=True)
@@ -175,6 +152,9 @@ class Scenario:
         return hash(self._key())
 
     def __post_init__(self) -> None:
+        """The one check of a scenario (every construction: ``Scenario(...)``, ``replace``,
+        ``with_simulator``, ``with_run_settings``, YAML), skipped only inside
+        :func:`validation_bypassed`."""
         if not validation_is_bypassed():
             self._check()
 
@@ -187,9 +167,9 @@ class Scenario:
     def validate(self) -> Scenario:
         """Returns self, checked (see README, "Scenarios and validation").
 
-        Construction already checks, so this only re-checks a scenario made inside
-        :func:`validation_bypassed`; inside it, this is a no-op. Raises ValueError with a
-        one-line message ``<dotted.path>: <expected>, got <given>``.
+        Construction already checked it, so this checks only a scenario made inside
+        :func:`validation_bypassed` (and is a no-op inside the block). Raises ValueError with
+        a one-line message ``<dotted.path>: <expected>, got <given>``.
         """
         if not validation_is_bypassed() and not self.__dict__.get("_validated", False):
             self._check()
@@ -205,7 +185,8 @@ class Scenario:
         return factors
 
     def _check(self) -> None:
-        """Every check of :meth:`validate`; caches the Lemma 1 factors it computes."""
+        """Every check: the blocks' parameters, then the run settings, then Lemma 1 (whose
+        factors it caches). This order decides which mistake is reported first."""
         for name, cls in (
             ("model", AircraftModel),
             ("gust", GustParameters),
@@ -228,23 +209,22 @@ class Scenario:
         self.weights.validate(m, "weights")
         self.imperfections.validate(m, self.controller.sample_rate, "imperfections")
         self.lqr.validate("lqr")
-        x0 = _array(self.initial_state, "initial_state", (n,))
+        self._check_run_settings()
+        # Lemma 1 needs non-vanishing leading principal minors of CB.
+        if self.__dict__.get("_lemma1") is None:
+            object.__setattr__(self, "_lemma1", _factor(self.model))
+        object.__setattr__(self, "_validated", True)
+
+    def _check_run_settings(self) -> None:
+        """The checks of the fields of :data:`RUN_SETTINGS` (each other and against the
+        model's n); they read no other field but the model."""
+        _instance(self.metrics, MetricsParameters, "metrics")
+        _instance(self.simulator, SimulatorConfig, "simulator")
+        x0 = _array(self.initial_state, "initial_state", (self.model.n,))
         _number(self.final_time, "final_time", low=0.0, low_open=True, what="positive and finite")
         self.metrics.validate(self.final_time, "metrics")
         sim = self.simulator
-        _choice(sim.integration_scheme, "simulator.integration_scheme", INTEGRATION_SCHEMES)
-        _positive(sim.accuracy, "simulator.accuracy")
-        _positive(sim.max_step_size, "simulator.max_step_size")
-        if sim.start_time != 0.0:
-            raise ValueError(
-                f"simulator.start_time: must be 0 (eq. 24 integrates from 0), got {sim.start_time}"
-            )
-        _number(
-            sim.target_realtime_rate,
-            "simulator.target_realtime_rate",
-            low=0.0,
-            what="a non-negative finite number (0: as fast as possible)",
-        )
+        check_simulator(sim, "simulator")
         bound = _positive(self.divergence_bound, "divergence_bound")
         worst = float(np.max(np.abs(x0)))
         if worst > bound:
@@ -271,10 +251,6 @@ class Scenario:
                 f"{self.minimum_step:g} s, got {sim.max_step_size:g}"
             )
         _positive(self.wall_clock_limit, "wall_clock_limit")
-        # Lemma 1 needs non-vanishing leading principal minors of CB.
-        if self.__dict__.get("_lemma1") is None:
-            object.__setattr__(self, "_lemma1", _factor(self.model))
-        object.__setattr__(self, "_validated", True)
 
     @property
     def initial_state_vector(self) -> np.ndarray:
@@ -300,6 +276,37 @@ class Scenario:
                 ) from None
         return dataclasses.replace(self, simulator=config)
 
+    def with_run_settings(self, **changes) -> Scenario:
+        """A copy with fields of :data:`RUN_SETTINGS` changed: the same scenario, and the same
+        error for a bad value, as ``replace(**changes)``, for less work. The blocks'
+        parameters and their Lemma 1 factors stay this scenario's, already checked, so only
+        the run settings are checked again. (A scenario made inside
+        :func:`validation_bypassed` gets the full check of ``replace``.)"""
+        others = [name for name in changes if name not in RUN_SETTINGS]
+        if others:
+            raise ValueError(
+                f"{others[0]}: not a run setting (run settings: {', '.join(RUN_SETTINGS)})"
+            )
+        if validation_is_bypassed() or not self.__dict__.get("_validated", False):
+            return self.replace(**changes)
+        scenario = copy.copy(self)  # the fields as they are, no construction, no check
+        for name, value in changes.items():
+            object.__setattr__(scenario, name, value)
+        scenario._check_run_settings()
+        object.__setattr__(scenario, "_lemma1", self.lemma1)
+        object.__setattr__(scenario, "_validated", True)
+        return scenario
+
+    def shortened(self, final_time: float, steady_state_window: float | None = None) -> Scenario:
+        """This scenario run to ``final_time`` (s), with the steady-state window (s)
+        ``steady_state_window`` when given, else its own clipped to
+        ``min(window, final_time)``."""
+        window = steady_state_window
+        if window is None:
+            window = min(self.metrics.steady_state_window, final_time)
+        metrics = dataclasses.replace(self.metrics, steady_state_window=window)
+        return self.with_run_settings(final_time=float(final_time), metrics=metrics)
+
     def to_yaml(self) -> str:
         """The scenario as YAML text that ``load_scenario`` reads back to an equal scenario."""
         return dump_yaml(self)
@@ -312,8 +319,8 @@ PAPER_SCENARIO_FILE = os.path.join(os.path.dirname(__file__), "data", "paper_sce
 def _paper_text() -> str:
     """The text of the paper scenario's YAML file (package data). Read from the package's
     folder when it is one (every wheel and checkout install); ``importlib.resources`` (and
-    the zipfile machinery it imports, a few ms of every ``simulate``) only when the package
-    is not a plain folder, e.g. run from a zip archive."""
+    the zipfile machinery it imports, which every ``simulate`` would load) only when the
+    package is not a plain folder, e.g. run from a zip archive."""
     try:
         with open(PAPER_SCENARIO_FILE, encoding="utf-8") as f:
             return f.read()

@@ -1,13 +1,14 @@
-"""Gain tuning parameters (issue 12): the online self-tuning laws and the offline search.
+"""Gain tuning parameters: the online self-tuning laws and the offline search.
 
 :class:`SelfTuningParameters` is ``controller.self_tuning`` (null by default: fixed gains):
 the adaptive gain laws of :func:`drake_osprey.equations.gain_rate`. The initial gains are
-the controller's K, beta and Lambda (diagonals), which must lie inside the bounds.
+the controller's K, beta and Lambda (diagonals), which must lie inside the bounds. It is
+checked with its scenario (``ControllerParameters.validate``).
 
 :class:`TuningParameters` configures ``drake-osprey tune`` (``--tuning FILE`` and
 ``--set tuning.<field>=VALUE``): the search box, the objective, the constraints, the
-Monte Carlo draws and the CMA-ES budget. Both are validated at construction; every
-mistake is a one-line ValueError naming the dotted path.
+Monte Carlo draws and the CMA-ES budget; it is checked at construction. Every mistake is a
+one-line ValueError naming the dotted path.
 """
 
 from __future__ import annotations
@@ -17,14 +18,12 @@ from dataclasses import dataclass
 
 from drake_osprey.scenario.checks import (
     _boolean,
-    _checked,
     _choice,
     _given,
     _integer,
     _is_number,
     _number,
     _positive,
-    validation_is_bypassed,
 )
 from drake_osprey.scenario.messages import short_repr
 
@@ -85,11 +84,6 @@ class SelfTuningParameters:
     convergence_window: float = 5.0
     convergence_tolerance: float = 1e-3
 
-    def __post_init__(self) -> None:
-        if not validation_is_bypassed():
-            self.validate()
-
-    @_checked
     def validate(self, path: str = "controller.self_tuning") -> SelfTuningParameters:
         """Checks every field (one-line ValueError naming ``path``); returns self."""
         for name in ("gamma_K", "gamma_beta", "gamma_Lambda"):
@@ -161,10 +155,10 @@ class TuningParameters:
     final_time: float | None = None  # s; None: the scenario's
 
     def __post_init__(self) -> None:
-        if not validation_is_bypassed():
-            self.validate()
+        """Checks every field at construction (a TuningParameters is not part of a Scenario,
+        whose construction would check it)."""
+        self.validate()
 
-    @_checked
     def validate(self, path: str = "tuning") -> TuningParameters:
         """Checks every field (one-line ValueError naming ``path``); returns self."""
         for name in ("K_bounds", "beta_bounds", "Lambda_bounds", "width_bounds"):
