@@ -233,3 +233,29 @@ def test_shortened_runs_to_the_new_final_time(paper):
     assert str(info.value) == (
         "metrics.steady_state_window: must be in (0, final_time = 0.1], got 0.5"
     )
+
+
+def test_each_part_is_checked_once_per_scenario(monkeypatch):
+    from drake_osprey.scenario import AircraftModel, ControllerParameters
+    from drake_osprey.scenario.tuning import SelfTuningParameters
+
+    calls = []
+    for cls in (AircraftModel, ControllerParameters, SelfTuningParameters, MetricsParameters):
+        original = cls.validate
+
+        def counted(self, *args, _original=original, **kwargs):
+            calls.append(type(self).__name__)
+            return _original(self, *args, **kwargs)
+
+        monkeypatch.setattr(cls, "validate", counted)
+    scenario = load_scenario(overrides=["controller.self_tuning.gamma_K=5000"])
+    assert scenario.controller.self_tuning.gamma_K == 5000.0
+    assert sorted(calls) == [
+        "AircraftModel",
+        "ControllerParameters",
+        "MetricsParameters",
+        "SelfTuningParameters",
+    ]
+    calls.clear()
+    scenario.shortened(2.0)  # a run setting: the blocks are not checked again
+    assert calls == ["MetricsParameters"]
