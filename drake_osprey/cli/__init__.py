@@ -1,7 +1,9 @@
-"""The ``drake-osprey`` command: one module per subcommand, each with ``add(subparsers)``.
+"""The ``drake-osprey`` command: one module per subcommand, each with ``add(subparsers)``,
+listed in :data:`SUBCOMMANDS`, the one registry that the parser, the help texts (each
+subcommand's one-line summary) and the fast exit read.
 
 ``main(argv)`` parses and runs; ``build_parser()`` gives the parser; the exit codes are in
-:data:`DESCRIPTION`. ``run()`` is the program (``python -m drake_osprey.cli``): ``main`` on
+:data:`EXIT_CODES`. ``run()`` is the program (``python -m drake_osprey.cli``): ``main`` on
 ``sys.argv``, then the exit, without the interpreter's teardown after a finished
 ``simulate`` (:func:`exit_fast`).
 """
@@ -12,25 +14,99 @@ import argparse
 import importlib
 import os
 import sys
+from dataclasses import dataclass
 
 from drake_osprey import __version__
 
-__all__ = ["build_parser", "exit_fast", "main", "run"]
+__all__ = [
+    "SUBCOMMANDS",
+    "Subcommand",
+    "build_parser",
+    "command_summary",
+    "exit_fast",
+    "main",
+    "run",
+]
 
-#: the top-level --help text (plain text for a terminal)
+
+@dataclass(frozen=True)
+class Subcommand:
+    """One subcommand. ``name``: as typed on the command line. ``module``: its module in
+    ``drake_osprey.cli``, whose ``add(subparsers)`` adds its parser. ``summary``: one line,
+    listed by ``drake-osprey --help``. ``fast_exit``: the finished process ends with
+    :func:`drake_osprey.cli.exit_fast` (the subcommand writes nothing at exit)."""
+
+    name: str
+    module: str
+    summary: str
+    fast_exit: bool = False
+
+
+#: every subcommand, in the order of the top-level help
+SUBCOMMANDS = (
+    Subcommand(
+        name="simulate",
+        module="simulate",
+        summary="run a scenario (default: the paper's) and write Figures 1-6, trajectory.csv "
+        "and summary.json",
+        fast_exit=True,
+    ),
+    Subcommand(
+        name="diagram",
+        module="diagram",
+        summary="write the closed loop's Graphviz source (and SVG when Graphviz's dot is "
+        "installed)",
+    ),
+    Subcommand(
+        name="bench",
+        module="bench",
+        summary="benchmark against python-control and SciPy (needs both installed)",
+    ),
+    Subcommand(
+        name="reproduce",
+        module="reproduce",
+        summary="regenerate the paper's Figures 1-6 and Tables 1-4 and write report.md",
+    ),
+    Subcommand(
+        name="scenario",
+        module="scenario_cmd",
+        summary="print the effective scenario (after --scenario and --set) as YAML",
+    ),
+    Subcommand(
+        name="robustness",
+        module="robustness",
+        summary="sweep imperfections and find where the tracking specification stops holding",
+    ),
+    Subcommand(
+        name="self-tune",
+        module="self_tune",
+        summary="adapt the gains online until they converge, freeze them, re-run (section 5)",
+    ),
+    Subcommand(
+        name="tune",
+        module="tune",
+        summary="search gains (CMA-ES over Monte Carlo draws) for an objective and constraints",
+    ),
+)
+
+
+def command_summary(name: str) -> str:
+    """The one-line summary of subcommand ``name`` (the ``help`` of its parser)."""
+    for command in SUBCOMMANDS:
+        if command.name == name:
+            return command.summary
+    raise KeyError(name)
+
+
+#: the top-level --help text before the list of subcommands (plain text for a terminal)
 DESCRIPTION = """drake-osprey: simulate the robust optimal controller of the Osprey UAV paper.
 
-Subcommands:
-  simulate    run a scenario (default: the paper's), write Figures 1-6, trajectory.csv,
-              summary.json; --scenario FILE and repeatable --set dotted.path=VALUE
-  scenario    print the effective scenario (same --scenario/--set) as YAML
-  diagram     write the closed loop's Graphviz source (and SVG when Graphviz's dot is installed)
-  bench       benchmark against python-control and SciPy (needs python-control and SciPy)
-  reproduce   regenerate the paper's Figures 1-6 and Tables 1-4 with a report
-  robustness  sweep imperfections (sampling, delay, noise, saturation, model error) and
-              find where the tracking specification stops holding
+simulate, scenario, self-tune and tune read a scenario: --scenario FILE (default: the
+paper's) and repeatable --set dotted.path=VALUE. drake-osprey NAME --help describes NAME.
+"""
 
-Exit codes:
+#: the exit codes, the epilog of every --help
+EXIT_CODES = """Exit codes:
   0    success
   1    a run failed (diverged, integrator failure, wall-clock limit); its partial
        results are written, marked failed in summary.json
@@ -40,30 +116,8 @@ Exit codes:
        reproduce keeps its finished run records
 """
 
-#: subcommand modules, in --help order; each has add(subparsers)
-COMMANDS = (
-    "simulate",
-    "diagram",
-    "bench",
-    "reproduce",
-    "scenario_cmd",
-    "robustness",
-    "self_tune",
-    "tune",
-)
-
-
-#: subcommand name -> its module in drake_osprey.cli (names as typed on the command line)
-COMMAND_MODULES = {
-    "simulate": "simulate",
-    "diagram": "diagram",
-    "bench": "bench",
-    "reproduce": "reproduce",
-    "scenario": "scenario_cmd",
-    "robustness": "robustness",
-    "self-tune": "self_tune",
-    "tune": "tune",
-}
+#: subcommand name -> its module in drake_osprey.cli (from :data:`SUBCOMMANDS`)
+COMMAND_MODULES = {command.name: command.module for command in SUBCOMMANDS}
 
 
 class _Retry(Exception):
@@ -82,21 +136,21 @@ def build_parser(only: str | None = None, parser_class=argparse.ArgumentParser):
     """The drake-osprey argument parser: --version and one subcommand per module of
     drake_osprey.cli. ``only``: just that subcommand's module is imported and added
     (what :func:`main` does for a known subcommand: importing all of them, e.g.
-    ``bench`` with its report, costs about 20 ms of every run).
+    ``bench`` with its report, would load modules the subcommand never uses).
     """
     parser = parser_class(
         prog="drake-osprey",
         description=DESCRIPTION,
+        epilog=EXIT_CODES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    modules = COMMANDS if only is None else (COMMAND_MODULES[only],)
-    for command in modules:
-        importlib.import_module(f"drake_osprey.cli.{command}").add(sub)
-    exit_codes = DESCRIPTION[DESCRIPTION.index("Exit codes:") :]
+    sub = parser.add_subparsers(dest="command", required=True, title="subcommands")
+    modules = [c.module for c in SUBCOMMANDS if only is None or c.name == only]
+    for module in modules:
+        importlib.import_module(f"drake_osprey.cli.{module}").add(sub)
     for subparser in sub.choices.values():  # every subcommand's --help lists them too
-        subparser.epilog = exit_codes
+        subparser.epilog = EXIT_CODES
         subparser.formatter_class = argparse.RawDescriptionHelpFormatter
     return parser
 
@@ -142,7 +196,7 @@ def main(argv=None) -> int:
 
 
 #: subcommands whose finished process ends with :func:`exit_fast` (writes nothing at exit)
-FAST_EXIT_COMMANDS = frozenset({"simulate"})
+FAST_EXIT_COMMANDS = frozenset(c.name for c in SUBCOMMANDS if c.fast_exit)
 #: set (to anything but "" or "0") to always end with the interpreter's full teardown
 FULL_EXIT_VARIABLE = "DRAKE_OSPREY_FULL_EXIT"
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from drake_osprey.cli import command_summary
+
 DESCRIPTION = """\
 Write the closed loop's block diagram into --out: closed_loop.dot (Drake's
 Diagram.GetGraphvizString of the Python-block closed loop of the paper scenario, with
@@ -18,7 +20,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "diagram",
-        help="write the closed loop's Graphviz source and SVG",
+        help=command_summary("diagram"),
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

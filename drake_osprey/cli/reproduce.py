@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_figure_style_flag, add_parallel_flags
 
 DESCRIPTION = """\
@@ -28,7 +29,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "reproduce",
-        help="regenerate the paper's Figures 1-6 and Tables 1-4 and write report.md",
+        help=command_summary("reproduce"),
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

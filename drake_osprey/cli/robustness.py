@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags
 
 
@@ -11,7 +12,7 @@ def add(sub) -> None:
     """Adds the ``robustness`` subcommand to the argparse subparsers ``sub``."""
     p = sub.add_parser(
         "robustness",
-        help="find where the tracking specification stops holding, per imperfection",
+        help=command_summary("robustness"),
         description=(
             "Sweep each imperfection (sample rate, input delay, noise, saturation, rate\n"
             "limit, actuator lag, parametric uncertainty, gust factor) for each controller\n"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_scenario_flags, scenario_from_args
 
 
@@ -11,7 +12,7 @@ def add(sub) -> None:
     """Adds the scenario subcommand to the subparsers ``sub``."""
     p = sub.add_parser(
         "scenario",
-        help="print the effective scenario (after --scenario and --set) as YAML",
+        help=command_summary("scenario"),
         description="Print the full effective scenario as YAML: save it, edit it, and pass\n"
         "it back with --scenario to repeat a run exactly.",
     )

@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_scenario_flags
 
 DESCRIPTION = """\
@@ -28,7 +29,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "self-tune",
-        help="adapt the gains online until they converge, freeze them, re-run (section 5)",
+        help=command_summary("self-tune"),
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

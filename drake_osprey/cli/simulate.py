@@ -6,6 +6,7 @@ import argparse
 import math
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import (
     add_figure_style_flag,
     add_html_flag,
@@ -44,7 +45,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "simulate",
-        help="run the paper scenario and write figures, CSV and summary",
+        help=command_summary("simulate"),
         description=DESCRIPTION.format(controllers=kinds_help()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

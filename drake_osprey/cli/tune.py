@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags, add_scenario_flags
 
 DESCRIPTION = """\
@@ -50,7 +51,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "tune",
-        help="search gains (CMA-ES over Monte Carlo draws) for objective and constraints",
+        help=command_summary("tune"),
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

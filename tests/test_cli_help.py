@@ -1,0 +1,83 @@
+"""The help texts of ``drake-osprey``: the subcommands they list and the examples they show."""
+
+from __future__ import annotations
+
+import re
+import shlex
+
+import pytest
+
+from drake_osprey.cli import FAST_EXIT_COMMANDS, SUBCOMMANDS, build_parser, main
+
+#: the subcommands, written out (not read from the registry)
+NAMES = [
+    "simulate",
+    "diagram",
+    "bench",
+    "reproduce",
+    "scenario",
+    "robustness",
+    "self-tune",
+    "tune",
+]
+
+
+def _help(argv, capsys) -> str:
+    with pytest.raises(SystemExit) as info:
+        main([*argv, "--help"])
+    assert info.value.code == 0
+    return capsys.readouterr().out
+
+
+def test_top_level_help_lists_exactly_the_registered_subcommands(capsys):
+    text = _help([], capsys)
+    section = text.split("\nsubcommands:\n", 1)[1].split("\nExit codes:", 1)[0]
+    listed = re.findall(r"^    (\S+)  ", section, re.M)
+    assert listed == NAMES
+    assert [c.name for c in SUBCOMMANDS] == NAMES
+    braces = re.search(r"\{([a-z,-]+)\}", text).group(1)
+    assert braces.split(",") == NAMES
+    for command in SUBCOMMANDS:  # each with its registry summary (argparse wraps it)
+        assert " ".join(command.summary.split()[:4]) in " ".join(section.split())
+
+
+def test_only_simulate_exits_fast():
+    assert FAST_EXIT_COMMANDS == {"simulate"}
+
+
+def _examples(text: str) -> list[list[str]]:
+    """Each ``drake-osprey ...`` command shown in a help text (a trailing backslash
+    continues it on the next line), as an argument list."""
+    examples, pending = [], None
+    for line in text.splitlines():
+        stripped = line.strip()
+        if pending is None:
+            at = stripped.find("drake-osprey ")
+            if at < 0 or stripped.startswith("usage:"):
+                continue
+            stripped = stripped[at:]
+            pending = ""
+        pending += stripped.rstrip("\\").strip() + " "
+        if not stripped.endswith("\\"):
+            examples.append(shlex.split(pending))
+            pending = None
+    return examples
+
+
+def test_every_example_in_a_subcommand_help_parses(capsys):
+    shown = {}
+    for name in NAMES:
+        examples = _examples(_help([name], capsys))
+        shown[name] = len(examples)
+        for argv in examples:
+            assert argv[0] == "drake-osprey" and argv[1] == name, argv
+            args = build_parser().parse_args(argv[1:])  # exits (code 2) on a bad example
+            assert args.command == name
+    assert shown["tune"] == 2 and shown["self-tune"] == 1
+
+
+def test_the_tune_examples_set_what_they_say(capsys):
+    first, second = _examples(_help(["tune"], capsys))
+    assert first[first.index("--set") + 1] == "tuning.max_abs_du_dt=300"
+    assert "controller.sample_rate=200" in second and "tuning.max_rms=0.2" in second
+    assert second[second.index("--out") + 1] == "tuned200"
