@@ -158,7 +158,7 @@
 - name: not YAML
   yaml: "model: [\n"
   message: "<yaml text>: not valid YAML: expected the node content, but found '<stream end>' (line 2, column 1)"
-# Issue 13: YAML hardening, names, limits (messages checked by hand when added).
+# YAML hardening, names, limits (messages checked by hand when added).
 - name: YAML alias
   yaml: 'a: &x [1, 2]
 

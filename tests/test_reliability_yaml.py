@@ -1,4 +1,4 @@
-"""YAML and input files (issue 13): a small file never costs much memory or time, an endless
+"""YAML and input files: a small file never costs much memory or time, an endless
 or huge input is refused after a bounded read, and no byte-level mutation of the paper
 scenario gives anything but exit 0 (valid) or 2 (one-line error), within a time bound."""
 

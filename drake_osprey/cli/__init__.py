@@ -204,7 +204,8 @@ FULL_EXIT_VARIABLE = "DRAKE_OSPREY_FULL_EXIT"
 def exit_fast(code: int) -> None:
     """Ends the process with exit status ``code`` after the ``atexit`` handlers and a flush
     of stdout and stderr, but without the interpreter's teardown (freeing every module,
-    object and pydrake's C++ statics: about 30 ms of a ``simulate`` process, measured).
+    object and pydrake's C++ statics: work that no one waits for once the outputs are
+    closed, but that the caller of a finished ``simulate`` would).
 
     Everything a run writes is closed before this (atomic writes, published folders); the
     teardown only frees memory. It falls back to ``sys.exit(code)`` (the full teardown)
