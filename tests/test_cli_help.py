@@ -8,6 +8,7 @@ import shlex
 import pytest
 
 from drake_osprey.cli import FAST_EXIT_COMMANDS, SUBCOMMANDS, build_parser, main
+from drake_osprey.cli.common import scenario_from_args
 
 #: the subcommands, written out (not read from the registry)
 NAMES = [
@@ -67,17 +68,35 @@ def _examples(text: str) -> list[list[str]]:
 def test_every_example_in_a_subcommand_help_parses(capsys):
     shown = {}
     for name in NAMES:
-        examples = _examples(_help([name], capsys))
+        text = _help([name], capsys)
+        assert max(len(line) for line in text.splitlines()) <= 95, name  # a terminal's width
+        examples = _examples(text)
         shown[name] = len(examples)
         for argv in examples:
             assert argv[0] == "drake-osprey" and argv[1] == name, argv
             args = build_parser().parse_args(argv[1:])  # exits (code 2) on a bad example
             assert args.command == name
+            _check_values(args)
     assert shown["tune"] == 2 and shown["self-tune"] == 1
 
 
+def _check_values(args) -> None:
+    """The scenario (and for tune the tuning fields) an example's flags give: a ValueError
+    if any --set of the example names a bad field or value."""
+    if args.command == "tune":
+        from drake_osprey.cli.tune import _split_overrides, tuning_from_args
+        from drake_osprey.studies.tuning.gain_search import check_implementation
+
+        _split_overrides(args)
+        check_implementation(scenario_from_args(args), tuning_from_args(args))
+    elif hasattr(args, "overrides"):
+        scenario_from_args(args)
+
+
 def test_the_tune_examples_set_what_they_say(capsys):
-    first, second = _examples(_help(["tune"], capsys))
+    text = _help(["tune"], capsys)
+    first, second = _examples(text)
     assert first[first.index("--set") + 1] == "tuning.max_abs_du_dt=300"
     assert "controller.sample_rate=200" in second and "tuning.max_rms=0.2" in second
+    assert "--set controller.sample_rate=200 \\\n    --set tuning.max_steady_state" in text
     assert second[second.index("--out") + 1] == "tuned200"

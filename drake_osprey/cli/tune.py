@@ -31,7 +31,7 @@ Tuning fields (README, "Offline tuning"), from --tuning FILE and --set tuning.FI
 Examples (a peak |du/dt| limit that eq. (54)'s gains violate; a 200 Hz flight computer,
 where eq. (54)'s gains diverge):
   drake-osprey tune --out tuned --set tuning.max_abs_du_dt=300 --set tuning.final_time=5
-  drake-osprey tune --out tuned200 --set controller.sample_rate=200 \
+  drake-osprey tune --out tuned200 --set controller.sample_rate=200 \\
     --set tuning.max_steady_state=0.005 --set tuning.max_rms=0.2
 """
 

@@ -100,7 +100,7 @@ _KINDS = (
     ),
     ControllerKind(
         name="robust",
-        summary="robust, without the -D R^-1 e term (the baseline of Table 4)",
+        summary="robust, without the -D R^-1 e term (Table 4's baseline)",
         equations=(23, 24),
         model_based=False,
         discrete_time=True,
@@ -109,7 +109,7 @@ _KINDS = (
     ),
     ControllerKind(
         name="analytic",
-        summary="analytic optimal u*, from the true model and the full state",
+        summary="analytic optimal u*, from the true model and full state",
         equations=(8, 9, 19),
         model_based=True,
         discrete_time=False,
