@@ -1,4 +1,4 @@
-"""YAML and input files (issue 13): a small file never costs much memory or time, an endless
+"""YAML and input files: a small file never costs much memory or time, an endless
 or huge input is refused after a bounded read, and no byte-level mutation of the paper
 scenario gives anything but exit 0 (valid) or 2 (one-line error), within a time bound."""
 
@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from drake_osprey.cli import main
 from drake_osprey.scenario import load_scenario
 from drake_osprey.scenario.schema import _paper_text
-from drake_osprey.scenario.yaml_io import MAX_YAML_BYTES
+from drake_osprey.scenario.yaml_strict import MAX_YAML_BYTES
 
 MEMORY_LIMIT = 1 << 30  # address space of the child, bytes: `scenario` needs under 800 MiB
 CLI = [sys.executable, "-m", "drake_osprey.cli"]

@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 
+from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags, add_scenario_flags
 
 DESCRIPTION = """\
@@ -30,7 +31,7 @@ Tuning fields (README, "Offline tuning"), from --tuning FILE and --set tuning.FI
 Examples (a peak |du/dt| limit that eq. (54)'s gains violate; a 200 Hz flight computer,
 where eq. (54)'s gains diverge):
   drake-osprey tune --out tuned --set tuning.max_abs_du_dt=300 --set tuning.final_time=5
-  drake-osprey tune --out tuned200 --set controller.sample_rate=200 \
+  drake-osprey tune --out tuned200 --set controller.sample_rate=200 \\
     --set tuning.max_steady_state=0.005 --set tuning.max_rms=0.2
 """
 
@@ -50,7 +51,7 @@ def add(sub) -> None:
 
     p = sub.add_parser(
         "tune",
-        help="search gains (CMA-ES over Monte Carlo draws) for objective and constraints",
+        help=command_summary("tune"),
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -75,13 +76,10 @@ def add(sub) -> None:
 
 def tuning_from_args(args):
     """TuningParameters from --quick, --tuning FILE and the --set tuning.* overrides."""
+    from drake_osprey.scenario.overrides import apply_overrides, parse_override
     from drake_osprey.scenario.tuning import TuningParameters
-    from drake_osprey.scenario.yaml_io import (
-        apply_overrides,
-        from_data,
-        parse_override,
-        parse_yaml,
-    )
+    from drake_osprey.scenario.yaml_io import from_data
+    from drake_osprey.scenario.yaml_strict import parse_yaml
 
     data = dict(QUICK) if args.quick else {}
     if args.tuning is not None:

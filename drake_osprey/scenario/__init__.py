@@ -7,8 +7,8 @@ from drake_osprey.scenario.checks import (
     validation_bypassed,
     validation_is_bypassed,
 )
+from drake_osprey.scenario.controllers import CONTROLLER_KINDS, ControllerKind
 from drake_osprey.scenario.parameters import (
-    CONTROLLER_KINDS,
     DISTANCE_RATES,
     J_INPUTS,
     SIGN_MODES,
@@ -17,22 +17,23 @@ from drake_osprey.scenario.parameters import (
     GustParameters,
     Matrix,
     MetricsParameters,
-    ReferenceModelParameters,
-    ReferenceSchedule,
-    Segment,
     SinusoidalTerm,
     Vector,
     Weights,
 )
+from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule, Segment
 from drake_osprey.scenario.schema import (
-    INTEGRATION_SCHEMES,
-    SIMULATOR_CONFIG_FIELDS,
+    RUN_SETTINGS,
     Lemma1Factors,
     Scenario,
-    copy_simulator_config,
-    default_simulator_config,
     load_scenario,
     paper_scenario,
+)
+from drake_osprey.scenario.simulator import (
+    INTEGRATION_SCHEMES,
+    SIMULATOR_CONFIG_FIELDS,
+    copy_simulator_config,
+    default_simulator_config,
 )
 
 __all__ = [
@@ -41,9 +42,11 @@ __all__ = [
     "INTEGRATION_SCHEMES",
     "J_INPUTS",
     "Lemma1Factors",
+    "RUN_SETTINGS",
     "SIGN_MODES",
     "SIMULATOR_CONFIG_FIELDS",
     "AircraftModel",
+    "ControllerKind",
     "ControllerParameters",
     "GustParameters",
     "Matrix",

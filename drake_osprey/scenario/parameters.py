@@ -1,7 +1,8 @@
-"""The parameter objects of the blocks (model, gust, reference, controller, weights,
-metrics) as frozen dataclasses. Each ``validate(..., path)`` needs the sizes n, m of the model,
-so :class:`~drake_osprey.scenario.Scenario` calls them; matrices are tuples of rows, exposed
-as fresh numpy arrays through properties.
+"""The parameter objects of the blocks (model, gust, controller, weights, metrics) as frozen
+dataclasses; the reference side is in :mod:`drake_osprey.scenario.reference`. Each
+``validate(..., path)`` needs the sizes n, m of the model, so
+:class:`~drake_osprey.scenario.Scenario` calls them; matrices are tuples of rows, exposed as
+fresh numpy arrays through properties.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ import numpy as np
 from drake_osprey.scenario.checks import (
     _array,
     _boolean,
-    _checked,
     _choice,
     _given,
     _instance,
@@ -25,26 +25,27 @@ from drake_osprey.scenario.checks import (
     _positive,
     _square,
     _strings,
-    check_hurwitz,
     check_names,
     check_positive_diagonal,
     check_symmetric_positive_definite,
 )
+from drake_osprey.scenario.controllers import (
+    CONTROLLER_KINDS,
+    DEFAULT_CONTROLLER,
+    KIND_VALUES,
+    kinds_text,
+)
+from drake_osprey.scenario.messages import short_repr
 from drake_osprey.scenario.tuning import SelfTuningParameters
-from drake_osprey.scenario.yaml_io import short_repr
 
 Matrix = tuple[tuple[float, ...], ...]
 Vector = tuple[float, ...]
 
 SIGN_MODES = ("boundary_layer", "exact")
-CONTROLLER_KINDS = ("robust_optimal", "robust", "analytic", "lqr")
 J_INPUTS = ("u_bar", "u")
 DISTANCE_RATES = ("velocity_state", "airspeed")
 #: output units appear in figure labels: a short plain text, no mathtext ($) or controls
 UNIT_PATTERN = re.compile(r"^[A-Za-z0-9_/^*.\-]{0,16}$")
-#: most reference segments over all channels: the closed loop's cost grows with their
-#: number (a witness function per switching time, evaluated every step)
-MAX_REFERENCE_SEGMENTS = 64
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,6 @@ class AircraftModel:
         """C of eq. (2) as an m x n float array (y = C x)."""
         return np.array(self.C, dtype=float)
 
-    @_checked
     def validate(self, path: str = "model") -> AircraftModel:
         """Checks the model once (shapes of A, B, C with 0 < m < n, the disturbance terms' indices,
         names and units) and returns it; ValueError with the field's path otherwise.
@@ -206,7 +206,6 @@ class GustParameters:
         """
         return np.array(self.direction, dtype=float)
 
-    @_checked
     def validate(self, n: int, path: str = "gust") -> GustParameters:
         """Checks the gust (positive U_ds, H, V0; an n-vector direction; a state index; onset time
         t1 >= 0 s; the distance rate) and returns it; ValueError with the field's path
@@ -223,137 +222,15 @@ class GustParameters:
 
 
 @dataclass(frozen=True)
-class ReferenceModelParameters:
-    """The reference model of eq. (3)-(4): xdot_m = A_m x_m + B_m u_m, y_m = C x_m (eq. 52).
-
-    A_m must be Hurwitz; ``initial_state`` is x_m(0) (zeros when empty).
-    """
-
-    A_m: Matrix
-    B_m: Matrix
-    initial_state: Vector = ()
-
-    @property
-    def A_m_matrix(self) -> np.ndarray:
-        """A_m of eq. (3) as an n x n float array (Hurwitz)."""
-        return np.array(self.A_m, dtype=float)
-
-    @property
-    def B_m_matrix(self) -> np.ndarray:
-        """B_m of eq. (3) as an n x m float array."""
-        return np.array(self.B_m, dtype=float)
-
-    def initial_state_vector(self, n: int) -> np.ndarray:
-        """x_m(0) as an n-vector of floats [state units] (zeros when not given)."""
-        return np.array(self.initial_state, dtype=float) if self.initial_state else np.zeros(n)
-
-    @_checked
-    def validate(self, n: int, m: int, path: str = "reference_model") -> ReferenceModelParameters:
-        """Checks the shapes of A_m (n x n, Hurwitz), B_m (n x m) and x_m(0) (n) and returns the
-        parameters; ValueError with the field's path otherwise.
-        """
-        A_m = _array(self.A_m, f"{path}.A_m", (n, n))
-        _array(self.B_m, f"{path}.B_m", (n, m))
-        check_hurwitz(A_m, f"{path}.A_m")
-        if not isinstance(self.initial_state, (tuple, list)) or len(self.initial_state):
-            _array(self.initial_state, f"{path}.initial_state", (n,))
-        return self
-
-
-@dataclass(frozen=True)
-class Segment:
-    """One piece of a reference channel: offset + amplitude sin(frequency t + phase) on
-    start <= t < end (s); zero elsewhere. A step is a constant segment (amplitude 0)."""
-
-    start: float
-    end: float
-    offset: float = 0.0
-    amplitude: float = 0.0
-    frequency: float = 0.0  # rad/s
-    phase: float = 0.0  # rad
-
-
-@dataclass(frozen=True)
-class ReferenceSchedule:
-    """The reference input u_m(t) of eq. (53): per channel, a sum of segments."""
-
-    channels: tuple[tuple[Segment, ...], ...]
-
-    def switching_times(self) -> tuple[float, ...]:
-        """Sorted finite segment boundaries after t = 0, where u_m may jump [s]."""
-        times = set()
-        for channel in self.channels:
-            for seg in channel:
-                for t in (seg.start, seg.end):
-                    if math.isfinite(t) and t > 0:
-                        times.add(float(t))
-        return tuple(sorted(times))
-
-    def evaluate(self, t: float) -> np.ndarray:
-        """u_m(t) for a float time t [s] (numpy reference implementation of eq. 53): m entries, the
-        reference model's input units.
-        """
-        out = np.zeros(len(self.channels))
-        for i, channel in enumerate(self.channels):
-            for seg in channel:
-                if seg.start <= t < seg.end:
-                    out[i] += seg.offset + seg.amplitude * math.sin(seg.frequency * t + seg.phase)
-        return out
-
-    @_checked
-    def validate(self, m: int, path: str = "reference_command") -> ReferenceSchedule:
-        """Checks m channels of segments (finite offset, amplitude, frequency in rad/s and phase in
-        rad; 0 <= start < end in s, starts increasing; at most MAX_REFERENCE_SEGMENTS in all)
-        and returns the schedule; ValueError with the field's path otherwise.
-        """
-        if not isinstance(self.channels, (tuple, list)):
-            raise ValueError(
-                f"{path}.channels: must be a list of {m} channels, got "
-                f"{short_repr(_given(self.channels))}"
-            )
-        if len(self.channels) != m:
-            raise ValueError(f"{path}.channels: must have {m} channels, got {len(self.channels)}")
-        total = sum(len(c) if isinstance(c, (tuple, list)) else 0 for c in self.channels)
-        if total > MAX_REFERENCE_SEGMENTS:
-            raise ValueError(
-                f"{path}.channels: at most {MAX_REFERENCE_SEGMENTS} segments in all, got {total}"
-            )
-        for i, channel in enumerate(self.channels):
-            if not isinstance(channel, (tuple, list)):
-                raise ValueError(
-                    f"{path}.channels[{i}]: must be a list of segments, got "
-                    f"{short_repr(_given(channel))}"
-                )
-            previous = None
-            for j, seg in enumerate(channel):
-                where = f"{path}.channels[{i}][{j}]"
-                _instance(seg, Segment, where)
-                for name in ("offset", "amplitude", "frequency", "phase"):
-                    _number(getattr(seg, name), f"{where}.{name}", what="a finite number")
-                start = _number(
-                    seg.start, f"{where}.start", low=0.0, what="a non-negative finite time"
-                )
-                end = seg.end
-                if not (_is_number(end) and not math.isnan(end) and end > start):
-                    raise ValueError(
-                        f"{where}.end: must be a time greater than start = {start:g} "
-                        f"(.inf allowed), got {short_repr(_given(end))}"
-                    )
-                if previous is not None and start < previous:
-                    raise ValueError(
-                        f"{where}.start: segments must be in increasing start time, got "
-                        f"{start:g} after {previous:g}"
-                    )
-                previous = start
-        return self
-
-
-@dataclass(frozen=True)
 class ControllerParameters:
-    """The robust optimal controller of eq. (23)-(25) and its options.
+    """The controller driving the plant (the robust optimal one of eq. (23)-(25) by default)
+    and its options.
 
     ``kind``: "robust_optimal" (eq. 23), "robust" (eq. 23 without the -D R^-1 e term, the
-    baseline of Table 4) or "analytic" (eq. 9 with eq. 19, from the true model and state).
+    baseline of Table 4), "analytic" (eq. 9 with eq. 19, from the true model and state) or
+    "lqr" (the model-based baseline, weights ``Scenario.lqr``): the values of
+    :data:`~drake_osprey.scenario.controllers.KIND_VALUES`, described in
+    :data:`~drake_osprey.scenario.controllers.CONTROLLER_KINDS`.
     ``sign``: "exact" Sgn(e) of eq. (24), or "boundary_layer" tanh(e / boundary_layer_width).
     K is taken as given (positive diagonal). Eq. (25) builds it from k_g and k_d,i > 0
     (:func:`drake_osprey.equations.K_from_eq25`); the paper's own K of eq. (54) does not have
@@ -364,43 +241,46 @@ class ControllerParameters:
     K: Matrix
     beta: Matrix
     Lambda: Matrix
-    kind: str = "robust_optimal"
+    kind: str = DEFAULT_CONTROLLER  # a value of KIND_VALUES (scenario/controllers.py)
     sign: str = "boundary_layer"
     boundary_layer_width: float = 1e-3  # eps, in the units of e
     # f_s (Hz) of the discrete-time controller (eq. 23-25 discretised, see
     # drake_osprey.systems.discrete_controller); None: continuous time
     sample_rate: float | None = None
-    # adaptive gains (issue 12, scenario/tuning.py); None: fixed gains
+    # adaptive gains (scenario/tuning.py), robust kinds in continuous time; None: fixed gains
     self_tuning: SelfTuningParameters | None = None
 
-    @_checked
     def validate(self, m: int, path: str = "controller") -> ControllerParameters:
         """Checks K, beta, Lambda (positive diagonal m x m), kind, sign, the boundary-layer width
-        eps (> 0, output units), the sample rate f_s (> 0 Hz, robust kinds only) and the self-
-        tuning options, and returns the parameters; ValueError with the field's path otherwise.
+        eps (> 0, output units), the sample rate f_s (> 0 Hz, kinds with a discrete-time
+        version only) and the self-tuning options, and returns the parameters; ValueError with
+        the field's path otherwise.
         """
         for name in ("K", "beta", "Lambda"):
             rows = getattr(self, name)
             value = _square(rows, f"{path}.{name}", m, "a positive diagonal")
             check_positive_diagonal(value, f"{path}.{name}", m, rows)
-        _choice(self.kind, f"{path}.kind", CONTROLLER_KINDS)
+        _choice(self.kind, f"{path}.kind", KIND_VALUES)
         _choice(self.sign, f"{path}.sign", SIGN_MODES)
         _positive(self.boundary_layer_width, f"{path}.boundary_layer_width")
+        kind = CONTROLLER_KINDS[self.kind]
         if self.sample_rate is not None:
             _positive(self.sample_rate, f"{path}.sample_rate")
-            if self.kind not in ("robust_optimal", "robust", "lqr"):
+            if not kind.discrete_time:
+                discrete = kinds_text(k for k in KIND_VALUES if CONTROLLER_KINDS[k].discrete_time)
                 raise ValueError(
-                    f"{path}.sample_rate: the discrete-time controller is robust_optimal, "
-                    f"robust or lqr only, got kind {self.kind!r} (use null)"
+                    f"{path}.sample_rate: the discrete-time controller is {discrete} only, "
+                    f"got kind {self.kind!r} (use null)"
                 )
         if self.self_tuning is not None:
             _instance(self.self_tuning, SelfTuningParameters, f"{path}.self_tuning")
             self.self_tuning.validate(f"{path}.self_tuning")
             self.self_tuning.check_initial_gains(self, path)
-            if self.kind not in ("robust_optimal", "robust") or self.sample_rate is not None:
+            if not kind.self_tuning or self.sample_rate is not None:
+                tunable = kinds_text(k for k in KIND_VALUES if CONTROLLER_KINDS[k].self_tuning)
                 raise ValueError(
-                    f"{path}.self_tuning: needs the continuous-time robust_optimal or robust "
-                    f"controller (kind {self.kind!r}, sample_rate {self.sample_rate}); use null"
+                    f"{path}.self_tuning: needs the continuous-time {tunable} controller "
+                    f"(kind {self.kind!r}, sample_rate {self.sample_rate}); use null"
                 )
         return self
 
@@ -423,7 +303,6 @@ class Weights:
         """R of eq. (12) as an m x m float array."""
         return np.array(self.R, dtype=float)
 
-    @_checked
     def validate(self, m: int, path: str = "weights") -> Weights:
         """Checks that Q and R are m x m, symmetric positive definite and well conditioned
         (condition number < 1e12), and returns the weights; ValueError with the field's path
@@ -457,7 +336,6 @@ class MetricsParameters:
     steady_state_window: float = 5.0
     J_input: str = "u_bar"
 
-    @_checked
     def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
         """Checks the steady-state window (0 < window <= final_time, both in s) and J_input, and
         returns the parameters; ValueError with the field's path otherwise.

@@ -46,7 +46,7 @@ import numpy as np
 
 from drake_osprey.loop.backends import BACKENDS
 from drake_osprey.scenario import Scenario
-from drake_osprey.scenario.yaml_io import short_repr
+from drake_osprey.scenario.messages import short_repr
 from drake_osprey.studies.pool import available_cpus as available_cpus
 from drake_osprey.studies.pool import default_executor, terminate, worker_count
 from drake_osprey.studies.progress import ProgressBar

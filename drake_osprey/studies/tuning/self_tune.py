@@ -103,7 +103,7 @@ def self_tune(
                 fixed_gain_scenario(current, gains).controller, self_tuning=params
             )
         )
-    from drake_osprey.loop import simulate
+    from drake_osprey.simulation import simulate
 
     frozen = simulate(fixed_gain_scenario(scenario, gains), backend=backend)
     paper = simulate(
