@@ -10,7 +10,6 @@ imports and first-call costs do not land in repetition 1.
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 
@@ -57,9 +56,7 @@ __all__ = [
 
 def with_final_time(scenario: Scenario, final_time: float) -> Scenario:
     """The scenario with another final time [s] (steady-state window clipped to fit)."""
-    window = min(scenario.metrics.steady_state_window, final_time)
-    metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
-    return scenario.replace(final_time=float(final_time), metrics=metrics)
+    return scenario.shortened(final_time)
 
 
 def _contenders(scenario: Scenario, exact_accuracy: float):

@@ -44,9 +44,9 @@ def add(sub) -> None:
 
 def _swept_controllers() -> tuple[str, ...]:
     """The ``controller.kind`` values that have a discrete-time version (registry order)."""
-    from drake_osprey.scenario.controllers import CONTROLLER_KINDS, KIND_VALUES
+    from drake_osprey.scenario.controllers import discrete_time_kinds
 
-    return tuple(k for k in KIND_VALUES if CONTROLLER_KINDS[k].discrete_time)
+    return discrete_time_kinds()
 
 
 def _run(args) -> int:

@@ -37,8 +37,6 @@ __all__ = [
     "unsupported_reason",
 ]
 
-#: controller kinds the engine is checked on against Drake; others run on Drake
-SUPPORTED_CONTROLLERS = ("robust_optimal", "robust", "analytic", "lqr")
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -108,8 +106,6 @@ def unsupported_reason(scenario):
     """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
         return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
-    if scenario.controller.kind not in SUPPORTED_CONTROLLERS:
-        return f"controller.kind {scenario.controller.kind!r} is not supported by the engine yet"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):

@@ -15,7 +15,7 @@ from drake_osprey.engine.cache import load
 from drake_osprey.engine.imperfect_source import imperfect_loop_source
 from drake_osprey.engine.source import loop_source
 from drake_osprey.loop.imperfect import needs_wiring
-from drake_osprey.scenario import Scenario
+from drake_osprey.scenario import RUN_SETTINGS, Scenario
 from drake_osprey.scenario.imperfections import delay_samples
 from drake_osprey.symbolic.codegen import Untranslatable
 
@@ -33,16 +33,9 @@ class EngineUnsupported(ValueError):
     """The compiled engine cannot run this case (the caller falls back to Drake)."""
 
 
-#: Scenario fields that are run-time inputs of the generated code, not part of it
-RUN_TIME_FIELDS = (
-    "initial_state",
-    "final_time",
-    "simulator",
-    "divergence_bound",
-    "seed",
-    "metrics",
-    "minimum_step_size",
-)
+#: Scenario fields that are run-time inputs of the generated code, not part of it: the
+#: scenario's run settings
+RUN_TIME_FIELDS = RUN_SETTINGS
 
 
 def _placeholder(values) -> tuple:

@@ -28,6 +28,7 @@ __all__ = [
     "KIND_VALUES",
     "ControllerKind",
     "controller_kind",
+    "discrete_time_kinds",
     "kinds_help",
     "kinds_text",
 ]
@@ -143,6 +144,11 @@ CONTROLLER_KINDS = types.MappingProxyType({k.name: k for k in _KINDS})
 KIND_VALUES = tuple(dict.fromkeys(k.kind for k in _KINDS))
 #: the controller of a scenario that does not choose one (``ControllerParameters.kind``)
 DEFAULT_CONTROLLER = "robust_optimal"
+
+
+def discrete_time_kinds() -> tuple[str, ...]:
+    """The ``controller.kind`` values that have a discrete-time version (registry order)."""
+    return tuple(k for k in KIND_VALUES if CONTROLLER_KINDS[k].discrete_time)
 
 
 def kinds_text(names) -> str:

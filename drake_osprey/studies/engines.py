@@ -242,13 +242,9 @@ def sample_events(scenario) -> float:
 def check_scenario(scenario, horizon: float):
     """``scenario`` cut to its first ``horizon`` seconds (the steady-state window shrunk to
     fit), or ``scenario`` itself when it is no longer than that."""
-    import dataclasses
-
     if scenario.final_time <= horizon:
         return scenario
-    window = min(scenario.metrics.steady_state_window, 0.5 * horizon)
-    metrics = dataclasses.replace(scenario.metrics, steady_state_window=window)
-    return scenario.replace(final_time=float(horizon), metrics=metrics)
+    return scenario.shortened(horizon, min(scenario.metrics.steady_state_window, 0.5 * horizon))
 
 
 def _run_time_changes(base, scenario) -> dict | None:
@@ -286,13 +282,5 @@ def scenario_from_payload(payload: dict):
     changes = payload.get("scenario_changes") or {}
     if not changes:
         return base
-    # The calling process validated this very scenario (run_study checks every
-    # variation), and only run-time fields differ from the validated base: no second
-    # check (a large part of a compiled run); the Lemma 1 factors are the base's (same model).
-    from drake_osprey.scenario.checks import validation_bypassed
-
-    with validation_bypassed():
-        scenario = base.replace(**changes)
-    object.__setattr__(scenario, "_lemma1", base.lemma1)
-    object.__setattr__(scenario, "_validated", True)
-    return scenario
+    # only run settings differ from the checked base: only they are checked again
+    return base.with_run_settings(**changes)

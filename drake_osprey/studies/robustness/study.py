@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_osprey.scenario import Scenario, paper_scenario
+from drake_osprey.scenario.controllers import discrete_time_kinds
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
     MAPS,
@@ -44,7 +45,7 @@ robustness_metrics.version = 1
 def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
     """One-line ValueErrors for bad study parameters."""
     for c in p.controllers:
-        if c not in ("robust_optimal", "robust", "lqr"):
+        if c not in discrete_time_kinds():
             raise ValueError(f"robustness.controllers: unknown controller {c!r}")
     for i in p.imperfections:
         if i not in IMPERFECTIONS:
@@ -71,9 +72,7 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
 
 
 def _base(p: RobustnessParameters) -> Scenario:
-    s = paper_scenario()
-    metrics = dataclasses.replace(s.metrics, steady_state_window=p.specification.window)
-    return s.replace(final_time=p.final_time, metrics=metrics)
+    return paper_scenario().shortened(p.final_time, p.specification.window)
 
 
 def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float, ...]]:
