@@ -1,9 +1,10 @@
 """The paper's equations as plain functions, generic over the scalar type.
 
 Each function works on floats, ``AutoDiffXd`` and ``symbolic.Expression`` (numpy object
-arrays), so the LeafSystems call them in their calc methods and the C++ fast path
-(:mod:`drake_osprey.loop.compiled`) evaluates the very same functions on symbolic variables.
-Branches use :func:`where`, which becomes ``if_then_else`` for expressions.
+arrays), so the LeafSystems call them in their calc methods, and the fused loop
+(:mod:`drake_osprey.loop.fused`) and the compiled engine (:mod:`drake_osprey.engine`) are
+generated from the very same functions evaluated on symbolic variables. Branches use
+:func:`~drake_osprey.scalar.where`, which becomes ``if_then_else`` for expressions.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import cos, sin, tanh
-from pydrake.symbolic import Expression, Formula, if_then_else, logical_and
+from pydrake.symbolic import Expression, if_then_else
 
 from drake_osprey.lemma1 import sdu_factorize
+from drake_osprey.scalar import as_vector, both, in_window, where
 from drake_osprey.scenario import (
     AircraftModel,
     ControllerParameters,
@@ -24,65 +26,6 @@ from drake_osprey.scenario import (
     ReferenceSchedule,
     Weights,
 )
-
-# ---------------------------------------------------------------- scalar helpers
-
-
-def where(cond, a, b):
-    """``a if cond else b`` for bools, ``if_then_else`` for symbolic formulas."""
-    if isinstance(cond, Formula):
-        return if_then_else(
-            cond,
-            Expression(a) if not isinstance(a, Expression) else a,
-            Expression(b) if not isinstance(b, Expression) else b,
-        )
-    return a if bool(cond) else b
-
-
-def both(c1, c2):
-    """Logical and of two conditions (bools or symbolic formulas)."""
-    if isinstance(c1, Formula) or isinstance(c2, Formula):
-        return logical_and(
-            Formula(c1) if isinstance(c1, bool) else c1,
-            Formula(c2) if isinstance(c2, bool) else c2,
-        )
-    return bool(c1) and bool(c2)
-
-
-def clip(value, limit):
-    """``value`` clipped to [-limit, limit] for any scalar type (floats, AutoDiffXd,
-    symbolic: nested ``if_then_else``); ``limit`` > 0, in ``value``'s unit."""
-    return where(
-        value > limit, limit + 0.0 * value, where(value < -limit, -limit + 0.0 * value, value)
-    )
-
-
-def in_window(t, start: float, end: float):
-    """start <= t < end, with infinite bounds dropped; t, start and end in s."""
-    lower = True if start == -math.inf else (t >= start)
-    upper = True if end == math.inf else (t < end)
-    return both(lower, upper)
-
-
-def sgn(v, mode: str, width: float):
-    """Sgn of eq. (24): ``exact`` signum (Sgn(0) = 0) or ``boundary_layer`` tanh(v / width)."""
-    if mode == "boundary_layer":
-        return tanh(v / width)
-    if isinstance(v, Expression):
-        return if_then_else(
-            v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0), Expression(0.0))
-        )
-    zero = 0.0 * v  # keeps the scalar type (AutoDiffXd) of v
-    return zero + (1.0 if v > 0 else (-1.0 if v < 0 else 0.0))
-
-
-def as_vector(values) -> np.ndarray:
-    """An array of the values' scalar type (object arrays for non-double scalars)."""
-    values = list(values)
-    if all(isinstance(v, (float, int, np.floating)) for v in values):
-        return np.array(values, dtype=float)
-    return np.array(values, dtype=object)
-
 
 # ---------------------------------------------------------------- plant, eq. (1), (50)
 
@@ -178,6 +121,18 @@ def reference_model_derivatives(A_m, B_m, x_m, u_m) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- controller, eq. (23)-(25)
+
+
+def sgn(v, mode: str, width: float):
+    """Sgn of eq. (24): ``exact`` signum (Sgn(0) = 0) or ``boundary_layer`` tanh(v / width)."""
+    if mode == "boundary_layer":
+        return tanh(v / width)
+    if isinstance(v, Expression):
+        return if_then_else(
+            v > 0, Expression(1.0), if_then_else(v < 0, Expression(-1.0), Expression(0.0))
+        )
+    zero = 0.0 * v  # keeps the scalar type (AutoDiffXd) of v
+    return zero + (1.0 if v > 0 else (-1.0 if v < 0 else 0.0))
 
 
 def K_from_eq25(k_g: float, k_d) -> tuple[tuple[float, ...], ...]:
@@ -307,7 +262,7 @@ def analytic_controller(a: AnalyticMatrices, model: AircraftModel, x, x_m, u_m, 
     return as_vector(w), as_vector(u_star)
 
 
-# ---------------------------------------------------------------- self-tuning gains (issue 12)
+# ---------------------------------------------------------------- self-tuning gains
 #
 # The paper tunes K and beta with "the self tuning algorithm in [3] and [4]" (section 5),
 # which our copy does not contain; these laws are our choice (README, "Self-tuning"):

@@ -16,7 +16,7 @@ import math
 
 from pydrake.systems.framework import BasicVector_, EventStatus
 
-from drake_osprey.equations import as_vector
+from drake_osprey.scalar import as_vector
 
 __all__ = ["ControllerPorts", "SampledController"]
 

@@ -25,7 +25,8 @@ import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import ControllerMatrices, as_vector, robust_controller
+from drake_osprey.equations import ControllerMatrices, robust_controller
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
 from drake_osprey.systems.controller_ports import ControllerPorts, SampledController
 from drake_osprey.systems.layout import StateLayout

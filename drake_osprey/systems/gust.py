@@ -16,7 +16,8 @@ from __future__ import annotations
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, gust_distance_rate, gust_disturbance
+from drake_osprey.equations import gust_distance_rate, gust_disturbance
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import GustParameters
 from drake_osprey.systems.witnesses import (
     GuardCounter,

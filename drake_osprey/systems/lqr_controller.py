@@ -35,7 +35,7 @@ import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.scenario.imperfections import LqrWeights
 from drake_osprey.systems.controller_ports import ControllerPorts, SampledController

@@ -16,7 +16,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector
+from drake_osprey.scalar import as_vector
 
 __all__ = ["PadeDelay", "PadeDelay_"]
 

@@ -20,7 +20,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, plant_derivatives
+from drake_osprey.equations import plant_derivatives
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 
 __all__ = ["AircraftPlant", "AircraftPlant_"]

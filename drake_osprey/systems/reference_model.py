@@ -13,7 +13,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, reference_model_derivatives
+from drake_osprey.equations import reference_model_derivatives
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ReferenceModelParameters
 
 __all__ = ["ReferenceModel", "ReferenceModel_"]

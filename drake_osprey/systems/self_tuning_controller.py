@@ -21,12 +21,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import (
-    ControllerMatrices,
-    SelfTuningLaws,
-    as_vector,
-    self_tuning_controller,
-)
+from drake_osprey.equations import ControllerMatrices, SelfTuningLaws, self_tuning_controller
+from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
 from drake_osprey.systems.controller_ports import ControllerPorts
 from drake_osprey.systems.layout import StateLayout

@@ -24,7 +24,8 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import as_vector, gust_end_guard, gust_onset_guard
+from drake_osprey.equations import gust_end_guard, gust_onset_guard
+from drake_osprey.scalar import as_vector
 
 __all__ = [
     "GustWitnesses",
