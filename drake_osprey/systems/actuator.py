@@ -5,7 +5,8 @@ the lag, rate (units/s, inf: none) the rate limit. Both are the block's numeric 
 [tau, rate_1..rate_m] (default: the constructor's), so that the compiled engine runs every
 magnitude of a sweep with one generated code; which channels are rate limited (a finite
 rate) is fixed at construction. Ports: input ``command`` (u_c, m),
-output ``actuated`` (u_a, m). Continuous state: :func:`actuator_layout`.
+output ``actuated`` (u_a, m). Continuous state:
+:func:`~drake_osprey.systems.layout.actuator_layout`.
 """
 
 from __future__ import annotations
@@ -17,19 +18,14 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector, clip
-from drake_osprey.systems.layout import StateLayout
+from drake_osprey.systems.layout import HasStateLayout, actuator_layout
 
-__all__ = ["Actuator", "Actuator_", "actuator_layout"]
-
-
-def actuator_layout(m: int) -> StateLayout:
-    """[u_a]: the actuator's output, m entries [input units], its only state."""
-    return StateLayout("actuator state", (("u_a", m),))
+__all__ = ["Actuator", "Actuator_"]
 
 
 @TemplateSystem.define("Actuator_")
 def Actuator_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], HasStateLayout):
         """u_a' = clip((u_c - u_a) / tau, -rate, rate)."""
 
         def _construct(self, time_constant: float, rate_limit, converter=None):
@@ -49,7 +45,7 @@ def Actuator_(T):
             )
             self._layout = actuator_layout(m)
             self._u_c = self.DeclareVectorInputPort("command", m)
-            self.DeclareContinuousState(m)
+            self.DeclareContinuousState(self._layout.size)
             self.DeclareVectorOutputPort(
                 "actuated",
                 m,
@@ -61,11 +57,6 @@ def Actuator_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
-
-        @property
-        def state_layout(self) -> StateLayout:
-            """The block's state layout (:func:`actuator_layout`)."""
-            return self._layout
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             u_a = context.get_continuous_state_vector().CopyToVector()

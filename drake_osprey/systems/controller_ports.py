@@ -1,33 +1,54 @@
-"""What every controller block of the loop shares: its ports and how it gets e(0).
+"""What every controller block of the loop shares: its checks, its ports and how it gets e(0).
 
 The robust, self-tuning, discrete-time and LQR controllers all read ``output`` (y) and
 ``reference_output`` (y_m) and write ``control`` (u), ``w_hat`` and ``tracking_error``
-(e = y - y_m), so the loop can swap one for another (``controller.kind``). This mixin gives
+(e = y - y_m), so the loop can swap one for another (``controller.kind``). This module is
+the one place that checks their constructor arguments (:func:`checked_D`,
+:func:`checked_lqr_gains`) and declares their common ports. :class:`ControllerPorts` gives
 them one set of Drake-style accessors (by port name, so each block declares its ports as it
-needs) and, for the continuous ones whose state layout has ``initial_error``, the
-initialization event that captures e(0) = y(0) - y_m(0) of eq. (24). :class:`SampledController`
-adds what the two discrete-time controllers share: the sample period h = 1 / f_s, its numeric
-parameter and their two events.
+needs), the measurement inputs, the held outputs of the discrete-time ones, and, for the
+continuous robust ones (eq. 23-24, with or without self-tuning), their outputs, their state
+derivative written in the order of their layout and the initialization event that captures
+e(0) = y(0) - y_m(0) of eq. (24) when the layout has ``initial_error``.
+:class:`SampledController` adds what the two discrete-time controllers share: the sample
+period h = 1 / f_s, its numeric parameter and their two events.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from pydrake.systems.framework import BasicVector_, EventStatus
 
+from drake_osprey.equations import ControllerMatrices
 from drake_osprey.scalar import as_vector
+from drake_osprey.systems.layout import HasStateLayout, StateLayout
 
-__all__ = ["ControllerPorts", "SampledController"]
+__all__ = ["ControllerPorts", "SampledController", "checked_D", "checked_lqr_gains"]
 
 
-class ControllerPorts:
-    """Mixin for a controller LeafSystem (see module docstring); needs ``self._layout``."""
+def checked_D(D) -> np.ndarray:
+    """D = diag(+-1) of Lemma 1 as a float m x m array; ValueError naming ``D`` otherwise."""
+    D = np.array(D, dtype=float)
+    m = D.shape[0]
+    if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
+        raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
+    return D
 
-    @property
-    def state_layout(self):
-        """The block's state layout (:mod:`drake_osprey.systems.layout`)."""
-        return self._layout
+
+def checked_lqr_gains(K_x, K_z) -> tuple[np.ndarray, np.ndarray]:
+    """(K_x, K_z) of u = -K_x x - K_z int e as float arrays, K_x m x n and K_z m x m;
+    ValueError naming ``K_z`` when its shape does not match K_x's m."""
+    K_x, K_z = np.array(K_x, dtype=float), np.array(K_z, dtype=float)
+    m, _ = K_x.shape
+    if K_z.shape != (m, m):
+        raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
+    return K_x, K_z
+
+
+class ControllerPorts(HasStateLayout):
+    """Mixin for a controller LeafSystem (see module docstring)."""
 
     def get_output_input_port(self):
         """y, the measured output of eq. (2): m entries [output units: rad/s or m/s for the paper's
@@ -61,6 +82,60 @@ class ControllerPorts:
             raise RuntimeError("initial_error: this controller has no initial_error input")
         return self.GetInputPort("initial_error")
 
+    # ------------------------------------------------------------ declarations
+    def _declare_measurements(self, m: int, layout: StateLayout) -> None:
+        """Keeps ``layout`` (the state is declared from it) and declares the inputs
+        ``output`` (y) and ``reference_output`` (y_m), m entries each."""
+        self._layout = layout
+        self._y = self.DeclareVectorInputPort("output", m)
+        self._y_m = self.DeclareVectorInputPort("reference_output", m)
+
+    def _declare_robust(self, D, controller, weights, layout: StateLayout) -> None:
+        """The robust controllers' part (eq. 23-24): their matrices (``self._c``) from the
+        checked D and the scenario's parameters, the layout and the measurement inputs."""
+        self._c = ControllerMatrices.from_parameters(D, controller, weights)
+        self._declare_measurements(D.shape[0], layout)
+
+    def _declare_estimator_outputs(self, m: int) -> None:
+        """``control`` and ``w_hat`` (the first two results of ``self._evaluate``) and
+        ``tracking_error`` of a continuous robust controller, m entries each."""
+        depends = {self.all_input_ports_ticket(), self.xc_ticket()}
+        self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
+        self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
+        self.DeclareVectorOutputPort(
+            "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
+        )
+
+    def _declare_initial_error(self, m: int, initial_error_input: bool) -> None:
+        """e(0) of eq. (24): an input ``initial_error`` (m entries), or, when the layout has
+        ``initial_error``, the initialization event that captures it into the state."""
+        self._e0 = None
+        if initial_error_input:
+            self._e0 = self.DeclareVectorInputPort("initial_error", m)
+        else:
+            self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+
+    def _declare_held_outputs(self, group, labels, m: int) -> None:
+        """An output port per name of ``labels`` (m entries each) that reads the group of
+        that name of the discrete state ``group``: the values a sampled controller holds."""
+        for label in labels:
+            cut = self._layout.slice(label)
+            self.DeclareVectorOutputPort(
+                label,
+                m,
+                lambda context, output, cut=cut: output.SetFromVector(
+                    context.get_discrete_state(group).CopyToVector()[cut]
+                ),
+                {self.xd_ticket()},
+            )
+
+    def _declare_zero_w_hat(self, m: int) -> None:
+        """``w_hat`` = 0 (m entries) of a controller without an estimator (the LQR ones)."""
+        self.DeclareVectorOutputPort(
+            "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
+        )
+
+    # ------------------------------------------------------------ calculations
     def _tracking_error(self, context):
         return self.get_output_input_port().Eval(context) - (
             self.get_reference_output_input_port().Eval(context)
@@ -68,6 +143,27 @@ class ControllerPorts:
 
     def _calc_e(self, context, output):
         output.SetFromVector(as_vector(self._tracking_error(context)))
+
+    def _calc_u(self, context, output):
+        output.SetFromVector(self._evaluate(context)[0])
+
+    def _calc_w_hat(self, context, output):
+        output.SetFromVector(self._evaluate(context)[1])
+
+    def _initial_error(self, context, state_view):
+        """e(0): the ``initial_error`` input if the block has one, else the state's."""
+        return self._e0.Eval(context) if self._e0 is not None else state_view.initial_error
+
+    def _set_rates(self, derivatives, **rates) -> None:
+        """Writes the state derivative in the order of the layout from the rate of each group
+        (keyword per group name); e(0) is held, its rate is zero (in the rates' scalar type)."""
+        values = []
+        for name, _ in self._layout.groups:
+            if name == "initial_error":
+                values += [0.0 * v for v in rates["integral_e"]]
+            else:
+                values += list(rates[name])
+        derivatives.get_mutable_vector().SetFromVector(as_vector(values))
 
     def _capture_initial_error(self, context, state):
         """Initialization event: e(0) = y(0) - y_m(0) into the state's ``initial_error``."""

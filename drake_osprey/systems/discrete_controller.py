@@ -16,41 +16,21 @@ sweep). The error against the continuous controller is first order in h
 
 Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``control`` (u),
 ``w_hat`` and ``tracking_error`` (e_k as sampled), each m. Discrete state:
-:func:`discrete_controller_layout`.
+:func:`~drake_osprey.systems.layout.discrete_controller_layout`.
 """
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_osprey.equations import ControllerMatrices, robust_controller
+from drake_osprey.equations import robust_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts, SampledController
-from drake_osprey.systems.layout import StateLayout
+from drake_osprey.systems.controller_ports import ControllerPorts, SampledController, checked_D
+from drake_osprey.systems.layout import discrete_controller_layout
 
-__all__ = [
-    "DiscreteRobustController",
-    "DiscreteRobustController_",
-    "discrete_controller_layout",
-]
-
-
-def discrete_controller_layout(m: int) -> StateLayout:
-    """[int e, int Sgn(e), e(0), u held, w_hat held, e sampled] of the discrete controller."""
-    return StateLayout(
-        "discrete controller state",
-        (
-            ("integral_e", m),
-            ("integral_sgn_e", m),
-            ("initial_error", m),
-            ("control", m),
-            ("w_hat", m),
-            ("tracking_error", m),
-        ),
-    )
+__all__ = ["DiscreteRobustController", "DiscreteRobustController_"]
 
 
 @TemplateSystem.define("DiscreteRobustController_")
@@ -67,28 +47,13 @@ def DiscreteRobustController_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            D = np.array(D, dtype=float)
+            D = checked_D(D)
             m = D.shape[0]
-            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
-                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
             sample_rate = self._declare_sampling(sample_rate, T)
             self._args = (D, controller, weights, sample_rate)
-            self._c = ControllerMatrices.from_parameters(D, controller, weights)
-            self._layout = discrete_controller_layout(m)
-            self._y = self.DeclareVectorInputPort("output", m)
-            self._y_m = self.DeclareVectorInputPort("reference_output", m)
+            self._declare_robust(D, controller, weights, discrete_controller_layout(m))
             group = self.DeclareDiscreteState(self._layout.size)
-            ticket = {self.xd_ticket()}
-            for label in ("control", "w_hat", "tracking_error"):
-                cut = self._layout.slice(label)
-                self.DeclareVectorOutputPort(
-                    label,
-                    m,
-                    lambda context, output, cut=cut: output.SetFromVector(
-                        context.get_discrete_state(group).CopyToVector()[cut]
-                    ),
-                    ticket,
-                )
+            self._declare_held_outputs(group, ("control", "w_hat", "tracking_error"), m)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)

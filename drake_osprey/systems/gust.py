@@ -6,9 +6,10 @@ d_g < 2H; it outputs g = U_ds / (2 V0) [1 - cos(pi d_g / H)] times the direction
 on 0 <= d_g <= 2H and zero otherwise. Witness functions at the onset (t = t1) and at the
 end (d_g = 2H) make the integrator end a step exactly at both switches.
 
-Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g (m). U_ds is the
-block's numeric parameter ``design_gust_velocity`` (m/s, default the parameters'), so that the
-compiled engine runs every gust factor of a sweep with one generated code.
+Ports: input ``velocity`` (v, 1); output ``disturbance`` (g, n). State: d_g in metres
+(:func:`~drake_osprey.systems.layout.gust_layout`). U_ds is the block's numeric parameter
+``design_gust_velocity`` (m/s, default the parameters'), so that the compiled engine runs
+every gust factor of a sweep with one generated code.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.equations import gust_distance_rate, gust_disturbance
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import GustParameters
+from drake_osprey.systems.layout import HasStateLayout, gust_layout
 from drake_osprey.systems.witnesses import (
     GuardCounter,
     as_float,
@@ -32,15 +34,16 @@ __all__ = ["DiscreteGust", "DiscreteGust_"]
 
 @TemplateSystem.define("DiscreteGust_")
 def DiscreteGust_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (51): the 1-cos discrete gust, with witnesses at onset and end."""
 
         def _construct(self, gust: GustParameters, n: int, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
             self._gust = gust
             self._n = n
+            self._layout = gust_layout()
             self._velocity = self.DeclareVectorInputPort("velocity", 1)
-            self.DeclareContinuousState(1)
+            self.DeclareContinuousState(self._layout.size)
             self._U_ds = self.DeclareNumericParameter(
                 BasicVector_[T]([float(gust.design_gust_velocity)])
             )

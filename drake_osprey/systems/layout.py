@@ -1,8 +1,13 @@
-"""Named views of the blocks' continuous state vectors, each defined once.
+"""Named views of the blocks' state vectors: every block's layout, defined once, here.
 
 A :class:`StateLayout` lists a block's state groups in order, e.g. the robust
-controller's [int e, int Sgn(e), e(0)]; blocks, the fused loop, the divergence monitor and
-the logs all slice a state vector through it, never through hand-written offsets. (Drake's
+controller's [int e, int Sgn(e), e(0)]. Each block declares its state from its layout and
+exposes it (``block.state_layout``); the fused loop, the engine, the divergence monitor and
+the logs slice a state vector through the same layout, never through hand-written offsets.
+The layouts live here rather than beside their blocks so that a loop can name the state of
+a block without importing the block's module (the robustness and self-tuning blocks are
+imported only for a scenario that uses them). Which layout the controller of a scenario has
+is :func:`~drake_osprey.systems.controllers.controller_state_layout`. (Drake's
 ``namedview`` names scalar entries; here the groups are vectors of size m or n, so the
 view maps group names to slices.)
 """
@@ -13,11 +18,18 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 __all__ = [
+    "HasStateLayout",
     "StateLayout",
+    "actuator_layout",
     "controller_layout",
+    "discrete_controller_layout",
+    "discrete_lqr_layout",
     "gust_layout",
+    "lqr_layout",
+    "pade_delay_layout",
     "plant_layout",
     "reference_model_layout",
+    "self_tuning_layout",
 ]
 
 
@@ -66,6 +78,19 @@ class StateLayout:
         return names
 
 
+class HasStateLayout:
+    """Mixin of a block with state: ``state_layout``, the layout it declared its state from
+    (set ``self._layout`` before declaring the state)."""
+
+    @property
+    def state_layout(self) -> StateLayout:
+        """The block's state layout (this module's layout of its kind)."""
+        return self._layout
+
+
+# ---------------------------------------------------------------- the paper's loop
+
+
 def plant_layout(model) -> StateLayout:
     """The aircraft's x (n), with the model's state names."""
     return StateLayout(
@@ -78,6 +103,14 @@ def reference_model_layout(n: int) -> StateLayout:
     return StateLayout("reference model state", (("x_m", n),))
 
 
+def gust_layout() -> StateLayout:
+    """The gust's distance penetrated d_g (eq. 51)."""
+    return StateLayout("gust distance", (("d_g", 1),))
+
+
+# ---------------------------------------------------------------- controllers
+
+
 def controller_layout(m: int, with_initial_error: bool = True) -> StateLayout:
     """The robust controller's [int e, int Sgn(e), e(0)] (eq. 24); e(0) has zero rate and
     is left out when it comes from an input."""
@@ -87,6 +120,53 @@ def controller_layout(m: int, with_initial_error: bool = True) -> StateLayout:
     return StateLayout("controller state", groups)
 
 
-def gust_layout() -> StateLayout:
-    """The gust's distance penetrated d_g (eq. 51)."""
-    return StateLayout("gust distance", (("d_g", 1),))
+def self_tuning_layout(m: int, with_initial_error: bool = True) -> StateLayout:
+    """The self-tuning controller's [int e, int Sgn(e), e(0), c, diag K, diag beta,
+    diag Lambda]; e(0) is left out when it comes from an input."""
+    groups = (("integral_e", m), ("integral_sgn_e", m))
+    if with_initial_error:
+        groups += (("initial_error", m),)
+    groups += (("correction", m), ("K", m), ("beta", m), ("Lambda", m))
+    return StateLayout("controller state", groups)
+
+
+def lqr_layout(m: int) -> StateLayout:
+    """[int e] (units of y times s) of the continuous LQR controller."""
+    return StateLayout("lqr controller state", (("integral_e", m),))
+
+
+def discrete_controller_layout(m: int) -> StateLayout:
+    """The discrete-time robust controller's discrete state: [int e, int Sgn(e), e(0),
+    u held, w_hat held, e sampled]."""
+    return StateLayout(
+        "discrete controller state",
+        (
+            ("integral_e", m),
+            ("integral_sgn_e", m),
+            ("initial_error", m),
+            ("control", m),
+            ("w_hat", m),
+            ("tracking_error", m),
+        ),
+    )
+
+
+def discrete_lqr_layout(m: int) -> StateLayout:
+    """[int e (forward Euler), u held, e sampled] of the sampled LQR controller."""
+    return StateLayout(
+        "discrete lqr controller state",
+        (("integral_e", m), ("control", m), ("tracking_error", m)),
+    )
+
+
+# ---------------------------------------------------------------- imperfections
+
+
+def actuator_layout(m: int) -> StateLayout:
+    """[u_a]: the actuator's output, m entries [input units], its only state."""
+    return StateLayout("actuator state", (("u_a", m),))
+
+
+def pade_delay_layout(m: int) -> StateLayout:
+    """[x]: the Pade delay's internal state, m entries (the delayed signal's unit times s)."""
+    return StateLayout("pade delay state", (("x", m),))

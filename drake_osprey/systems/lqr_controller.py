@@ -16,7 +16,7 @@ controllers stay output feedback.
 Ports: inputs ``output`` (y), ``reference_output`` (y_m), ``state`` (x) [, ``initial_error``,
 accepted and unused, so the block has the robust controller's ports]; outputs ``control``
 (u), ``w_hat`` (zeros: no estimator) and ``tracking_error`` (e). Continuous state:
-:func:`lqr_layout`, [int e].
+:func:`~drake_osprey.systems.layout.lqr_layout`, [int e].
 
 :class:`DiscreteLqrController` is the same law sampled at f_s (``controller.sample_rate``),
 discretised like the robust discrete-time controller
@@ -24,7 +24,8 @@ discretised like the robust discrete-time controller
 y_m(t_k), sets u_k = -K_x x_k - K_z z_k and holds it until t_{k+1} (zero-order hold), then
 advances z_{k+1} = z_k + h e_k (forward Euler, h = 1 / f_s). The gains are the continuous
 design's (no discrete-time re-design: the same controller put on a flight computer, as for
-the robust one). Same ports; discrete state :func:`discrete_lqr_layout`.
+the robust one). Same ports; discrete state
+:func:`~drake_osprey.systems.layout.discrete_lqr_layout`.
 """
 
 from __future__ import annotations
@@ -38,8 +39,12 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.scenario.imperfections import LqrWeights
-from drake_osprey.systems.controller_ports import ControllerPorts, SampledController
-from drake_osprey.systems.layout import StateLayout
+from drake_osprey.systems.controller_ports import (
+    ControllerPorts,
+    SampledController,
+    checked_lqr_gains,
+)
+from drake_osprey.systems.layout import discrete_lqr_layout, lqr_layout
 
 __all__ = [
     "DiscreteLqrController",
@@ -47,23 +52,9 @@ __all__ = [
     "LqrController",
     "LqrController_",
     "LqrDesign",
-    "discrete_lqr_layout",
+    "LqrPorts",
     "lqr_design",
-    "lqr_layout",
 ]
-
-
-def lqr_layout(m: int) -> StateLayout:
-    """[int e] (units of y times s) of the continuous LQR controller."""
-    return StateLayout("lqr controller state", (("integral_e", m),))
-
-
-def discrete_lqr_layout(m: int) -> StateLayout:
-    """[int e (forward Euler), u held, e sampled] of the sampled LQR controller."""
-    return StateLayout(
-        "discrete lqr controller state",
-        (("integral_e", m), ("control", m), ("tracking_error", m)),
-    )
 
 
 class LqrDesign(NamedTuple):
@@ -91,7 +82,8 @@ def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
     B_aug = np.vstack([Bk, np.zeros((m, m))])
     Q = np.diag([weights.state_weight] * k + [weights.integral_weight] * m)
     R = weights.input_weight * np.eye(m)
-    # imported here: pydrake.systems.controllers pulls in multibody (0.13 s per process)
+    # imported here: pydrake.systems.controllers pulls in multibody, a slow import that a
+    # run without the LQR baseline does not need
     from pydrake.systems.controllers import LinearQuadraticRegulator
 
     K, S = LinearQuadraticRegulator(A_aug, B_aug, Q, R)
@@ -100,33 +92,44 @@ def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
     return LqrDesign(K_x, K[:, k:], A_aug, B_aug, Q, R, S, kept)
 
 
+class LqrPorts(ControllerPorts):
+    """What the two LQR controllers share: their gains and their inputs ``output`` (y),
+    ``reference_output`` (y_m), ``state`` (x) [and ``initial_error``, accepted and unused]."""
+
+    def _declare_lqr(self, K_x, K_z, layout, initial_error_input: bool) -> int:
+        """Keeps the checked gains and ``layout``, declares the inputs; returns m."""
+        m, n = K_x.shape
+        self._K_x, self._K_z = K_x, K_z
+        self._declare_measurements(m, layout)
+        self._x = self.DeclareVectorInputPort("state", n)
+        if initial_error_input:
+            self.DeclareVectorInputPort("initial_error", m)
+        return m
+
+    def get_state_input_port(self):
+        """x, the plant's state: n entries [state units]."""
+        return self._x
+
+    def _law(self, context, integral_e):
+        """u = -K_x x - K_z int e at the context's x (input units)."""
+        return -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral_e
+
+
 @TemplateSystem.define("LqrController_")
 def LqrController_(T):
-    class Impl(LeafSystem_[T], ControllerPorts):
+    class Impl(LeafSystem_[T], LqrPorts):
         """u = -K_x x - K_z int e (module docstring)."""
 
         def _construct(self, K_x, K_z, initial_error_input: bool = False, converter=None):
             LeafSystem_[T].__init__(self, converter=converter)
-            K_x, K_z = np.array(K_x, dtype=float), np.array(K_z, dtype=float)
-            m, n = K_x.shape
-            if K_z.shape != (m, m):
-                raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
+            K_x, K_z = checked_lqr_gains(K_x, K_z)
             self._args = (K_x, K_z, bool(initial_error_input))
-            self._K_x, self._K_z = K_x, K_z
-            self._layout = lqr_layout(m)
-            self._y = self.DeclareVectorInputPort("output", m)
-            self._y_m = self.DeclareVectorInputPort("reference_output", m)
-            self._x = self.DeclareVectorInputPort("state", n)
-            self._e0 = (
-                self.DeclareVectorInputPort("initial_error", m) if initial_error_input else None
-            )
-            self.DeclareContinuousState(m)
+            m = self._declare_lqr(K_x, K_z, lqr_layout(K_x.shape[0]), initial_error_input)
+            self.DeclareContinuousState(self._layout.size)
             self.DeclareVectorOutputPort(
                 "control", m, self._calc_u, {self.xc_ticket(), self._x.ticket()}
             )
-            self.DeclareVectorOutputPort(
-                "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
-            )
+            self._declare_zero_w_hat(m)
             self.DeclareVectorOutputPort(
                 "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
             )
@@ -134,18 +137,12 @@ def LqrController_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
-        def get_state_input_port(self):
-            """x, the plant's state: n entries [state units]."""
-            return self._x
-
         def _calc_u(self, context, output):
             z = context.get_continuous_state_vector().CopyToVector()
-            x = self._x.Eval(context)
-            output.SetFromVector(as_vector(-(self._K_x @ x) - self._K_z @ z))
+            output.SetFromVector(as_vector(self._law(context, z)))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
-            e = self._y.Eval(context) - self._y_m.Eval(context)
-            derivatives.get_mutable_vector().SetFromVector(as_vector(e))
+            self._set_rates(derivatives, integral_e=self._tracking_error(context))
 
     return Impl
 
@@ -158,7 +155,7 @@ scalar type T (float, AutoDiffXd, Expression); ``LqrController`` is the float on
 
 @TemplateSystem.define("DiscreteLqrController_")
 def DiscreteLqrController_(T):
-    class Impl(LeafSystem_[T], ControllerPorts, SampledController):
+    class Impl(LeafSystem_[T], LqrPorts, SampledController):
         """u_k = -K_x x_k - K_z z_k held over [t_k, t_{k+1}), z by forward Euler, at
         ``sample_rate`` (Hz) (module docstring)."""
 
@@ -166,48 +163,24 @@ def DiscreteLqrController_(T):
             self, K_x, K_z, sample_rate: float, initial_error_input: bool = False, converter=None
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            K_x, K_z = np.array(K_x, dtype=float), np.array(K_z, dtype=float)
-            m, n = K_x.shape
-            if K_z.shape != (m, m):
-                raise ValueError(f"K_z: must be {m} x {m}, got shape {K_z.shape}")
+            K_x, K_z = checked_lqr_gains(K_x, K_z)
             sample_rate = self._declare_sampling(sample_rate, T)
             self._args = (K_x, K_z, sample_rate, bool(initial_error_input))
-            self._K_x, self._K_z = K_x, K_z
-            self._layout = discrete_lqr_layout(m)
-            self._y = self.DeclareVectorInputPort("output", m)
-            self._y_m = self.DeclareVectorInputPort("reference_output", m)
-            self._x = self.DeclareVectorInputPort("state", n)
-            if initial_error_input:
-                self.DeclareVectorInputPort("initial_error", m)
-            group = self.DeclareDiscreteState(self._layout.size)
-            ticket = {self.xd_ticket()}
-            for label in ("control", "tracking_error"):
-                cut = self._layout.slice(label)
-                self.DeclareVectorOutputPort(
-                    label,
-                    m,
-                    lambda context, output, cut=cut: output.SetFromVector(
-                        context.get_discrete_state(group).CopyToVector()[cut]
-                    ),
-                    ticket,
-                )
-            self.DeclareVectorOutputPort(
-                "w_hat", m, lambda c, out: out.SetFromVector(np.zeros(m)), {self.nothing_ticket()}
-            )
+            layout = discrete_lqr_layout(K_x.shape[0])
+            m = self._declare_lqr(K_x, K_z, layout, initial_error_input)
+            group = self.DeclareDiscreteState(layout.size)
+            self._declare_held_outputs(group, ("control", "tracking_error"), m)
+            self._declare_zero_w_hat(m)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
-        def get_state_input_port(self):
-            """x, the plant's state: n entries [state units]."""
-            return self._x
-
         def _write(self, context, discrete_state, advance: bool):
             z = context.get_discrete_state_vector().CopyToVector()
             view = self._layout.view(z)
-            e = self._y.Eval(context) - self._y_m.Eval(context)
+            e = self._tracking_error(context)
             integral = view.integral_e.copy() if advance else 0.0 * e
-            view.control[:] = -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral
+            view.control[:] = self._law(context, integral)
             view.tracking_error[:] = e
             view.integral_e[:] = integral + self._step(context) * e if advance else integral
             discrete_state.get_mutable_vector().SetFromVector(as_vector(z))

@@ -2,7 +2,8 @@
 
 G(s) = (1 - s T / 2) / (1 + s T / 2): x' = -(2 / T) x + u, y = (4 / T) x - u, with
 x(0) = (T / 2) u_before, the steady state of a signal that was u_before before t = 0.
-Ports: input ``signal`` (m), output ``delayed`` (m). For the continuous-time controller;
+Ports: input ``signal`` (m), output ``delayed`` (m); state x (m,
+:func:`~drake_osprey.systems.layout.pade_delay_layout`). For the continuous-time controller;
 a discrete-time loop uses Drake's ``DiscreteTimeDelay`` (whole samples) instead. T is the
 block's numeric parameter ``delay`` (default: the constructor's; x(0) uses the constructor's),
 so that the compiled engine runs every delay of a sweep with one generated code.
@@ -17,13 +18,14 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector
+from drake_osprey.systems.layout import HasStateLayout, pade_delay_layout
 
 __all__ = ["PadeDelay", "PadeDelay_"]
 
 
 @TemplateSystem.define("PadeDelay_")
 def PadeDelay_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], HasStateLayout):
         """(1 - s T/2) / (1 + s T/2) on every channel."""
 
         def _construct(self, delay: float, initial_value, converter=None):
@@ -33,6 +35,7 @@ def PadeDelay_(T):
                 raise ValueError(f"delay: must be positive and finite, got {delay}")
             before = np.array(initial_value, dtype=float).reshape(-1)
             m = before.size
+            self._layout = pade_delay_layout(m)
             self._args = (delay, tuple(before))
             self._T = delay
             self._delay = self.DeclareNumericParameter(BasicVector_[T]([delay]))

@@ -23,13 +23,14 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.equations import plant_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
+from drake_osprey.systems.layout import HasStateLayout, plant_layout
 
 __all__ = ["AircraftPlant", "AircraftPlant_"]
 
 
 @TemplateSystem.define("AircraftPlant_")
 def AircraftPlant_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (1)-(2): the linear aircraft model plus additive disturbances."""
 
         def _construct(
@@ -43,6 +44,7 @@ def AircraftPlant_(T):
             self._model = model
             self._initial_state_input = bool(initial_state_input)
             n, m = model.n, model.m
+            self._layout = plant_layout(model)
             self._A = model.A_matrix
             self._B = model.B_matrix
             self._C = model.C_matrix

@@ -16,13 +16,14 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.equations import reference_model_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ReferenceModelParameters
+from drake_osprey.systems.layout import HasStateLayout, reference_model_layout
 
 __all__ = ["ReferenceModel", "ReferenceModel_"]
 
 
 @TemplateSystem.define("ReferenceModel_")
 def ReferenceModel_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (3)-(4): the stable linear model the aircraft output must follow."""
 
         def _construct(self, parameters: ReferenceModelParameters, C, converter=None):
@@ -31,6 +32,7 @@ def ReferenceModel_(T):
             if C.ndim != 2:
                 raise ValueError(f"C: must be an m x n matrix, got shape {C.shape}")
             m, n = C.shape
+            self._layout = reference_model_layout(n)
             self._parameters = parameters
             self._A_m = parameters.A_m_matrix
             self._B_m = parameters.B_m_matrix

@@ -16,14 +16,12 @@ known after other initialization events (a drawn x(0)), where a latch captures i
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, robust_controller
-from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts
+from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
 from drake_osprey.systems.layout import controller_layout
 
 __all__ = ["RobustOptimalController", "RobustOptimalController_"]
@@ -43,27 +41,14 @@ def RobustOptimalController_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            D = np.array(D, dtype=float)
+            D = checked_D(D)
             m = D.shape[0]
-            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
-                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
             self._args = (D, controller, weights, bool(initial_error_input))
-            self._c = ControllerMatrices.from_parameters(D, controller, weights)
-            self._layout = controller_layout(m, with_initial_error=not initial_error_input)
-            self._y = self.DeclareVectorInputPort("output", m)
-            self._y_m = self.DeclareVectorInputPort("reference_output", m)
-            self.DeclareContinuousState(self._layout.size)
-            depends = {self.all_input_ports_ticket(), self.xc_ticket()}
-            self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
-            self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
-            self.DeclareVectorOutputPort(
-                "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
-            )
-            self._e0 = None
-            if initial_error_input:
-                self._e0 = self.DeclareVectorInputPort("initial_error", m)
-            else:
-                self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+            layout = controller_layout(m, with_initial_error=not initial_error_input)
+            self._declare_robust(D, controller, weights, layout)
+            self.DeclareContinuousState(layout.size)
+            self._declare_estimator_outputs(m)
+            self._declare_initial_error(m, initial_error_input)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
@@ -83,21 +68,12 @@ def RobustOptimalController_(T):
                 self._y_m.Eval(context),
                 z.integral_e,
                 z.integral_sgn_e,
-                self._e0.Eval(context) if self._e0 is not None else z.initial_error,
+                self._initial_error(context, z),
             )
-
-        def _calc_u(self, context, output):
-            output.SetFromVector(self._evaluate(context)[0])
-
-        def _calc_w_hat(self, context, output):
-            output.SetFromVector(self._evaluate(context)[1])
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             _, _, _, de, dsgn = self._evaluate(context)
-            constant = [0.0 * v for v in de] if self._e0 is None else []  # d/dt e(0) = 0
-            derivatives.get_mutable_vector().SetFromVector(
-                as_vector(list(de) + list(dsgn) + constant)
-            )
+            self._set_rates(derivatives, integral_e=de, integral_sgn_e=dsgn)
 
     return Impl
 

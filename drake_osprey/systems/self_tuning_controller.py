@@ -12,7 +12,8 @@ with ``adapt: false`` the gains are frozen and the block is RobustOptimalControl
 Ports: the same as :class:`~drake_osprey.systems.robust_controller.RobustOptimalController`
 (inputs ``output``, ``reference_output`` [, ``initial_error``]; outputs ``control``,
 ``w_hat``, ``tracking_error``) plus the output ``gains`` (3m: diag K, diag beta,
-diag Lambda). Continuous state: :func:`self_tuning_layout`.
+diag Lambda). Continuous state:
+:func:`~drake_osprey.systems.layout.self_tuning_layout`.
 """
 
 from __future__ import annotations
@@ -24,22 +25,12 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_osprey.equations import ControllerMatrices, SelfTuningLaws, self_tuning_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts
-from drake_osprey.systems.layout import StateLayout
+from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
+from drake_osprey.systems.layout import self_tuning_layout
 
-__all__ = ["SelfTuningController", "SelfTuningController_", "self_tuning_layout"]
+__all__ = ["SelfTuningController", "SelfTuningController_"]
 
 GAIN_GROUPS = ("K", "beta", "Lambda")
-
-
-def self_tuning_layout(m: int, with_initial_error: bool = True) -> StateLayout:
-    """[int e, int Sgn(e), e(0), c, diag K, diag beta, diag Lambda]; e(0) is left out when
-    it comes from an input."""
-    groups = (("integral_e", m), ("integral_sgn_e", m))
-    if with_initial_error:
-        groups += (("initial_error", m),)
-    groups += (("correction", m), ("K", m), ("beta", m), ("Lambda", m))
-    return StateLayout("controller state", groups)
 
 
 @TemplateSystem.define("SelfTuningController_")
@@ -56,37 +47,24 @@ def SelfTuningController_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            D = np.array(D, dtype=float)
+            D = checked_D(D)
             m = D.shape[0]
-            if D.shape != (m, m) or not np.array_equal(np.abs(D), np.eye(m)):
-                raise ValueError(f"D: must be diagonal with entries +-1, got {D.tolist()}")
             if controller.self_tuning is None:
                 raise ValueError("controller.self_tuning: must be set for SelfTuningController")
             self._args = (D, controller, weights, bool(initial_error_input))
-            self._c = ControllerMatrices.from_parameters(D, controller, weights)
+            layout = self_tuning_layout(m, with_initial_error=not initial_error_input)
+            self._declare_robust(D, controller, weights, layout)
             self._laws = SelfTuningLaws.from_parameters(controller.self_tuning)
-            self._layout = self_tuning_layout(m, with_initial_error=not initial_error_input)
-            self._y = self.DeclareVectorInputPort("output", m)
-            self._y_m = self.DeclareVectorInputPort("reference_output", m)
-            initial = np.zeros(self._layout.size)
-            view = self._layout.view(initial)
+            initial = np.zeros(layout.size)
+            view = layout.view(initial)
             for name in GAIN_GROUPS:
                 getattr(view, name)[:] = np.diag(getattr(self._c, name))
             self.DeclareContinuousState(BasicVector_[T](initial))
-            depends = {self.all_input_ports_ticket(), self.xc_ticket()}
-            self.DeclareVectorOutputPort("control", m, self._calc_u, depends)
-            self.DeclareVectorOutputPort("w_hat", m, self._calc_w_hat, depends)
-            self.DeclareVectorOutputPort(
-                "tracking_error", m, self._calc_e, {self.all_input_ports_ticket()}
-            )
+            self._declare_estimator_outputs(m)
             self._gains = self.DeclareVectorOutputPort(
                 "gains", 3 * m, self._calc_gains, {self.xc_ticket()}
             )
-            self._e0 = None
-            if initial_error_input:
-                self._e0 = self.DeclareVectorInputPort("initial_error", m)
-            else:
-                self.DeclareInitializationUnrestrictedUpdateEvent(self._capture_initial_error)
+            self._declare_initial_error(m, initial_error_input)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
@@ -114,7 +92,7 @@ def SelfTuningController_(T):
                 self._y_m.Eval(context),
                 z.integral_e,
                 z.integral_sgn_e,
-                self._e0.Eval(context) if self._e0 is not None else z.initial_error,
+                self._initial_error(context, z),
                 z.correction,
                 z.K,
                 z.beta,
@@ -122,23 +100,20 @@ def SelfTuningController_(T):
                 self._laws,
             )
 
-        def _calc_u(self, context, output):
-            output.SetFromVector(self._evaluate(context)[0])
-
-        def _calc_w_hat(self, context, output):
-            output.SetFromVector(self._evaluate(context)[1])
-
         def _calc_gains(self, context, output):
             z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
             output.SetFromVector(as_vector(list(z.K) + list(z.beta) + list(z.Lambda)))
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             _, _, _, de, dsgn, dc, dk, db, dl = self._evaluate(context)
-            constant = [0.0 * v for v in de] if self._e0 is None else []  # d/dt e(0) = 0
-            derivatives.get_mutable_vector().SetFromVector(
-                as_vector(
-                    list(de) + list(dsgn) + constant + list(dc) + list(dk) + list(db) + list(dl)
-                )
+            self._set_rates(
+                derivatives,
+                integral_e=de,
+                integral_sgn_e=dsgn,
+                correction=dc,
+                K=dk,
+                beta=db,
+                Lambda=dl,
             )
 
     return Impl
