@@ -3,7 +3,9 @@
 Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model
 (eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
 19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade delay),
-the self-tuning controller, the witness and latch helpers, and the named state layouts.
+the self-tuning controller, the witness and latch helpers, the named state layouts
+(:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
+``controller.kind`` puts in the loop (:mod:`drake_osprey.systems.controllers`).
 
 Each name is imported on first use (a module ``__getattr__``, PEP 562), so a run that
 needs only the paper's blocks does not load the robustness and self-tuning ones.
