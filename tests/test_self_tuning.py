@@ -4,12 +4,14 @@ RobustOptimalController and against eq. (24) differentiated, boundedness, conver
 from __future__ import annotations
 
 import dataclasses
+import json
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd
+from pydrake.common.yaml import yaml_load_data
 from pydrake.symbolic import Variable
 
 from drake_osprey.equations import SelfTuningLaws, gain_rate
@@ -284,9 +286,19 @@ def test_self_tune_command(tmp_path):
     text = (out / "self_tuning.md").read_text()
     assert "eq. (54)" in text and "criterion held" in text
     assert (out / "gains.png").stat().st_size > 1000
-    fragment = (out / "tuned_gains.yaml").read_text()
+    # the fragment and the tuned scenario carry the converged gains of self_tuning.json
+    # (diagonal), not eq. (54)'s; YAML and JSON both write floats that read back exactly
+    fragment = yaml_load_data(data=(out / "tuned_gains.yaml").read_text())["controller"]
     tuned = load_scenario(str(out / "tuned_scenario.yaml"))
-    assert f"{tuned.controller.K[0][0]!r}" in fragment.replace("\n", " ") or "K:" in fragment
+    report = json.loads((out / "self_tuning.json").read_text())
+    m = tuned.model.m
+    converged = np.asarray(report["gains"], dtype=float)
+    for j, gain in enumerate(("K", "beta", "Lambda")):
+        expected = np.diag(converged[j * m : (j + 1) * m])
+        np.testing.assert_allclose(np.asarray(fragment[gain]), expected, rtol=0, atol=0)
+        np.testing.assert_allclose(getattr(tuned.controller, gain), expected, rtol=0, atol=0)
+    eq54_K = np.asarray(report["eq54_gains"][:m])
+    assert np.all(np.abs(converged[:m] - eq54_K) > 1e-3 * eq54_K)  # the tuned K moved
     bad = subprocess.run(
         [
             sys.executable,
