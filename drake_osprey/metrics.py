@@ -64,7 +64,8 @@ def performance_index(t, e, v, Q, R) -> float:
     """
     e = np.asarray(e)
     v = np.asarray(v)
-    # row-wise quadratic forms; (e @ Q * e).sum(1) is 10x faster than an unoptimised einsum
+    # row-wise quadratic forms e_k^T Q e_k as ((e @ Q) * e).sum(1): one matrix product (an
+    # einsum without optimize=True is slower)
     L = 0.5 * ((e @ Q) * e).sum(axis=1) + 0.5 * ((v @ R) * v).sum(axis=1)
     return float(time_integral(t, L))
 

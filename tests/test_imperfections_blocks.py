@@ -1,4 +1,4 @@
-"""Imperfection blocks against closed forms and Drake primitives (issue 11, step 1)."""
+"""Imperfection blocks against closed forms and Drake primitives."""
 
 from __future__ import annotations
 

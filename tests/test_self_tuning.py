@@ -1,4 +1,4 @@
-"""The self-tuning controller (issue 12): update laws against numpy, the block against
+"""The self-tuning controller: update laws against numpy, the block against
 RobustOptimalController and against eq. (24) differentiated, boundedness, convergence."""
 
 from __future__ import annotations

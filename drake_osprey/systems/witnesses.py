@@ -3,8 +3,8 @@
 Each witness carries a no-op *unrestricted update* event that succeeds. Drake asks a
 system for its witness functions again only after such an update, so a block that stops
 offering a witness once it can no longer trigger (a switch already passed, a gust already
-over) really stops its guard from being evaluated (measured: a publish event does not
-trigger the re-query). Every guard counts its calls (``guard_evaluations``), a cheap
+over) really stops its guard from being evaluated (a publish event does not make Drake
+ask again). Every guard counts its calls (``guard_evaluations``), a cheap
 diagnostic for the benchmark and for tests of the pruning.
 
 A guard that finds no accuracy in the context raises one line naming the fix: with an
