@@ -169,3 +169,38 @@ def test_the_loops_controllers_are_the_tables(case):
         sampled = load_scenario(overrides=[*overrides, ("controller.sample_rate", 250.0)])
         wired = add_imperfect_loop(DiagramBuilder(), sampled, backend="python")
         assert type(wired.blocks["discrete_controller"]) is discrete_type
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_controller_blocks_convert_to_autodiff_and_symbolic(case):
+    """Scalar conversion keeps the block's construction (layout, ports) and, for the
+    continuous block, its numbers (derivatives and u at a random state and inputs)."""
+    overrides, _, _, _, discrete_type = CASES[case]
+    scenario = load_scenario(overrides=overrides)
+    block = make_controller(scenario, initial_error_input=True)
+    blocks = [block]
+    if discrete_type is not None:
+        sampled = load_scenario(overrides=[*overrides, ("controller.sample_rate", 250.0)])
+        blocks.append(make_discrete_controller(sampled))
+    for original in blocks:
+        for converted in (original.ToAutoDiffXd(), original.ToSymbolic()):
+            assert converted.state_layout == original.state_layout
+            assert converted.num_input_ports() == original.num_input_ports()
+            assert converted.num_output_ports() == original.num_output_ports()
+
+    rng = np.random.default_rng(11)
+    autodiff = block.ToAutoDiffXd()
+    context, ad_context = block.CreateDefaultContext(), autodiff.CreateDefaultContext()
+    z = rng.normal(size=block.state_layout.size)
+    context.SetContinuousState(z)
+    ad_context.SetContinuousState(z)
+    for port in range(block.num_input_ports()):
+        value = rng.normal(size=block.get_input_port(port).size())
+        block.get_input_port(port).FixValue(context, value)
+        autodiff.get_input_port(port).FixValue(ad_context, value)
+    expected = block.EvalTimeDerivatives(context).CopyToVector()
+    got = [v.value() for v in autodiff.EvalTimeDerivatives(ad_context).CopyToVector()]
+    np.testing.assert_allclose(got, expected, rtol=1e-14, atol=1e-14)
+    u = block.GetOutputPort("control").Eval(context)
+    u_ad = [v.value() for v in autodiff.GetOutputPort("control").Eval(ad_context)]
+    np.testing.assert_allclose(u_ad, u, rtol=1e-14, atol=1e-14)
