@@ -14,10 +14,9 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_osprey.loop.closed_loop import add_closed_loop
-from drake_osprey.loop.imperfect import add_imperfect_loop
+from drake_osprey.loop import add_closed_loop
 from drake_osprey.scenario import load_scenario
-from drake_osprey.scenario.parameters import CONTROLLER_KINDS
+from drake_osprey.scenario.controllers import CONTROLLER_KINDS, KIND_VALUES
 from drake_osprey.systems.actuator import Actuator
 from drake_osprey.systems.controllers import (
     CONTROLLER_BLOCKS,
@@ -51,8 +50,14 @@ CASES = {
 
 
 def test_the_table_has_every_controller_kind():
-    assert set(CONTROLLER_BLOCKS) == set(CONTROLLER_KINDS)
-    assert set(CASES) - {"self_tuning"} == set(CONTROLLER_KINDS)
+    """The blocks' table covers every ``controller.kind`` of the kinds registry, the cases
+    here every registered controller, and the registry's ``discrete_time`` says which ones
+    the table can sample."""
+    assert set(CONTROLLER_BLOCKS) == set(KIND_VALUES)
+    assert set(CASES) == set(CONTROLLER_KINDS)
+    for name, kind in CONTROLLER_KINDS.items():
+        sampled = CONTROLLER_BLOCKS[kind.kind].discrete is not None and not kind.adapts_gains
+        assert kind.discrete_time == sampled, name
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -167,7 +172,7 @@ def test_the_loops_controllers_are_the_tables(case):
     assert loop.state_layouts()["controller"] == controller_state_layout(scenario.controller, M)
     if discrete_type is not None:
         sampled = load_scenario(overrides=[*overrides, ("controller.sample_rate", 250.0)])
-        wired = add_imperfect_loop(DiagramBuilder(), sampled, backend="python")
+        wired = add_closed_loop(DiagramBuilder(), sampled, backend="python")
         assert type(wired.blocks["discrete_controller"]) is discrete_type
 
 

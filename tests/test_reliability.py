@@ -1,4 +1,4 @@
-"""Reliability (issue 13): outputs never destroy what is not theirs or mix two runs, every
+"""Reliability: outputs never destroy what is not theirs or mix two runs, every
 run ends, exit codes 0/1/2/3/130, workers capped and dying with their parent."""
 
 from __future__ import annotations

@@ -22,12 +22,8 @@ from drake_osprey.loop.ports import SIGNALS
 from drake_osprey.loop.python import block_state_slices, python_diagram
 from drake_osprey.symbolic.codegen import SourceWriter, Untranslatable
 from drake_osprey.symbolic.extract import symbolic_form
-from drake_osprey.systems.layout import (
-    controller_layout,
-    gust_layout,
-    plant_layout,
-    reference_model_layout,
-)
+from drake_osprey.systems.controllers import controller_state_layout
+from drake_osprey.systems.layout import gust_layout, plant_layout, reference_model_layout
 
 __all__ = ["loop_source"]
 
@@ -88,14 +84,12 @@ def loop_source(scenario) -> LoopSource:
     layouts = {
         "plant": plant_layout(model),
         "reference_model": reference_model_layout(n),
-        "controller": controller_layout(m, False),
+        # python_diagram's controller reads e(0) from its "initial_error" input
+        "controller": controller_state_layout(scenario.controller, m, True),
         "gust": gust_layout(),
     }
     for block, cut in layout.items():
-        names_of_block = layouts[block].entry_names()
-        if len(names_of_block) != cut.stop - cut.start:  # another controller's layout
-            names_of_block = [f"{block} state [{i}]" for i in range(cut.stop - cut.start)]
-        entry_names[cut] = names_of_block
+        entry_names[cut] = layouts[block].entry_names()
     return LoopSource(
         text=text,
         digest=hashlib.sha256(text.encode()).hexdigest(),

@@ -45,6 +45,7 @@ from drake_osprey.loop.ideal import add_ideal_loop
 from drake_osprey.loop.ports import ClosedLoop
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.imperfections import delay_samples
+from drake_osprey.systems.controllers import CONTROLLER_BLOCKS, make_discrete_controller
 
 __all__ = [
     "add_imperfect_loop",
@@ -184,24 +185,12 @@ def add_imperfect_loop(
         measured = block.get_output_port()
     builder.Connect(measured, loop.get_controller_output_input_port())
 
-    # controller
+    # controller: the sampled one (designed on the nominal scenario) drives the plant
     w_hat = None
-    if rate is not None and scenario.controller.kind == "lqr":
-        from drake_osprey.systems.lqr_controller import DiscreteLqrController, lqr_design
-
-        gains = lqr_design(scenario.model, scenario.lqr)  # the nominal model's design
-        controller = add("discrete_controller", DiscreteLqrController(gains.K_x, gains.K_z, rate))
-        builder.Connect(loop.get_state_output_port(), controller.GetInputPort("state"))
-    elif rate is not None:
-        from drake_osprey.systems.discrete_controller import DiscreteRobustController
-
-        controller = add(
-            "discrete_controller",
-            DiscreteRobustController(
-                scenario.lemma1.D, scenario.controller, scenario.weights, rate
-            ),
-        )
     if rate is not None:
+        controller = add("discrete_controller", make_discrete_controller(scenario))
+        if CONTROLLER_BLOCKS[scenario.controller.kind].reads_plant_state:
+            builder.Connect(loop.get_state_output_port(), controller.GetInputPort("state"))
         builder.Connect(measured, controller.GetInputPort("output"))
         builder.Connect(y_m, controller.GetInputPort("reference_output"))
         command = controller.GetOutputPort("control")

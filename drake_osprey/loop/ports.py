@@ -29,12 +29,8 @@ from pydrake.common import RandomGenerator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from drake_osprey.scenario import Scenario
-from drake_osprey.systems.layout import (
-    controller_layout,
-    gust_layout,
-    plant_layout,
-    reference_model_layout,
-)
+from drake_osprey.systems.controllers import controller_state_layout
+from drake_osprey.systems.layout import gust_layout, plant_layout, reference_model_layout
 
 __all__ = [
     "BLOCK_NAMES",
@@ -307,28 +303,13 @@ class ClosedLoop:
     def state_layouts(self) -> dict:
         """Block name -> StateLayout of the loop's blocks (named views)."""
         model = self.scenario.model
+        reads_error = self.internals.initial_error_latch is not None  # e(0) from a latch
         return {
             "plant": plant_layout(model),
             "reference_model": reference_model_layout(model.n),
-            "controller": self._controller_layout(),
+            "controller": controller_state_layout(self.scenario.controller, model.m, reads_error),
             "gust": gust_layout(),
         }
-
-    def _controller_layout(self):
-        if self.scenario.controller.kind == "lqr":
-            from drake_osprey.systems.lqr_controller import lqr_layout
-
-            return lqr_layout(self.scenario.model.m)
-        if self.scenario.controller.self_tuning is not None:
-            from drake_osprey.systems.self_tuning_controller import self_tuning_layout
-
-            return self_tuning_layout(self.scenario.model.m, self._error_is_state)
-        return controller_layout(self.scenario.model.m, self._error_is_state)
-
-    @property
-    def _error_is_state(self) -> bool:
-        """Whether the controller holds e(0) in its state (else a latch feeds it in)."""
-        return self.internals.initial_error_latch is None
 
     # ------------------------------------------------------------------ logging
     def add_loggers(self, builder: DiagramBuilder) -> None:

@@ -26,11 +26,11 @@ from drake_osprey.loop.ports import (
 )
 from drake_osprey.scenario import Scenario
 from drake_osprey.systems.analytic_controller import AnalyticOptimalController
+from drake_osprey.systems.controllers import CONTROLLER_BLOCKS, make_controller
 from drake_osprey.systems.gust import DiscreteGust
 from drake_osprey.systems.plant import AircraftPlant
 from drake_osprey.systems.reference_command import ReferenceCommand
 from drake_osprey.systems.reference_model import ReferenceModel
-from drake_osprey.systems.robust_controller import RobustOptimalController
 from drake_osprey.systems.witnesses import InitialValueLatch
 
 __all__ = [
@@ -60,17 +60,11 @@ def add_python_blocks(
     n = model.n
     factors = scenario.lemma1  # the true plant's, for the analytic (full-knowledge) controller
     design = scenario if design is None else design
-    controller = RobustOptimalController
-    if scenario.controller.self_tuning:  # its module is imported only for it
-        from drake_osprey.systems.self_tuning_controller import SelfTuningController
-
-        controller = SelfTuningController
+    kind = CONTROLLER_BLOCKS[scenario.controller.kind]
     blocks = {
         "plant": AircraftPlant(model, scenario.initial_state_vector, initial_state_input),
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
-        "controller": controller(
-            design.lemma1.D, scenario.controller, scenario.weights, initial_error_input
-        ),
+        "controller": make_controller(scenario, design, initial_error_input),
         "analytic_controller": AnalyticOptimalController(
             model, scenario.reference_model, scenario.weights, tuple(factors)
         ),
@@ -80,13 +74,8 @@ def add_python_blocks(
     selector = np.zeros((1, n))
     selector[0, scenario.gust.velocity_index] = 1.0
     blocks["velocity_selector"] = MatrixGain(selector)
-    if scenario.controller.kind == "lqr":  # the model-based baseline
-        from drake_osprey.systems.lqr_controller import LqrController, lqr_design
-
-        gains = lqr_design(design.model, scenario.lqr)
-        blocks["controller"] = LqrController(gains.K_x, gains.K_z, initial_error_input)
     blocks = {key: builder.AddNamedSystem(name(key), system) for key, system in blocks.items()}
-    if scenario.controller.kind == "lqr":
+    if kind.reads_plant_state:
         builder.Connect(
             blocks["plant"].GetOutputPort("state"), blocks["controller"].GetInputPort("state")
         )
@@ -95,8 +84,7 @@ def add_python_blocks(
         return blocks[block].GetOutputPort(port)
 
     outputs = {signal: out(*source) for signal, source in SIGNALS.items()}
-    if scenario.controller.kind == "analytic":
-        outputs["control"] = out("analytic_controller", "optimal_control")
+    outputs["control"] = out(*kind.control_source)  # the u that drives the plant
     builder.Connect(out("plant", "state"), blocks["velocity_selector"].get_input_port())
     builder.Connect(blocks["velocity_selector"].get_output_port(), blocks["gust"].get_input_port())
     builder.Connect(out("plant", "state"), blocks["analytic_controller"].GetInputPort("state"))

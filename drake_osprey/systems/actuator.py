@@ -15,15 +15,15 @@ import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector, clip
 from drake_osprey.systems.layout import HasStateLayout, actuator_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["Actuator", "Actuator_"]
 
 
-@TemplateSystem.define("Actuator_")
+@define_system("Actuator_")
 def Actuator_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """u_a' = clip((u_c - u_a) / tau, -rate, rate)."""

@@ -15,15 +15,15 @@ Ports: inputs ``state`` (x, n), ``reference_state`` (x_m, n), ``reference_comman
 from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import AnalyticMatrices, analytic_controller
 from drake_osprey.scenario import AircraftModel, ReferenceModelParameters, Weights
+from drake_osprey.systems.template import define_system
 
 __all__ = ["AnalyticOptimalController", "AnalyticOptimalController_"]
 
 
-@TemplateSystem.define("AnalyticOptimalController_")
+@define_system("AnalyticOptimalController_")
 def AnalyticOptimalController_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (8), (9), (19): the full-knowledge optimal controller."""

@@ -22,18 +22,18 @@ Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``contro
 from __future__ import annotations
 
 from pydrake.systems.framework import EventStatus, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import robust_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
 from drake_osprey.systems.controller_ports import ControllerPorts, SampledController, checked_D
 from drake_osprey.systems.layout import discrete_controller_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["DiscreteRobustController", "DiscreteRobustController_"]
 
 
-@TemplateSystem.define("DiscreteRobustController_")
+@define_system("DiscreteRobustController_")
 def DiscreteRobustController_(T):
     class Impl(LeafSystem_[T], ControllerPorts, SampledController):
         """Eq. (23)-(24) sampled at ``sample_rate`` (Hz), integrals by forward Euler."""

@@ -15,12 +15,12 @@ every gust factor of a sweep with one generated code.
 from __future__ import annotations
 
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import gust_distance_rate, gust_disturbance
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import GustParameters
 from drake_osprey.systems.layout import HasStateLayout, gust_layout
+from drake_osprey.systems.template import define_system
 from drake_osprey.systems.witnesses import (
     GuardCounter,
     as_float,
@@ -32,7 +32,7 @@ from drake_osprey.systems.witnesses import (
 __all__ = ["DiscreteGust", "DiscreteGust_"]
 
 
-@TemplateSystem.define("DiscreteGust_")
+@define_system("DiscreteGust_")
 def DiscreteGust_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (51): the 1-cos discrete gust, with witnesses at onset and end."""

@@ -34,7 +34,6 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
@@ -45,6 +44,7 @@ from drake_osprey.systems.controller_ports import (
     checked_lqr_gains,
 )
 from drake_osprey.systems.layout import discrete_lqr_layout, lqr_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = [
     "DiscreteLqrController",
@@ -115,7 +115,7 @@ class LqrPorts(ControllerPorts):
         return -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral_e
 
 
-@TemplateSystem.define("LqrController_")
+@define_system("LqrController_")
 def LqrController_(T):
     class Impl(LeafSystem_[T], LqrPorts):
         """u = -K_x x - K_z int e (module docstring)."""
@@ -153,7 +153,7 @@ LqrController_.__doc__ = """The LQR baseline with integral action, u = -K_x x - 
 scalar type T (float, AutoDiffXd, Expression); ``LqrController`` is the float one."""
 
 
-@TemplateSystem.define("DiscreteLqrController_")
+@define_system("DiscreteLqrController_")
 def DiscreteLqrController_(T):
     class Impl(LeafSystem_[T], LqrPorts, SampledController):
         """u_k = -K_x x_k - K_z z_k held over [t_k, t_{k+1}), z by forward Euler, at

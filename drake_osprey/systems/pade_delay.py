@@ -15,15 +15,15 @@ import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector
 from drake_osprey.systems.layout import HasStateLayout, pade_delay_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["PadeDelay", "PadeDelay_"]
 
 
-@TemplateSystem.define("PadeDelay_")
+@define_system("PadeDelay_")
 def PadeDelay_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """(1 - s T/2) / (1 + s T/2) on every channel."""

@@ -18,17 +18,17 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import plant_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.systems.layout import HasStateLayout, plant_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["AircraftPlant", "AircraftPlant_"]
 
 
-@TemplateSystem.define("AircraftPlant_")
+@define_system("AircraftPlant_")
 def AircraftPlant_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (1)-(2): the linear aircraft model plus additive disturbances."""

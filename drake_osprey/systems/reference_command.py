@@ -10,10 +10,10 @@ Ports: output ``reference_command`` (u_m, m). Stateless.
 from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import reference_command
 from drake_osprey.scenario import ReferenceSchedule
+from drake_osprey.systems.template import define_system
 from drake_osprey.systems.witnesses import (
     GuardCounter,
     make_switch_witnesses,
@@ -24,7 +24,7 @@ from drake_osprey.systems.witnesses import (
 __all__ = ["ReferenceCommand", "ReferenceCommand_"]
 
 
-@TemplateSystem.define("ReferenceCommand_")
+@define_system("ReferenceCommand_")
 def ReferenceCommand_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (53): piecewise u_m(t), with one witness per switching time."""

@@ -11,17 +11,17 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import reference_model_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ReferenceModelParameters
 from drake_osprey.systems.layout import HasStateLayout, reference_model_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["ReferenceModel", "ReferenceModel_"]
 
 
-@TemplateSystem.define("ReferenceModel_")
+@define_system("ReferenceModel_")
 def ReferenceModel_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (3)-(4): the stable linear model the aircraft output must follow."""

@@ -17,17 +17,17 @@ known after other initialization events (a drawn x(0)), where a latch captures i
 from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
 from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
 from drake_osprey.systems.layout import controller_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["RobustOptimalController", "RobustOptimalController_"]
 
 
-@TemplateSystem.define("RobustOptimalController_")
+@define_system("RobustOptimalController_")
 def RobustOptimalController_(T):
     class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""

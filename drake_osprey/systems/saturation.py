@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.scalar import as_vector, clip
+from drake_osprey.systems.template import define_system
 
 __all__ = ["SymmetricSaturation", "SymmetricSaturation_"]
 
 
-@TemplateSystem.define("SymmetricSaturation_")
+@define_system("SymmetricSaturation_")
 def SymmetricSaturation_(T):
     class Impl(LeafSystem_[T]):
         """y = clip(u, -L, L), L a numeric parameter (input units)."""

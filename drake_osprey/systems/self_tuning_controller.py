@@ -20,20 +20,20 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import ControllerMatrices, SelfTuningLaws, self_tuning_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
 from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
 from drake_osprey.systems.layout import self_tuning_layout
+from drake_osprey.systems.template import define_system
 
 __all__ = ["SelfTuningController", "SelfTuningController_"]
 
 GAIN_GROUPS = ("K", "beta", "Lambda")
 
 
-@TemplateSystem.define("SelfTuningController_")
+@define_system("SelfTuningController_")
 def SelfTuningController_(T):
     class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24) with adaptive diagonal gains (module docstring)."""

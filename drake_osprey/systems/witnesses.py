@@ -22,10 +22,10 @@ from pydrake.systems.framework import (
     UnrestrictedUpdateEvent_,
     WitnessFunctionDirection,
 )
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_osprey.equations import gust_end_guard, gust_onset_guard
 from drake_osprey.scalar import as_vector
+from drake_osprey.systems.template import define_system
 
 __all__ = [
     "GustWitnesses",
@@ -174,7 +174,7 @@ def windowed(times, witnesses, t: float, window: float = SWITCH_WINDOW):
     return witnesses[start:stop]
 
 
-@TemplateSystem.define("SwitchingTimeWitnesses_")
+@define_system("SwitchingTimeWitnesses_")
 def SwitchingTimeWitnesses_(T):
     class Impl(LeafSystem_[T]):
         """One witness function per switching time t_k (guard t - t_k), no ports.
@@ -224,7 +224,7 @@ command, for a scalar type T (float, AutoDiffXd, Expression):
 """
 
 
-@TemplateSystem.define("GustWitnesses_")
+@define_system("GustWitnesses_")
 def GustWitnesses_(T):
     class Impl(LeafSystem_[T]):
         """The gust's witnesses (onset t = t1, end d_g = 2H) on a ``state`` input of which
@@ -298,7 +298,7 @@ state input, for a scalar type T (float, AutoDiffXd, Expression):
 """
 
 
-@TemplateSystem.define("InitialValueLatch_")
+@define_system("InitialValueLatch_")
 def InitialValueLatch_(T):
     class Impl(LeafSystem_[T]):
         """Holds the value of its input at ``Simulator.Initialize()`` (an initialization
