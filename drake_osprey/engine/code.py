@@ -173,5 +173,7 @@ def integrands(names: dict, values) -> tuple:
 
 
 def identity(names: dict, variables) -> tuple:
+    """(SourceWriter, output texts) that return ``variables`` unchanged (the generated
+    ``initialize`` of a loop without initialization events)."""
     writer = SourceWriter(names)
     return writer, [writer.expression(v) for v in variables]

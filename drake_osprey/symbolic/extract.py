@@ -47,7 +47,8 @@ def symbolic_form(
     update: bool = False,
     initialization: bool = False,
 ) -> SymbolicForm:
-    """``diagram``'s equations at time ``time`` (a Variable) and state ``continuous_state``
+    """``diagram``'s equations at time ``time`` (a Variable standing for t in s) and state
+    ``continuous_state``
     (Expressions, one per continuous state entry).
 
     ``discrete_state``: the values of each discrete state group, in order; ``inputs``:
