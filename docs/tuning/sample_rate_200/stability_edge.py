@@ -3,7 +3,8 @@
 Runs the paper scenario for 3 s with the discrete-time controller at 200 Hz and shared
 diagonal gains (K, beta, Lambda, eps), printing whether each run tracks (max |e_i| over
 the last 0.5 s) or where it diverges; then the same with one sample (5 ms) of input
-delay (imperfections.input_delay). Used by docs/readme/issue-12.md:
+delay (imperfections.input_delay). Its output, stability_edge.txt, is quoted in the
+tuning documentation. Run from the repository root:
 
     PYTHONPATH=$PWD python docs/tuning/sample_rate_200/stability_edge.py
 """

@@ -3,7 +3,8 @@
 Loads docs/tuning/sample_rate_200_delay/tuned_scenario.yaml (200 Hz, input_delay 5 ms,
 the tuned gains) and runs the paper scenario (20 s, paper x(0)) with input_delay 0,
 0.005 and 0.01 s, printing int e^T Q e dt and the max |e_i| over the last 5 s (units of
-e). Used by docs/readme/issue-12.md:
+e). Its output, delay_check.txt, is quoted in the tuning documentation. Run from the
+repository root:
 
     PYTHONPATH=$PWD python docs/tuning/sample_rate_200_delay/delay_check.py
 """
