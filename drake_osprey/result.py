@@ -153,7 +153,7 @@ class SimulationResult(ResultAccessMixin):
 
     def max_steady_state_error(self, window: float | None = None) -> dict[str, float | None]:
         """Per output: max |e| over the last ``window`` s (default: the scenario's)."""
-        window = self.scenario.metrics.steady_state_window if window is None else window
+        window = self.scenario.steady_state_window if window is None else window
         if self.t.size == 0:
             return dict.fromkeys(self.output_names)
         values = max_steady_state_error(self.t, self.e, window)
@@ -215,7 +215,7 @@ class SimulationResult(ResultAccessMixin):
             "sign": self.scenario.controller.sign,
             "rms_error": self.rms_error(),
             "max_steady_state_error": self.max_steady_state_error(),
-            "steady_state_window": self.scenario.metrics.steady_state_window,
+            "steady_state_window": self.scenario.steady_state_window,
             "mean_squared_error": self.mean_squared_error(),
             "J": self.performance_index(),
             "J_input": self.scenario.metrics.J_input,

@@ -111,7 +111,7 @@
   set: ["final_time=soon"]
   message: "final_time: must be a number, got 'soon'"
 - name: steady-state window beyond the run
-  set: ["final_time=3"]
+  set: ["final_time=3", "metrics.steady_state_window=5"]
   message: "metrics.steady_state_window: must be in (0, final_time = 3], got 5.0"
 - name: unknown J input
   set: ["metrics.J_input=w"]

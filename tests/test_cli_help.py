@@ -100,3 +100,21 @@ def test_the_tune_examples_set_what_they_say(capsys):
     assert "controller.sample_rate=200" in second and "tuning.max_rms=0.2" in second
     assert "--set controller.sample_rate=200 \\\n    --set tuning.max_steady_state" in text
     assert second[second.index("--out") + 1] == "tuned200"
+
+
+def test_robustness_quick_help_counts_what_quick_sweeps(capsys):
+    from drake_osprey.studies.robustness.parameters import QUICK
+
+    text = " ".join(_help(["robustness"], capsys).split())
+    counts = re.search(
+        r"--quick coarse: (\d+) controllers, (\d+) imperfections, (\d+) draws", text
+    )
+    assert counts, text
+    assert tuple(map(int, counts.groups())) == (
+        len(QUICK.controllers),
+        len(QUICK.imperfections),
+        QUICK.draws,
+    )
+    assert len(QUICK.maps) == 1 and "one 2 x 2 map" in text
+    grid = QUICK.grid(QUICK.maps[0])
+    assert (len(grid.x_values), len(grid.y_values)) == (2, 2)

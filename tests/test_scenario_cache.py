@@ -186,7 +186,7 @@ def test_with_run_settings_reports_the_errors_of_replace(paper):
     bad = [
         (dict(final_time=-1.0), "final_time: must be positive and finite, got -1.0"),
         (
-            dict(final_time=2.0),
+            dict(final_time=2.0, metrics=MetricsParameters(steady_state_window=5.0)),
             "metrics.steady_state_window: must be in (0, final_time = 2], got 5.0",
         ),
         (dict(initial_state=(1.0,)), None),
@@ -221,13 +221,19 @@ def test_with_run_settings_checks_a_bypassed_scenario_in_full(paper):
 
 
 def test_shortened_runs_to_the_new_final_time(paper):
-    assert (paper.final_time, paper.metrics.steady_state_window) == (20.0, 5.0)
-    expected = {(2, None): 2.0, (8.0, None): 5.0, (3.0, 0.5): 0.5, (6.0, 6.0): 6.0}
+    # the paper's window is the default one: the last quarter of the run, at most 5 s
+    assert (paper.final_time, paper.metrics.steady_state_window) == (20.0, None)
+    assert paper.steady_state_window == 5.0
+    expected = {(2, None): None, (8.0, None): None, (3.0, 0.5): 0.5, (6.0, 6.0): 6.0}
+    in_use = {(2, None): 0.5, (8.0, None): 2.0, (3.0, 0.5): 0.5, (6.0, 6.0): 6.0}
     for (final_time, window), want in expected.items():
         short = paper.shortened(final_time, window)
         assert short.final_time == float(final_time) and type(short.final_time) is float
         assert short.metrics == MetricsParameters(steady_state_window=want, J_input="u_bar")
+        assert short.steady_state_window == in_use[final_time, window]
         assert short.replace(final_time=20.0, metrics=paper.metrics) == paper
+    set_window = paper.replace(metrics=MetricsParameters(steady_state_window=5.0))
+    assert set_window.shortened(2.0).metrics.steady_state_window == 2.0  # a set one is clipped
     with pytest.raises(ValueError) as info:
         paper.shortened(0.1, 0.5)
     assert str(info.value) == (

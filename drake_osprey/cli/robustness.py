@@ -25,7 +25,9 @@ def add(sub) -> None:
     )
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument(
-        "--quick", action="store_true", help="coarse: 2 controllers, 4 imperfections, 2 draws"
+        "--quick",
+        action="store_true",
+        help="coarse: 2 controllers, 3 imperfections, 2 draws, one 2 x 2 map",
     )
     p.add_argument("--draws", type=int, default=None, help="Monte Carlo draws per point")
     p.add_argument("--iterations", type=int, default=None, help="bisection levels")

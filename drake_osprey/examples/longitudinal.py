@@ -166,7 +166,7 @@ def main() -> int:
     print(f"C_lon B_lon =\n{model.C_matrix @ model.B_matrix}")
     print(f"Lemma 1: S =\n{S}\nD = {np.diag(D)}\nU =\n{U}")
     result = simulate(scenario)
-    window = scenario.metrics.steady_state_window
+    window = scenario.steady_state_window
     print(f"RMS error: {result.rms_error()}")
     print(f"max |e| over the last {window:g} s: {result.max_steady_state_error()}")
     print(f"{result.steps} steps, wall time {result.wall_time_s:.2f} s")

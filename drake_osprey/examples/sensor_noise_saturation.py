@@ -133,7 +133,7 @@ def run(
     e = result.y - result.y_m  # the true tracking error, not the noisy one the controller sees
     u = u_log.FindLog(simulator.get_context()).data().T.copy()
     wall = result.wall_time_s
-    bound = max_steady_state_error(t, e, scenario.metrics.steady_state_window)
+    bound = max_steady_state_error(t, e, scenario.steady_state_window)
     limits = np.array(parameters.control_limits, dtype=float) if saturation else None
     return NoiseSaturationResult(t, e, u, np.asarray(bound, dtype=float), wall, limits)
 
@@ -149,7 +149,7 @@ def main() -> int:
     noisy = run(parameters, scenario)
     saturated = run(parameters, scenario, noise=False)
     clean = run(parameters, scenario, noise=False, saturation=False)
-    window = scenario.metrics.steady_state_window
+    window = scenario.steady_state_window
     print(
         f"sensor noise std {parameters.noise_std} held {parameters.noise_period} s, "
         f"|u| <= {parameters.control_limits}, seed {parameters.seed}"

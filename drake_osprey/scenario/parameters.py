@@ -323,25 +323,41 @@ class Weights:
         return self
 
 
+#: The default steady-state window is the last DEFAULT_WINDOW_FRACTION of the run ...
+DEFAULT_WINDOW_FRACTION = 0.25
+#: ... and at most DEFAULT_WINDOW_MAX s (the last 5 s of the paper's 20 s figures).
+DEFAULT_WINDOW_MAX = 5.0
+
+
 @dataclass(frozen=True)
 class MetricsParameters:
     """How the summary numbers are computed (choices the paper leaves open).
 
-    ``steady_state_window`` (s): max steady-state error is max |e_i| over the last window.
-    ``J_input``: eq. (12) with the auxiliary input u_bar = -R^-1 e of eq. (19) ("u_bar"),
-    or with the applied control u ("u"). J is integrated over [0, final_time] (the paper's
-    infinite horizon truncated at the run's end) by the trapezoidal rule on integrator steps.
+    ``steady_state_window`` (s): max steady-state error is max |e_i| over the last window;
+    ``None`` (the default) means the last quarter of the run, at most 5 s
+    (``DEFAULT_WINDOW_FRACTION``, ``DEFAULT_WINDOW_MAX``), so it fits any final time; the
+    paper scenario's 20 s run gets the last 5 s. ``J_input``: eq. (12) with the auxiliary
+    input u_bar = -R^-1 e of eq. (19) ("u_bar"), or with the applied control u ("u"). J is
+    integrated over [0, final_time] (the paper's infinite horizon truncated at the run's end)
+    by the trapezoidal rule on integrator steps.
     """
 
-    steady_state_window: float = 5.0
+    steady_state_window: float | None = None
     J_input: str = "u_bar"
 
+    def window(self, final_time: float) -> float:
+        """The steady-state window in s for a run of ``final_time`` s: the field when set,
+        else ``min(DEFAULT_WINDOW_MAX, DEFAULT_WINDOW_FRACTION * final_time)``."""
+        if self.steady_state_window is not None:
+            return self.steady_state_window
+        return min(DEFAULT_WINDOW_MAX, DEFAULT_WINDOW_FRACTION * final_time)
+
     def validate(self, final_time: float, path: str = "metrics") -> MetricsParameters:
-        """Checks the steady-state window (0 < window <= final_time, both in s) and J_input, and
-        returns the parameters; ValueError with the field's path otherwise.
+        """Checks a set steady-state window (0 < window <= final_time, both in s) and J_input,
+        and returns the parameters; ValueError with the field's path otherwise.
         """
         w = self.steady_state_window
-        if not (_is_number(w) and math.isfinite(w) and 0 < w <= final_time):
+        if w is not None and not (_is_number(w) and math.isfinite(w) and 0 < w <= final_time):
             raise ValueError(
                 f"{path}.steady_state_window: must be in (0, final_time = {final_time:g}], "
                 f"got {short_repr(_given(w))}"

@@ -130,6 +130,12 @@ class Scenario:
             MINIMUM_STEP_FACTOR * self.simulator.accuracy, TIME_RESOLUTION * self.final_time
         )
 
+    @property
+    def steady_state_window(self) -> float:
+        """The steady-state window in use (s): ``metrics.steady_state_window``, or when unset
+        the last quarter of the run, at most 5 s (``MetricsParameters.window``)."""
+        return self.metrics.window(self.final_time)
+
     def _key(self) -> tuple:
         """The fields, with the (mutable, identity-compared) SimulatorConfig as a tuple."""
         sim = self.simulator
@@ -299,10 +305,10 @@ class Scenario:
 
     def shortened(self, final_time: float, steady_state_window: float | None = None) -> Scenario:
         """This scenario run to ``final_time`` (s), with the steady-state window (s)
-        ``steady_state_window`` when given, else its own clipped to
-        ``min(window, final_time)``."""
+        ``steady_state_window`` when given, else its own: a set window clipped to
+        ``min(window, final_time)``, the default one (a quarter of the run) as it is."""
         window = steady_state_window
-        if window is None:
+        if window is None and self.metrics.steady_state_window is not None:
             window = min(self.metrics.steady_state_window, final_time)
         metrics = dataclasses.replace(self.metrics, steady_state_window=window)
         return self.with_run_settings(final_time=float(final_time), metrics=metrics)

@@ -244,7 +244,7 @@ def check_scenario(scenario, horizon: float):
     fit), or ``scenario`` itself when it is no longer than that."""
     if scenario.final_time <= horizon:
         return scenario
-    return scenario.shortened(horizon, min(scenario.metrics.steady_state_window, 0.5 * horizon))
+    return scenario.shortened(horizon, min(scenario.steady_state_window, 0.5 * horizon))
 
 
 def _run_time_changes(base, scenario) -> dict | None:

@@ -111,7 +111,7 @@ weights:
 initial_state: [1.0, 0.0, 0.2, 0.0, 0.0, 0.2, 0.2, 0.0]
 final_time: 20.0                # assumption: the horizon of the paper's figures
 metrics:
-  steady_state_window: 5.0      # assumption: last 5 s
+  steady_state_window: null     # assumption: the last quarter of the run, at most 5 s (last 5 s of 20 s)
   J_input: u_bar                # eq. (12) as written
 simulator:
   # error-controlled RK3 (chosen by measurement, see README, Speed)

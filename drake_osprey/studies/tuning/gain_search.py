@@ -197,7 +197,7 @@ def search_scenario(scenario: Scenario, params: TuningParameters) -> Scenario:
     """The scenario the search runs: ``tuning.final_time``, fixed gains; the steady-state
     window becomes the last quarter of the run when it is longer than half of it."""
     final_time = scenario.final_time if params.final_time is None else params.final_time
-    window = scenario.metrics.steady_state_window
+    window = scenario.metrics.window(final_time)
     if window > 0.5 * final_time:
         window = 0.25 * final_time
     return scenario.replace(
