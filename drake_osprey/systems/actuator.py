@@ -18,17 +18,30 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 
 from drake_osprey.scalar import as_vector, clip
 from drake_osprey.systems.layout import HasStateLayout, actuator_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["Actuator", "Actuator_"]
 
 
-@define_system("Actuator_")
+PORTS = (
+    Port("input", "command", "m", "input units", "u_c, the commanded input"),
+    Port("output", "actuated", "m", "input units", "u_a, the actuator's output"),
+)
+
+
+@define_system("Actuator_", PORTS)
 def Actuator_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """u_a' = clip((u_c - u_a) / tau, -rate, rate)."""
 
         def _construct(self, time_constant: float, rate_limit, converter=None):
+            """A first-order lag with rate limits on each of m channels, at rest at t = 0.
+
+            Args:
+                time_constant: tau [s], positive.
+                rate_limit: the largest |du_a/dt| per channel, m entries [input units per s]; inf:
+                    none. Its size sets m.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             tau = float(time_constant)
             rate = np.array(rate_limit, dtype=float).reshape(-1)

@@ -18,12 +18,28 @@ from pydrake.systems.framework import LeafSystem_
 
 from drake_osprey.equations import AnalyticMatrices, analytic_controller
 from drake_osprey.scenario import AircraftModel, ReferenceModelParameters, Weights
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["AnalyticOptimalController", "AnalyticOptimalController_"]
 
 
-@define_system("AnalyticOptimalController_")
+PORTS = (
+    Port("input", "state", "n", "state units", "x, the plant's state"),
+    Port("input", "reference_state", "n", "state units", "x_m of eq. (3)"),
+    Port(
+        "input",
+        "reference_command",
+        "m",
+        "input units of the reference model",
+        "u_m of eq. (53)",
+    ),
+    Port("input", "disturbance", "n", "state units/s", "d of eq. (1)"),
+    Port("output", "w", "m", "input units", "w of eq. (8)"),
+    Port("output", "optimal_control", "m", "input units", "u* of eq. (9)"),
+)
+
+
+@define_system("AnalyticOptimalController_", PORTS)
 def AnalyticOptimalController_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (8), (9), (19): the full-knowledge optimal controller."""
@@ -36,6 +52,14 @@ def AnalyticOptimalController_(T):
             lemma1=None,
             converter=None,
         ):
+            """The full-knowledge optimal controller u* of eq. (9), w of eq. (8) solved exactly.
+
+            Args:
+                model: the aircraft model (A, B, C, f of eq. 50): this block knows the model.
+                reference: the reference model (A_m, B_m of eq. 3).
+                weights: Q and R of eq. (11)-(12).
+                lemma1: Lemma 1's factors (S, D, U) of C B; None: computed from ``model``.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             n, m = model.n, model.m
             self._model = model

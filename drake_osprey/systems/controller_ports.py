@@ -24,8 +24,33 @@ from pydrake.systems.framework import BasicVector_, EventStatus
 from drake_osprey.equations import ControllerMatrices
 from drake_osprey.scalar import as_vector
 from drake_osprey.systems.layout import HasStateLayout, StateLayout
+from drake_osprey.systems.template import Port
 
-__all__ = ["ControllerPorts", "SampledController", "checked_D", "checked_lqr_gains"]
+__all__ = [
+    "CONTROLLER_INPUTS",
+    "CONTROLLER_OUTPUTS",
+    "INITIAL_ERROR_INPUT",
+    "ControllerPorts",
+    "SampledController",
+    "checked_D",
+    "checked_lqr_gains",
+]
+
+#: the measurement inputs every controller block has (its documented ports)
+CONTROLLER_INPUTS = (
+    Port("input", "output", "m", "output units (rad/s, m/s)", "y, the measured output"),
+    Port("input", "reference_output", "m", "output units", "y_m of eq. (4)"),
+)
+#: the outputs every controller block has (its documented ports)
+CONTROLLER_OUTPUTS = (
+    Port("output", "control", "m", "input units", "u of eq. (23)"),
+    Port("output", "w_hat", "m", "input units", "w_hat of eq. (24) (zeros for LQR)"),
+    Port("output", "tracking_error", "m", "output units", "e = y - y_m"),
+)
+#: e(0) as an input, for the blocks that take ``initial_error_input``
+INITIAL_ERROR_INPUT = Port(
+    "input", "initial_error", "m", "output units", "e(0) of eq. (24)", "initial_error_input"
+)
 
 
 def checked_D(D) -> np.ndarray:

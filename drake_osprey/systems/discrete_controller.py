@@ -26,14 +26,23 @@ from pydrake.systems.framework import EventStatus, LeafSystem_
 from drake_osprey.equations import robust_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts, SampledController, checked_D
+from drake_osprey.systems.controller_ports import (
+    CONTROLLER_INPUTS,
+    CONTROLLER_OUTPUTS,
+    ControllerPorts,
+    SampledController,
+    checked_D,
+)
 from drake_osprey.systems.layout import discrete_controller_layout
 from drake_osprey.systems.template import define_system
 
 __all__ = ["DiscreteRobustController", "DiscreteRobustController_"]
 
 
-@define_system("DiscreteRobustController_")
+PORTS = (*CONTROLLER_INPUTS, *CONTROLLER_OUTPUTS)
+
+
+@define_system("DiscreteRobustController_", PORTS)
 def DiscreteRobustController_(T):
     class Impl(LeafSystem_[T], ControllerPorts, SampledController):
         """Eq. (23)-(24) sampled at ``sample_rate`` (Hz), integrals by forward Euler."""
@@ -46,6 +55,14 @@ def DiscreteRobustController_(T):
             sample_rate: float,
             converter=None,
         ):
+            """Eq. (23)-(24) sampled at ``sample_rate``, with a zero-order hold on u.
+
+            Args:
+                D: D of Lemma 1, m x m diagonal with entries +-1 [dimensionless].
+                controller: K, beta, Lambda and the sign mode, as for RobustOptimalController.
+                weights: Q and R of eq. (11)-(12); the controller uses R^-1.
+                sample_rate: f_s [Hz]; the sample period h = 1 / f_s [s].
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             D = checked_D(D)
             m = D.shape[0]

@@ -20,7 +20,7 @@ from drake_osprey.equations import gust_distance_rate, gust_disturbance
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import GustParameters
 from drake_osprey.systems.layout import HasStateLayout, gust_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 from drake_osprey.systems.witnesses import (
     GuardCounter,
     as_float,
@@ -32,12 +32,24 @@ from drake_osprey.systems.witnesses import (
 __all__ = ["DiscreteGust", "DiscreteGust_"]
 
 
-@define_system("DiscreteGust_")
+PORTS = (
+    Port("input", "velocity", "1", "m/s", "v, the velocity perturbation that drives d_g"),
+    Port("output", "disturbance", "n", "state units/s", "g of eq. (51) times the direction"),
+)
+
+
+@define_system("DiscreteGust_", PORTS)
 def DiscreteGust_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (51): the 1-cos discrete gust, with witnesses at onset and end."""
 
         def _construct(self, gust: GustParameters, n: int, converter=None):
+            """The 1-cos gust of ``gust`` acting on an n-state plant.
+
+            Args:
+                gust: onset time t1 (s), gust length H (m), U_ds (m/s), V0 (m/s), the direction.
+                n: the plant's number of states (the size of ``disturbance``).
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             self._gust = gust
             self._n = n

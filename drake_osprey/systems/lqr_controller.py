@@ -39,12 +39,14 @@ from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.scenario.imperfections import LqrWeights
 from drake_osprey.systems.controller_ports import (
+    CONTROLLER_INPUTS,
+    CONTROLLER_OUTPUTS,
     ControllerPorts,
     SampledController,
     checked_lqr_gains,
 )
 from drake_osprey.systems.layout import discrete_lqr_layout, lqr_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = [
     "DiscreteLqrController",
@@ -115,12 +117,35 @@ class LqrPorts(ControllerPorts):
         return -(self._K_x @ self._x.Eval(context)) - self._K_z @ integral_e
 
 
-@define_system("LqrController_")
+PORTS = (
+    *CONTROLLER_INPUTS,
+    Port("input", "state", "n", "state units", "x, the plant's state"),
+    Port(
+        "input",
+        "initial_error",
+        "m",
+        "output units",
+        "e(0), accepted and unused",
+        "initial_error_input",
+    ),
+    *CONTROLLER_OUTPUTS,
+)
+
+
+@define_system("LqrController_", PORTS)
 def LqrController_(T):
     class Impl(LeafSystem_[T], LqrPorts):
         """u = -K_x x - K_z int e (module docstring)."""
 
         def _construct(self, K_x, K_z, initial_error_input: bool = False, converter=None):
+            """The LQR baseline u = -K_x x - K_z int e (gains from :func:`lqr_design`).
+
+            Args:
+                K_x: the state gain, m x n [input units per state unit].
+                K_z: the integral gain, m x m [input units per output unit and s].
+                initial_error_input: when True, an input port ``initial_error`` (m entries [output
+                    units]), accepted and unused, so the block has the robust controller's ports.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             K_x, K_z = checked_lqr_gains(K_x, K_z)
             self._args = (K_x, K_z, bool(initial_error_input))
@@ -153,7 +178,7 @@ LqrController_.__doc__ = """The LQR baseline with integral action, u = -K_x x - 
 scalar type T (float, AutoDiffXd, Expression); ``LqrController`` is the float one."""
 
 
-@define_system("DiscreteLqrController_")
+@define_system("DiscreteLqrController_", PORTS)
 def DiscreteLqrController_(T):
     class Impl(LeafSystem_[T], LqrPorts, SampledController):
         """u_k = -K_x x_k - K_z z_k held over [t_k, t_{k+1}), z by forward Euler, at
@@ -162,6 +187,15 @@ def DiscreteLqrController_(T):
         def _construct(
             self, K_x, K_z, sample_rate: float, initial_error_input: bool = False, converter=None
         ):
+            """The LQR baseline sampled at ``sample_rate``, with a zero-order hold on u.
+
+            Args:
+                K_x: the state gain, m x n [input units per state unit].
+                K_z: the integral gain, m x m [input units per output unit and s].
+                sample_rate: f_s [Hz]; z advances by forward Euler with h = 1 / f_s [s].
+                initial_error_input: when True, an input port ``initial_error`` (m entries [output
+                    units]), accepted and unused.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             K_x, K_z = checked_lqr_gains(K_x, K_z)
             sample_rate = self._declare_sampling(sample_rate, T)

@@ -18,17 +18,30 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 
 from drake_osprey.scalar import as_vector
 from drake_osprey.systems.layout import HasStateLayout, pade_delay_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["PadeDelay", "PadeDelay_"]
 
 
-@define_system("PadeDelay_")
+PORTS = (
+    Port("input", "signal", "m", "the signal's unit", "the signal to delay"),
+    Port("output", "delayed", "m", "the signal's unit", "it delayed by about T"),
+)
+
+
+@define_system("PadeDelay_", PORTS)
 def PadeDelay_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """(1 - s T/2) / (1 + s T/2) on every channel."""
 
         def _construct(self, delay: float, initial_value, converter=None):
+            """The first-order Pade approximation of a delay T on each of m channels.
+
+            Args:
+                delay: T [s], positive.
+                initial_value: the signal before t = 0, m entries (its size sets m) [the signal's
+                    unit]; x(0) is the steady state for it.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             delay = float(delay)
             if not (math.isfinite(delay) and delay > 0):

@@ -23,12 +23,27 @@ from drake_osprey.equations import plant_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import AircraftModel
 from drake_osprey.systems.layout import HasStateLayout, plant_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["AircraftPlant", "AircraftPlant_"]
 
+PORTS = (
+    Port("input", "control", "m", "input units", "u, the control of eq. (1)"),
+    Port("input", "disturbance", "n", "state units/s", "d, added to xdot (the gust, eq. 51)"),
+    Port(
+        "input",
+        "initial_state",
+        "n",
+        "state units",
+        "x(0), copied into x at initialization",
+        "initial_state_input",
+    ),
+    Port("output", "output", "m", "output units (rad/s, m/s)", "y = C x of eq. (2)"),
+    Port("output", "state", "n", "state units", "x of eq. (1), ``model.state_names``"),
+)
 
-@define_system("AircraftPlant_")
+
+@define_system("AircraftPlant_", PORTS)
 def AircraftPlant_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (1)-(2): the linear aircraft model plus additive disturbances."""
@@ -40,6 +55,15 @@ def AircraftPlant_(T):
             initial_state_input: bool = False,
             converter=None,
         ):
+            """The plant of ``model`` (any n > m).
+
+            Args:
+                model: the aircraft model (A, B, C, the disturbance terms of eq. 50).
+                initial_state: x(0), n entries [state units]; None: zeros. The default
+                    state of the block's context.
+                initial_state_input: when True, an input port ``initial_state`` (n entries
+                    [state units]) copied into x at ``Simulator.Initialize()``.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             self._model = model
             self._initial_state_input = bool(initial_state_input)

@@ -13,7 +13,7 @@ from pydrake.systems.framework import LeafSystem_
 
 from drake_osprey.equations import reference_command
 from drake_osprey.scenario import ReferenceSchedule
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 from drake_osprey.systems.witnesses import (
     GuardCounter,
     make_switch_witnesses,
@@ -24,12 +24,29 @@ from drake_osprey.systems.witnesses import (
 __all__ = ["ReferenceCommand", "ReferenceCommand_"]
 
 
-@define_system("ReferenceCommand_")
+PORTS = (
+    Port(
+        "output",
+        "reference_command",
+        "m",
+        "input units of the reference model",
+        "u_m(t) of eq. (53)",
+    ),
+)
+
+
+@define_system("ReferenceCommand_", PORTS)
 def ReferenceCommand_(T):
     class Impl(LeafSystem_[T]):
         """Eq. (53): piecewise u_m(t), with one witness per switching time."""
 
         def _construct(self, schedule: ReferenceSchedule, converter=None):
+            """The piecewise reference command of ``schedule``.
+
+            Args:
+                schedule: per channel, the segments of eq. (53) (start and end times in s,
+                    constant, step and sinusoid terms, frequencies in rad/s).
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             m = len(schedule.channels)
             self._schedule = schedule

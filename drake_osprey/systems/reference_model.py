@@ -16,17 +16,37 @@ from drake_osprey.equations import reference_model_derivatives
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ReferenceModelParameters
 from drake_osprey.systems.layout import HasStateLayout, reference_model_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["ReferenceModel", "ReferenceModel_"]
 
 
-@define_system("ReferenceModel_")
+PORTS = (
+    Port(
+        "input",
+        "reference_command",
+        "m",
+        "input units of the reference model",
+        "u_m of eq. (53)",
+    ),
+    Port("output", "reference_output", "m", "output units", "y_m = C x_m of eq. (4)"),
+    Port("output", "reference_state", "n", "state units", "x_m of eq. (3)"),
+)
+
+
+@define_system("ReferenceModel_", PORTS)
 def ReferenceModel_(T):
     class Impl(LeafSystem_[T], HasStateLayout):
         """Eq. (3)-(4): the stable linear model the aircraft output must follow."""
 
         def _construct(self, parameters: ReferenceModelParameters, C, converter=None):
+            """The reference model x_m' = A_m x_m + B_m u_m, y_m = C x_m.
+
+            Args:
+                parameters: A_m (n x n, Hurwitz) and B_m (n x m), [1/s] and [state units/s
+                    per input unit].
+                C: the plant's output matrix, m x n [output units per state unit].
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             C = np.array(C, dtype=float)
             if C.ndim != 2:

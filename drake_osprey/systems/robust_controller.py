@@ -20,14 +20,23 @@ from pydrake.systems.framework import LeafSystem_
 
 from drake_osprey.equations import ControllerMatrices, robust_controller
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
+from drake_osprey.systems.controller_ports import (
+    CONTROLLER_INPUTS,
+    CONTROLLER_OUTPUTS,
+    INITIAL_ERROR_INPUT,
+    ControllerPorts,
+    checked_D,
+)
 from drake_osprey.systems.layout import controller_layout
 from drake_osprey.systems.template import define_system
 
 __all__ = ["RobustOptimalController", "RobustOptimalController_"]
 
 
-@define_system("RobustOptimalController_")
+PORTS = (*CONTROLLER_INPUTS, INITIAL_ERROR_INPUT, *CONTROLLER_OUTPUTS)
+
+
+@define_system("RobustOptimalController_", PORTS)
 def RobustOptimalController_(T):
     class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24): output feedback with the uncertainty estimator w_hat."""
@@ -40,6 +49,16 @@ def RobustOptimalController_(T):
             initial_error_input: bool = False,
             converter=None,
         ):
+            """The robust optimal controller of eq. (23)-(24); it knows only D, R and the gains.
+
+            Args:
+                D: D of Lemma 1 (C B = S D U), m x m diagonal with entries +-1 [dimensionless].
+                controller: K, beta, Lambda (m x m positive diagonal; K in input units per output
+                    unit, beta in input units per s, Lambda in 1/s), the sign mode and its eps.
+                weights: Q and R of eq. (11)-(12); the controller uses R^-1.
+                initial_error_input: when True, e(0) comes from an input port ``initial_error``
+                    (m entries [output units]) instead of being captured at initialization.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             D = checked_D(D)
             m = D.shape[0]

@@ -16,17 +16,28 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 
 from drake_osprey.scalar import as_vector, clip
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["SymmetricSaturation", "SymmetricSaturation_"]
 
 
-@define_system("SymmetricSaturation_")
+PORTS = (
+    Port("input", "command", "m", "input units", "u, the commanded input"),
+    Port("output", "saturated", "m", "input units", "clip(u, -L, L)"),
+)
+
+
+@define_system("SymmetricSaturation_", PORTS)
 def SymmetricSaturation_(T):
     class Impl(LeafSystem_[T]):
         """y = clip(u, -L, L), L a numeric parameter (input units)."""
 
         def _construct(self, limit, converter=None):
+            """Saturation at +-L on each of m channels.
+
+            Args:
+                limit: L, m positive finite entries [input units]; its size sets m.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             limit = np.array(limit, dtype=float).reshape(-1)
             if limit.size == 0 or np.any(~(limit > 0)) or not np.all(np.isfinite(limit)):

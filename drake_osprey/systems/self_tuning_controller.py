@@ -24,16 +24,30 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from drake_osprey.equations import ControllerMatrices, SelfTuningLaws, self_tuning_controller
 from drake_osprey.scalar import as_vector
 from drake_osprey.scenario import ControllerParameters, Weights
-from drake_osprey.systems.controller_ports import ControllerPorts, checked_D
+from drake_osprey.systems.controller_ports import (
+    CONTROLLER_INPUTS,
+    CONTROLLER_OUTPUTS,
+    INITIAL_ERROR_INPUT,
+    ControllerPorts,
+    checked_D,
+)
 from drake_osprey.systems.layout import self_tuning_layout
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["SelfTuningController", "SelfTuningController_"]
 
 GAIN_GROUPS = ("K", "beta", "Lambda")
 
 
-@define_system("SelfTuningController_")
+PORTS = (
+    *CONTROLLER_INPUTS,
+    INITIAL_ERROR_INPUT,
+    *CONTROLLER_OUTPUTS,
+    Port("output", "gains", "3m", "K, beta, Lambda units", "[diag K, diag beta, diag Lambda]"),
+)
+
+
+@define_system("SelfTuningController_", PORTS)
 def SelfTuningController_(T):
     class Impl(LeafSystem_[T], ControllerPorts):
         """Eq. (23)-(24) with adaptive diagonal gains (module docstring)."""
@@ -46,6 +60,16 @@ def SelfTuningController_(T):
             initial_error_input: bool = False,
             converter=None,
         ):
+            """Eq. (23)-(24) with the diagonal gains adapted online by ``controller.self_tuning``.
+
+            Args:
+                D: D of Lemma 1, m x m diagonal with entries +-1 [dimensionless].
+                controller: the initial K, beta, Lambda, the sign mode and ``self_tuning`` (the
+                    update laws; must be set).
+                weights: Q and R of eq. (11)-(12); the controller uses R^-1.
+                initial_error_input: when True, e(0) comes from an input port ``initial_error``
+                    (m entries [output units]).
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             D = checked_D(D)
             m = D.shape[0]
