@@ -1,4 +1,6 @@
-"""The API reference builds with Sphinx with no warning; its example is the README's."""
+"""The documentation (the user guide and the API reference, one Sphinx project under docs/)
+builds with no warning; its composition example is the README's; the guide's block and
+scenario pages show the port tables and every scenario field."""
 
 from __future__ import annotations
 
@@ -11,7 +13,20 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = ROOT / "docs" / "api"
+SOURCE = ROOT / "docs"
+DOCS = SOURCE / "api"
+GUIDE_PAGES = (
+    "getting-started",
+    "blocks",
+    "composition",
+    "scenarios",
+    "reproducing",
+    "robustness",
+    "tuning",
+    "engine",
+    "benchmarks",
+    "reliability",
+)
 
 
 def _readme_composition_code() -> str:
@@ -27,11 +42,26 @@ def test_composition_page_is_the_readme_example():
     compile(page, "composition_example.py", "exec")
 
 
-@pytest.mark.skipif(importlib.util.find_spec("sphinx") is None, reason="sphinx is not installed")
+@pytest.mark.skipif(
+    importlib.util.find_spec("sphinx") is None or importlib.util.find_spec("myst_parser") is None,
+    reason="sphinx or myst-parser is not installed (the docs extra)",
+)
 def test_docs_build_without_warnings(tmp_path):
-    out = tmp_path / "html"
+    html_root = tmp_path / "html"
+    out = html_root / "api"
     proc = subprocess.run(
-        [sys.executable, "-m", "sphinx", "-W", "-E", "-q", "-b", "html", str(DOCS), str(out)],
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-W",
+            "-E",
+            "-q",
+            "-b",
+            "html",
+            str(SOURCE),
+            str(html_root),
+        ],
         capture_output=True,
         text=True,
         timeout=600,
@@ -59,3 +89,45 @@ def test_docs_build_without_warnings(tmp_path):
     for module in ("simulation", "result", "result_access"):
         assert f'id="module-drake_osprey.{module}"' in package_page, module
     assert "to_dataframe" in package_page
+    # the user guide: every page, in the index's toctree
+    index = (html_root / "index.html").read_text()
+    for page in GUIDE_PAGES:
+        assert (html_root / "guide" / f"{page}.html").exists(), page
+        assert f'href="guide/{page}.html"' in index, page
+    assert 'href="api/index.html"' in index
+    # the blocks page shows each block under its public name with its constructor and ports
+    blocks = (html_root / "guide" / "blocks.html").read_text()
+    assert 'id="drake_osprey.systems.AircraftPlant"' not in blocks  # :no-index: copies
+    assert (
+        'drake_osprey.systems.</span></span><span class="sig-name descname">'
+        '<span class="pre">AircraftPlant</span>' in blocks
+    )
+    assert "initial_state_input" in blocks and '<th class="head"><p>direction</p></th>' in blocks
+    assert "\U0001d4e3" not in blocks
+    # the scenario page's table: a row per field of the schema
+    from drake_osprey.scenario.field_reference import FIELD_UNITS
+
+    scenarios = (html_root / "guide" / "scenarios.html").read_text()
+    for path in FIELD_UNITS:
+        assert (
+            f'<code class="docutils literal notranslate"><span class="pre">{path}</span>'
+            in scenarios
+        ), path
+
+
+def test_docs_host_builds_the_same_project_with_the_docs_extra():
+    tomllib = pytest.importorskip("tomllib", reason="tomllib needs Python 3.11")
+    import yaml
+
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    config = yaml.safe_load((ROOT / ".readthedocs.yaml").read_text())
+    assert config["version"] == 2
+    assert config["sphinx"] == {"configuration": "docs/conf.py", "fail_on_warning": True}
+    install = config["python"]["install"]
+    assert install == [{"method": "pip", "path": ".", "extra_requirements": ["docs"]}]
+    docs = pyproject["project"]["optional-dependencies"]["docs"]
+    assert any(d.startswith("sphinx") for d in docs) and any(
+        d.startswith("myst-parser") for d in docs
+    )
+    test = pyproject["project"]["optional-dependencies"]["test"]
+    assert set(docs) <= set(test)  # the test extra builds the docs too

@@ -28,3 +28,60 @@ def test_composition_example_runs_and_tracks(capsys):
     assert context.get_time() == scenario.final_time
     out = capsys.readouterr().out
     assert out.startswith("e(0) = [0.2 1.  0.2 0.2]")
+
+
+def _section(title: str) -> str:
+    text = README.read_text(encoding="utf-8")
+    return text.split(f"\n## {title}\n", 1)[1].split("\n## ", 1)[0]
+
+
+def test_readme_is_a_front_door_of_at_most_250_lines():
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 250
+    for title in ("Set-up", "Quick start", "The command line", "How to cite", "The user guide"):
+        assert f"\n## {title}\n" in text, title
+    # every local link and image points at a file of the repository
+    root = README.parent
+    for target in re.findall(r"\]\(([^)#:]+)\)", text):
+        assert (root / target).exists(), target
+
+
+def test_setup_commands_are_the_two_the_issue_promises():
+    commands = re.findall(r"```bash\n(.*?)\n```", _section("Set-up"), re.S)
+    assert commands == [
+        "python3 -m venv .venv && . .venv/bin/activate && pip install -e . "
+        "&& drake-osprey simulate --out out",
+        'python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[test]" '
+        "&& python -m pytest",
+    ]
+    ci = (README.parent / ".ci" / "run").read_text()
+    assert commands[1] in ci
+
+
+def test_quick_start_runs_and_prints_the_papers_metrics(capsys):
+    code = re.search(r"```python\n(.*?)```", _section("Quick start"), re.S).group(1)
+    assert len(code.strip().splitlines()) <= 10
+    namespace: dict = {}
+    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102
+    scenario, result = namespace["scenario"], namespace["result"]
+    assert scenario.controller.sign == "exact" and scenario.final_time == 10.0
+    t, e = result.t, result.e
+    assert t[-1] == 10.0
+    # RMS_i = sqrt((1/T) int e_i^2 dt), trapezoidal, computed here from the step log
+    rms = np.sqrt(np.trapezoid(e**2, t, axis=0) / t[-1])
+    np.testing.assert_allclose(list(result.rms_error().values()), rms, rtol=1e-9)
+    late = t >= 10.0 - 2.5  # the default window: the last quarter of the run
+    np.testing.assert_allclose(
+        list(result.max_steady_state_error().values()), np.abs(e[late]).max(axis=0), rtol=1e-12
+    )
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("RMS error per output: {'pitch_rate': ")
+    assert out[1].startswith("max |e| over the last 2.5 s: ")
+    assert np.abs(e[late]).max() < 1e-3  # it tracks
+
+
+def test_command_line_section_lists_every_registered_subcommand():
+    from drake_osprey.cli import SUBCOMMANDS
+
+    listed = re.findall(r"^- `([a-z-]+)`: ", _section("The command line"), re.M)
+    assert listed == [c.name for c in SUBCOMMANDS]

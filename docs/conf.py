@@ -1,9 +1,18 @@
-"""Sphinx configuration of the drake-osprey API reference (autodoc + napoleon).
+"""Sphinx configuration of the drake-osprey documentation: the user guide (Markdown, MyST)
+and the API reference (autodoc + napoleon).
 
-Build: ``sphinx-build -W -b html docs/api docs/api/_build/html`` from the repository root.
-Each subpackage page holds a line ``.. osprey-modules:: drake_osprey.<subpackage>``, which
-is replaced when the page is read by one ``automodule`` section per public module found in
-that subpackage, so a module added later is documented without editing the page.
+Build: ``sphinx-build -W -b html docs docs/_build/html`` from the repository root
+(``pip install -e ".[docs]"``). Read: only :data:`include_patterns` (the index, ``guide/``,
+``api/`` and the pages listed in :data:`MORE_PAGES`); the study outputs committed under
+``docs/`` (``docs/robustness``, ``docs/tuning``, ``docs/reproduction``) are files the guide
+points to, not pages. A page added under ``docs/<topic>/`` goes into ``MORE_PAGES`` and
+into the "More topics" toctree of ``docs/index.md``.
+
+Each API page holds a line ``.. osprey-modules:: drake_osprey.<subpackage>``, replaced when
+the page is read by one ``automodule`` section per public module found in that subpackage,
+so a module added later is documented without editing the page. A guide page's line
+``<!-- osprey-scenario-fields -->`` becomes the table of every scenario field
+(:func:`drake_osprey.scenario.field_reference.field_reference_markdown`).
 """
 
 from __future__ import annotations
@@ -14,7 +23,7 @@ import re
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import drake_osprey  # noqa: E402
@@ -25,19 +34,26 @@ copyright = "2026, the drake-osprey developers"
 release = drake_osprey.__version__
 version = release
 
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon"]
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "myst_parser"]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+#: pages under docs/<topic>/ that other work adds (also listed in index.md's "More topics")
+MORE_PAGES: list[str] = []
+include_patterns = ["index.md", "guide/**", "api/**", *MORE_PAGES]
+myst_heading_anchors = 3
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_default_options = {"show-inheritance": True}
 napoleon_google_docstring = True
 napoleon_numpy_docstring = True
-exclude_patterns = ["_build"]
+exclude_patterns = ["_build", "api/_build"]
 html_theme = "alabaster"
 html_static_path: list[str] = []
 # Drake's own classes are not documented here: references to them stay plain text.
 nitpicky = False
 
 MARKER = ".. osprey-modules::"
+FIELDS_MARKER = "<!-- osprey-scenario-fields -->"
 
 
 def public_modules(package: str) -> list[str]:
@@ -62,6 +78,11 @@ def module_sections(package: str) -> str:
 
 def _expand(app, docname, source) -> None:
     text = source[0]
+    if FIELDS_MARKER in text:
+        from drake_osprey.scenario.field_reference import field_reference_markdown
+
+        source[0] = text.replace(FIELDS_MARKER, field_reference_markdown())
+        return
     if MARKER not in text:
         return
     out = []
