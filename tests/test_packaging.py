@@ -89,6 +89,19 @@ def test_version_comes_from_one_place(pyproject):
     assert f"## [{drake_osprey.__version__}]" in changelog
 
 
+#: an optional package a whole subpackage imports at module level -> (its extra, the
+#: subpackage); the rest of the package imports that subpackage only after checking the
+#: package is installed (drake_osprey.engine.run.numba_available)
+OPTIONAL_SUBPACKAGES = {"numba": ("engine", "engine")}
+
+
+def test_numba_is_the_optional_engine_extra(pyproject):
+    project = pyproject["project"]
+    assert "numba" not in {_requirement_name(s) for s in project["dependencies"]}
+    assert project["optional-dependencies"]["engine"] == ["numba"]
+    assert "numba" in project["optional-dependencies"]["test"]  # the tests run the engine
+
+
 def test_every_imported_package_is_declared(pyproject):
     project = pyproject["project"]
     required = {_requirement_name(s) for s in project["dependencies"]}
@@ -101,7 +114,12 @@ def test_every_imported_package_is_declared(pyproject):
     assert len(sources) > 40
     for path in sources:
         top, nested = _imports(path)
-        assert _third_party(top) <= required, (path, _third_party(top) - required)
+        allowed = required | {
+            name
+            for name, (extra, subpackage) in OPTIONAL_SUBPACKAGES.items()
+            if path.is_relative_to(PACKAGE / subpackage) and name in extras[extra]
+        }
+        assert _third_party(top) <= allowed, (path, _third_party(top) - allowed)
         missing = _third_party(nested) - required - optional
         assert not missing, (path, missing)
     # the test extra holds everything the tests import

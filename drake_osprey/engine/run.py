@@ -37,6 +37,8 @@ __all__ = [
     "unsupported_reason",
 ]
 
+#: how to install the compiled engine (the ``engine`` extra), for messages
+INSTALL_ENGINE = 'pip install "drake-osprey[engine]"'
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -82,7 +84,7 @@ class EngineParameters:
 
 
 def numba_available() -> bool:
-    """True when numba imports (the engine needs it; it is a dependency)."""
+    """True when numba imports (the engine needs it: the ``engine`` extra)."""
     try:
         import numba  # noqa: F401
     except ImportError:
@@ -105,7 +107,7 @@ def note(reason: str) -> str:
 def unsupported_reason(scenario):
     """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
-        return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
+        return f"numba is not installed ({INSTALL_ENGINE} for the compiled engine)"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
