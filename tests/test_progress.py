@@ -69,3 +69,54 @@ def test_format_duration():
     assert format_duration(0) == "00:00"
     assert format_duration(61.4) == "01:01"
     assert format_duration(3725) == "1:02:05"
+
+
+def test_a_study_has_one_display_with_the_plans_total(tmp_path, capsys):
+    """The robustness study (several batches) shows one display: every run line counts
+    against the same planned total, each stage is named, and the plan bounds the runs."""
+    import dataclasses
+
+    from drake_osprey.studies.robustness import QUICK, run_robustness
+    from drake_osprey.studies.robustness.study import planned_runs
+
+    p = dataclasses.replace(
+        QUICK,
+        controllers=("robust_optimal",),
+        imperfections=("gust_factor",),
+        iterations=1,
+        draws=1,
+        maps=(),
+    )
+    # 1 nominal run, the sweep's 2 ends and 1 bisection level, 1 draw each
+    assert planned_runs(p) == 1 + (2 + 1) * 1
+    result = run_robustness(tmp_path, p, max_workers=1, progress=True, figures=False)
+    lines = capsys.readouterr().err.splitlines()
+    runs = [re.match(r"^robustness (\d+)/(\d+) \S+: ok; ", line) for line in lines]
+    runs = [m for m in runs if m]
+    assert [int(m.group(1)) for m in runs] == list(range(1, len(result["records"]) + 1))
+    assert {int(m.group(2)) for m in runs} == {planned_runs(p)}
+    stages = [line.split(" (elapsed")[0] for line in lines if line.startswith("robustness: ")]
+    assert stages[0] == "robustness: nominal runs"
+    assert "robustness: bisection step 1 of 2" in stages
+    assert stages[-1] == "robustness: writing the envelope, the report and the figures"
+    assert len(runs) + len(stages) == len(
+        [line for line in lines if line.startswith("robustness")]
+    )
+
+
+def test_a_shared_display_grows_past_its_plan_and_ends_at_what_was_done():
+    from drake_osprey.studies.progress import active_progress, announce, command_progress
+
+    stream = io.StringIO()
+    with command_progress("study", 2, enabled=True, stream=stream) as bar:
+        assert active_progress() is bar
+        announce("first batch")
+        bar.update(True, "a")
+        bar.expect(2)  # a batch of two more than planned
+        bar.update(True, "b")
+        bar.update(True, "c")
+        announce("first batch")  # the same stage again: no new line
+    assert active_progress() is None
+    assert stream.getvalue().splitlines()[0].startswith("study: first batch (elapsed ")
+    totals = re.findall(r"^study \d+/(\d+) ", stream.getvalue(), re.M)
+    assert totals == ["2", "3", "3"]

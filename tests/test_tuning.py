@@ -239,8 +239,8 @@ def test_interrupted_tune_resumes_from_its_saved_evaluations(tmp_path, paper):
 
     class StopAfterFirstGeneration:
         def write(self, text):
-            if text.startswith("tune:"):
-                raise KeyboardInterrupt
+            if text.startswith("tune: ") and " candidates evaluated, best objective " in text:
+                raise KeyboardInterrupt  # the display's line after the first generation
 
         def flush(self):
             pass

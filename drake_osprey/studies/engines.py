@@ -35,6 +35,7 @@ from drake_osprey.engine.structure import (
     structure_key,
 )
 from drake_osprey.simulation import ENGINES, engine_unsupported
+from drake_osprey.studies.progress import announce
 
 __all__ = [
     "ABSOLUTE_TOLERANCE",
@@ -205,6 +206,7 @@ def assign_engines(
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
             continue
         try:
+            announce(f"compiling the engine for {len(members)} runs like {payload['name']}")
             compiled_loop(scenario)
         except EngineUnsupported as err:
             note(str(err))
@@ -219,6 +221,7 @@ def assign_engines(
             if defer_checks:
                 checks.append((checked_scenario.to_yaml(), what))
             else:
+                announce(f"checking the engine against Drake on the {what}")
                 cross_check(checked_scenario, what)
             _CHECKED.add(key)
         for member, member_scenario in members:

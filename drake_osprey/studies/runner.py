@@ -49,7 +49,7 @@ from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.messages import short_repr
 from drake_osprey.studies.pool import available_cpus as available_cpus
 from drake_osprey.studies.pool import default_executor, terminate, worker_count
-from drake_osprey.studies.progress import ProgressBar
+from drake_osprey.studies.progress import ProgressBar, active_progress
 from drake_osprey.studies.records import (
     FORMAT_VERSION,
     RunRecord,
@@ -227,7 +227,13 @@ def run_study(
     for payload in todo:  # the full YAML only where no compact form was assigned
         if "scenario_base_yaml" not in payload:
             payload["scenario_yaml"] = by_name[payload["name"]].to_yaml()
-    bar = ProgressBar(len(todo), label=label, enabled=progress)
+    shared = active_progress() if progress is not False else None
+    if shared is not None:  # the command's one display (progress.command_progress)
+        bar = shared
+        bar.set_stage(label)
+        bar.expect(len(todo))
+    else:
+        bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     held: list[dict] = []  # compiled records waiting for the cross-checks
 

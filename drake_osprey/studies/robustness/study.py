@@ -12,6 +12,7 @@ import numpy as np
 
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.scenario.controllers import discrete_time_kinds
+from drake_osprey.studies.progress import announce, command_progress
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
     MAPS,
@@ -140,8 +141,33 @@ def run_robustness(
     and writes envelope.csv, envelope.md, report.md, maps.csv, curves_<imperfection>.png and
     map_<name>.png. ``executor``: any concurrent.futures Executor (a Dask client's for a
     cluster), else a process pool of ``max_workers``. Returns {"rows": envelope rows,
-    "records": every run record, "cells": map cells}."""
+    "records": every run record, "cells": map cells}. ``progress``: None picks a bar
+    (terminal) or lines, False shows nothing; one display for the whole study, whose ETA
+    is that of :func:`planned_runs`."""
     p = check_parameters(parameters)
+    if progress is False:
+        return _run(out_dir, p, executor, max_workers, False, figures)
+    with command_progress("robustness", planned_runs(p), enabled=progress):
+        return _run(out_dir, p, executor, max_workers, progress, figures)
+
+
+def planned_runs(p: RobustnessParameters) -> int:
+    """The most runs the study can take: the nominal runs, both ends and every bisection
+    level of every sweep with all draws, and the maps' cells (fewer when a bracket closes
+    or a point fails its first draw)."""
+    sweeps = sum(
+        (c, name) not in NOT_APPLICABLE for c in p.controllers for name in p.imperfections
+    )
+    cells = sum(len(p.grid(m).x_values) * len(p.grid(m).y_values) for m in p.maps)
+    return (
+        len(p.controllers) * p.draws
+        + sweeps * (2 + p.iterations) * p.draws
+        + cells * len(p.controllers) * p.map_draws
+    )
+
+
+def _run(out_dir, p, executor, max_workers, progress, figures) -> dict:
+    """The study of :func:`run_robustness`, with checked parameters ``p``."""
     out = Path(out_dir)
     runs_dir = out / "runs"
     base = _base(p)
@@ -168,7 +194,7 @@ def run_robustness(
             for c in p.controllers
             for k, x0 in enumerate(states)
         ],
-        "nominal",
+        "nominal runs",
     )
     sweeps = []
     for c in p.controllers:
@@ -205,7 +231,8 @@ def run_robustness(
                 index.append(names)
             if not variations:
                 break
-            label = f"level {level[0]} stage {stage + 1}"
+            label = f"bisection step {level[0]} of {p.iterations + 1}"
+            label += ", the other draws" if stage == 1 else ""
             done = study(variations, label)
             still_open = []
             for point, names in zip(open_points, index):
@@ -250,6 +277,7 @@ def run_robustness(
             }
         )
     nominal_ok = all(r.ok for r in nominal.values())
+    announce("writing the envelope, the report and the figures")
     write_envelope(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
     write_maps(out, p, cells, figures)
     return {"rows": rows, "records": records, "cells": cells}
@@ -273,7 +301,7 @@ def _maps(base, states, p, study, nominal) -> list[dict]:
                     index.append((name, c, xv, yv, names))
     if not variations:
         return []
-    done = study(variations, "maps")
+    done = study(variations, "2-D maps")
     cells = []
     for name, c, xv, yv, names in index:
         runs = [done[n] for n in names]

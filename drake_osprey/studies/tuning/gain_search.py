@@ -33,6 +33,7 @@ import numpy as np
 
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.tuning import TuningParameters
+from drake_osprey.studies.progress import announce, command_progress
 from drake_osprey.studies.runner import Variation, run_rng, run_study
 from drake_osprey.studies.tuning.common import fixed_gain_scenario
 from drake_osprey.studies.tuning.scoring import CandidateScore, score
@@ -147,12 +148,14 @@ def _evaluate(
     """``engine``: run_study's ("auto": the compiled study engine where it supports the
     scenario; "drake": the Drake simulation)."""
     variations = _variations(prefix, [(c, x0s) for c in candidates], backend)
+    labels = {"base": "the starting gains", "held_out_": "held-out validation"}
+    first = int(prefix[1:5]) if prefix.startswith("e") else 0
     study = run_study(
         variations,
         folder,
         metrics=tuning_metrics,
         max_workers=max_workers,
-        label=prefix,
+        label=labels.get(prefix, f"candidates {first + 1}-{first + len(candidates)}"),
         engine=engine,
     )
     per = len(x0s)
@@ -240,11 +243,22 @@ def tune(
     progress=sys.stderr,
 ) -> TuneResult:
     """Searches the gains (module docstring); evaluations are saved under
-    ``out_dir/evaluations`` (a re-run on the same folder reuses them)."""
+    ``out_dir/evaluations`` (a re-run on the same folder reuses them). ``progress``: the
+    stream of the one progress display of the search (None: nothing shown)."""
+    check_implementation(scenario, params)
+    searched = search_scenario(scenario, params)
+    planned = (1 + params.max_evaluations) * len(draws(searched, params, held_out=False))
+    planned += 2 * len(draws(searched, params, held_out=True))
+    enabled = False if progress is None else None
+    with command_progress("tune", planned, enabled=enabled, stream=progress):
+        return _tune(scenario, params, out_dir, backend, validation_backend, max_workers)
+
+
+def _tune(scenario, params, out_dir, backend, validation_backend, max_workers) -> TuneResult:
+    """The search of :func:`tune`."""
     import cma
 
     start = time.perf_counter()
-    check_implementation(scenario, params)
     scenario = search_scenario(scenario, params)
     final_time = scenario.final_time
     m = scenario.model.m
@@ -306,15 +320,11 @@ def tune(
             )
         if len(zs) == params.population:
             es.tell(zs, [s.fitness for s in scores])
-        elapsed = time.perf_counter() - start
-        eta = elapsed / evaluations * (params.max_evaluations - evaluations)
-        if progress is not None:
-            best_text = f"{best.objective:.4g}" if best.feasible else "none feasible yet"
-            print(
-                f"tune: {evaluations}/{params.max_evaluations} evaluations, best objective "
-                f"{best_text}, {elapsed:.0f} s elapsed, ETA {eta:.0f} s",
-                file=progress,
-            )
+        best_text = f"{best.objective:.4g}" if best.feasible else "none feasible yet"
+        announce(
+            f"{evaluations} of {params.max_evaluations} candidates evaluated, best objective "
+            f"{best_text}"
+        )
     tuned = decode(best_z[: len(free)], scenario, params)
     # held-out validation on the Drake LeafSystems (python backend)
     scores, reused, used, records = _evaluate(
