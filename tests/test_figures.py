@@ -65,15 +65,17 @@ def test_each_panel_spans_its_own_channel(paper_result):
     # linear panels; matplotlib's default margins add 5% on each side
     for j, span in enumerate(spans):
         assert span == pytest.approx(1.1 * np.ptp(paper_result.u[:, j]), rel=0.02)
-    # errors: a symmetric-log axis, linear only below 1e-8 of the panel's largest |e|, so the
-    # steady-state errors (1e-9 to 1e-5 after 10 s) are not squashed by e(0)
+    # errors: |e| on a log axis, 8 decades below the panel's largest |e|, so the steady-state
+    # errors (1e-9 to 1e-5 after 10 s) are shown at their size, not squashed by e(0)
     for j, ax in enumerate(figures["figure_5_tracking_error.png"].axes):
-        assert ax.get_yscale() == "symlog"
-        peak = np.abs(paper_result.e[:, j]).max()
-        linthresh = ax.yaxis.get_transform().linthresh
-        assert peak * 1e-9 < linthresh <= peak * 1e-7
+        assert ax.get_yscale() == "log"
+        magnitude = np.abs(paper_result.e[:, j])
+        peak = magnitude.max()
         low, high = ax.get_ylim()
-        assert low <= paper_result.e[:, j].min() and paper_result.e[:, j].max() <= high
+        assert low == pytest.approx(peak * 1e-8, rel=1e-9) and peak <= high <= 2 * peak
+        (line,) = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == len(paper_result.t)]
+        np.testing.assert_array_equal(line.get_ydata(), np.maximum(magnitude, peak * 1e-8))
+        assert ax.get_ylabel().startswith("|e ")
 
 
 def test_paper_style_keeps_the_single_axis(paper_result):

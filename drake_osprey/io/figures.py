@@ -5,7 +5,7 @@ Two styles (``--figure-style`` of ``simulate`` and ``reproduce``):
 - ``"panels"`` (default): one panel per channel, each with its own y axis and unit, a
   shared time axis, and the reference command's switching times marked (dotted vertical
   lines). Figures 1-4 have one channel each (reference dashed, actual solid); Figure 5 has
-  one panel per output error on a symmetric-log axis (8 decades), Figure 6 one per input.
+  one panel per output error, |e| on a log axis (8 decades), Figure 6 one per input.
 - ``"paper"``: the paper's layout, every channel of a figure on one axis.
 
 Every function returns a matplotlib Figure and never calls ``plt.show()``; matplotlib is
@@ -17,8 +17,9 @@ labelled with the input's name only.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -136,33 +137,35 @@ def _plot_columns_paper(result, values, names, symbol: str, title: str) -> Figur
     return fig
 
 
-#: decades a symmetric-log error panel shows below its largest |e|
+#: the decades below its largest |e| that Figure 5's log panel shows
 ERROR_DECADES = 8
 
 
 def _plot_columns_panels(
-    result, values, names, units, symbol: str, title: str, symlog: bool = False
+    result, values, names, units, symbol: str, title: str, magnitude: bool = False
 ) -> Figure:
     """One panel per column of ``values``, each with its unit, switching times marked.
 
-    ``symlog``: a symmetric logarithmic y axis, linear only within 10^-ERROR_DECADES of the
-    panel's largest magnitude, so errors decades below the initial one stay visible.
+    ``magnitude``: |value| on a logarithmic y axis spanning ERROR_DECADES below the panel's
+    largest magnitude (smaller values drawn at that floor), so errors decades below the
+    initial one are visible, at their size, without a sign that flips at 1e-9 looking like
+    a full-scale band.
     """
     fig, axes = _panels(len(names), title)
     times = switching_times(result)
     for i, (ax, name) in enumerate(zip(axes, names)):
-        ax.plot(result.t, values[:, i], "-", color=f"C{i}")
-        peak = float(abs(values[:, i]).max()) if len(values) else 0.0
-        if symlog and peak > 0:
-            top = math.ceil(math.log10(peak))
-            ax.set_yscale("symlog", linthresh=10.0 ** (top - ERROR_DECADES))
-            decades = [10.0**k for k in range(top, top - ERROR_DECADES, -4)]
-            ax.set_yticks(sorted([-d for d in decades] + [0.0] + decades))
-            from matplotlib.ticker import NullLocator
-
-            ax.yaxis.set_minor_locator(NullLocator())
+        column = values[:, i]
+        peak = float(abs(column).max()) if len(values) else 0.0
+        label = f"{symbol} {_label(name)}"
+        if magnitude and peak > 0:
+            floor = peak * 10.0**-ERROR_DECADES
+            ax.semilogy(result.t, np.maximum(abs(column), floor), "-", color=f"C{i}")
+            ax.set_ylim(floor, 2.0 * peak)
+            label = f"|{label}|"
+        else:
+            ax.plot(result.t, column, "-", color=f"C{i}")
         _mark_switches(ax, times, label=False)
-        ax.set_ylabel(_with_unit(f"{symbol} {_label(name)}", units[i]), fontsize="small")
+        ax.set_ylabel(_with_unit(label, units[i]), fontsize="small")
     if times:
         axes[0].plot([], [], label="switching time", **_SWITCH_STYLE)
         axes[0].legend(loc="upper right", fontsize="small")
@@ -172,16 +175,17 @@ def _plot_columns_panels(
 def plot_tracking_error(result, style: str = DEFAULT_FIGURE_STYLE) -> Figure:
     """The output tracking error e(t) = y - y_m (output units), as in Figure 5.
 
-    "panels": one panel per output on a symmetric-log axis (the transient's 1 m/s and the
-    steady-state errors of 1e-9 to 1e-5 on one panel); "paper": one linear axis.
+    "panels": one panel per output, |e_i(t)| on a log axis over ERROR_DECADES decades (the
+    transient's 1 m/s and the steady-state errors of 1e-9 to 1e-5 on one panel, each at its
+    size); "paper": e(t) on one linear axis.
     """
     title = "The output tracking error e(t)"
     if _check_style(style) == "paper":
         return _plot_columns_paper(result, result.e, result.output_names, "e", title)
     units = [_output_unit(result, i) for i in range(len(result.output_names))]
-    title += " (symmetric log scale)"
+    title = "The size of the output tracking error, |e(t)| (log scale)"
     return _plot_columns_panels(
-        result, result.e, result.output_names, units, "e", title, symlog=True
+        result, result.e, result.output_names, units, "e", title, magnitude=True
     )
 
 
