@@ -120,3 +120,15 @@ def test_a_shared_display_grows_past_its_plan_and_ends_at_what_was_done():
     assert stream.getvalue().splitlines()[0].startswith("study: first batch (elapsed ")
     totals = re.findall(r"^study \d+/(\d+) ", stream.getvalue(), re.M)
     assert totals == ["2", "3", "3"]
+
+
+def test_self_tune_shows_one_display_of_its_runs(paper, capsys):
+    from drake_osprey.studies.tuning.self_tune import self_tune
+
+    result = self_tune(paper.replace(final_time=2.0), max_episodes=1, progress=True)
+    lines = capsys.readouterr().err.splitlines()
+    runs = re.findall(r"^self-tune (\d+)/(\d+) (.+): ok; ", "\n".join(lines), re.M)
+    assert [(int(k), int(n)) for k, n, _ in runs] == [(1, 3), (2, 3), (3, 3)]
+    assert [name for _, _, name in runs] == ["episode 1", "frozen gains", "eq. (54)'s gains"]
+    assert lines[0].startswith("self-tune: episode 1 of at most 1: adapting the gains")
+    assert len(result.episodes) == 1

@@ -19,6 +19,7 @@ import numpy as np
 from drake_osprey.equations import SelfTuningLaws
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.tuning import SelfTuningParameters
+from drake_osprey.studies.progress import active_progress, announce, command_progress
 from drake_osprey.studies.tuning.common import diag_rows, fixed_gain_scenario
 
 __all__ = ["SelfTuneResult", "gain_rates", "relative_rate", "self_tune", "write_self_tune"]
@@ -63,13 +64,30 @@ def self_tune(
     initial_beta: float | None = 10.0,
     max_episodes: int = 4,
     backend: str = "fused",
+    progress: bool | None = None,
 ) -> SelfTuneResult:
     """See module docstring. ``initial_K``/``initial_beta``: the starting gains (times I;
-    None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults."""
-    from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
-
+    None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults.
+    ``progress``: one display of the runs (at most ``max_episodes`` episodes, the frozen
+    re-run and the paper's run) on stderr; None picks a bar or lines, False nothing."""
     if max_episodes < 1:
         raise ValueError(f"max_episodes: must be a positive integer, got {max_episodes}")
+    if progress is False:
+        return _self_tune(scenario, initial_K, initial_beta, max_episodes, backend)
+    with command_progress("self-tune", max_episodes + 2, enabled=progress):
+        return _self_tune(scenario, initial_K, initial_beta, max_episodes, backend)
+
+
+def _finished(name: str) -> None:
+    display = active_progress()
+    if display is not None:
+        display.update(True, name)
+
+
+def _self_tune(scenario, initial_K, initial_beta, max_episodes, backend) -> SelfTuneResult:
+    """The runs of :func:`self_tune`."""
+    from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
+
     params = scenario.controller.self_tuning or SelfTuningParameters()
     params = dataclasses.replace(params, adapt=True)
     m = scenario.model.m
@@ -87,8 +105,10 @@ def self_tune(
         for j in (0, 1)
     )
     episodes, converged, current = [], False, start
-    for _ in range(max_episodes):
+    for episode in range(max_episodes):
+        announce(f"episode {episode + 1} of at most {max_episodes}: adapting the gains")
         result, log = simulate_with_gains(current, backend)
+        _finished(f"episode {episode + 1}")
         rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
         window = log.t >= log.t[-1] - params.convergence_window
         worst = float(np.max(rate[window]))
@@ -105,11 +125,14 @@ def self_tune(
         )
     from drake_osprey.simulation import simulate
 
+    announce("re-running with the frozen gains, then with eq. (54)'s")
     frozen = simulate(fixed_gain_scenario(scenario, gains), backend=backend)
+    _finished("frozen gains")
     paper = simulate(
         scenario.replace(controller=dataclasses.replace(controller, self_tuning=None)),
         backend=backend,
     )
+    _finished("eq. (54)'s gains")
     return SelfTuneResult(episodes, converged, gains, frozen, paper, initial)
 
 
