@@ -19,12 +19,18 @@ from pathlib import Path
 import pytest
 
 import drake_osprey
+from drake_osprey.install_hints import install_hint
 
 TIMEOUT = 300  # s, per subprocess
 NO_NUMBA = os.environ.get("DRAKE_OSPREY_EXPECT_NO_NUMBA") == "1"
-NOTE = (
-    'note: engine compiled: numba is not installed (pip install "drake-osprey[engine]" for the '
+CHECKOUT = Path(drake_osprey.__file__).resolve().parents[1]
+#: the hints for an installation: "pip install numba", or for a checkout installed editable,
+#: pip install -e "<checkout>[engine]" (a process finds one or the other metadata first)
+HINTS = ("pip install numba", f'pip install -e "{CHECKOUT}[engine]"')
+NOTES = tuple(
+    f"note: engine compiled: numba is not installed ({hint}: the engine extra, for the "
     "compiled engine); running on Drake"
+    for hint in HINTS
 )
 
 
@@ -44,6 +50,10 @@ def _cli_without_numba(args, cwd) -> subprocess.CompletedProcess:
     )
 
 
+def test_the_hint_names_numba_or_the_checkouts_engine_extra():
+    assert install_hint("engine", ["numba"]) in HINTS
+
+
 def test_numba_is_absent_when_ci_says_so():
     if not NO_NUMBA:
         pytest.skip("numba is installed here; .ci/run runs this file again without it")
@@ -58,7 +68,7 @@ def test_a_study_runs_on_drake_after_one_line(tmp_path):
     proc = _cli_without_numba(args, tmp_path)
     assert proc.returncode == 0, proc.stderr
     notes = [line for line in proc.stderr.splitlines() if line.startswith("note: engine")]
-    assert notes == [NOTE]
+    assert len(notes) == 1 and notes[0] in NOTES, notes
     rows = (out / "envelope.csv").read_text().splitlines()
     assert rows[0].startswith("controller,imperfection") and "gust_factor" in rows[1]
     # nothing was generated or compiled: the engine's cache folder ($DRAKE_OSPREY_CACHE,
@@ -71,6 +81,7 @@ def test_simulate_engine_compiled_runs_on_drake_after_one_line(tmp_path):
     args = ["simulate", "--engine", "compiled", "--final-time", "2", "--no-figures"]
     proc = _cli_without_numba([*args, "--out", str(tmp_path / "run")], tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert [line for line in proc.stderr.splitlines() if line.startswith("note:")] == [NOTE]
+    notes = [line for line in proc.stderr.splitlines() if line.startswith("note:")]
+    assert len(notes) == 1 and notes[0] in NOTES, notes
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["integrator"]["scheme"] == "runge_kutta3"  # Drake's, not the engine's

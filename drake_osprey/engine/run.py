@@ -37,8 +37,6 @@ __all__ = [
     "unsupported_reason",
 ]
 
-#: how to install the compiled engine (the ``engine`` extra), for messages
-INSTALL_ENGINE = 'pip install "drake-osprey[engine]"'
 #: the integrator's name in summaries and messages
 SCHEME = "dormand_prince5(4)"
 
@@ -107,7 +105,10 @@ def note(reason: str) -> str:
 def unsupported_reason(scenario):
     """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
-        return f"numba is not installed ({INSTALL_ENGINE} for the compiled engine)"
+        from drake_osprey.install_hints import install_hint
+
+        hint = install_hint("engine", ["numba"])
+        return f"numba is not installed ({hint}: the engine extra, for the compiled engine)"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
