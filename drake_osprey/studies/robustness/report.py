@@ -10,6 +10,7 @@ import io
 import string
 
 from drake_osprey.io.atomic import write_text
+from drake_osprey.studies.progress import announce
 from drake_osprey.studies.robustness.parameters import IMPERFECTIONS, NOT_APPLICABLE
 
 __all__ = ["VERBS", "write_envelope", "write_maps"]
@@ -30,6 +31,7 @@ def write_maps(out, p, cells, figures) -> None:
         for name in p.maps:
             mine = [c for c in cells if c["map"] == name]
             if mine:
+                announce(f"drawing map_{name}.png")
                 map_figure(name, p.grid(name), mine, p).savefig(out / f"map_{name}.png", dpi=90)
 
 
@@ -98,6 +100,7 @@ def write_envelope(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         from drake_osprey.studies.robustness.figures import curves_figure
 
         for name in dict.fromkeys(r["imperfection"] for r in rows):
+            announce(f"drawing curves_{name}.png")
             figure = curves_figure(name, rows, point_runs, nominal, p)
             figure.savefig(out / f"curves_{name}.png", dpi=90)
 
