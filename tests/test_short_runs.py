@@ -58,6 +58,7 @@ def test_simulate_final_time_2_writes_a_run_with_the_default_window(tmp_path):
     out = tmp_path / "X"
     proc = _cli(["simulate", "--final-time", "2", "--out", str(out)], tmp_path)
     assert proc.returncode == 0, proc.stderr
+    assert "(max steady-state error: max |e| over the last 0.5 s)" in proc.stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["final_time"] == 2.0 and summary["steady_state_window"] == 0.5
     assert (out / "figure_5_tracking_error.png").exists()

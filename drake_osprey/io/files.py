@@ -201,6 +201,9 @@ def format_summary(summary: dict) -> str:
             f"{_fmt(summary['max_steady_state_error'][n], '>22.3e')}"
         )
     integ = summary["integrator"]
+    window = summary.get("steady_state_window")
+    if window is not None:
+        lines.append(f"(max steady-state error: max |e| over the last {window:g} s)")
     lines += [
         f"J ({summary['J_input']}, eq. 11-12 over [0, {summary['final_time']:g}] s): "
         f"{_fmt(summary['J'], '.6g')}   J with u: {_fmt(summary['J_with_u'], '.6g')}",
