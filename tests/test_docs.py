@@ -131,3 +131,33 @@ def test_docs_host_builds_the_same_project_with_the_docs_extra():
     )
     test = pyproject["project"]["optional-dependencies"]["test"]
     assert set(docs) <= set(test)  # the test extra builds the docs too
+
+
+def test_the_sdist_carries_what_builds_the_guide():
+    """MANIFEST.in puts into the sdist docs/conf.py, the pages it reads and every image they
+    show, so the guide builds from an unpacked sdist (checked by hand with python -m build
+    --sdist and sphinx-build -W on the result)."""
+    import fnmatch
+
+    rules = [line.split() for line in (ROOT / "MANIFEST.in").read_text().splitlines()]
+    rules = [r for r in rules if r and not r[0].startswith("#")]
+    grafts = [r[1] for r in rules if r[0] == "graft"]
+    includes = [p for r in rules if r[0] == "include" for p in r[1:]]
+    recursive = [(r[1], r[2:]) for r in rules if r[0] == "recursive-include"]
+
+    def shipped(path: str) -> bool:
+        return (
+            any(path.startswith(g + "/") for g in grafts)
+            or any(fnmatch.fnmatch(path, p) for p in includes)
+            or any(
+                path.startswith(d + "/") and any(fnmatch.fnmatch(Path(path).name, p) for p in ps)
+                for d, ps in recursive
+            )
+        )
+
+    assert shipped("docs/conf.py") and shipped("docs/index.md") and shipped("docs/api/index.rst")
+    pages = [SOURCE / "index.md", *sorted((SOURCE / "guide").glob("*.md"))]
+    for page in pages:
+        for target in re.findall(r"!\[[^]]*\]\(([^)]+)\)", page.read_text()):
+            path = (page.parent / target).resolve().relative_to(ROOT).as_posix()
+            assert shipped(path), (page.name, path)
