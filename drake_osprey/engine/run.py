@@ -82,7 +82,7 @@ class EngineParameters:
 
 
 def numba_available() -> bool:
-    """True when numba imports (the engine needs it; it is a dependency)."""
+    """True when numba imports (the engine needs it: the ``engine`` extra)."""
     try:
         import numba  # noqa: F401
     except ImportError:
@@ -105,7 +105,10 @@ def note(reason: str) -> str:
 def unsupported_reason(scenario):
     """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
-        return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
+        from drake_osprey.install_hints import install_hint
+
+        hint = install_hint("engine", ["numba"])
+        return f"numba is not installed ({hint}: the engine extra, for the compiled engine)"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
