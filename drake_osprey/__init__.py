@@ -40,6 +40,8 @@ _EXPORTS = {
     ),
     **dict.fromkeys(("SimulationError", "SimulationResult"), "drake_osprey.result"),
     "simulate": "drake_osprey.simulation",
+    **dict.fromkeys(("linearize", "loop_margins"), "drake_osprey.analysis"),
+    "loop_transfer": "drake_osprey.analysis.control_bridge",
     **dict.fromkeys(("Scenario", "load_scenario", "paper_scenario"), "drake_osprey.scenario"),
     **dict.fromkeys(
         (
@@ -59,6 +61,8 @@ _EXPORTS = {
 }
 
 if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ loads them
+    from drake_osprey.analysis import linearize, loop_margins
+    from drake_osprey.analysis.control_bridge import loop_transfer
     from drake_osprey.equations import K_from_eq25, u_bar
     from drake_osprey.lemma1 import sdu_factorize
     from drake_osprey.loop import (
@@ -111,7 +115,10 @@ __all__ = [
     "add_closed_loop",
     "build_closed_loop",
     "configure_simulator",
+    "linearize",
     "load_scenario",
+    "loop_margins",
+    "loop_transfer",
     "paper_scenario",
     "sdu_factorize",
     "simulate",
