@@ -41,7 +41,7 @@ from drake_osprey.loop.python import block_state_slices
 from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.controllers import controller_kind
 
-__all__ = ["BREAK_POINTS", "LinearModel", "close_channels", "linearize"]
+__all__ = ["BREAK_POINTS", "LinearModel", "check_linearizable", "close_channels", "linearize"]
 
 #: break point -> (connection left open, output signal that feeds the break)
 BREAK_POINTS = {
@@ -107,6 +107,12 @@ def _signal_names(channel: str, break_at: str) -> tuple[str, str]:
 def _check(scenario, break_at: str) -> None:
     if break_at not in BREAK_POINTS:
         raise ValueError(f"break_at: must be one of {', '.join(BREAK_POINTS)}, got {break_at!r}")
+    check_linearizable(scenario)
+
+
+def check_linearizable(scenario: Scenario) -> None:
+    """ValueError (one line, naming the field) unless :func:`linearize` can linearize the
+    loop of ``scenario``: no imperfections, no sample rate, no exact signum."""
     if needs_wiring(scenario):
         raise ValueError(
             "scenario: linearize works on the continuous-time loop without imperfections; "

@@ -34,6 +34,7 @@ __all__ = [
     "SisoMargins",
     "disk_margin_all_loops",
     "frequency_response",
+    "loop_of_channel",
     "loop_margins",
     "siso_margins",
 ]
@@ -41,7 +42,7 @@ __all__ = [
 #: the default frequency grid [rad/s] on which crossings are bracketed
 DEFAULT_FREQUENCIES = np.logspace(-3, 6, 4000)
 #: the default grid [rad/s] of the disk margins' worst frequency (refined between points)
-DISK_FREQUENCIES = np.logspace(-2, 5, 240)
+DISK_FREQUENCIES = np.logspace(-2, 5, 120)
 
 
 @dataclass(frozen=True)
@@ -153,16 +154,19 @@ class LoopMargins:
     """The margins of one channel's loop (the others closed) of a :class:`LinearModel`:
     ``classical`` (:class:`SisoMargins`) and the loop's own disk margin (skew 0):
     ``disk_margin`` (alpha), ``disk_gain_margin_db`` [dB], ``disk_phase_margin_deg``
-    [deg]."""
+    [deg], at ``disk_frequency`` [rad/s]."""
 
     channel: str
     classical: SisoMargins
     disk_margin: float
     disk_gain_margin_db: float
     disk_phase_margin_deg: float
+    disk_frequency: float
 
 
-def _loop_of_channel(model: LinearModel, index: int):
+def loop_of_channel(model: LinearModel, index: int):
+    """L_i = -G_ii of channel ``index`` with the other channels closed (a SISO
+    ``control.StateSpace``)."""
     import control
 
     A, B, C, D = close_channels(model.A, model.B, model.C, model.D, [index])
@@ -176,7 +180,7 @@ def loop_margins(model: LinearModel, omega=None, disk_omega=None) -> list[LoopMa
     disk_omega = DISK_FREQUENCIES if disk_omega is None else disk_omega
     rows = []
     for index, channel in enumerate(model.channels):
-        L = _loop_of_channel(model, index)
+        L = loop_of_channel(model, index)
         disk = disk_margins(L, disk_omega)
         rows.append(
             LoopMargins(
@@ -185,6 +189,7 @@ def loop_margins(model: LinearModel, omega=None, disk_omega=None) -> list[LoopMa
                 disk_margin=disk.alpha,
                 disk_gain_margin_db=disk.gain_margin_db,
                 disk_phase_margin_deg=disk.phase_margin_deg,
+                disk_frequency=disk.frequency,
             )
         )
     return rows

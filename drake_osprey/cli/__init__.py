@@ -78,6 +78,12 @@ SUBCOMMANDS = (
         summary="sweep imperfections and find where the tracking specification stops holding",
     ),
     Subcommand(
+        name="margins",
+        module="margins",
+        summary="gain, phase, delay and disk margins of the linearized loop, with Bode and "
+        "Nyquist figures",
+    ),
+    Subcommand(
         name="self-tune",
         module="self_tune",
         summary="adapt the gains online until they converge, freeze them, re-run (section 5)",
