@@ -18,6 +18,7 @@ NAMES = [
     "reproduce",
     "scenario",
     "robustness",
+    "margins",
     "self-tune",
     "tune",
 ]
