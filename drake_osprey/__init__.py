@@ -40,7 +40,8 @@ _EXPORTS = {
     ),
     **dict.fromkeys(("SimulationError", "SimulationResult"), "drake_osprey.result"),
     "simulate": "drake_osprey.simulation",
-    **dict.fromkeys(("linearize", "loop_margins"), "drake_osprey.analysis"),
+    "linearize": "drake_osprey.analysis.linearization",
+    "loop_margins": "drake_osprey.analysis.margins",
     "loop_transfer": "drake_osprey.analysis.control_bridge",
     **dict.fromkeys(("Scenario", "load_scenario", "paper_scenario"), "drake_osprey.scenario"),
     **dict.fromkeys(
@@ -61,8 +62,9 @@ _EXPORTS = {
 }
 
 if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ loads them
-    from drake_osprey.analysis import linearize, loop_margins
     from drake_osprey.analysis.control_bridge import loop_transfer
+    from drake_osprey.analysis.linearization import linearize
+    from drake_osprey.analysis.margins import loop_margins
     from drake_osprey.equations import K_from_eq25, u_bar
     from drake_osprey.lemma1 import sdu_factorize
     from drake_osprey.loop import (

@@ -14,7 +14,7 @@ control = pytest.importorskip("control")
 from scipy.optimize import brentq  # noqa: E402
 
 from drake_osprey.analysis.disk import disk_margins, mu_upper_bound  # noqa: E402
-from drake_osprey.analysis.linearize import linearize  # noqa: E402
+from drake_osprey.analysis.linearization import linearize  # noqa: E402
 from drake_osprey.analysis.margins import siso_margins  # noqa: E402
 from drake_osprey.analysis.operating_point import operating_point  # noqa: E402
 
@@ -255,3 +255,30 @@ def test_linearize_refuses_the_exact_signum_and_imperfections(paper):
         linearize(paper, channels="flaps")
     with pytest.raises(ValueError, match="at:"):
         linearize(paper, at=1e3)
+
+
+def test_the_three_line_example_of_the_margins_page_runs():
+    """The python block of docs/margins/README.md: scenario -> control.disk_margins."""
+    import re
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "margins" / "README.md").read_text()
+    code = re.search(r"```python\n(.*?)```", page, re.S).group(1)
+    assert len(code.strip().splitlines()) == 3
+    namespace: dict = {}
+    exec(code, namespace)
+    L = namespace["L"]
+    assert L.input_labels == ["thrust"] and L.output_labels == ["thrust_loop"]
+    # the balanced sensitivity peak of the same loop, from its frequency response here
+    w = np.logspace(-2, 5, 20001)
+    S = 1 / (1 + L(1j * w))
+    assert namespace["DM"] == pytest.approx(1 / np.max(np.abs(S - 0.5)), rel=1e-3)
+
+
+def test_linearize_takes_a_closed_loop_handle(paper):
+    from drake_osprey.loop import build_closed_loop
+
+    _, loop = build_closed_loop(paper, backend="python")
+    from_loop = linearize(loop, 20.0)
+    assert from_loop.backend == "python"
+    np.testing.assert_array_equal(from_loop.A, linearize(paper, 20.0, backend="python").A)

@@ -1,7 +1,7 @@
 """Linear analysis of the closed loop: linearization at a chosen operating point, the
 python-control bridge and the stability margins.
 
-- :func:`~drake_osprey.analysis.linearize.linearize`: the loop broken at the plant input or
+- :func:`~drake_osprey.analysis.linearization.linearize`: the loop broken at the plant input or
   output, linearized at a time of a simulated run (:class:`LinearModel`: A, B, C, D with
   signal names), on either backend;
 - :func:`~drake_osprey.analysis.control_bridge.to_statespace` and
@@ -20,7 +20,7 @@ from drake_osprey._lazy import lazy_exports
 
 _EXPORTS = {
     **dict.fromkeys(
-        ("BREAK_POINTS", "LinearModel", "linearize"), "drake_osprey.analysis.linearize"
+        ("BREAK_POINTS", "LinearModel", "linearize"), "drake_osprey.analysis.linearization"
     ),
     **dict.fromkeys(
         ("OperatingPoint", "operating_point"), "drake_osprey.analysis.operating_point"

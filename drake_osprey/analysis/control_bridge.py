@@ -19,7 +19,7 @@ transfer that python-control's margin functions expect, with outputs named
 
 from __future__ import annotations
 
-from drake_osprey.analysis.linearize import LinearModel, linearize
+from drake_osprey.analysis.linearization import LinearModel, linearize
 
 __all__ = ["loop_transfer", "require_control", "to_statespace"]
 
@@ -54,7 +54,7 @@ def to_statespace(model: LinearModel, *, name: str | None = None):
 def loop_transfer(scenario_or_model, at="end", *, name: str | None = None, **options):
     """L = -G as a ``control.StateSpace`` (negative-feedback loop transfer: the closed loop
     is ``feedback(L)``'s). ``scenario_or_model``: a :class:`LinearModel`, or a Scenario or
-    ClosedLoop handle linearized with :func:`~drake_osprey.analysis.linearize.linearize`
+    ClosedLoop handle linearized with :func:`~drake_osprey.analysis.linearization.linearize`
     (``at`` and ``options``: ``break_at``, ``channels``, ``backend``)."""
     control = require_control()
     model = (

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 
-from drake_osprey.analysis.linearize import LinearModel
+from drake_osprey.analysis.linearization import LinearModel
 from drake_osprey.analysis.margins import (
     DEFAULT_FREQUENCIES,
     frequency_response,

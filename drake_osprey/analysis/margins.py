@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_osprey.analysis.disk import DiskMargins, disk_margins
-from drake_osprey.analysis.linearize import LinearModel, close_channels
+from drake_osprey.analysis.linearization import LinearModel, close_channels
 
 __all__ = [
     "DEFAULT_FREQUENCIES",

@@ -4,7 +4,7 @@ For each controller kind (default: the robust optimal, robust and LQR controller
 :data:`~drake_osprey.scenario.controllers.CONTROLLER_KINDS`) and each operating point (by
 default the settled state just before each switch of the reference command, and the end
 of the run: :func:`operating_times`), the loop is linearized at the plant input and at the
-plant output (:func:`~drake_osprey.analysis.linearize.linearize`) and every channel's
+plant output (:func:`~drake_osprey.analysis.linearization.linearize`) and every channel's
 loop-at-a-time margins (:func:`~drake_osprey.analysis.margins.loop_margins`) and the
 multi-loop disk margin (:func:`~drake_osprey.analysis.margins.disk_margin_all_loops`) are
 computed. :class:`MarginRow` is one line of the table (a channel, or ``all`` for the
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_osprey.analysis.linearize import BREAK_POINTS, LinearModel, linearize
+from drake_osprey.analysis.linearization import BREAK_POINTS, LinearModel, linearize
 from drake_osprey.analysis.margins import disk_margin_all_loops, loop_margins
 from drake_osprey.analysis.operating_point import operating_point
 from drake_osprey.loop.backends import DEFAULT_BACKEND

@@ -78,7 +78,7 @@ def _run(args) -> int:
     import sys
 
     from drake_osprey.analysis.control_bridge import require_control
-    from drake_osprey.analysis.linearize import check_linearizable
+    from drake_osprey.analysis.linearization import check_linearizable
     from drake_osprey.analysis.report import check_margins_dir, write_margins
     from drake_osprey.analysis.study import DEFAULT_KINDS, margins_study, with_kind
     from drake_osprey.cli.common import scenario_from_args
