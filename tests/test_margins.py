@@ -282,3 +282,23 @@ def test_linearize_takes_a_closed_loop_handle(paper):
     from_loop = linearize(loop, 20.0)
     assert from_loop.backend == "python"
     np.testing.assert_array_equal(from_loop.A, linearize(paper, 20.0, backend="python").A)
+
+
+def test_interconnect_closes_the_bridged_loop_by_signal_name(paper_point):
+    """python-control's interconnect, joining each input to its command by name, gives the
+    closed loop's poles (eigenvalues of A + B (I - D)^-1 C computed by numpy here)."""
+    from drake_osprey.analysis.control_bridge import to_statespace
+
+    scenario, point = paper_point
+    model = linearize(scenario, point=point)
+    G = to_statespace(model)
+    closed = control.interconnect(
+        [G],
+        connections=[[f"{G.name}.{c}", f"{G.name}.{c}_command"] for c in model.channels],
+        inplist=[],
+        outlist=[f"{G.name}.{c}_command" for c in model.channels],
+    )
+    M = np.linalg.solve(np.eye(len(model.channels)) - model.D, model.C)
+    expected = np.sort_complex(np.linalg.eigvals(model.A + model.B @ M))
+    found = np.sort_complex(np.linalg.eigvals(closed.A))
+    np.testing.assert_allclose(found, expected, atol=1e-8 * np.abs(expected).max())

@@ -6,8 +6,8 @@ structured singular value for one complex scalar per channel (independent, simul
 variations in every channel). For one channel mu is |S + (skew - 1) / 2|; for several this
 module uses mu's upper bound min over positive diagonal D of sigma_max(D M D^-1), the same
 bound that python-control's ``disk_margins`` takes from slycot's AB13MD, minimized here by
-SciPy over log D (convex there), which costs milliseconds per frequency where AB13MD took
-up to tens of seconds on the paper's 4 x 4 loop. The worst frequency is bracketed on the
+SciPy over log D (convex there), far faster than AB13MD on the paper's 4 x 4 loop
+(``benchmarks/disk_margins.py`` prints both). The worst frequency is bracketed on the
 grid and refined by a bounded scalar search. skew 0 (the default) is the balanced
 sensitivity (S - T) / 2.
 """
