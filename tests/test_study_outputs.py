@@ -20,6 +20,7 @@ COMMANDS = (
     ["self-tune"],
     ["reproduce"],
     ["diagram"],
+    ["margins"],
 )
 
 

@@ -83,11 +83,11 @@ def _run(args) -> int:
     from drake_osprey.analysis.study import DEFAULT_KINDS, margins_study, with_kind
     from drake_osprey.cli.common import scenario_from_args
 
+    check_margins_dir(args.out)
     try:
         require_control()
     except ImportError as err:
         raise ValueError(f"margins: {err}") from None
-    check_margins_dir(args.out)
     scenario = scenario_from_args(args)
     kinds = DEFAULT_KINDS
     if args.controllers is not None:
