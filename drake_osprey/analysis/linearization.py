@@ -6,7 +6,8 @@ plant output (the controller's y, one entry per measured output): the linear mod
 fed it (the controller's u, or the plant's y), so the loop closes with u_in = G u_in
 (unity positive feedback) and the loop transfer in the negative-feedback convention of the
 margins (python-control's) is L = -G. ``channels`` breaks only some channels; the others
-stay closed inside G.
+stay closed inside G. The LQR controller also reads the plant state x: at the plant output
+only its y is broken, its x feedback stays closed inside G.
 
 How: the scenario runs on the chosen backend to the operating point
 (:func:`~drake_osprey.analysis.operating_point.operating_point`); the ``python`` backend's
