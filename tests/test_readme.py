@@ -85,3 +85,12 @@ def test_command_line_section_lists_every_registered_subcommand():
 
     listed = re.findall(r"^- `([a-z-]+)`: ", _section("The command line"), re.M)
     assert listed == [c.name for c in SUBCOMMANDS]
+
+
+def test_margins_example_is_the_one_the_margins_page_runs():
+    """The README's three lines are the margins page's, which tests/test_margins.py runs and
+    checks against the loop's balanced-sensitivity peak."""
+    page = (README.parent / "docs" / "margins" / "README.md").read_text(encoding="utf-8")
+    ours = re.search(r"```python\n(.*?)```", _section("Stability margins"), re.S).group(1)
+    assert ours == re.search(r"```python\n(.*?)```", page, re.S).group(1)
+    assert len(ours.strip().splitlines()) == 3
