@@ -216,6 +216,15 @@ def run_study(
         forget_checks,
     )
 
+    # The batch's stage is named before the engine is chosen: compiling the engine and its
+    # cross-check are stages inside this batch.
+    shared = active_progress() if progress is not False else None
+    if shared is not None:  # the command's one display (progress.command_progress)
+        bar = shared
+        bar.set_stage(label)
+        bar.expect(len(todo))
+    else:
+        bar = ProgressBar(len(todo), label=label, enabled=progress)
     by_name = {v.name: v.scenario for v in variations}
     pool_wanted = executor is not None or worker_count(max_workers, len(todo)) > 1
     # With workers, the first-run cross-checks run in the pool next to the compiled runs
@@ -227,13 +236,6 @@ def run_study(
     for payload in todo:  # the full YAML only where no compact form was assigned
         if "scenario_base_yaml" not in payload:
             payload["scenario_yaml"] = by_name[payload["name"]].to_yaml()
-    shared = active_progress() if progress is not False else None
-    if shared is not None:  # the command's one display (progress.command_progress)
-        bar = shared
-        bar.set_stage(label)
-        bar.expect(len(todo))
-    else:
-        bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     held: list[dict] = []  # compiled records waiting for the cross-checks
 
