@@ -76,6 +76,8 @@ def simulate(
         scenario = scenario.replace(final_time=final_time)
     check_engine(engine)
     check_backend(backend)
+    if scenario.plant.is_6dof:
+        return _simulate_6dof(scenario, engine, connect, customize, initial_state_distribution)
     if engine == "compiled":
         from drake_osprey.engine.run import EngineUnsupported, note, simulate_compiled
 
@@ -97,3 +99,19 @@ def simulate(
         customize=customize,
         initial_state_distribution=initial_state_distribution,
     )
+
+
+def _simulate_6dof(scenario, engine, connect, customize, distribution) -> SimulationResult:
+    """The nonlinear 6-DOF aircraft's loop (``plant.kind: fixed_wing_6dof``), on Drake."""
+    if connect is not None or customize is not None or distribution is not None:
+        raise ValueError(
+            "plant.kind: the fixed_wing_6dof loop takes no connect, customize or "
+            "initial_state_distribution (compose drake_osprey.loop.sixdof.add_sixdof_loop)"
+        )
+    if engine == "compiled":
+        from drake_osprey.engine.run import note
+
+        note("the fixed_wing_6dof plant runs on Drake")
+    from drake_osprey.loop.sixdof_run import simulate_sixdof
+
+    return simulate_sixdof(scenario)

@@ -4,7 +4,8 @@ Unknowns: angle of attack alpha, side slip beta, bank phi and the four inputs; t
 u = Va cos(alpha) cos(beta), v = Va sin(beta), w = Va sin(alpha) cos(beta), theta = alpha
 (flight-path angle 0), p = q = r = 0. The residual is the 6-DOF derivative of every state but
 the north/east position and the heading (which may change in trim) plus the climb rate:
-forces and moments balance. Solved by SciPy's ``least_squares`` (trust-region reflective)
+forces and moments balance; and beta = 0 (coordinated flight: level flight with a steady
+side slip, cross-controlled and banked, would balance as well). Solved by SciPy's ``least_squares`` (trust-region reflective)
 to ``tolerance``; the residual norm is reported and checked.
 """
 
@@ -26,7 +27,7 @@ BALANCED = (2, 3, 4, 5, 6, 7, 9, 10, 11)
 class Trim(NamedTuple):
     """A trim point: state x (12, module ``equations`` layout), inputs (elevator, throttle,
     aileron, rudder), alpha and beta (rad), airspeed (m/s), altitude (m) and the residual norm
-    (the balanced derivatives' 2-norm, in m/s^2, rad/s^2 and m/s)."""
+    (the 2-norm of the balanced derivatives, in m/s^2, rad/s^2 and m/s, and of beta)."""
 
     x: np.ndarray
     inputs: np.ndarray
@@ -69,7 +70,8 @@ def trim_level_flight(
 
     def residual(z):
         x = _state(z, airspeed, altitude)
-        return sixdof_derivatives(P, x, z[3:7], wind)[list(BALANCED)]
+        balance = sixdof_derivatives(P, x, z[3:7], wind)[list(BALANCED)]
+        return np.append(balance, z[1])  # coordinated: zero side slip
 
     lower = [-0.5, -0.5, -0.5, *limits.lower]
     upper = [0.5, 0.5, 0.5, *limits.upper]

@@ -43,6 +43,7 @@ from drake_osprey.scenario.parameters import (
     Vector,
     Weights,
 )
+from drake_osprey.scenario.plant import PlantParameters
 from drake_osprey.scenario.reference import ReferenceModelParameters, ReferenceSchedule
 from drake_osprey.scenario.simulator import (
     MINIMUM_STEP_FACTOR,
@@ -118,6 +119,8 @@ class Scenario:
     # real-world imperfections (all off by default) and the LQR baseline's weights
     imperfections: Imperfections = field(default_factory=Imperfections)
     lqr: LqrWeights = field(default_factory=LqrWeights)
+    # the plant flown: the linear model (default) or the nonlinear 6-DOF aircraft
+    plant: PlantParameters = field(default_factory=PlantParameters)
 
     @property
     def minimum_step(self) -> float:
@@ -198,6 +201,7 @@ class Scenario:
             ("simulator", SimulatorConfig),
             ("imperfections", Imperfections),
             ("lqr", LqrWeights),
+            ("plant", PlantParameters),
         ):
             _instance(getattr(self, name), cls, name)
         self.model.validate("model")
@@ -209,6 +213,7 @@ class Scenario:
         self.weights.validate(m, "weights")
         self.imperfections.validate(m, self.controller.sample_rate, "imperfections")
         self.lqr.validate("lqr")
+        self.plant.validate("plant")
         self._check_run_settings()
         # Lemma 1 needs non-vanishing leading principal minors of CB.
         if self.__dict__.get("_lemma1") is None:
