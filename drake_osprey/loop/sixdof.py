@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -27,7 +28,12 @@ from drake_osprey.aircraft.parameters import AircraftParameters, aerosonde, load
 from drake_osprey.aircraft.trim import Trim, trim_level_flight
 from drake_osprey.scenario import Scenario
 
-__all__ = ["SixDofLoop", "add_sixdof_loop", "aircraft_of", "trim_of"]
+__all__ = ["SHIPPED_SCENARIO", "SixDofLoop", "add_sixdof_loop", "aircraft_of", "trim_of"]
+
+#: the shipped scenario: the paper's controller flying the 6-DOF Aerosonde (package data)
+SHIPPED_SCENARIO = str(
+    Path(__file__).resolve().parent.parent / "scenario" / "data" / "aerosonde_6dof.yaml"
+)
 
 
 @lru_cache(maxsize=8)
