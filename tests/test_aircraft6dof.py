@@ -227,6 +227,9 @@ def test_shipped_scenario_model_is_the_linearization(trim):
 
     scenario = load_scenario(SHIPPED_SCENARIO)
     lin = linearize_at_trim(P, trim)
-    np.testing.assert_allclose(scenario.model.A_matrix, lin.A, rtol=1e-7, atol=1e-7)
+    A = scenario.model.A_matrix
+    for term in scenario.model.disturbance_terms:  # a sin(x_j): a in A to first order
+        A[term.row, term.state_index] += term.coefficient
+    np.testing.assert_allclose(A, lin.A, rtol=1e-7, atol=1e-7)
     np.testing.assert_allclose(scenario.model.B_matrix, lin.B, rtol=1e-7, atol=1e-7)
     np.testing.assert_allclose(scenario.model.C_matrix, lin.C, rtol=1e-7, atol=1e-7)

@@ -19,7 +19,13 @@ from drake_osprey.aircraft.equations import OUTPUT_NAMES
 from drake_osprey.aircraft.parameters import INPUT_NAMES, AircraftParameters
 from drake_osprey.aircraft.trim import Trim
 
-__all__ = ["LINEAR_STATES", "LinearAircraft", "linear_model", "linearize_at_trim"]
+__all__ = [
+    "ATTITUDE_COLUMNS",
+    "LINEAR_STATES",
+    "LinearAircraft",
+    "linear_model",
+    "linearize_at_trim",
+]
 
 #: the linear model's states: their indices in the 6-DOF state and their names
 LINEAR_STATES = (3, 5, 10, 7, 4, 9, 11, 6)
@@ -62,20 +68,34 @@ def linearize_at_trim(P: AircraftParameters, trim: Trim) -> LinearAircraft:
     )
 
 
+#: the attitude states whose A columns (gravity) become f1 terms: theta, phi
+ATTITUDE_COLUMNS = (3, 7)
+
+
 def linear_model(P: AircraftParameters, trim: Trim):
-    """The linearization as the paper's :class:`~drake_osprey.scenario.AircraftModel`
-    (no f1 terms: gravity is linearized in A)."""
-    from drake_osprey.scenario import AircraftModel
+    """The linearization in the paper's form (eq. 1, 50): :class:`~drake_osprey.scenario
+    .AircraftModel` with the gravity columns of the attitude states theta and phi written as
+    f1 terms a sin(x_j) (to first order the same A), as the paper writes its gravity terms.
+    Then no state integrates into a tracked output without feeding back, and the LQR
+    baseline's integral-augmented design is stabilizable."""
+    from drake_osprey.scenario import AircraftModel, SinusoidalTerm
 
     lin = linearize_at_trim(P, trim)
+    A = lin.A.copy()
+    terms = []
+    for j in ATTITUDE_COLUMNS:
+        for i in np.flatnonzero(np.abs(A[:, j]) > 1e-12):
+            terms.append(SinusoidalTerm(row=int(i), state_index=j, coefficient=float(A[i, j])))
+        A[:, j] = 0.0
 
     def rows(M):
         return tuple(tuple(float(v) for v in row) for row in M)
 
     return AircraftModel(
-        A=rows(lin.A),
+        A=rows(A),
         B=rows(lin.B),
         C=rows(lin.C),
+        disturbance_terms=tuple(terms),
         state_names=LINEAR_STATE_NAMES,
         input_names=INPUT_NAMES,
         output_names=OUTPUT_NAMES,

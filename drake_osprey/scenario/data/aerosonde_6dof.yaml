@@ -18,14 +18,16 @@ plant:
   trim_feedforward: false      # the controller finds the trim inputs itself
 model:
   # Drake's Linearize of the 6-DOF block at the trim above (drake_osprey.aircraft.linear),
-  # x = [u, w, q, theta, v, p, r, phi] as deviations from trim; a test checks these rows
-  # against the code's linearization. The controller uses only D of Lemma 1 on C B.
+  # x = [u, w, q, theta, v, p, r, phi] as deviations from trim; the gravity columns of
+  # theta and phi are written as f1 terms a sin(x_j) (eq. 50), as the paper writes its
+  # gravity. A test checks these rows against the code's linearization. The robust
+  # controller uses only D of Lemma 1 on C B; the LQR baseline is designed on A, B, C.
   A:
-    - [-0.51210299, 0.34009886, -2.0537456, -9.7768421, 0.0, 0.0, 0.0, 0.0]
-    - [-0.59550973, -2.2964196, 24.9155, -0.80588979, 0.0, 0.0, 0.0, 0.0]
+    - [-0.51210299, 0.34009886, -2.0537456, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [-0.59550973, -2.2964196, 24.9155, 0.0, 0.0, 0.0, 0.0, 0.0]
     - [0.045548205, -0.55257879, -0.49884998, 0.0, 0.0, 0.0, 0.0, 0.0]
     - [0.0, 0.0, 1, 0.0, 0.0, 0.0, 0.0, 0.0]
-    - [0.0, 0.0, 0.0, 0.0, -0.63292574, 2.0537456, -24.9155, 9.7768421]
+    - [0.0, 0.0, 0.0, 0.0, -0.63292574, 2.0537456, -24.9155, 0.0]
     - [0.0, 0.0, 0.0, 0.0, -3.1826513, -11.576669, 5.1969987, 0.0]
     - [0.0, 0.0, 0.0, 0.0, 3.3703254, -0.33524359, -6.9172124, 0.0]
     - [0.0, 0.0, 0.0, 0.0, 0.0, 1, 0.082428434, 0.0]
@@ -43,6 +45,10 @@ model:
     - [0.99661999, 0.082149825, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     - [0.0, 0.0, 0.0, 0.0, 0.0, 1, 0.0, 0.0]
     - [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1, 0.0]
+  disturbance_terms:
+    - {row: 0, state_index: 3, coefficient: -9.7768421}
+    - {row: 1, state_index: 3, coefficient: -0.80588979}
+    - {row: 4, state_index: 7, coefficient: 9.7768421}
   state_names: [u, w, q, theta, v, p, r, phi]
   input_names: [elevator, throttle, aileron, rudder]
   output_names: [pitch_rate, velocity, roll_rate, yaw_rate]
