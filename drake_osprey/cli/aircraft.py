@@ -45,11 +45,12 @@ def add(sub) -> None:
 
 
 def _run(args) -> int:
+    from drake_osprey.cli.common import shipped_scenario
     from drake_osprey.loop.sixdof import SHIPPED_SCENARIO
     from drake_osprey.scenario import load_scenario
     from drake_osprey.studies.aircraft.comparison import write_comparison
 
-    base = args.scenario or SHIPPED_SCENARIO
+    base = shipped_scenario(args.scenario) or SHIPPED_SCENARIO
     if not load_scenario(base).plant.is_6dof:
         raise ValueError(f"--scenario: must have plant.kind fixed_wing_6dof, got {base}")
     if args.final_time is not None and not (

@@ -9,7 +9,8 @@ def add_scenario_flags(p) -> None:
         "--scenario",
         default=None,
         metavar="FILE",
-        help="scenario YAML file (default: the paper scenario shipped with the package)",
+        help="scenario YAML file (default: the paper scenario shipped with the package); "
+        "a shipped scenario by name: aerosonde_6dof (the nonlinear 6-DOF Aerosonde)",
     )
     p.add_argument(
         "--set",
@@ -128,7 +129,23 @@ def scenario_from_args(args):
         value = getattr(args, flag, None)
         if value is not None:
             overrides.append((path, value))
-    return load_scenario(getattr(args, "scenario", None), overrides=overrides)
+    return load_scenario(shipped_scenario(getattr(args, "scenario", None)), overrides=overrides)
+
+
+#: shipped scenario name -> its file in drake_osprey/scenario/data
+SHIPPED_SCENARIOS = ("aerosonde_6dof",)
+
+
+def shipped_scenario(name):
+    """``name``, or the shipped scenario file it names (:data:`SHIPPED_SCENARIOS`) when no
+    file of that name exists."""
+    import os
+
+    if name in SHIPPED_SCENARIOS and not os.path.exists(name):
+        from drake_osprey.scenario.schema import PAPER_SCENARIO_FILE
+
+        return os.path.join(os.path.dirname(PAPER_SCENARIO_FILE), f"{name}.yaml")
+    return name
 
 
 def install_hint(extra: str, packages) -> str:

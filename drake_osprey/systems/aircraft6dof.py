@@ -65,8 +65,13 @@ def FixedWingAircraft_(T):
             self._wind = self.DeclareVectorInputPort("wind", 6)
             index = self.DeclareContinuousState(BasicVector_[T](x0))
             self._state = self.DeclareStateOutputPort("state", index)
+            # y reads the wind (the airspeed is air-relative), not the control: no
+            # feedthrough from control, so a controller may close the loop directly
             self._output = self.DeclareVectorOutputPort(
-                "output", 4, self._calc_output, {self.all_input_ports_ticket(), self.xc_ticket()}
+                "output",
+                4,
+                self._calc_output,
+                {self.input_port_ticket(self._wind.get_index()), self.xc_ticket()},
             )
 
         def _construct_copy(self, other, converter=None):

@@ -96,7 +96,8 @@ controller:
   # gains chosen for the Aerosonde (the paper's K = 300 I, beta = 80 I were designed for
   # its Osprey model, whose C B is 20-60 times smaller; on the Aerosonde they drive the
   # 50 rad/s actuators unstable): the most damped of a random search of the linearized
-  # closed loop (tanh(e / eps) as e / eps), slowest mode -0.88 1/s, fastest below 60 rad/s
+  # closed loop (tanh(e / eps) as e / eps, Lambda = 2 I), slowest mode -0.88 1/s, fastest
+  # below 60 rad/s
   K:
     - [0.06, 0.0, 0.0, 0.0]
     - [0.0, 0.05, 0.0, 0.0]
@@ -108,7 +109,9 @@ controller:
     - [0.0, 0.0, 0.021, 0.0]
     - [0.0, 0.0, 0.0, 0.05]
   Lambda:
-    - [2.0, 0.0, 0.0, 0.0]
+    # 20 on pitch rate: the integral of its error is the pitch angle the controller gives
+    # up to find the trim elevator (about delta_e* / (K Lambda)); 2 elsewhere, as the paper
+    - [20.0, 0.0, 0.0, 0.0]
     - [0.0, 2.0, 0.0, 0.0]
     - [0.0, 0.0, 2.0, 0.0]
     - [0.0, 0.0, 0.0, 2.0]
