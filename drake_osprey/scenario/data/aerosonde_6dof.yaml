@@ -96,18 +96,18 @@ controller:
   # gains chosen for the Aerosonde (the paper's K = 300 I, beta = 80 I were designed for
   # its Osprey model, whose C B is 20-60 times smaller; on the Aerosonde they drive the
   # 50 rad/s actuators unstable): the most damped of a random search of the linearized
-  # closed loop (tanh(e / eps) as e / eps, Lambda = 2 I), slowest mode -0.88 1/s, fastest
-  # below 60 rad/s
+  # closed loop with the first-order actuators (tanh(e / eps) as e / eps, Lambda below),
+  # slowest mode -0.85 1/s, also -0.85 1/s without the actuators
   K:
-    - [0.06, 0.0, 0.0, 0.0]
-    - [0.0, 0.05, 0.0, 0.0]
-    - [0.0, 0.0, 0.45, 0.0]
-    - [0.0, 0.0, 0.0, 1.3]
+    - [0.24, 0.0, 0.0, 0.0]
+    - [0.0, 0.18, 0.0, 0.0]
+    - [0.0, 0.0, 1.53, 0.0]
+    - [0.0, 0.0, 0.0, 0.29]
   beta:
-    - [0.009, 0.0, 0.0, 0.0]
-    - [0.0, 0.0008, 0.0, 0.0]
-    - [0.0, 0.0, 0.021, 0.0]
-    - [0.0, 0.0, 0.0, 0.05]
+    - [0.0032, 0.0, 0.0, 0.0]
+    - [0.0, 0.0018, 0.0, 0.0]
+    - [0.0, 0.0, 0.055, 0.0]
+    - [0.0, 0.0, 0.0, 0.024]
   Lambda:
     # 20 on pitch rate: the integral of its error is the pitch angle the controller gives
     # up to find the trim elevator (about delta_e* / (K Lambda)); 2 elsewhere, as the paper
