@@ -65,7 +65,10 @@ def _book_tables(trim):
     CX_a = -P.C_D_alpha * ca + CD * sa + P.C_L_alpha * sa + CL * ca
     CZ_a = -P.C_D_alpha * sa - CD * ca - P.C_L_alpha * ca + CL * sa
     CX_q, CZ_q = -P.C_D_q * ca + P.C_L_q * sa, -P.C_D_q * sa - P.C_L_q * ca
-    CX_de, CZ_de = -P.C_D_delta_e * ca + P.C_L_delta_e * sa, -P.C_D_delta_e * sa - P.C_L_delta_e * ca
+    CX_de, CZ_de = (
+        -P.C_D_delta_e * ca + P.C_L_delta_e * sa,
+        -P.C_D_delta_e * sa - P.C_L_delta_e * ca,
+    )
     Sp = rho * P.S_prop * P.C_prop
     lon = np.array(
         [
@@ -131,7 +134,9 @@ def test_linearize_matches_book_coefficients_entry_by_entry(trim):
     np.testing.assert_allclose(lin.A[:4, 4:], 0.0, atol=1e-8)  # decoupled in level trim
     np.testing.assert_allclose(lin.A[4:, :4], 0.0, atol=1e-8)
     # C from the output choice: q, Va = (u* du + w* dw) / Va*, p, r
-    assert lin.C[1, 0] == pytest.approx(trim.x[3] / V) and lin.C[1, 1] == pytest.approx(trim.x[5] / V)
+    assert lin.C[1, 0] == pytest.approx(trim.x[3] / V) and lin.C[1, 1] == pytest.approx(
+        trim.x[5] / V
+    )
 
 
 def test_mode_eigenvalues(trim):

@@ -88,7 +88,7 @@ def add_dryden_turbulence(
 ):
     """Adds RandomSource -> Dryden filters to ``builder``; returns (output port of the gust
     velocity along body x, y, z in m/s, the RandomSource). Seed the source through its
-    ``SetRandomContext`` (:func:`drake_osprey.loop.sixdof.seed_turbulence`)."""
+    ``SetRandomContext`` (:func:`drake_osprey.loop.sixdof_run.seed_turbulence`)."""
     from pydrake.common import RandomDistribution
     from pydrake.systems.primitives import LinearSystem, RandomSource
 

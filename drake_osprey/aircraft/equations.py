@@ -24,6 +24,7 @@ import numpy as np
 from drake_osprey.aircraft.parameters import AircraftParameters
 
 __all__ = [
+    "ALL_FORCES",
     "STATE_NAMES",
     "AirData",
     "Switches",
@@ -46,6 +47,10 @@ class Switches(NamedTuple):
     aerodynamics: bool = True
     thrust: bool = True
     gravity: bool = True
+
+
+#: every force on: flight
+ALL_FORCES = Switches()
 
 
 class AirData(NamedTuple):
@@ -74,7 +79,8 @@ def body_to_inertial(phi, theta, psi) -> np.ndarray:
 
 
 def air_data(x, wind) -> AirData:
-    """Eq. (2.7)-(2.8), (2.10): V_a = V_body - (R^T w_steady + w_gust); Va, alpha, beta."""
+    """Eq. (2.7)-(2.8), (2.10): V_a = V_body - (R^T w_steady + w_gust); Va (m/s), alpha
+    and beta (rad) from the 12-state x (state units: m, m/s, rad, rad/s) and the wind (m/s)."""
     R = body_to_inertial(x[6], x[7], x[8])
     steady_body = R.T @ np.asarray(wind[0:3])
     u_r = x[3] - steady_body[0] - wind[3]
@@ -84,9 +90,10 @@ def air_data(x, wind) -> AirData:
     return AirData(u_r, v_r, w_r, Va, np.arctan2(w_r, u_r), np.arcsin(v_r / Va))
 
 
-def forces_and_moments(P: AircraftParameters, x, delta, wind, switches: Switches = Switches()):
+def forces_and_moments(P: AircraftParameters, x, delta, wind, switches: Switches = ALL_FORCES):
     """Body-axes force (N) and moment (N m) of eq. (4.18)-(4.20): gravity, aerodynamics
-    (linear lift and drag in alpha, no stall) and the propeller, in the air-relative frame."""
+    (linear lift and drag in alpha, no stall) and the propeller, in the air-relative frame;
+    x in state units (m, m/s, rad, rad/s), delta in rad (throttle dimensionless), wind m/s."""
     phi, theta = x[6], x[7]
     p, q, r = x[9], x[10], x[11]
     de, dt, da, dr = delta[0], delta[1], delta[2], delta[3]
@@ -117,7 +124,9 @@ def forces_and_moments(P: AircraftParameters, x, delta, wind, switches: Switches
             P.C_ell_0 + P.C_ell_beta * a.beta + P.C_ell_p * bp + P.C_ell_r * br
             + P.C_ell_delta_a * da + P.C_ell_delta_r * dr
         )  # fmt: skip
-        m = m + qbar_S * P.c * (P.C_m_0 + P.C_m_alpha * a.alpha + P.C_m_q * cq + P.C_m_delta_e * de)
+        m = m + qbar_S * P.c * (
+            P.C_m_0 + P.C_m_alpha * a.alpha + P.C_m_q * cq + P.C_m_delta_e * de
+        )
         n = n + qbar_S * P.b * (
             P.C_n_0 + P.C_n_beta * a.beta + P.C_n_p * bp + P.C_n_r * br
             + P.C_n_delta_a * da + P.C_n_delta_r * dr
@@ -130,8 +139,9 @@ def forces_and_moments(P: AircraftParameters, x, delta, wind, switches: Switches
     return np.array([fx, fy, fz]), np.array([ell, m, n])
 
 
-def sixdof_derivatives(P: AircraftParameters, x, delta, wind, switches: Switches = Switches()):
-    """xdot of eq. (3.14)-(3.17) for the 12-state x (module docstring)."""
+def sixdof_derivatives(P: AircraftParameters, x, delta, wind, switches: Switches = ALL_FORCES):
+    """xdot of eq. (3.14)-(3.17) for the 12-state x (state units: m, m/s, rad, rad/s; module
+    docstring), inputs delta (rad; throttle dimensionless) and wind (m/s)."""
     force, moment = forces_and_moments(P, x, delta, wind, switches)
     u, v, w = x[3], x[4], x[5]
     phi, theta, psi = x[6], x[7], x[8]

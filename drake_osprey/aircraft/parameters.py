@@ -119,7 +119,9 @@ class AircraftParameters:
     @property
     def inertia(self) -> np.ndarray:
         """The body-axes inertia tensor [[Jx, 0, -Jxz], [0, Jy, 0], [-Jxz, 0, Jz]] (kg m^2)."""
-        return np.array([[self.Jx, 0.0, -self.Jxz], [0.0, self.Jy, 0.0], [-self.Jxz, 0.0, self.Jz]])
+        return np.array(
+            [[self.Jx, 0.0, -self.Jxz], [0.0, self.Jy, 0.0], [-self.Jxz, 0.0, self.Jz]]
+        )
 
     def gammas(self) -> tuple[float, ...]:
         """Gamma_1 ... Gamma_8 of Beard and McLain eq. (3.13), the inverse inertia terms."""

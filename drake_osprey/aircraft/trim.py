@@ -5,8 +5,9 @@ u = Va cos(alpha) cos(beta), v = Va sin(beta), w = Va sin(alpha) cos(beta), thet
 (flight-path angle 0), p = q = r = 0. The residual is the 6-DOF derivative of every state but
 the north/east position and the heading (which may change in trim) plus the climb rate:
 forces and moments balance; and beta = 0 (coordinated flight: level flight with a steady
-side slip, cross-controlled and banked, would balance as well). Solved by SciPy's ``least_squares`` (trust-region reflective)
-to ``tolerance``; the residual norm is reported and checked.
+side slip, cross-controlled and banked, would balance as well). Solved by SciPy's
+``least_squares`` (trust-region reflective) to ``tolerance``; the residual norm is
+reported and checked.
 """
 
 from __future__ import annotations

@@ -12,12 +12,14 @@ Fly one reference command (the shipped 6-DOF scenario's, or --scenario FILE with
 plant.kind fixed_wing_6dof) on (a) the linearized Aerosonde, (b) the nonlinear 6-DOF
 Aerosonde in still air, (c) with the 1-cos gust of eq. (51) along the flight path, (d) with
 moderate Dryden turbulence, for the robust optimal controller and the LQR baseline designed
-on the linearization, then each Dryden level (light, moderate, severe). Writes into --out:
+on the linearization; then each Dryden level (light, moderate, severe), and by bisection the
+minimum sample rate and the maximum input delay (whole samples at 200 Hz) for which the
+tail specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
   comparison.md    the tables of docs/aircraft/comparison.md
   comparison.csv   one row per run
   outputs.png      the robust optimal controller's outputs per case
 
-Example (about 3 minutes):
+Example (about 10 minutes):
   drake-osprey aircraft-compare --out docs/aircraft/comparison
 """
 
@@ -41,6 +43,11 @@ def add(sub) -> None:
     p.add_argument(
         "--final-time", type=float, default=None, help="final time, s (default: the scenario's)"
     )
+    p.add_argument(
+        "--no-envelope",
+        action="store_true",
+        help="skip the minimum sample rate and maximum input delay rows (bisection)",
+    )
     p.set_defaults(run=_run)
 
 
@@ -56,8 +63,10 @@ def _run(args) -> int:
     if args.final_time is not None and not (
         math.isfinite(args.final_time) and args.final_time > 0
     ):
-        raise ValueError(f"--final-time: must be a positive number of seconds, got {args.final_time}")
-    text = write_comparison(args.out, base, args.final_time)
+        raise ValueError(
+            f"--final-time: must be a positive number of seconds, got {args.final_time}"
+        )
+    text = write_comparison(args.out, base, args.final_time, envelope=not args.no_envelope)
     print(text)
     print(f"wrote {args.out}/")
     return 0

@@ -97,13 +97,17 @@ def check_outputs(args, out_dir=None) -> None:
 
 
 def write_html(args, result) -> None:
-    """The replay page, when --html was given and the run has at least two samples."""
+    """The replay page, when --html was given and the run has at least two samples (a
+    6-DOF run's flies its path: :mod:`drake_osprey.io.replay_6dof`)."""
     if not getattr(args, "html", None) or result is None:
         return
     if len(result.t) < 2:
         print(f"no replay written to {args.html}: the run has fewer than 2 samples")
         return
-    from drake_osprey.io.replay import write_replay_html
+    if "aircraft_state" in result.extras:  # a 6-DOF run flies its path
+        from drake_osprey.io.replay_6dof import write_sixdof_replay_html as write_replay_html
+    else:
+        from drake_osprey.io.replay import write_replay_html
 
     print(f"wrote {write_replay_html(result, args.html)}")
 

@@ -5,8 +5,9 @@ Wires by hand, with Drake primitives: :class:`~drake_osprey.systems.aircraft6dof
 .FixedWingAircraft` trimmed at 25 m/s, its output minus the trim output (``AffineSystem``),
 an airspeed command of +2 m/s (``ConstantVectorSource``), the package's
 ``RobustOptimalController`` block given only D of Lemma 1 on C B (from Drake's
-``Linearize``), the trim inputs added (``AffineSystem``), deflection limits (``Saturation``) and light Dryden turbulence
-(``RandomSource`` -> ``LinearSystem``) into the aircraft's wind port; logs with
+``Linearize``), the trim inputs added (``AffineSystem``), deflection limits
+(``Saturation``) and light Dryden turbulence (``RandomSource`` -> ``LinearSystem``) into
+the aircraft's wind port; logs with
 ``LogVectorOutput`` and prints how the airspeed and the pitch angle settle.
 
 Ports of the block (units): inputs ``control`` (elevator rad, throttle in [0, 1], aileron
@@ -73,18 +74,14 @@ def build(airspeed_step: float = 2.0, turbulence: str = "light", seed: int = 0):
     builder.Connect(reference.get_output_port(), controller.GetInputPort("reference_output"))
     # the trim inputs fed forward (your Diagram knows the trim; without them the
     # controller's integral action finds them, at the cost of a pitch-angle offset)
-    feedforward = builder.AddNamedSystem(
-        "trim_inputs", AffineSystem(D=np.eye(4), y0=trim.inputs)
-    )
+    feedforward = builder.AddNamedSystem("trim_inputs", AffineSystem(D=np.eye(4), y0=trim.inputs))
     builder.Connect(controller.GetOutputPort("control"), feedforward.get_input_port())
     builder.Connect(feedforward.get_output_port(), saturation.get_input_port())
     builder.Connect(saturation.get_output_port(), aircraft.get_control_input_port())
     # wind: no steady wind, Dryden turbulence along the body axes
     period = 0.01
     A, B, C, Dd = dryden_filters(dryden_turbulence(turbulence, 100.0), trim.airspeed)
-    noise = builder.AddNamedSystem(
-        "noise", RandomSource(RandomDistribution.kGaussian, 3, period)
-    )
+    noise = builder.AddNamedSystem("noise", RandomSource(RandomDistribution.kGaussian, 3, period))
     filters = builder.AddNamedSystem("dryden", LinearSystem(A, B / np.sqrt(period), C, Dd))
     still = builder.AddNamedSystem("steady_wind", ConstantVectorSource(np.zeros(3)))
     wind = builder.AddNamedSystem("wind", Multiplexer([3, 3]))

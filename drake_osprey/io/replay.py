@@ -225,14 +225,9 @@ def replay_html(t, x, parameters: ReplayParameters | None = None) -> str:
 
 def write_replay_html(result, path, parameters: ReplayParameters | None = None) -> Path:
     """Writes the replay of a :class:`~drake_osprey.result.SimulationResult` to
-    ``path`` (atomically) and returns the path; a 6-DOF run's replay flies its path
-    (:mod:`drake_osprey.io.replay_6dof`)."""
+    ``path`` (atomically) and returns the path."""
     from drake_osprey.io.atomic import write_text
 
-    if "aircraft_state" in result.extras:  # a 6-DOF run: it flies its path
-        from drake_osprey.io.replay_6dof import write_sixdof_replay_html
-
-        return write_sixdof_replay_html(result, path)
     html = replay_html(result.t, result.x, parameters)
     path = Path(path)
     write_text(path, html)

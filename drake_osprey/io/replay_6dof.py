@@ -25,7 +25,9 @@ def sixdof_frames(t, x, frames_per_second: float = 30.0, distance_scale: float =
     t = np.asarray(t, float)
     x = np.asarray(x, float)
     if t.ndim != 1 or t.size < 2 or x.shape != (t.size, 12):
-        raise ValueError(f"x: must have shape ({t.size}, 12) with at least 2 samples, got {x.shape}")
+        raise ValueError(
+            f"x: must have shape ({t.size}, 12) with at least 2 samples, got {x.shape}"
+        )
     if not (math.isfinite(frames_per_second) and frames_per_second > 0):
         raise ValueError(f"frames_per_second: must be positive, got {frames_per_second}")
     if not (math.isfinite(distance_scale) and distance_scale > 0):
@@ -39,11 +41,17 @@ def sixdof_frames(t, x, frames_per_second: float = 30.0, distance_scale: float =
 
 
 def sixdof_replay_html(t, x, frames_per_second: float = 30.0, distance_scale: float = 0.02) -> str:
-    """The self-contained replay page of a 6-DOF run (module docstring)."""
+    """The self-contained replay page of a 6-DOF run: sample times ``t`` (s), 6-DOF states
+    ``x`` (N, 12; state units m, m/s, rad, rad/s), frames per s (module docstring)."""
     from pydrake.geometry import Meshcat
     from pydrake.math import RigidTransform
 
-    from drake_osprey.io.replay import AIRCRAFT_PATH, AircraftShape, _add_aircraft, aircraft_rotation
+    from drake_osprey.io.replay import (
+        AIRCRAFT_PATH,
+        AircraftShape,
+        _add_aircraft,
+        aircraft_rotation,
+    )
 
     times, positions, phi, theta, psi = sixdof_frames(t, x, frames_per_second, distance_scale)
     meshcat = Meshcat()
@@ -59,7 +67,8 @@ def sixdof_replay_html(t, x, frames_per_second: float = 30.0, distance_scale: fl
             meshcat.SetTransform(AIRCRAFT_PATH, pose, time_in_recording=float(time - times[0]))
         meshcat.StopRecording()
         meshcat.SetTransform(
-            AIRCRAFT_PATH, RigidTransform(aircraft_rotation(theta[0], phi[0], psi[0]), positions[0])
+            AIRCRAFT_PATH,
+            RigidTransform(aircraft_rotation(theta[0], phi[0], psi[0]), positions[0]),
         )
         meshcat.PublishRecording()
         html = meshcat.StaticHtml()

@@ -10,6 +10,8 @@ linearization)::
       -> Actuator (first-order, rate limits) -> aircraft control
     steady wind (NED) + 1-cos gust along gust_direction + Dryden turbulence -> aircraft wind
 
+With ``controller.sample_rate``, delays or sensor noise, the sampled controller, the delays
+and the noise sit between them (:mod:`drake_osprey.loop.sixdof_imperfect`).
 The controller tracks deviations of the outputs (q, Va, p, r) from trim; without
 ``trim_feedforward`` its integral action finds the trim inputs. The LQR baseline reads the
 8 linear-model states as deviations from trim (an AffineSystem of the 6-DOF state).
@@ -61,7 +63,8 @@ def trim_of(scenario: Scenario) -> Trim:
 class SixDofLoop:
     """The systems of the 6-DOF loop in the builder and the ports each logged signal comes
     from (``signals``: SIGNALS name -> output port); ``turbulence_source``: the Dryden
-    RandomSource (None without turbulence), ``actuator``: the Actuator block or None."""
+    RandomSource (None without turbulence), ``actuator``: the Actuator block or None,
+    ``noise_source``: the sensor noise RandomSource or None."""
 
     scenario: Scenario
     trim: Trim
@@ -71,6 +74,7 @@ class SixDofLoop:
     turbulence_source: object = None
     actuator: object = None
     wind: object = None
+    noise_source: object = None
 
 
 def _gust_source(builder, scenario: Scenario, trim: Trim):
@@ -78,8 +82,8 @@ def _gust_source(builder, scenario: Scenario, trim: Trim):
     axes, flown at the trim airspeed: g = U_ds / 2 (1 - cos(pi d / H)), d = V (t - t1) in
     [0, 2H] (U_ds times ``imperfections.gust_factor``). A first-order-hold TrajectorySource
     (C++) on 401 points of the profile."""
-    from pydrake.trajectories import PiecewisePolynomial
     from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
 
     gust = scenario.gust
     direction = np.asarray(scenario.plant.gust_direction, float)
@@ -107,11 +111,17 @@ def _add_wind(builder, scenario: Scenario, trim: Trim):
     source = None
     if plant.turbulence != "none":
         port, source = add_dryden_turbulence(
-            builder, plant.turbulence, plant.altitude, trim.airspeed, plant.turbulence_sample_period
+            builder,
+            plant.turbulence,
+            plant.altitude,
+            trim.airspeed,
+            plant.turbulence_sample_period,
         )
         parts.append(port)
     if not parts:
-        parts.append(builder.AddNamedSystem("no_gust", ConstantVectorSource(np.zeros(3))).get_output_port())
+        parts.append(
+            builder.AddNamedSystem("no_gust", ConstantVectorSource(np.zeros(3))).get_output_port()
+        )
     if len(parts) == 1:
         body = parts[0]
     else:
@@ -160,28 +170,35 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
     from pydrake.systems.primitives import AffineSystem
 
     from drake_osprey.systems.aircraft6dof import FixedWingAircraft
-    from drake_osprey.systems.controllers import CONTROLLER_BLOCKS, make_controller
+    from drake_osprey.systems.controllers import (
+        CONTROLLER_BLOCKS,
+        make_controller,
+        make_discrete_controller,
+    )
     from drake_osprey.systems.reference_command import ReferenceCommand
     from drake_osprey.systems.reference_model import ReferenceModel
 
     if not scenario.plant.is_6dof:
         raise ValueError(f"plant.kind: must be fixed_wing_6dof, got {scenario.plant.kind!r}")
+    from drake_osprey.loop.sixdof_imperfect import (
+        add_input_path,
+        add_measurement_path,
+        check_imperfections,
+    )
+
     kind = scenario.controller.kind
-    if kind not in ("robust_optimal", "robust", "lqr") or scenario.controller.sample_rate:
+    if kind not in ("robust_optimal", "robust", "lqr"):
         raise ValueError(
-            f"controller.kind: the 6-DOF loop flies the continuous-time robust_optimal, "
-            f"robust and lqr controllers, got {kind!r} (sample_rate "
-            f"{scenario.controller.sample_rate})"
+            f"controller.kind: the 6-DOF loop flies robust_optimal, robust and lqr, got {kind!r}"
         )
+    if scenario.controller.self_tuning is not None:
+        raise ValueError("controller.self_tuning: not available on the fixed_wing_6dof plant")
+    check_imperfections(scenario)
     trim = trim_of(scenario)
     model = scenario.model
-    aircraft = builder.AddNamedSystem(
-        "aircraft", FixedWingAircraft(aircraft_of(scenario), trim.x)
-    )
+    aircraft = builder.AddNamedSystem("aircraft", FixedWingAircraft(aircraft_of(scenario), trim.x))
     y_trim = aircraft.get_output_port_y().Eval(_context_at_trim(aircraft, trim))
-    deviation = builder.AddNamedSystem(
-        "output_deviation", AffineSystem(D=np.eye(4), y0=-y_trim)
-    )
+    deviation = builder.AddNamedSystem("output_deviation", AffineSystem(D=np.eye(4), y0=-y_trim))
     builder.Connect(aircraft.get_output_port_y(), deviation.get_input_port())
     command = builder.AddNamedSystem(
         "reference_command", ReferenceCommand(scenario.reference_command)
@@ -190,20 +207,24 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
         "reference_model", ReferenceModel(scenario.reference_model, model.C_matrix)
     )
     builder.Connect(command.get_output_port(), reference.get_input_port())
-    controller = builder.AddNamedSystem("controller", make_controller(scenario))
-    builder.Connect(deviation.get_output_port(), controller.GetInputPort("output"))
+    if scenario.controller.sample_rate is None:
+        block = make_controller(scenario)
+    else:
+        block = make_discrete_controller(scenario)
+    controller = builder.AddNamedSystem("controller", block)
+    measured, noise = add_measurement_path(builder, scenario, deviation.get_output_port())
+    builder.Connect(measured, controller.GetInputPort("output"))
     builder.Connect(
         reference.GetOutputPort("reference_output"), controller.GetInputPort("reference_output")
     )
     select = np.zeros((model.n, 12))
     select[np.arange(model.n), list(LINEAR_STATES)] = 1.0
-    state = builder.AddNamedSystem(
-        "linear_state", AffineSystem(D=select, y0=-select @ trim.x)
-    )
+    state = builder.AddNamedSystem("linear_state", AffineSystem(D=select, y0=-select @ trim.x))
     builder.Connect(aircraft.get_state_output_port(), state.get_input_port())
     if CONTROLLER_BLOCKS[kind].reads_plant_state:
         builder.Connect(state.get_output_port(), controller.GetInputPort("state"))
-    applied, actuator = _add_actuation(builder, scenario, trim, controller.GetOutputPort("control"))
+    delayed = add_input_path(builder, scenario, controller.GetOutputPort("control"))
+    applied, actuator = _add_actuation(builder, scenario, trim, delayed)
     builder.Connect(applied, aircraft.get_control_input_port())
     wind, source = _add_wind(builder, scenario, trim)
     builder.Connect(wind, aircraft.get_wind_input_port())
@@ -219,7 +240,7 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
         "aircraft_state": aircraft.get_state_output_port(),
         "wind": wind,
     }
-    return SixDofLoop(scenario, trim, aircraft, controller, signals, source, actuator, wind)
+    return SixDofLoop(scenario, trim, aircraft, controller, signals, source, actuator, wind, noise)
 
 
 def _context_at_trim(aircraft, trim: Trim):

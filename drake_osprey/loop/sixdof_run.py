@@ -29,13 +29,18 @@ MAX_PITCH = math.radians(80.0)
 
 
 def seed_turbulence(loop, root_context) -> None:
-    """Draws the Dryden noise source's state from ``RandomGenerator(plant.turbulence_seed)``."""
+    """Draws the Dryden noise source's state from ``RandomGenerator(plant.turbulence_seed)``
+    and the sensor noise's from ``RandomGenerator(imperfections.noise_seed)``."""
     from pydrake.common import RandomGenerator
 
-    source = loop.turbulence_source
-    if source is not None:
-        generator = RandomGenerator(int(loop.scenario.plant.turbulence_seed))
-        source.SetRandomContext(source.GetMyMutableContextFromRoot(root_context), generator)
+    scenario = loop.scenario
+    for source, seed in (
+        (loop.turbulence_source, scenario.plant.turbulence_seed),
+        (loop.noise_source, scenario.imperfections.noise_seed),
+    ):
+        if source is not None:
+            generator = RandomGenerator(int(seed))
+            source.SetRandomContext(source.GetMyMutableContextFromRoot(root_context), generator)
 
 
 def _check(loop, context, bound: float, deadline: float):
@@ -89,7 +94,9 @@ def simulate_sixdof(scenario: Scenario, *, final_time: float | None = None) -> S
         simulator.Initialize()
         simulator.AdvanceTo(final_time)
     except RuntimeError as err:
-        message = f"integrator failed at t = {context.get_time():.6g} s: {' '.join(str(err).split())}"
+        message = (
+            f"integrator failed at t = {context.get_time():.6g} s: {' '.join(str(err).split())}"
+        )
         stop.append((message, "integrator", context.get_time()))
     wall = time.perf_counter() - start
     data = {name: logger.FindLog(context) for name, logger in loggers.items()}

@@ -28,7 +28,13 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 
-from drake_osprey.aircraft.equations import STATE_NAMES, Switches, outputs, sixdof_derivatives
+from drake_osprey.aircraft.equations import (
+    ALL_FORCES,
+    STATE_NAMES,
+    Switches,
+    outputs,
+    sixdof_derivatives,
+)
 from drake_osprey.aircraft.parameters import AircraftParameters
 from drake_osprey.scalar import as_vector
 from drake_osprey.systems.template import define_system
@@ -45,7 +51,7 @@ def FixedWingAircraft_(T):
             self,
             parameters: AircraftParameters,
             initial_state=None,
-            switches: Switches = Switches(),
+            switches: Switches = ALL_FORCES,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -108,7 +114,7 @@ def FixedWingAircraft_(T):
             return self._state
 
         def get_output_port_y(self):
-            """y = [q (rad/s), Va (m/s), p (rad/s), r (rad/s)]."""
+            """y = [q (rad/s), Va (m/s), p (rad/s), r (rad/s)]: 4 entries."""
             return self._output
 
         def _wind_value(self, context):

@@ -23,6 +23,8 @@ __all__ = [
     "CaseResult",
     "comparison_figure",
     "comparison_markdown",
+    "envelope_markdown",
+    "envelope_rows",
     "run_case",
     "run_comparison",
     "turbulence_envelope",
@@ -93,7 +95,8 @@ def _measure(case: str, controller: str, result, failure) -> CaseResult:
 
 
 def run_case(base_file: str, case: str, controller: str, final_time=None) -> CaseResult:
-    """One case of :data:`CASES` with ``controller``; a failed run is measured up to its stop."""
+    """One case of :data:`CASES` with ``controller`` to ``final_time`` s (None: the
+    scenario's); a failed run is measured up to its stop."""
     from drake_osprey.simulation import SimulationError, simulate
 
     scenario = _scenario(base_file, CASES[case], controller, final_time)
@@ -105,7 +108,7 @@ def run_case(base_file: str, case: str, controller: str, final_time=None) -> Cas
 
 
 def run_comparison(base_file: str, final_time=None, progress=print) -> list[CaseResult]:
-    """Every case for every controller, then the Dryden levels light / moderate / severe."""
+    """Every case for every controller, each to ``final_time`` s (None: the scenario's)."""
     rows = []
     for case in CASES:
         for controller in CONTROLLERS:
@@ -115,7 +118,8 @@ def run_comparison(base_file: str, final_time=None, progress=print) -> list[Case
 
 
 def turbulence_envelope(base_file: str, final_time=None, progress=print) -> dict:
-    """Controller -> {level: (completed, RMS of each output)} for light, moderate, severe."""
+    """Controller -> {level: (completed, RMS of each output in output units, end time s)}
+    for light, moderate, severe, each run to ``final_time`` s (None: the scenario's)."""
     from drake_osprey.aircraft.dryden import DRYDEN_LEVELS
     from drake_osprey.simulation import SimulationError, simulate
 
@@ -158,7 +162,12 @@ def comparison_markdown(rows, envelope) -> str:
         cells += [_fmt(r.peak_input[i]) for i in inputs] + [_fmt(r.peak_rate[i]) for i in inputs]
         cells += [_fmt(r.saturated_time[i]) for i in inputs]
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "| controller | Dryden level | completed | " + " | ".join(f"RMS {o}" for o in outputs) + " |"]
+    lines += [
+        "",
+        "| controller | Dryden level | completed | "
+        + " | ".join(f"RMS {o}" for o in outputs)
+        + " |",
+    ]
     lines.append("|" + "---|" * (3 + len(outputs)))
     for controller, levels in envelope.items():
         for level, (ok, rms, end) in levels.items():
@@ -192,9 +201,37 @@ def comparison_figure(rows):
     return fig
 
 
-def write_comparison(out_dir, base_file: str, final_time=None, progress=print) -> str:
-    """Runs the comparison and writes ``comparison.md`` (the tables), ``comparison.csv``
-    and ``outputs.png`` into ``out_dir``; returns the tables' text."""
+def envelope_markdown(rows) -> str:
+    """The envelope rows (:mod:`drake_osprey.studies.aircraft.envelope`) as a table."""
+
+    def value(v, unit):
+        return "none in range" if v is None else f"{v:.4g} {unit}"
+
+    lines = ["| controller | quantity | holds at | fails at | runs |", "|---|---|---|---|---|"]
+    for r in rows:
+        cells = [r.controller, r.quantity, value(r.passing, r.unit), value(r.failing, r.unit)]
+        lines.append("| " + " | ".join([*cells, str(r.runs)]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def envelope_rows(base_file: str, progress=print) -> list:
+    """The minimum sample rate and maximum input delay rows for every controller."""
+    from drake_osprey.studies.aircraft.envelope import input_delay_row, sample_rate_row
+
+    rows = []
+    for controller in CONTROLLERS:
+        rows.append(sample_rate_row(base_file, controller, progress=progress))
+        rows.append(input_delay_row(base_file, controller, progress=progress))
+    return rows
+
+
+def write_comparison(
+    out_dir, base_file: str, final_time=None, progress=print, envelope: bool = True
+) -> str:
+    """Runs the comparison to ``final_time`` s (None: the scenario's; and with ``envelope``
+    the sample-rate and delay rows) and writes
+    ``comparison.md`` (the tables), ``comparison.csv`` and ``outputs.png`` into ``out_dir``;
+    returns the tables' text."""
     import csv
     from pathlib import Path
 
@@ -203,8 +240,10 @@ def write_comparison(out_dir, base_file: str, final_time=None, progress=print) -
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = run_comparison(base_file, final_time, progress)
-    envelope = turbulence_envelope(base_file, final_time, progress)
-    text = comparison_markdown(rows, envelope)
+    turbulence = turbulence_envelope(base_file, final_time, progress)
+    text = comparison_markdown(rows, turbulence)
+    if envelope:
+        text += "\n" + envelope_markdown(envelope_rows(base_file, progress))
     atomic_write(out / "comparison.md", lambda f: f.write(text.encode()))
     fields = ["case", "controller", "failure", "end_time"]
     with open(out / "comparison.csv", "w", newline="", encoding="utf-8") as f:

@@ -1,0 +1,109 @@
+"""The envelope rows on the nonlinear 6-DOF plant: the minimum sample rate and the maximum
+true input delay for which the tracking specification holds, by bisection.
+
+The specification (:data:`TAIL_TOLERANCE`): the run completes and max |e_i| over the
+scenario's steady-state window stays within 0.01 rad/s for the rates and 0.1 m/s for the
+airspeed. The sample rate f_s is bisected on a log scale in [``low_rate``, ``high_rate``] Hz;
+the input delay, in whole samples at ``delay_rate`` Hz (Drake's ``DiscreteTimeDelay``
+after the sampled controller: a true transport delay at the samples), in
+[0, ``max_samples``]. Bisection assumes one boundary (the specification holds on one side
+of it); the rows say the bracket it ends in.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from drake_osprey.scenario import load_scenario
+
+__all__ = ["TAIL_TOLERANCE", "EnvelopeRow", "holds", "sample_rate_row", "input_delay_row"]
+
+#: max |e| over the steady-state window per output: q (rad/s), Va (m/s), p, r (rad/s)
+TAIL_TOLERANCE = (0.01, 0.1, 0.01, 0.01)
+
+
+class EnvelopeRow(NamedTuple):
+    """One row: ``passing`` the last value where the specification held, ``failing`` the
+    first where it did not (None: never / always held in the searched range), with units."""
+
+    controller: str
+    quantity: str
+    unit: str
+    passing: float | None
+    failing: float | None
+    runs: int
+
+
+def holds(scenario) -> bool:
+    """Whether ``scenario`` completes and meets :data:`TAIL_TOLERANCE`."""
+    from drake_osprey.simulation import SimulationError, simulate
+
+    try:
+        result = simulate(scenario)
+    except SimulationError:
+        return False
+    tail = result.max_steady_state_error()
+    return all(
+        value is not None and value <= tol for value, tol in zip(tail.values(), TAIL_TOLERANCE)
+    )
+
+
+def _scenario(base_file: str, controller: str, overrides):
+    return load_scenario(base_file, overrides=(f"controller.kind={controller}", *overrides))
+
+
+def sample_rate_row(
+    base_file, controller, low_rate=5.0, high_rate=1000.0, iterations=6, progress=print
+) -> EnvelopeRow:
+    """The minimum sample rate (Hz) at which the specification holds."""
+    runs = 0
+
+    def ok(rate):
+        nonlocal runs
+        runs += 1
+        progress(f"{controller}: sample rate {rate:.4g} Hz")
+        return holds(_scenario(base_file, controller, (f"controller.sample_rate={rate:.6g}",)))
+
+    if not ok(high_rate):
+        return EnvelopeRow(controller, "minimum sample rate", "Hz", None, high_rate, runs)
+    if ok(low_rate):
+        return EnvelopeRow(controller, "minimum sample rate", "Hz", low_rate, None, runs)
+    good, bad = high_rate, low_rate
+    for _ in range(iterations):
+        middle = math.sqrt(good * bad)
+        if ok(middle):
+            good = middle
+        else:
+            bad = middle
+    return EnvelopeRow(controller, "minimum sample rate", "Hz", good, bad, runs)
+
+
+def input_delay_row(
+    base_file, controller, delay_rate=200.0, max_samples=64, progress=print
+) -> EnvelopeRow:
+    """The maximum input delay (s, whole samples at ``delay_rate`` Hz) that still holds."""
+    runs = 0
+    h = 1.0 / delay_rate
+
+    def ok(samples):
+        nonlocal runs
+        runs += 1
+        progress(f"{controller}: input delay {samples} samples at {delay_rate:g} Hz")
+        overrides = (f"controller.sample_rate={delay_rate:g}",)
+        if samples:
+            overrides += (f"imperfections.input_delay={samples * h:.9g}",)
+        return holds(_scenario(base_file, controller, overrides))
+
+    if not ok(0):
+        return EnvelopeRow(controller, "maximum input delay", "s", None, 0.0, runs)
+    if ok(max_samples):
+        return EnvelopeRow(controller, "maximum input delay", "s", max_samples * h, None, runs)
+    good, bad = 0, max_samples
+    while bad - good > 1:
+        middle = (good + bad) // 2
+        if ok(middle):
+            good = middle
+        else:
+            bad = middle
+    return EnvelopeRow(controller, "maximum input delay", "s", good * h, bad * h, runs)
