@@ -20,6 +20,7 @@ NAMES = [
     "robustness",
     "self-tune",
     "tune",
+    "aircraft-compare",
 ]
 
 
