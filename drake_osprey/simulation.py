@@ -35,6 +35,9 @@ def engine_unsupported(scenario, *, connect=None, customize=None, distribution=N
     """Why the compiled engine cannot run this case (one line), or None."""
     from drake_osprey.engine.run import unsupported_reason
 
+    if scenario.plant.is_6dof:
+        return "the fixed_wing_6dof plant runs on Drake"
+
     if connect is not None and not all(bool(v) for v in dict(connect).values()):
         return "open connections (connect=...) need the Drake diagram"
     if customize is not None:

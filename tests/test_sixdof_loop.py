@@ -77,3 +77,16 @@ def test_simulate_command_flies_the_shipped_scenario(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"]["plant"]["kind"] == "fixed_wing_6dof"
     assert (out / "figure_1_velocity.png").is_file() and (out / "trajectory.csv").is_file()
+
+
+def test_initial_state_is_a_deviation_from_trim(base):
+    from drake_osprey.loop.sixdof import trim_of
+
+    x0 = (1.0, 0.0, 0.1, 0.0, 0.0, 0.05, 0.0, 0.02)  # u, w, q, theta, v, p, r, phi
+    scenario = base.replace(initial_state=x0).shortened(0.5)
+    result = simulate(scenario)
+    full = result.extras["aircraft_state"][0]
+    trim = trim_of(scenario)
+    np.testing.assert_allclose(result.x[0], x0, atol=1e-12)
+    assert full[3] == pytest.approx(trim.x[3] + 1.0) and full[6] == pytest.approx(0.02)
+    assert result.y[0][0] == pytest.approx(0.1)  # q deviation

@@ -12,7 +12,8 @@ linearization)::
 
 With ``controller.sample_rate``, delays or sensor noise, the sampled controller, the delays
 and the noise sit between them (:mod:`drake_osprey.loop.sixdof_imperfect`).
-The controller tracks deviations of the outputs (q, Va, p, r) from trim; without
+The aircraft starts at the trim plus ``initial_state`` (the 8 linear-model states as
+deviations). The controller tracks deviations of the outputs (q, Va, p, r) from trim; without
 ``trim_feedforward`` its integral action finds the trim inputs. The LQR baseline reads the
 8 linear-model states as deviations from trim (an AffineSystem of the 6-DOF state).
 """
@@ -196,7 +197,9 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
     check_imperfections(scenario)
     trim = trim_of(scenario)
     model = scenario.model
-    aircraft = builder.AddNamedSystem("aircraft", FixedWingAircraft(aircraft_of(scenario), trim.x))
+    x0 = trim.x.copy()  # the trim plus the scenario's x(0), a deviation of the linear states
+    x0[list(LINEAR_STATES)] += scenario.initial_state_vector
+    aircraft = builder.AddNamedSystem("aircraft", FixedWingAircraft(aircraft_of(scenario), x0))
     y_trim = aircraft.get_output_port_y().Eval(_context_at_trim(aircraft, trim))
     deviation = builder.AddNamedSystem("output_deviation", AffineSystem(D=np.eye(4), y0=-y_trim))
     builder.Connect(aircraft.get_output_port_y(), deviation.get_input_port())
@@ -245,6 +248,7 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
 
 def _context_at_trim(aircraft, trim: Trim):
     context = aircraft.CreateDefaultContext()
+    context.SetContinuousState(trim.x)
     aircraft.get_control_input_port().FixValue(context, trim.inputs)
     aircraft.get_wind_input_port().FixValue(context, np.zeros(6))
     return context
