@@ -11,15 +11,16 @@ DESCRIPTION = """\
 Fly one reference command (the shipped 6-DOF scenario's, or --scenario FILE with
 plant.kind fixed_wing_6dof) on (a) the linearized Aerosonde, (b) the nonlinear 6-DOF
 Aerosonde in still air, (c) with the 1-cos gust of eq. (51) along the flight path, (d) with
-moderate Dryden turbulence, for the robust optimal controller and the LQR baseline designed
-on the linearization; then each Dryden level (light, moderate, severe), and by bisection the
+moderate Dryden turbulence, (e) as (b) with ideal actuators, for the robust optimal
+controller and the LQR baseline designed on the linearization; then each Dryden level
+(light, moderate, severe), and by bisection the
 minimum sample rate and the maximum input delay (whole samples at 200 Hz) for which the
 tail specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
   comparison.md    the tables of docs/aircraft/comparison.md
   comparison.csv   one row per run
   outputs.png      the robust optimal controller's outputs per case
 
-Example (about 10 minutes):
+Example (about 15 minutes on one core):
   drake-osprey aircraft-compare --out docs/aircraft/comparison
 """
 

@@ -3,7 +3,7 @@ command: :func:`run_comparison` and :func:`write_comparison`.
 
 Cases: (a) the linearization (``plant.kind: linear``), (b) the 6-DOF aircraft in still air,
 (c) with the 1-cos gust of eq. (51) along the flight path, (d) with moderate Dryden
-turbulence; each for the robust optimal controller and the LQR baseline designed on the
+turbulence, (e) case (b) with ideal actuators (no lag, no limits); each for the robust optimal controller and the LQR baseline designed on the
 linearization. Per run: RMS and steady-state error per output, peak deviation from trim and
 peak rate of each input, time at a deflection limit, and whether it completed. The envelope
 row on the nonlinear plant: the most severe Dryden level each controller completes.
@@ -37,6 +37,8 @@ CASES = {
     "b_nonlinear": (),
     "c_nonlinear_1_cos_gust": ("gust.enabled=true",),
     "d_nonlinear_moderate_dryden": ("plant.turbulence=moderate",),
+    # (b) with ideal actuators: what the actuators' lag and limits cost
+    "e_nonlinear_ideal_actuators": ("plant.actuator_limits=false",),
 }
 CONTROLLERS = ("robust_optimal", "lqr")
 #: a deflection within this of a limit counts as saturated (rad; throttle fraction)
