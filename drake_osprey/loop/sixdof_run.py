@@ -22,10 +22,12 @@ from drake_osprey.loop.sixdof import add_sixdof_loop
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
 
-__all__ = ["MAX_PITCH", "simulate_sixdof"]
+__all__ = ["MAX_PITCH", "MIN_AIRSPEED", "seed_turbulence", "simulate_sixdof"]
 
 #: the largest |theta| (rad) a run may reach: 80 deg, short of the Euler singularity at 90
 MAX_PITCH = math.radians(80.0)
+#: the smallest body speed (m/s) a run may reach (alpha and beta need a relative wind)
+MIN_AIRSPEED = 1.0
 
 
 def seed_turbulence(loop, root_context) -> None:
@@ -50,7 +52,7 @@ def _check(loop, context, bound: float, deadline: float):
         return "the 6-DOF state diverged", "aircraft_state"
     if abs(x[7]) > MAX_PITCH:
         return "|pitch angle| exceeded 80 deg (Euler-angle singularity at 90)", "theta"
-    if np.linalg.norm(x[3:6]) < 1.0:
+    if np.linalg.norm(x[3:6]) < MIN_AIRSPEED:
         return "the airspeed fell below 1 m/s", "velocity"
     if time.perf_counter() > deadline:
         return "the wall-clock limit was reached", "wall_clock_limit"
