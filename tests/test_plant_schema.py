@@ -49,3 +49,18 @@ def test_aircraft_file_errors(tmp_path):
     bad.write_text(text.replace("Jy: 1.135", "Jy: -1.0"))
     with pytest.raises(ValueError, match=r"^aircraft.Jy: must be positive"):
         load_aircraft(str(bad))
+
+
+def test_robustness_takes_a_6dof_scenario_and_refuses_what_it_does_not_model():
+    import dataclasses
+
+    from drake_osprey.studies.robustness import QUICK
+    from drake_osprey.studies.robustness.study import _base, check_parameters
+
+    params = dataclasses.replace(
+        QUICK, scenario=SHIPPED_SCENARIO, imperfections=("sample_rate",), maps=()
+    )
+    assert check_parameters(params) is params and _base(params).plant.is_6dof
+    for imperfection in ("saturation", "gust_factor"):  # not modelled; the gust is off
+        with pytest.raises(ValueError, match=rf"^robustness.imperfections: {imperfection} "):
+            check_parameters(dataclasses.replace(params, imperfections=(imperfection,)))

@@ -39,6 +39,13 @@ def add(sub) -> None:
     p.add_argument("--imperfections", default=None, help="comma-separated subset to sweep")
     p.add_argument("--maps", default=None, help="comma-separated 2-D maps to draw ('' for none)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="the scenario swept (default: the paper's); aerosonde_6dof: the nonlinear 6-DOF "
+        "Aerosonde (sweeps sample_rate, input_delay, noise, gust_factor)",
+    )
     p.set_defaults(run=_run)
 
 
@@ -65,6 +72,10 @@ def _run(args) -> int:
         value = getattr(args, name)
         if value is not None:
             changes[name] = tuple(v.strip() for v in value.split(",") if v.strip())
+    if args.scenario is not None:
+        from drake_osprey.cli.common import shipped_scenario
+
+        changes["scenario"] = shipped_scenario(args.scenario)
     if args.draws is not None and "map_draws" not in changes:
         changes["map_draws"] = min(params.map_draws, max(args.draws, 1))
     params = dataclasses.replace(params, **changes)

@@ -88,6 +88,9 @@ class RobustnessParameters:
     maps: tuple[str, ...] = tuple(MAPS)  # names of MAPS to draw
     map_draws: int = 2  # x(0) draws per map cell (the first ones of the sweeps' draws)
     map_grids: tuple[tuple[str, MapGrid], ...] = ()  # overrides of MAPS by name
+    # the scenario swept: a YAML file ("" = the paper's); a fixed_wing_6dof scenario sweeps
+    # only what its loop models (drake_osprey.loop.sixdof_imperfect)
+    scenario: str = ""
 
     def grid(self, name: str) -> MapGrid:
         """The grid of map ``name`` (``map_grids`` override, else :data:`MAPS`)."""

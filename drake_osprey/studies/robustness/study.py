@@ -63,6 +63,7 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
     for name in p.maps:
         if p.grid(name) is None:
             raise ValueError(f"robustness.maps: unknown map {name!r}; known: {', '.join(MAPS)}")
+    _check_sixdof(p)
     if not (isinstance(p.map_draws, int) and 1 <= p.map_draws <= p.draws):
         raise ValueError(
             f"robustness.map_draws: must be an integer in [1, draws = {p.draws}], "
@@ -72,7 +73,37 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
 
 
 def _base(p: RobustnessParameters) -> Scenario:
-    return paper_scenario().shortened(p.final_time, p.specification.window)
+    from drake_osprey.scenario import load_scenario
+
+    base = load_scenario(p.scenario) if p.scenario else paper_scenario()
+    return base.shortened(p.final_time, p.specification.window)
+
+
+#: the sweeps a fixed_wing_6dof scenario refuses (its aircraft file has the actuator limits)
+SIXDOF_REFUSED = ("saturation", "rate_limit", "actuator_lag", "parameter_uncertainty")
+
+
+def _check_sixdof(p: RobustnessParameters) -> None:
+    """A fixed_wing_6dof scenario sweeps only what its loop models."""
+    if not p.scenario:
+        return
+    from drake_osprey.scenario import load_scenario
+
+    base = load_scenario(p.scenario)
+    if not base.plant.is_6dof:
+        return
+    if "gust_factor" in p.imperfections and not base.gust.enabled:
+        raise ValueError(
+            "robustness.imperfections: gust_factor scales a gust the scenario turns off "
+            "(gust.enabled: false; --set is not available here: use a scenario file with it on)"
+        )
+    for name in (*p.imperfections, *(a for m in p.maps for a in (p.grid(m).x, p.grid(m).y))):
+        if name in SIXDOF_REFUSED:
+            raise ValueError(
+                f"robustness.imperfections: {name} is not modelled on the fixed_wing_6dof "
+                "plant (sweep sample_rate, input_delay, noise, gust_factor; maps: "
+                "sample_rate_delay)"
+            )
 
 
 def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float, ...]]:
