@@ -7,4 +7,7 @@ Run each with ``python -m drake_osprey.examples.<name>``:
   tracking-error bound that remains.
 - ``longitudinal``: the controller on a different plant, the longitudinal subsystem alone
   (n = 4, m = 2, its own Lemma 1 factorisation of C B), tracking its reference.
+- ``fly_aerosonde``: the nonlinear 6-DOF Aerosonde block in a hand-built Diagram (trim,
+  Lemma 1's D from Drake's Linearize, the robust optimal controller, deflection limits,
+  Dryden turbulence), flying an airspeed command.
 """
