@@ -238,3 +238,34 @@ def test_shipped_scenario_model_is_the_linearization(trim):
     np.testing.assert_allclose(A, lin.A, rtol=1e-7, atol=1e-7)
     np.testing.assert_allclose(scenario.model.B_matrix, lin.B, rtol=1e-7, atol=1e-7)
     np.testing.assert_allclose(scenario.model.C_matrix, lin.C, rtol=1e-7, atol=1e-7)
+
+
+def test_symbolic_form_evaluates_to_the_float_derivatives(trim):
+    from pydrake.symbolic import Evaluate, MakeVectorVariable
+
+    plant = FixedWingAircraft(P, trim.x)
+    symbolic = plant.ToSymbolic()
+    x = MakeVectorVariable(12, "x")
+    u = MakeVectorVariable(4, "u")
+    w = MakeVectorVariable(6, "w")
+    context = symbolic.CreateDefaultContext()
+    context.SetContinuousState(x)
+    symbolic.get_control_input_port().FixValue(context, u)
+    symbolic.get_wind_input_port().FixValue(context, w)
+    with np.errstate(invalid="ignore"):  # flags left by Drake's C++ (NaN placeholders)
+        xdot = symbolic.EvalTimeDerivatives(context).CopyToVector()
+    rng = np.random.default_rng(2)
+    x0 = trim.x + rng.uniform(-0.05, 0.05, 12)
+    u0 = trim.inputs + rng.uniform(-0.05, 0.05, 4)
+    w0 = rng.uniform(-2.0, 2.0, 6)
+    env = {**dict(zip(x, x0)), **dict(zip(u, u0)), **dict(zip(w, w0))}
+    numeric = FixedWingAircraft(P, x0)
+    c = numeric.CreateDefaultContext()
+    numeric.get_control_input_port().FixValue(c, u0)
+    numeric.get_wind_input_port().FixValue(c, w0)
+    np.testing.assert_allclose(
+        Evaluate(xdot, env).reshape(-1),
+        numeric.EvalTimeDerivatives(c).CopyToVector(),
+        rtol=1e-12,
+        atol=1e-12,
+    )
