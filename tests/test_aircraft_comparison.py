@@ -37,3 +37,18 @@ def test_docs_page_quotes_the_command_output():
     for case in CASES:
         assert f"| {case} | robust_optimal |" in generated
     assert (DOCS / "comparison" / "outputs.png").is_file()
+
+
+def test_output_folder_refuses_foreign_files(tmp_path):
+    from drake_osprey.studies.aircraft.comparison import check_comparison_dir
+
+    assert check_comparison_dir(tmp_path / "new") == tmp_path / "new"
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "comparison.md").write_text("previous")
+    assert check_comparison_dir(tmp_path / "old") == tmp_path / "old"
+    (tmp_path / "old" / "notes.txt").write_text("mine")
+    with pytest.raises(ValueError, match="holds 'notes.txt'"):
+        check_comparison_dir(tmp_path / "old")
+    (tmp_path / "link").symlink_to(tmp_path / "new_target")
+    with pytest.raises(ValueError, match="is not a folder"):
+        check_comparison_dir(tmp_path / "link")

@@ -34,7 +34,12 @@ def add(sub) -> None:
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", default="aircraft_comparison", help="output folder")
+    p.add_argument(
+        "--out",
+        default="aircraft_comparison",
+        help="output folder, published whole when done; an existing one is replaced only if "
+        "it holds a previous comparison's files",
+    )
     p.add_argument(
         "--scenario",
         default=None,
@@ -56,7 +61,7 @@ def _run(args) -> int:
     from drake_osprey.cli.common import shipped_scenario
     from drake_osprey.loop.sixdof import SHIPPED_SCENARIO
     from drake_osprey.scenario import load_scenario
-    from drake_osprey.studies.aircraft.comparison import write_comparison
+    from drake_osprey.studies.aircraft.comparison import check_comparison_dir, write_comparison
 
     base = shipped_scenario(args.scenario) or SHIPPED_SCENARIO
     if not load_scenario(base).plant.is_6dof:
@@ -67,6 +72,7 @@ def _run(args) -> int:
         raise ValueError(
             f"--final-time: must be a positive number of seconds, got {args.final_time}"
         )
+    check_comparison_dir(args.out)  # before anything runs
     text = write_comparison(args.out, base, args.final_time, envelope=not args.no_envelope)
     print(text)
     print(f"wrote {args.out}/")

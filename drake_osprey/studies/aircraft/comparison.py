@@ -3,10 +3,12 @@ command: :func:`run_comparison` and :func:`write_comparison`.
 
 Cases: (a) the linearization (``plant.kind: linear``), (b) the 6-DOF aircraft in still air,
 (c) with the 1-cos gust of eq. (51) along the flight path, (d) with moderate Dryden
-turbulence, (e) case (b) with ideal actuators (no lag, no limits); each for the robust optimal controller and the LQR baseline designed on the
-linearization. Per run: RMS and steady-state error per output, peak deviation from trim and
-peak rate of each input, time at a deflection limit, and whether it completed. The envelope
-row on the nonlinear plant: the most severe Dryden level each controller completes.
+turbulence, (e) case (b) with ideal actuators (no lag, no limits); each for the robust
+optimal controller and the LQR baseline designed on the linearization. Per run: RMS and
+steady-state error per output, peak deviation from trim and peak rate of each input, time
+at a deflection limit, and whether it completed. Envelope rows on the nonlinear plant: the
+Dryden levels each controller completes, and the minimum sample rate and maximum input
+delay (:mod:`drake_osprey.studies.aircraft.envelope`).
 """
 
 from __future__ import annotations
@@ -20,7 +22,9 @@ from drake_osprey.scenario import Scenario, load_scenario
 __all__ = [
     "CASES",
     "CONTROLLERS",
+    "COMPARISON_FILES",
     "CaseResult",
+    "check_comparison_dir",
     "comparison_figure",
     "comparison_markdown",
     "envelope_markdown",
@@ -227,39 +231,88 @@ def envelope_rows(base_file: str, progress=print) -> list:
     return rows
 
 
+#: the files of a comparison folder; an existing --out must hold only these
+COMPARISON_FILES = ("comparison.md", "comparison.csv", "outputs.png")
+
+
+def check_comparison_dir(out_dir):
+    """Raises ValueError unless ``out_dir`` does not exist or is a real folder (not a
+    symlink) holding only regular :data:`COMPARISON_FILES` (a previous comparison, which is
+    replaced whole); returns it as a Path."""
+    import os
+    from pathlib import Path
+
+    out = Path(out_dir)
+    if not os.path.lexists(out):
+        return out
+    if out.is_symlink() or not out.is_dir():
+        raise ValueError(f"--out {out}: exists and is not a folder")
+    for entry in os.scandir(out):
+        if entry.name not in COMPARISON_FILES or not entry.is_file(follow_symlinks=False):
+            raise ValueError(
+                f"--out {out}: holds {entry.name!r}, which is not a file of a comparison; "
+                "only a folder holding a previous comparison (or nothing) is replaced"
+            )
+    return out
+
+
+def _write_csv(path, rows) -> None:
+    import csv
+
+    fields = ["case", "controller", "failure", "end_time"]
+    keys = [(group, k) for group in ("rms", "steady_state") for k in rows[0].rms]
+    keys += [
+        (group, k)
+        for group in ("peak_input", "peak_rate", "saturated_time")
+        for k in rows[0].peak_input
+    ]
+    with open(path, "w", newline="", encoding="utf-8") as f:
+        writer = csv.writer(f)
+        writer.writerow(fields + [f"{g}_{k}" for g, k in keys])
+        for r in rows:
+            d = r._asdict()
+            writer.writerow([d[x] for x in fields] + [d[g][k] for g, k in keys])
+
+
 def write_comparison(
     out_dir, base_file: str, final_time=None, progress=print, envelope: bool = True
 ) -> str:
     """Runs the comparison to ``final_time`` s (None: the scenario's; and with ``envelope``
-    the sample-rate and delay rows) and writes
-    ``comparison.md`` (the tables), ``comparison.csv`` and ``outputs.png`` into ``out_dir``;
-    returns the tables' text."""
-    import csv
-    from pathlib import Path
+    the sample-rate and delay rows) and writes :data:`COMPARISON_FILES` (the tables, one CSV
+    row per run, the figure) as the folder ``out_dir``: built in a staging folder beside it
+    and moved into place whole, replacing a previous comparison there
+    (:func:`check_comparison_dir`, checked before anything runs); returns the tables' text."""
+    import os
+    import shutil
+    import tempfile
 
-    from drake_osprey.io.atomic import atomic_write
+    from drake_osprey.io.atomic import with_umask
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_comparison_dir(out_dir)
     rows = run_comparison(base_file, final_time, progress)
     turbulence = turbulence_envelope(base_file, final_time, progress)
     text = comparison_markdown(rows, turbulence)
     if envelope:
         text += "\n" + envelope_markdown(envelope_rows(base_file, progress))
-    atomic_write(out / "comparison.md", lambda f: f.write(text.encode()))
-    fields = ["case", "controller", "failure", "end_time"]
-    with open(out / "comparison.csv", "w", newline="", encoding="utf-8") as f:
-        writer = csv.writer(f)
-        keys = [(group, k) for group in ("rms", "steady_state") for k in rows[0].rms]
-        keys += [
-            (group, k)
-            for group in ("peak_input", "peak_rate", "saturated_time")
-            for k in rows[0].peak_input
-        ]
-        writer.writerow(fields + [f"{g}_{k}" for g, k in keys])
-        for r in rows:
-            d = r._asdict()
-            writer.writerow([d[x] for x in fields] + [d[g][k] for g, k in keys])
-    fig = comparison_figure(rows)
-    atomic_write(out / "outputs.png", lambda f: fig.savefig(f, format="png", dpi=110))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging.")
+    try:
+        with open(os.path.join(staging, "comparison.md"), "w", encoding="utf-8") as f:
+            f.write(text)
+        _write_csv(os.path.join(staging, "comparison.csv"), rows)
+        comparison_figure(rows).savefig(os.path.join(staging, "outputs.png"), dpi=110)
+        for name in os.listdir(staging):
+            os.chmod(os.path.join(staging, name), with_umask(0o666))
+        os.chmod(staging, with_umask(0o777))
+        check_comparison_dir(out)  # still ours after the runs
+        old = None
+        if os.path.lexists(out):
+            old = tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old.")
+            os.rename(out, os.path.join(old, "previous"))
+        os.rename(staging, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
     return text
