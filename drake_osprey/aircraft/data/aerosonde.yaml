@@ -1,5 +1,5 @@
 # The Aerosonde small UAV as tabulated in R. W. Beard and T. W. McLain, "Small Unmanned
-# Aircraft: Theory and Practice", Princeton University Press, 2012, appendix E (Table E.2):
+# Aircraft: Theory and Practice", Princeton University Press, 2012, appendix E:
 # mass, inertia, geometry, the propeller model of eq. (4.18)-(4.19) and the stability and
 # control derivatives of chapter 4. SI units: kg, kg m^2, m, m^2, kg/m^3, rad, 1/rad.
 # The actuator limits are not in the book's table (see actuator_limits below).
