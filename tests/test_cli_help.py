@@ -21,6 +21,7 @@ NAMES = [
     "margins",
     "self-tune",
     "tune",
+    "aircraft-compare",
 ]
 
 

@@ -93,6 +93,12 @@ SUBCOMMANDS = (
         module="tune",
         summary="search gains (CMA-ES over Monte Carlo draws) for an objective and constraints",
     ),
+    Subcommand(
+        name="aircraft-compare",
+        module="aircraft",
+        summary="fly the reference on the linearized and the nonlinear 6-DOF Aerosonde "
+        "(still air, 1-cos gust, Dryden) and tabulate where the controller holds",
+    ),
 )
 
 

@@ -11,7 +11,8 @@ def add_scenario_flags(p) -> None:
         "--scenario",
         default=None,
         metavar="FILE",
-        help="scenario YAML file (default: the paper scenario shipped with the package)",
+        help="scenario YAML file (default: the paper scenario shipped with the package); "
+        "a shipped scenario by name: aerosonde_6dof (the nonlinear 6-DOF Aerosonde)",
     )
     p.add_argument(
         "--set",
@@ -98,13 +99,17 @@ def check_outputs(args, out_dir=None) -> None:
 
 
 def write_html(args, result) -> None:
-    """The replay page, when --html was given and the run has at least two samples."""
+    """The replay page, when --html was given and the run has at least two samples (a
+    6-DOF run's flies its path: :mod:`drake_osprey.io.replay_6dof`)."""
     if not getattr(args, "html", None) or result is None:
         return
     if len(result.t) < 2:
         print(f"no replay written to {args.html}: the run has fewer than 2 samples")
         return
-    from drake_osprey.io.replay import write_replay_html
+    if "aircraft_state" in result.extras:  # a 6-DOF run flies its path
+        from drake_osprey.io.replay_6dof import write_sixdof_replay_html as write_replay_html
+    else:
+        from drake_osprey.io.replay import write_replay_html
 
     print(f"wrote {write_replay_html(result, args.html)}")
 
@@ -130,4 +135,21 @@ def scenario_from_args(args):
         value = getattr(args, flag, None)
         if value is not None:
             overrides.append((path, value))
-    return load_scenario(getattr(args, "scenario", None), overrides=overrides)
+    return load_scenario(shipped_scenario(getattr(args, "scenario", None)), overrides=overrides)
+
+
+#: shipped scenario name -> its file in drake_osprey/scenario/data
+SHIPPED_SCENARIOS = ("aerosonde_6dof",)
+
+
+def shipped_scenario(name):
+    """``name``, or the shipped scenario file it names (:data:`SHIPPED_SCENARIOS`) when no
+    file of that name exists."""
+    import os
+
+    if name in SHIPPED_SCENARIOS and not os.path.exists(name):
+        from drake_osprey.scenario.schema import PAPER_SCENARIO_FILE
+
+        return os.path.join(os.path.dirname(PAPER_SCENARIO_FILE), f"{name}.yaml")
+    return name
+
