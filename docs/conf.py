@@ -38,7 +38,11 @@ extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "myst_parser"]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
 #: pages under docs/<topic>/ that other work adds (also listed in index.md's "More topics")
-MORE_PAGES: list[str] = ["margins/README.md"]
+MORE_PAGES: list[str] = [
+    "margins/README.md",
+    "aircraft/index.md",
+    "aircraft/comparison.md",
+]
 include_patterns = ["index.md", "guide/**", "api/**", *MORE_PAGES]
 myst_heading_anchors = 3
 autodoc_member_order = "bysource"
