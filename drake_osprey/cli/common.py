@@ -152,4 +152,3 @@ def shipped_scenario(name):
 
         return os.path.join(os.path.dirname(PAPER_SCENARIO_FILE), f"{name}.yaml")
     return name
-
