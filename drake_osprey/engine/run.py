@@ -24,6 +24,7 @@ import numpy as np
 from drake_osprey.engine.events import event_times, noise_table, stop_times
 from drake_osprey.engine.imperfect_source import run_inputs
 from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
+from drake_osprey.engine.trust import numba_cache_reason
 from drake_osprey.loop.imperfect import needs_wiring
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
@@ -106,6 +107,9 @@ def unsupported_reason(scenario):
     """Why the compiled engine cannot run ``scenario``, or None."""
     if not numba_available():
         return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
+    untrusted = numba_cache_reason()
+    if untrusted is not None:
+        return untrusted
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
