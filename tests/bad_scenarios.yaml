@@ -148,7 +148,7 @@
   message: "--set final_time: must look like dotted.path=VALUE"
 - name: unknown top-level key in a file
   yaml: "modle: {}\n"
-  message: "modle: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit, imperfections, lqr)"
+  message: "modle: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit, max_logged_steps, imperfections, lqr)"
 - name: missing required key in a file
   yaml: "gust: {}\n"
   message: "gust.design_gust_velocity: missing required key"
@@ -209,7 +209,7 @@
   yaml: '_template: {a: 1}
 
     '
-  message: '_template: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit, imperfections, lqr)'
+  message: '_template: unknown key (known keys: model, gust, reference_model, reference_command, controller, weights, initial_state, final_time, metrics, simulator, divergence_bound, seed, minimum_step_size, wall_clock_limit, max_logged_steps, imperfections, lqr)'
 - name: YAML python tag
   yaml: 'model: !!python/object:os.system {}
 

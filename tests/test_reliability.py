@@ -146,7 +146,7 @@ def test_scenario_dash_is_stdout(capsys):
 # ---------------------------------------------------------------- every run ends
 def test_timeout_stops_a_long_run_as_a_failed_run(tmp_path):
     out = tmp_path / "o"
-    args = [*CLI, "simulate", "--no-figures", "--out", str(out), "--final-time", "1e5"]
+    args = [*CLI, "simulate", "--no-figures", "--out", str(out), "--final-time", "1e4"]
     start = time.perf_counter()
     proc = subprocess.run(
         [*args, "--timeout", "1"], capture_output=True, text=True, timeout=120, env=_env()
@@ -186,7 +186,10 @@ def test_huge_gain_fails_at_the_minimum_step():
 def test_default_minimum_step_is_derived(paper):
     """max(1e-6 accuracy, 1e-14 final_time), and below every step the paper run takes."""
     assert paper.minimum_step == max(1e-6 * paper.simulator.accuracy, 1e-14 * 20.0)
-    assert load_scenario(overrides=["final_time=1e9"]).minimum_step == 1e-5
+    assert (
+        load_scenario(overrides=["final_time=1e9", "max_logged_steps=100000000000"]).minimum_step
+        == 1e-5
+    )
     assert paper.replace(minimum_step_size=1e-4).minimum_step == 1e-4
 
 
@@ -218,7 +221,7 @@ def test_sigint_writes_a_failed_run_and_exits_130(tmp_path):
         limits.RunLimits.__enter__ = marked
         from drake_osprey.cli import main
         sys.exit(main(["simulate", "--no-figures", "--out", {str(out)!r},
-                       "--final-time", "1e5"]))
+                       "--final-time", "1e4"]))
         """
     )
     proc = subprocess.Popen(
@@ -255,7 +258,7 @@ from drake_osprey.studies.runner import Variation, run_study
 import drake_osprey.studies.runner as runner
 
 quick = load_scenario(overrides=["final_time=0.1", "metrics.steady_state_window=0.1"])
-slow = load_scenario(overrides=["final_time=1e5"])
+slow = load_scenario(overrides=["final_time=1e4"])
 out = Path(sys.argv[1])
 real = runner.default_executor
 def executor(n):

@@ -191,7 +191,7 @@ def test_with_run_settings_reports_the_errors_of_replace(paper):
         ),
         (dict(initial_state=(1.0,)), None),
         (dict(divergence_bound=0.1), None),
-        (dict(seed=-1), "seed: must be an integer in >= 0, got -1"),
+        (dict(seed=-1), "seed: must be an integer in [0, 4294967296), got -1"),
         (dict(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
         (dict(minimum_step_size=1.0), None),
         (dict(wall_clock_limit=0.0), "wall_clock_limit: must be positive and finite, got 0.0"),

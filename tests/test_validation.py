@@ -153,7 +153,7 @@ def _direct_cases(p):
             dict(initial_state=np.array(p.initial_state)),
             None,  # a numpy vector is fine
         ),
-        (dict(seed=-3), "seed: must be an integer in >= 0, got -3"),
+        (dict(seed=-3), "seed: must be an integer in [0, 4294967296), got -3"),
         (dict(metrics="fast"), "metrics: must be a MetricsParameters, got 'fast'"),
         (
             dict(divergence_bound=float("inf")),

@@ -78,6 +78,7 @@ def _plain_loop(variations) -> float:
             10.0,
             0.04,
             EngineParameters().sample_spacing,  # the same samples as the engine's runs
+            0.0,  # no wall-clock deadline
         )
     return time.perf_counter() - start
 

@@ -172,4 +172,5 @@ def _warm_up(module, source: LoopSource) -> None:
         10.0,
         0.04,
         1e-3,
+        0.0,
     )

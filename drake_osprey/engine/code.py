@@ -128,7 +128,7 @@ _SIGNALS = _dopri5.addressed(signals, LOOP_SIGNATURE)
 def integrate_events(z0, p, stops, kinds, table, n_cont, *settings):
     """dopri5_template.integrate_events with this loop's functions; ``settings``: h_max,
     h_min, rtol, atol, bound, guard_on, event_tol, max_steps, safety, fac_min, fac_max,
-    beta, sample spacing (s)."""
+    beta, sample spacing (s), wall-clock deadline (time.perf_counter() s, 0: none)."""
     layout = np.array([n_cont, DISCRETE_START, N_DISCRETE, NOISE_START, N_NOISE])
     return _dopri5.integrate_events(
         _RHS,

@@ -9,7 +9,7 @@ the gust onset, the final time; the stages of a step ending at a stop are evalua
 before it, so the switch takes effect on the step after), and the gust-end guard
 (negative then non-negative) located by bisection on the cubic Hermite interpolant of the
 step and the step retried to end there. Status: 0 ok, 1 diverged, 2 step below the floor,
-3 step budget used up.
+3 step budget used up, 4 wall-clock deadline passed (read every :data:`CLOCK_EVERY` steps).
 
 Discrete-time parts (the sampled controller, ``DiscreteTimeDelay`` buffers, the held
 sensor noise) are entries of the same state vector with zero derivative, so the
@@ -23,9 +23,10 @@ Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's m
 """
 
 import math
+import time
 
 import numpy as np
-from numba import njit, types
+from numba import njit, objmode, types
 
 # the tableau and step helpers, read by the njit functions below as globals
 from drake_osprey.engine.dopri5_parts import (
@@ -137,7 +138,20 @@ _INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
     _F,
     _F,
     _F,
+    _F,
 )
+
+#: the wall clock is read every this many steps (a read leaves nopython mode, about a
+#: microsecond; the deadline is overshot by at most this many steps)
+CLOCK_EVERY = 256
+
+
+@njit(_F(), cache=True)
+def _clock():
+    """time.perf_counter() (s), read from compiled code."""
+    with objmode(now="float64"):
+        now = time.perf_counter()
+    return now
 
 
 @njit(_INTEGRATE, cache=True, error_model="numpy")
@@ -166,6 +180,7 @@ def integrate_events(
     fac_max,
     beta,
     spacing,
+    deadline,
 ):
     """Returns (t samples, z samples, counters [evaluations, accepted, rejected, event
     retries, guard evaluations], status, failing entry, moments). Samples: every step's
@@ -174,7 +189,8 @@ def integrate_events(
     int s_a s_b dt over the accepted steps of the k signals s = integrands(t, z, p), by
     3-point Gauss-Legendre quadrature of every step's dense output (the RMS, MSE and J of
     a run are these integrals, not trapezoids over the step ends, which are biased over a
-    smooth loop's long steps)."""
+    smooth loop's long steps). ``deadline``: the time.perf_counter() (s) at which the run
+    stops with status 4 (0: none)."""
     n = z0.size
     moments = np.zeros((k, k))
     readout = np.empty(k)
@@ -229,6 +245,9 @@ def integrate_events(
             continue
         if steps >= max_steps:
             status = 3
+            break
+        if deadline > 0.0 and steps % CLOCK_EVERY == 0 and _clock() > deadline:
+            status = 4
             break
         steps += 1
         h = min(h, h_max)

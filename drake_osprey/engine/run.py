@@ -26,6 +26,7 @@ from drake_osprey.engine.imperfect_source import run_inputs
 from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
 from drake_osprey.engine.trust import numba_cache_reason
 from drake_osprey.loop.imperfect import needs_wiring
+from drake_osprey.loop.limits import STEP_LOG, WALL_CLOCK
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
 
@@ -165,6 +166,7 @@ def simulate_compiled(
     h_min = scenario.minimum_step
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
+    limit = float(scenario.wall_clock_limit)
     ts, zs, counters, status, bad, moments = module.integrate_events(
         z0,
         p,
@@ -179,12 +181,13 @@ def simulate_compiled(
         bound,
         bool(source.has_gust_guard),
         parameters.event_tolerance * float(config.accuracy),
-        int(parameters.max_steps),
+        int(min(parameters.max_steps, scenario.max_logged_steps)),
         parameters.safety,
         parameters.factor_min,
         parameters.factor_max,
         parameters.beta,
         float(parameters.sample_spacing),
+        start + limit,
     )
     wall = time.perf_counter() - start
     stacked = module.signals_at(ts, zs, p)
@@ -209,11 +212,23 @@ def simulate_compiled(
             f"below the minimum step size {h_min:g} s (minimum_step_size): the run is going "
             f"unstable or is too stiff for {SCHEME}"
         )
+    elif status == 3 and scenario.max_logged_steps <= parameters.max_steps:
+        signal = STEP_LOG
+        message = (
+            f"step log limit of {scenario.max_logged_steps} steps (max_logged_steps) "
+            f"reached at t = {t_end:.6g} s"
+        )
     elif status == 3:
         signal = "engine.max_steps"
         message = (
             f"integrator failed at t = {t_end:.6g} s in {signal}: the step budget of "
             f"{parameters.max_steps} steps is used up"
+        )
+    elif status == 4:
+        signal = WALL_CLOCK
+        message = (
+            f"wall-clock limit of {limit:g} s (wall_clock_limit, --timeout) reached "
+            f"at t = {t_end:.6g} s"
         )
     failure = None if message is None else (message, t_end, signal)
     extras = dict(

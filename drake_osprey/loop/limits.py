@@ -2,7 +2,8 @@
 
 :class:`RunLimits` wraps the simulator's monitor (called after every integrator step):
 the run stops cleanly, as an integrator failure with its partial result, when its wall time
-exceeds ``scenario.wall_clock_limit`` or when SIGINT arrives (a second SIGINT raises
+exceeds ``scenario.wall_clock_limit``, when it has taken ``scenario.max_logged_steps`` steps
+(each one logged) or when SIGINT arrives (a second SIGINT raises
 ``KeyboardInterrupt`` at once), or when the step stays below ``scenario.minimum_step`` for
 :data:`COLLAPSED_STEPS` steps (the floor that
 :func:`~drake_osprey.loop.simulator.configure_simulator` gives the integrator), so that a
@@ -33,6 +34,8 @@ __all__ = ["GUST_END_LOOKAHEAD", "GustEndWatch", "RunLimits", "watch_gust_end"]
 #: failure_signal of a run stopped by its wall-clock limit / by SIGINT
 WALL_CLOCK = "wall_clock_limit"
 INTERRUPTED = "interrupted"
+#: failure_signal of a run stopped by the bound of its step log
+STEP_LOG = "max_logged_steps"
 #: this many consecutive steps shorter than the minimum step are a collapsed step size
 #: (Drake's own check misses a NaN error estimate; a few short steps near an event are fine)
 COLLAPSED_STEPS = 100
@@ -197,6 +200,7 @@ class RunLimits:
             simulator.get_system(), "arming the gust-end witness"
         )
         self.limit = float(scenario.wall_clock_limit)
+        self.max_logged_steps = int(scenario.max_logged_steps)
         self.failure = None
         self._inner = monitor
         self._quick = getattr(monitor, "quick", None)
@@ -262,6 +266,13 @@ class RunLimits:
                 f"wall-clock limit of {self.limit:g} s (wall_clock_limit, --timeout) reached "
                 f"at t = {now:.6g} s",
                 WALL_CLOCK,
+                now,
+            )
+        elif self._calls >= self.max_logged_steps:
+            self.failure = (
+                f"step log limit of {self.max_logged_steps} steps (max_logged_steps) "
+                f"reached at t = {now:.6g} s",
+                STEP_LOG,
                 now,
             )
         elif self._tiny_steps >= COLLAPSED_STEPS:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from drake_osprey.scenario.budget import SEED_LIMIT
 from drake_osprey.scenario.checks import (
     _array,
     _given,
@@ -103,7 +104,7 @@ class Imperfections:
             for i, value in enumerate(self.noise_std):
                 _number(value, f"{path}.noise_std[{i}]", low=0.0, what="a non-negative std")
         _positive(self.noise_rate, f"{path}.noise_rate")
-        _integer(self.noise_seed, f"{path}.noise_seed", 0)
+        _integer(self.noise_seed, f"{path}.noise_seed", 0, SEED_LIMIT)
         for name in ("saturation", "rate_limit"):
             values = getattr(self, name)
             if values:
@@ -122,7 +123,7 @@ class Imperfections:
             raise ValueError(
                 f"{path}.parameter_uncertainty: must be in [0, 1), got {short_repr(_given(p))}"
             )
-        _integer(self.parameter_seed, f"{path}.parameter_seed", 0)
+        _integer(self.parameter_seed, f"{path}.parameter_seed", 0, SEED_LIMIT)
         _number(self.gust_factor, f"{path}.gust_factor", low=0.0, what="a non-negative factor")
         return self
 

@@ -22,6 +22,7 @@ from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_osprey import lemma1 as lemma1_module
+from drake_osprey.scenario.budget import DEFAULT_MAX_LOGGED_STEPS, SEED_LIMIT, check_step_budget
 from drake_osprey.scenario.checks import (
     _array,
     _given,
@@ -91,6 +92,7 @@ RUN_SETTINGS = (
     "seed",
     "minimum_step_size",
     "wall_clock_limit",
+    "max_logged_steps",
 )
 
 
@@ -115,6 +117,9 @@ class Scenario:
     minimum_step_size: float = 0.0
     # A run that takes longer (wall time, s) stops as a failed run with its partial data.
     wall_clock_limit: float = 600.0
+    # A run that has logged this many integrator steps stops as a failed run with its
+    # partial data; a run that needs more is refused before it starts (scenario.budget).
+    max_logged_steps: int = DEFAULT_MAX_LOGGED_STEPS
     # real-world imperfections (all off by default) and the LQR baseline's weights
     imperfections: Imperfections = field(default_factory=Imperfections)
     lqr: LqrWeights = field(default_factory=LqrWeights)
@@ -232,13 +237,19 @@ class Scenario:
                 f"initial_state: must lie within divergence_bound = {bound:g}, got an entry "
                 f"of magnitude {worst:g}"
             )
-        _integer(self.seed, "seed", 0)
+        _integer(self.seed, "seed", 0, SEED_LIMIT)
         h_min = _number(
             self.minimum_step_size,
             "minimum_step_size",
             low=0.0,
             what="a non-negative finite step (s)",
         )
+        if 0 < h_min < TIME_RESOLUTION * self.final_time:
+            raise ValueError(
+                f"minimum_step_size: must be 0 (derived) or at least {TIME_RESOLUTION:g} "
+                f"final_time = {TIME_RESOLUTION * self.final_time:g} s (the resolution of the "
+                f"time), got {h_min:g}"
+            )
         if h_min > sim.max_step_size:
             raise ValueError(
                 f"minimum_step_size: must not exceed simulator.max_step_size = "
@@ -251,6 +262,8 @@ class Scenario:
                 f"{self.minimum_step:g} s, got {sim.max_step_size:g}"
             )
         _positive(self.wall_clock_limit, "wall_clock_limit")
+        rate = getattr(self.controller, "sample_rate", None)
+        check_step_budget(self.max_logged_steps, self.final_time, sim.max_step_size, rate)
 
     @property
     def initial_state_vector(self) -> np.ndarray:
