@@ -27,7 +27,17 @@ import math
 
 import numpy as np
 
-__all__ = ["ResultAccessMixin", "signal_groups", "uniform_times"]
+__all__ = [
+    "RESAMPLE_MEMORY_BUDGET",
+    "ResultAccessMixin",
+    "check_resample_size",
+    "signal_groups",
+    "uniform_times",
+]
+
+#: the most memory (bytes) a resampled result may take: a finer grid is refused before
+#: anything is allocated (``resample``, ``simulate --sample-period``)
+RESAMPLE_MEMORY_BUDGET = 1e9
 
 #: (column-name pattern, attribute, "outputs" or "inputs"), in the CSV's column order
 _GROUPS = (
@@ -46,10 +56,32 @@ def signal_groups() -> tuple[tuple[str, str, str], ...]:
     return _GROUPS
 
 
+def _check_period(period) -> None:
+    ok = isinstance(period, (int, float)) and not isinstance(period, bool)
+    if not (ok and math.isfinite(period) and period > 0):
+        raise ValueError(f"sample_period: must be a positive number of seconds, got {period!r}")
+
+
+def check_resample_size(
+    duration: float, period: float, width: int, budget: float = RESAMPLE_MEMORY_BUDGET
+) -> int:
+    """The number of grid points of ``duration`` s at ``period`` s; a one-line ValueError
+    when ``width`` floats per point would take more than ``budget`` bytes."""
+    _check_period(period)
+    points = math.floor(duration / period + 1e-9) + 1 if duration > 0 else 1
+    needed = 8.0 * points * max(1, int(width))
+    if needed > budget:
+        raise ValueError(
+            f"sample_period: {period:g} s over {duration:g} s is {points:.4g} samples, about "
+            f"{needed / 1e9:.3g} GB, above the resample budget of {budget / 1e9:g} GB; "
+            "choose a longer period"
+        )
+    return int(points)
+
+
 def uniform_times(t0: float, t1: float, period: float) -> np.ndarray:
     """t0, t0 + period, ... up to t1 (s); t1 itself when it falls on the grid (to 1e-9)."""
-    if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
-        raise ValueError(f"sample_period: must be a positive number of seconds, got {period!r}")
+    _check_period(period)
     count = int(math.floor((t1 - t0) / period + 1e-9)) if t1 > t0 else 0
     return t0 + period * np.arange(count + 1)
 
@@ -111,10 +143,18 @@ class ResultAccessMixin:
         and the scenario are kept, and ``extras["sample_period"]`` records the period. The metrics
         of a resampled result are trapezoidal sums on the new grid (its ``moments``, the
         engine's integrals, are dropped); those of the original remain the reference values.
+        A grid whose signals would take more than :data:`RESAMPLE_MEMORY_BUDGET` bytes is
+        refused (ValueError) before anything is allocated.
         """
         t = np.asarray(self.t, dtype=float)
         if t.size == 0:
             raise ValueError("sample_period: the result has no samples to resample")
+        width = sum(
+            int(np.prod(values.shape[1:], dtype=np.int64))
+            for values in (getattr(self, item.name) for item in dataclasses.fields(self))
+            if isinstance(values, np.ndarray) and values.ndim > 0 and values.shape[0] == t.size
+        )
+        check_resample_size(float(t[-1] - t[0]), period, width)
         grid = uniform_times(float(t[0]), float(t[-1]), period)
         changes = {"t": grid}
         if getattr(self, "moments", None) is not None:

@@ -87,3 +87,29 @@ def test_seeds_beyond_32_bits_are_refused(field):
         ValueError, match=rf"^imperfections.{field}: must be an integer in \[0, 4294967296\)"
     ):
         base.replace(imperfections=imperfections)
+
+
+def test_resample_refuses_a_grid_above_the_memory_budget_before_allocating(paper_result):
+    import tracemalloc
+
+    tracemalloc.start()
+    with pytest.raises(ValueError) as info:
+        paper_result.resample(1e-9)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    message = str(info.value)
+    # 20 s at 1 ns: 2e10 + 1 points
+    assert message.startswith("sample_period: 1e-09 s over 20 s is 2e+10 samples, about ")
+    assert message.endswith("above the resample budget of 1 GB; choose a longer period")
+    assert peak < 50e6
+    assert paper_result.resample(0.01).t.size == 2001
+
+
+def test_simulate_sample_period_above_the_budget_is_refused_before_the_run(tmp_path, capsys):
+    from drake_osprey.cli import main
+
+    out = tmp_path / "o"
+    assert main(["simulate", "--no-figures", "--out", str(out), "--sample-period", "1e-9"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --sample-period: 1e-09 s over 20 s is ")
+    assert not out.exists()

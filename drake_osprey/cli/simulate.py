@@ -116,6 +116,15 @@ def _run_simulate(args) -> int:
             f"--sample-period: must be a positive number of seconds, got {args.sample_period}"
         )
     scenario = scenario_from_args(args)
+    if args.sample_period is not None:
+        from drake_osprey.result_access import check_resample_size, signal_groups
+
+        # the CSV's columns: a lower bound of the resampled result's width
+        width = 1 + len(signal_groups()) * scenario.model.m
+        try:
+            check_resample_size(scenario.final_time, args.sample_period, width)
+        except ValueError as error:
+            raise ValueError(f"--{str(error).replace('_', '-', 1)}") from None
     check_outputs(args, args.out)
     try:
         result = simulate(scenario, backend=args.backend, engine=args.engine)
