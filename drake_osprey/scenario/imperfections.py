@@ -128,6 +128,10 @@ class Imperfections:
         return self
 
 
+#: the largest ratio of two non-zero LQR weights (the Riccati problem's conditioning)
+LQR_WEIGHT_SPREAD = 1e12
+
+
 @dataclass(frozen=True)
 class LqrWeights:
     """Weights of the LQR baseline (``controller.kind: lqr``), designed on the nominal
@@ -140,8 +144,24 @@ class LqrWeights:
     input_weight: float = 1.0
 
     def validate(self, path: str = "lqr") -> LqrWeights:
-        """Checks the weights (state weight >= 0, integral and input weights > 0)."""
+        """Checks the weights (state weight >= 0, integral and input weights > 0) and the
+        conditioning of their Riccati problem: the largest over the smallest non-zero
+        weight at most :data:`LQR_WEIGHT_SPREAD` (the ARE's solution and gain scale with
+        that ratio; beyond it double precision leaves them no correct digits)."""
         _number(self.state_weight, f"{path}.state_weight", low=0.0, what="non-negative")
         _positive(self.integral_weight, f"{path}.integral_weight")
         _positive(self.input_weight, f"{path}.input_weight")
+        weights = {
+            "state_weight": self.state_weight,
+            "integral_weight": self.integral_weight,
+            "input_weight": self.input_weight,
+        }
+        used = {k: float(v) for k, v in weights.items() if v > 0}
+        high, low = max(used, key=used.get), min(used, key=used.get)
+        if used[high] > LQR_WEIGHT_SPREAD * used[low]:
+            raise ValueError(
+                f"{path}.{low if low == 'input_weight' else high}: {path}.{high} / {path}.{low} "
+                f"= {used[high] / used[low]:.3g} makes the Riccati problem ill-conditioned "
+                f"(at most {LQR_WEIGHT_SPREAD:g})"
+            )
         return self

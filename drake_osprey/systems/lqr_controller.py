@@ -86,7 +86,13 @@ def lqr_design(model: AircraftModel, weights: LqrWeights) -> LqrDesign:
     # run without the LQR baseline does not need
     from pydrake.systems.controllers import LinearQuadraticRegulator
 
-    K, S = LinearQuadraticRegulator(A_aug, B_aug, Q, R)
+    try:
+        K, S = LinearQuadraticRegulator(A_aug, B_aug, Q, R)
+    except RuntimeError as error:  # Drake's Riccati solver: a one-line error naming lqr
+        detail = " ".join(str(error).split())
+        raise ValueError(
+            f"lqr: the Riccati equation has no stabilizing solution ({detail})"
+        ) from None
     K_x = np.zeros((m, n))
     K_x[:, list(kept)] = K[:, :k]
     return LqrDesign(K_x, K[:, k:], A_aug, B_aug, Q, R, S, kept)
