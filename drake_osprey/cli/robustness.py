@@ -73,6 +73,9 @@ def _run(args) -> int:
     from drake_osprey.studies.robustness.study import check_parameters
 
     check_parameters(params)  # before connecting to anything
+    from drake_osprey.io.study_folder import open_study
+
+    folder = open_study(args.out, "robustness")  # refused before anything runs
     client = None
     executor = None
     if args.dask is not None:
@@ -88,6 +91,7 @@ def _run(args) -> int:
     finally:
         if client is not None:
             client.close()
+    folder.publish()
     with open(f"{args.out}/envelope.md", encoding="utf-8") as f:
         print(f.read(), end="")
     failed = sum(not r.ok for r in result["records"])

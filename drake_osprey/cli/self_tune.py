@@ -68,9 +68,11 @@ def _run(args) -> int:
                 f"{flag}: must lie in controller.self_tuning.{name} [{lower:g}, {upper:g}], "
                 f"got {getattr(args, flag):g}"
             )
+    from drake_osprey.io.study_folder import open_study
     from drake_osprey.result import SimulationError
     from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
 
+    folder = open_study(args.out, "self-tune")  # refused before anything runs
     try:
         result = self_tune(
             scenario,
@@ -84,6 +86,7 @@ def _run(args) -> int:
         return 1
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_self_tune(result, args.out, command, params)
+    folder.publish()
     print(f"converged: {result.converged} after {len(result.episodes)} episode(s)")
     print(f"wrote {report}")
     return 0 if result.converged else 1

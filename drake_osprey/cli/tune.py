@@ -119,9 +119,11 @@ def _run(args) -> int:
         raise ValueError(
             "tune: needs the cma package (pip install 'drake-osprey[tune]')"
         ) from None
+    from drake_osprey.io.study_folder import open_study
     from drake_osprey.studies.tuning.gain_search import tune
     from drake_osprey.studies.tuning.report import write_tune
 
+    folder = open_study(args.out, "tune")  # refused before anything runs
     result = tune(
         scenario,
         params,
@@ -132,6 +134,7 @@ def _run(args) -> int:
     )
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_tune(result, args.out, command)
+    folder.publish()
     v = result.validation_tuned
     print(
         f"best objective (search draws) {result.best_score.objective}, feasible "
