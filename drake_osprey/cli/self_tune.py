@@ -58,8 +58,9 @@ def _run(args) -> int:
         value = getattr(args, flag)
         if not value > 0:
             raise ValueError(f"{flag}: must be positive, got {value}")
-    if args.max_episodes < 1:
-        raise ValueError(f"max_episodes: must be a positive integer, got {args.max_episodes}")
+    from drake_osprey.studies.tuning.self_tune import check_self_tune
+
+    check_self_tune(scenario, args.max_episodes, "--max-episodes")
     params = scenario.controller.self_tuning or SelfTuningParameters()
     for flag, name in (("initial_K", "K_bounds"), ("initial_beta", "beta_bounds")):
         lower, upper = getattr(params, name)

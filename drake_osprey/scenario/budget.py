@@ -16,7 +16,12 @@ __all__ = [
     "BYTES_PER_STEP",
     "DEFAULT_MAX_LOGGED_STEPS",
     "SEED_LIMIT",
+    "STUDY_LIMITS",
+    "MINIMUM_RUN_STEPS",
+    "check_final_time",
+    "check_sample_rate",
     "check_step_budget",
+    "check_study_size",
     "minimum_steps",
 ]
 
@@ -58,4 +63,52 @@ def check_step_budget(
             f"max_logged_steps: the run needs at least {needed:.4g} steps ({why}), more than "
             f"max_logged_steps = {max_logged_steps} (about {BYTES_PER_STEP * needed / 1e9:.3g} "
             "GB of step log); shorten the run, or raise max_logged_steps if the memory is there"
+        )
+
+
+#: the largest study sizes accepted (each a one-line error above it): Monte Carlo draws per
+#: point (robustness draws, tuning search and held-out draws), bisection levels (2^-40 of
+#: a bracket is below a double's resolution of it), CMA-ES candidates and population, and
+#: self-tuning episodes
+STUDY_LIMITS = {
+    "draws": 10_000,
+    "iterations": 40,
+    "max_evaluations": 100_000,
+    "population": 10_000,
+    "max_episodes": 1_000,
+}
+
+
+def check_study_size(value, name: str, path: str, low: int = 1) -> int:
+    """``value`` when it is an integer in [low, STUDY_LIMITS[name]], else a one-line
+    ValueError naming ``path``."""
+    high = STUDY_LIMITS[name]
+    ok = isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
+    if not ok:
+        raise ValueError(f"{path}: must be an integer in [{low}, {high}], got {value!r}")
+    return value
+
+
+def check_sample_rate(final_time: float, sample_rate: float | None) -> None:
+    """One-line ValueError when a sampled controller (``sample_rate`` Hz) would not sample
+    once in the run (``final_time`` s): its sample period must not exceed the run."""
+    if sample_rate and final_time * sample_rate < 1.0:
+        raise ValueError(
+            f"controller.sample_rate: the sample period 1 / {sample_rate:g} Hz is longer than "
+            f"the run (final_time = {final_time:g} s): the controller would never sample"
+        )
+
+
+#: a run must be at least this many minimum steps long (a shorter one is below the
+#: resolution of its own integrator: nothing of it can be measured)
+MINIMUM_RUN_STEPS = 100
+
+
+def check_final_time(final_time: float, minimum_step: float) -> None:
+    """One-line ValueError when ``final_time`` (s) is shorter than
+    :data:`MINIMUM_RUN_STEPS` minimum steps (``minimum_step`` s)."""
+    if final_time < MINIMUM_RUN_STEPS * minimum_step:
+        raise ValueError(
+            f"final_time: must be at least {MINIMUM_RUN_STEPS} minimum steps = "
+            f"{MINIMUM_RUN_STEPS * minimum_step:g} s (minimum_step_size), got {final_time:g}"
         )

@@ -22,7 +22,13 @@ from pydrake.common.yaml import yaml_load_data
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_osprey import lemma1 as lemma1_module
-from drake_osprey.scenario.budget import DEFAULT_MAX_LOGGED_STEPS, SEED_LIMIT, check_step_budget
+from drake_osprey.scenario.budget import (
+    DEFAULT_MAX_LOGGED_STEPS,
+    SEED_LIMIT,
+    check_final_time,
+    check_sample_rate,
+    check_step_budget,
+)
 from drake_osprey.scenario.checks import (
     _array,
     _given,
@@ -263,6 +269,8 @@ class Scenario:
             )
         _positive(self.wall_clock_limit, "wall_clock_limit")
         rate = getattr(self.controller, "sample_rate", None)
+        check_final_time(self.final_time, self.minimum_step)
+        check_sample_rate(self.final_time, rate)
         check_step_budget(self.max_logged_steps, self.final_time, sim.max_step_size, rate)
 
     @property

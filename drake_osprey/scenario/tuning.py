@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from drake_osprey.scenario.budget import SEED_LIMIT, check_study_size
 from drake_osprey.scenario.checks import (
     _boolean,
     _choice,
@@ -179,11 +180,11 @@ class TuningParameters:
             )
         for i, v in enumerate(self.spread):
             _number(v, f"{path}.spread[{i}]", low=0.0, what="non-negative, finite")
-        _integer(self.search_draws, f"{path}.search_draws", 1)
-        _integer(self.validation_draws, f"{path}.validation_draws", 1)
-        _integer(self.seed, f"{path}.seed", 0)
-        _integer(self.max_evaluations, f"{path}.max_evaluations", 1)
-        _integer(self.population, f"{path}.population", 2)
+        check_study_size(self.search_draws, "draws", f"{path}.search_draws")
+        check_study_size(self.validation_draws, "draws", f"{path}.validation_draws")
+        _integer(self.seed, f"{path}.seed", 0, SEED_LIMIT)
+        check_study_size(self.max_evaluations, "max_evaluations", f"{path}.max_evaluations")
+        check_study_size(self.population, "population", f"{path}.population", 2)
         _positive(self.sigma0, f"{path}.sigma0")
         _optional_positive(self.final_time, f"{path}.final_time")
         return self

@@ -44,6 +44,8 @@ robustness_metrics.version = 1
 
 def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
     """One-line ValueErrors for bad study parameters."""
+    from drake_osprey.scenario.budget import check_study_size
+
     for c in p.controllers:
         if c not in discrete_time_kinds():
             raise ValueError(f"robustness.controllers: unknown controller {c!r}")
@@ -52,10 +54,11 @@ def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
             raise ValueError(
                 f"robustness.imperfections: unknown {i!r}; known: {', '.join(IMPERFECTIONS)}"
             )
-    if not (isinstance(p.draws, int) and p.draws >= 1):
-        raise ValueError(f"robustness.draws: must be a positive integer, got {p.draws!r}")
-    if not (isinstance(p.iterations, int) and p.iterations >= 0):
-        raise ValueError(f"robustness.iterations: must be >= 0, got {p.iterations!r}")
+    for name in ("controllers", "imperfections"):
+        if not getattr(p, name):
+            raise ValueError(f"robustness.{name}: must name at least one, got none")
+    check_study_size(p.draws, "draws", "robustness.draws")
+    check_study_size(p.iterations, "iterations", "robustness.iterations", 0)
     if not p.initial_state_spread >= 0:
         raise ValueError("robustness.initial_state_spread: must be >= 0")
     if not p.final_time > p.specification.window:

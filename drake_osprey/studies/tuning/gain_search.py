@@ -180,10 +180,26 @@ def _add_counts(total: dict, more: dict) -> None:
 
 def check_implementation(scenario: Scenario, params: TuningParameters) -> None:
     """Refuses constraints the scenario's implementation cannot evaluate (ValueError, one
-    line): a peak |du/dt| limit on the continuous controller with imperfections, where
-    neither the exact formula nor the sampled one holds (``runs.du_dt_definition``)."""
+    line): a controller kind without the gains it searches, a ``tuning.final_time`` the
+    scenario refuses, a peak |du/dt| limit on the continuous controller with
+    imperfections, where neither the exact formula nor the sampled one holds
+    (``runs.du_dt_definition``)."""
+    from drake_osprey.scenario.controllers import CONTROLLER_KINDS
     from drake_osprey.studies.tuning.runs import du_dt_definition
 
+    tunable = tuple(dict.fromkeys(k.kind for k in CONTROLLER_KINDS.values() if not k.model_based))
+    if scenario.controller.kind not in tunable:
+        raise ValueError(
+            "controller.kind: tune searches the gains K, beta, Lambda and the boundary layer "
+            f"of the {', '.join(tunable)} controllers, got {scenario.controller.kind!r}"
+        )
+    if params.final_time is not None:
+        try:
+            search_scenario(scenario, params)
+        except ValueError as err:
+            raise ValueError(
+                f"tuning.{err}" if str(err).startswith("final_time") else str(err)
+            ) from None
     if params.max_abs_du_dt is not None and du_dt_definition(scenario) is None:
         raise ValueError(
             "tuning.max_abs_du_dt: peak |du/dt| is defined for the continuous controller "

@@ -21,7 +21,14 @@ from drake_osprey.scenario import Scenario
 from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.studies.tuning.common import diag_rows, fixed_gain_scenario
 
-__all__ = ["SelfTuneResult", "gain_rates", "relative_rate", "self_tune", "write_self_tune"]
+__all__ = [
+    "SelfTuneResult",
+    "check_self_tune",
+    "gain_rates",
+    "relative_rate",
+    "self_tune",
+    "write_self_tune",
+]
 
 
 def gain_rates(laws: SelfTuningLaws, e, gains) -> np.ndarray:
@@ -56,6 +63,20 @@ class SelfTuneResult:
     initial_gains: np.ndarray
 
 
+def check_self_tune(scenario: Scenario, max_episodes: int, episodes_flag="max_episodes"):
+    """One-line ValueErrors for a self-tuning study that cannot run: ``max_episodes`` out
+    of [1, STUDY_LIMITS["max_episodes"]], a convergence window (s) longer than the run."""
+    from drake_osprey.scenario.budget import check_study_size
+
+    check_study_size(max_episodes, "max_episodes", episodes_flag)
+    params = scenario.controller.self_tuning or SelfTuningParameters()
+    if params.convergence_window > scenario.final_time:
+        raise ValueError(
+            f"controller.self_tuning.convergence_window: must not exceed final_time = "
+            f"{scenario.final_time:g} s, got {params.convergence_window:g}"
+        )
+
+
 def self_tune(
     scenario: Scenario,
     *,
@@ -68,8 +89,7 @@ def self_tune(
     None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults."""
     from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
 
-    if max_episodes < 1:
-        raise ValueError(f"max_episodes: must be a positive integer, got {max_episodes}")
+    check_self_tune(scenario, max_episodes)
     params = scenario.controller.self_tuning or SelfTuningParameters()
     params = dataclasses.replace(params, adapt=True)
     m = scenario.model.m
