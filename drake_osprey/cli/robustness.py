@@ -6,6 +6,13 @@ import argparse
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags
+from drake_osprey.cli.study_timeout import (
+    StudyTimeout,
+    add_study_timeout_flag,
+    check_timeout,
+    study_deadline,
+    timed_out,
+)
 
 
 def add(sub) -> None:
@@ -39,6 +46,7 @@ def add(sub) -> None:
     p.add_argument("--imperfections", default=None, help="comma-separated subset to sweep")
     p.add_argument("--maps", default=None, help="comma-separated 2-D maps to draw ('' for none)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    add_study_timeout_flag(p)
     p.set_defaults(run=_run)
 
 
@@ -73,21 +81,25 @@ def _run(args) -> int:
     from drake_osprey.studies.robustness.study import check_parameters
 
     check_parameters(params)  # before connecting to anything
+    check_timeout(args.study_timeout)
     from drake_osprey.io.study_folder import open_study
 
     folder = open_study(args.out, "robustness")  # refused before anything runs
     client = None
     executor = None
-    if args.dask is not None:
-        executor, client = _dask_executor(args.dask)
     try:
-        result = run_robustness(
-            args.out,
-            params,
-            executor=executor,
-            max_workers=args.workers,
-            figures=not args.no_figures,
-        )
+        with study_deadline(args.study_timeout):
+            if args.dask is not None:
+                executor, client = _dask_executor(args.dask)
+            result = run_robustness(
+                args.out,
+                params,
+                executor=executor,
+                max_workers=args.workers,
+                figures=not args.no_figures,
+            )
+    except StudyTimeout:
+        return timed_out(args.study_timeout, args.out)
     finally:
         if client is not None:
             client.close()

@@ -8,6 +8,13 @@ import sys
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_scenario_flags
+from drake_osprey.cli.study_timeout import (
+    StudyTimeout,
+    add_study_timeout_flag,
+    check_timeout,
+    study_deadline,
+    timed_out,
+)
 
 DESCRIPTION = """\
 The paper's workflow (section 5): run the scenario with self-tuning gains
@@ -42,6 +49,7 @@ def add(sub) -> None:
         "--max-episodes", type=int, default=4, help="runs until convergence (default 4)"
     )
     p.add_argument("--backend", choices=BACKENDS, default=DEFAULT_BACKEND)
+    add_study_timeout_flag(p)
     add_scenario_flags(p)
     p.set_defaults(run=_run)
 
@@ -70,21 +78,26 @@ def _run(args) -> int:
                 f"got {getattr(args, flag):g}"
             )
     from drake_osprey.io.study_folder import open_study
+    from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.result import SimulationError
     from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
 
+    check_timeout(args.study_timeout)
     folder = open_study(args.out, "self-tune")  # refused before anything runs
     try:
-        result = self_tune(
-            scenario,
-            initial_K=args.initial_K,
-            initial_beta=args.initial_beta,
-            max_episodes=args.max_episodes,
-            backend=args.backend,
-        )
+        with study_deadline(args.study_timeout):
+            result = self_tune(
+                scenario,
+                initial_K=args.initial_K,
+                initial_beta=args.initial_beta,
+                max_episodes=args.max_episodes,
+                backend=args.backend,
+            )
+    except StudyTimeout:
+        return timed_out(args.study_timeout, args.out, records=False)
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+        return 130 if err.signal == INTERRUPTED else 1
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_self_tune(result, args.out, command, params)
     folder.publish()

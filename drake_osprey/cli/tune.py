@@ -8,6 +8,13 @@ import sys
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags, add_scenario_flags
+from drake_osprey.cli.study_timeout import (
+    StudyTimeout,
+    add_study_timeout_flag,
+    check_timeout,
+    study_deadline,
+    timed_out,
+)
 
 DESCRIPTION = """\
 Search the diagonal gains K, beta, Lambda and the boundary-layer width of eq. (23)-(24)
@@ -60,6 +67,7 @@ def add(sub) -> None:
         "--tuning", default=None, metavar="FILE", help="YAML file of tuning fields (optional)"
     )
     p.add_argument("--quick", action="store_true", help="tiny budget (tests, smoke runs)")
+    add_study_timeout_flag(p)
     p.add_argument(
         "--backend", choices=BACKENDS, default="fused", help="backend of the search runs"
     )
@@ -123,15 +131,20 @@ def _run(args) -> int:
     from drake_osprey.studies.tuning.gain_search import tune
     from drake_osprey.studies.tuning.report import write_tune
 
+    check_timeout(args.study_timeout)
     folder = open_study(args.out, "tune")  # refused before anything runs
-    result = tune(
-        scenario,
-        params,
-        args.out,
-        backend=args.backend,
-        validation_backend=args.validation_backend,
-        max_workers=args.workers,
-    )
+    try:
+        with study_deadline(args.study_timeout):
+            result = tune(
+                scenario,
+                params,
+                args.out,
+                backend=args.backend,
+                validation_backend=args.validation_backend,
+                max_workers=args.workers,
+            )
+    except StudyTimeout:
+        return timed_out(args.study_timeout, args.out)
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_tune(result, args.out, command)
     folder.publish()

@@ -1,0 +1,94 @@
+"""The overall ``--timeout`` of the study commands: exit 1 with one line, finished records
+kept and resumed (:mod:`drake_osprey.cli.study_timeout`)."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from drake_osprey.cli import main
+
+SMALL = ["--quick", "--controllers", "robust_optimal", "--imperfections", "noise"]
+SMALL += ["--draws", "1", "--maps", "", "--no-figures", "--workers", "1"]
+
+
+def test_robustness_timeout_keeps_records_and_a_rerun_resumes(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["robustness", "--out", str(out), *SMALL, "--timeout", "0.3"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == (
+        f"error: --timeout of 0.3 s reached: the study stopped; the records of its finished "
+        f"runs are kept in {out} (rerun the same command to resume)"
+    )
+    kept = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
+    assert main(["robustness", "--out", str(out), *SMALL]) == 0
+    for name, mtime in kept.items():  # resumed: the finished records were not run again
+        assert (out / "runs" / name).stat().st_mtime_ns == mtime
+    assert (out / "envelope.md").exists()
+
+
+@pytest.mark.parametrize("command", ["robustness", "tune", "self-tune"])
+@pytest.mark.parametrize("value", ["0", "-1", "nan"])
+def test_a_bad_study_timeout_is_refused(command, value, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main([command, "--out", str(out), "--timeout", value]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: --timeout: must be a positive number of seconds, got {float(value)}\n"
+    assert not os.path.exists(out)
+
+
+def test_self_tune_timeout_is_exit_1_in_one_line(tmp_path, capsys):
+    out = tmp_path / "s"
+    args = ["self-tune", "--out", str(out), "--set", "final_time=100", "--timeout", "0.3"]
+    assert main(args) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"error: --timeout of 0.3 s reached: the study stopped; it keeps no records, "
+        f"nothing was written to {out}"
+    ]
+
+
+def test_self_tune_ctrl_c_exits_130(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import textwrap
+    import time
+    from pathlib import Path
+
+    import drake_osprey
+
+    out, marker = tmp_path / "s", tmp_path / "started"
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from pathlib import Path
+        import drake_osprey.loop.limits as limits
+        enter = limits.RunLimits.__enter__
+        def marked(self):
+            result = enter(self)
+            Path({str(marker)!r}).write_text("")
+            return result
+        limits.RunLimits.__enter__ = marked
+        from drake_osprey.cli import main
+        sys.exit(main(["self-tune", "--out", {str(out)!r}, "--set", "final_time=1000"]))
+        """
+    )
+    root = str(Path(drake_osprey.__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=root)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
+    )
+    try:
+        end = time.monotonic() + 120
+        while not marker.exists() and time.monotonic() < end:
+            time.sleep(0.05)
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    lines = err.decode().strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: interrupted (SIGINT) at t = ")
