@@ -8,10 +8,6 @@ import pytest
 
 from drake_osprey.cli import COMMAND_MODULES, build_parser, main
 
-#: the top-level usage line, whitespace collapsed: every subcommand of the command line
-TOP_LEVEL_USAGE = "usage: drake-osprey [-h] [--version] {" + ",".join(COMMAND_MODULES) + "} ..."
-SIMULATE_USAGE = "usage: drake-osprey simulate [-h] "
-
 
 def _full_parser_error(argv, capsys) -> str:
     with pytest.raises(SystemExit) as info:
@@ -27,44 +23,40 @@ def test_full_parser_has_every_subcommand():
 
 
 @pytest.mark.parametrize(
-    "argv, usage, error",
+    "argv, error",
     [
         (
             ["simulate", "--no-such-flag"],
-            TOP_LEVEL_USAGE,
             "drake-osprey: error: unrecognized arguments: --no-such-flag",
         ),
         (
             ["simulate", "--final-time", "abc"],
-            SIMULATE_USAGE,
             "drake-osprey simulate: error: argument --final-time: invalid float value: 'abc'",
         ),
         (
             ["simulate", "--backend", "bogus"],
-            SIMULATE_USAGE,
             "drake-osprey simulate: error: argument --backend: invalid choice: 'bogus'",
         ),
         (
             ["scenario", "--no-such-flag"],
-            TOP_LEVEL_USAGE,
             "drake-osprey: error: unrecognized arguments: --no-such-flag",
         ),
     ],
     ids=["simulate-unknown-option", "simulate-bad-float", "simulate-bad-choice", "scenario"],
 )
-def test_parse_errors_are_the_full_parsers(argv, usage, error, capsys):
+def test_parse_errors_are_the_full_parsers(argv, error, capsys):
     """The one-subcommand parser hands every error to the full parser: exit code 2 and the
-    full parser's stderr, whose usage line is the top-level one with every subcommand (for
-    an unknown option) or the subcommand's (for a bad value), and whose last line is
-    argparse's message for that error."""
+    full parser's stderr, one line: argparse's message for that error and where the help
+    is."""
     expected = _full_parser_error(argv, capsys)
     with pytest.raises(SystemExit) as info:
         main(argv)
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert err == expected
-    assert " ".join(err.split()).startswith(usage), err
-    assert err.splitlines()[-1].startswith(error), err
+    assert len(err.splitlines()) == 1 and err.startswith(error), err
+    prog = error.split(": error:")[0]
+    assert err.endswith(f" (see {prog} --help)\n"), err
 
 
 def test_subcommand_help_is_the_full_parsers(capsys):

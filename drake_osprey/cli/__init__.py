@@ -120,11 +120,19 @@ EXIT_CODES = """Exit codes:
 COMMAND_MODULES = {command.name: command.module for command in SUBCOMMANDS}
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (exit 2):
+    ``<prog>: error: <message> (see <prog> --help)``, not the usage block."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
 class _Retry(Exception):
     """A parse error of the one-subcommand parser: parse again with the full one."""
 
 
-class _OneCommandParser(argparse.ArgumentParser):
+class _OneCommandParser(OneLineParser):
     """The parser with just the subcommand given: its errors are re-raised so that
     :func:`main` parses again with the full parser, which prints the usual message."""
 
@@ -132,7 +140,7 @@ class _OneCommandParser(argparse.ArgumentParser):
         raise _Retry(message)
 
 
-def build_parser(only: str | None = None, parser_class=argparse.ArgumentParser):
+def build_parser(only: str | None = None, parser_class=OneLineParser):
     """The drake-osprey argument parser: --version and one subcommand per module of
     drake_osprey.cli. ``only``: just that subcommand's module is imported and added
     (what :func:`main` does for a known subcommand: importing all of them, e.g.

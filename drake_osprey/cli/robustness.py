@@ -90,7 +90,9 @@ def _run(args) -> int:
     try:
         with study_deadline(args.study_timeout):
             if args.dask is not None:
-                executor, client = _dask_executor(args.dask)
+                from drake_osprey.cli.dask_client import dask_executor
+
+                executor, client = dask_executor(args.dask)
             result = run_robustness(
                 args.out,
                 params,
@@ -109,20 +111,3 @@ def _run(args) -> int:
     failed = sum(not r.ok for r in result["records"])
     print(f"{len(result['records'])} runs ({failed} failed runs recorded); wrote {args.out}/")
     return 0
-
-
-def _dask_executor(address: str):
-    """(executor, client) of the Dask scheduler at ``address``; one-line ValueError when
-    distributed is missing or the scheduler does not answer within 30 s."""
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ValueError(
-            "--dask: needs the distributed package (pip install distributed)"
-        ) from None
-    try:
-        client = Client(address, timeout=30)
-    except (OSError, TimeoutError, ValueError) as err:
-        message = str(err).splitlines()[0] if str(err) else type(err).__name__
-        raise ValueError(f"--dask: cannot reach scheduler {address!r}: {message}") from None
-    return client.get_executor(), client
