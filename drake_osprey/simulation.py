@@ -60,9 +60,9 @@ def simulate(
     ``backend``: "fused" (default) or "python" (:data:`~drake_osprey.loop.backends.BACKENDS`),
     the same equations. ``connect`` and ``customize(builder, loop)``: leave connections
     open and wire your own blocks into them (e.g. a ``ZeroOrderHold`` between controller and
-    plant). Raises ValueError for bad input before anything is built, and
-    :class:`~drake_osprey.result.SimulationError` (with the partial result) for a run that
-    diverges or whose integrator fails.
+    plant). Raises TypeError (a wrong type) or ValueError for bad input before anything is
+    built, and :class:`~drake_osprey.result.SimulationError` (with the partial result) for
+    a run that diverges or whose integrator fails.
 
     ``engine``: "drake" (default) or "compiled" (:mod:`drake_osprey.engine`: the same closed
     loop generated from the blocks' symbolic form and compiled with numba; what it does not
@@ -71,7 +71,14 @@ def simulate(
     if scenario is None:
         scenario = paper_scenario()
     elif not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+        raise TypeError(
+            f"scenario: must be a Scenario (e.g. drake_osprey.paper_scenario() or "
+            f"load_scenario(path)), got {type(scenario).__name__}"
+        )
+    if connect is not None:
+        from drake_osprey.loop.ports import connection_flags
+
+        connection_flags(connect)  # TypeError/ValueError before anything is chosen
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
     check_engine(engine)

@@ -62,7 +62,7 @@ def add_closed_loop(
     """
     check_backend(backend)
     if not isinstance(scenario, Scenario):
-        raise ValueError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+        raise TypeError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
     connections = connection_flags(connect)
     if initial_state_distribution is not None:
         initial_state_distribution.check(scenario.model.n)

@@ -109,16 +109,21 @@ class InitialStateDistribution:
 
 
 def connection_flags(connect) -> dict[str, bool]:
-    """``connect`` (None, or a mapping connection name -> bool) as a full mapping."""
+    """``connect`` (None, or a mapping connection name -> bool) as a full mapping; a
+    TypeError for another type or a value that is not True/False (``"no"`` is not False),
+    a ValueError for an unknown name."""
     if connect is None:
         return dict.fromkeys(CONNECTIONS, True)
     if not isinstance(connect, Mapping):
-        raise ValueError(
+        raise TypeError(
             f"connect: must be a mapping of connection names to True/False, got {connect!r}"
         )
-    unknown = sorted(set(connect) - set(CONNECTIONS))
+    unknown = sorted(set(connect) - set(CONNECTIONS), key=str)
     if unknown:
         raise ValueError(f"connect: unknown connections {unknown}; known: {list(CONNECTIONS)}")
+    for name, value in connect.items():
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"connect[{name!r}]: must be True or False, got {value!r}")
     return {name: bool(connect.get(name, True)) for name in CONNECTIONS}
 
 
