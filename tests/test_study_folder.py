@@ -111,3 +111,12 @@ def test_the_cli_refuses_a_users_folder_before_the_study_runs(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: --out {out}: holds files ")
     assert os.listdir(out) == ["tuning.md"]
+
+
+def test_out_naming_a_file_says_it_is_a_file(tmp_path, capsys):
+    from drake_osprey.cli import main
+
+    target = tmp_path / "f"
+    target.write_text("")
+    assert main(["simulate", "--out", str(target)]) == 2
+    assert capsys.readouterr().err == f"error: --out {target}: is a file, not a folder\n"

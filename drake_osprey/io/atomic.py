@@ -66,6 +66,7 @@ def _describe(mode: int) -> str:
         (stat.S_ISBLK, "a block device"),
         (stat.S_ISSOCK, "a socket"),
         (stat.S_ISDIR, "a folder"),
+        (stat.S_ISREG, "a file"),
     ):
         if test(mode):
             return what
