@@ -125,6 +125,8 @@ class OneLineParser(argparse.ArgumentParser):
     ``<prog>: error: <message> (see <prog> --help)``, not the usage block."""
 
     def error(self, message):
+        """Prints ``message`` (a parse error, not a quantity: dimensionless) in one line
+        and exits 2."""
         self.exit(2, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
 
 

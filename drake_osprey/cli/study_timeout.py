@@ -35,7 +35,7 @@ def add_study_timeout_flag(p) -> None:
 
 
 def check_timeout(seconds) -> None:
-    """One-line ValueError unless ``seconds`` is None or a positive finite number."""
+    """One-line ValueError unless ``seconds`` (s) is None or a positive finite number."""
     if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
         raise ValueError(f"--timeout: must be a positive number of seconds, got {seconds}")
 
@@ -61,7 +61,8 @@ def study_deadline(seconds: float | None):
 
 
 def timed_out(seconds: float, out, records: bool = True) -> int:
-    """Prints the one-line message of a study stopped by its ``--timeout`` (``records``:
+    """Prints the one-line message of a study stopped by its ``--timeout`` of ``seconds``
+    (s) (``records``:
     the study keeps records of its finished runs in ``out``); returns 1."""
     kept = (
         f"the records of its finished runs are kept in {out} (rerun the same command to resume)"
