@@ -113,3 +113,53 @@ def test_simulate_sample_period_above_the_budget_is_refused_before_the_run(tmp_p
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].startswith("error: --sample-period: 1e-09 s over 20 s is ")
     assert not out.exists()
+
+
+def test_ctrl_c_stops_a_compiled_run_with_its_partial_result(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import textwrap
+    from pathlib import Path
+
+    import drake_osprey
+
+    out, marker = tmp_path / "o", tmp_path / "started"
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from contextlib import contextmanager
+        from pathlib import Path
+        import drake_osprey.engine.run as run
+        real = run.sigint_stops_engine
+        @contextmanager
+        def marked():
+            with real() as stop:
+                Path({str(marker)!r}).write_text("")
+                yield stop
+        run.sigint_stops_engine = marked
+        from drake_osprey.cli import main
+        sys.exit(main(["simulate", "--engine", "compiled", "--no-figures", "--out",
+                       {str(out)!r}, "--final-time", "2000", "--set",
+                       "controller.sample_rate=1000", "--set", "max_logged_steps=10000000"]))
+        """
+    )
+    env = dict(os.environ, PYTHONPATH=str(Path(drake_osprey.__file__).resolve().parents[1]))
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
+    )
+    try:
+        end = time.monotonic() + 120
+        while not marker.exists() and time.monotonic() < end:
+            time.sleep(0.02)
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err.decode()
+    assert err.decode().splitlines()[0].startswith("error: interrupted (SIGINT) at t = ")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["failed"] and 0 < summary["final_time"] < 2000

@@ -146,11 +146,16 @@ _INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
 CLOCK_EVERY = 256
 
 
+#: set STOP_REQUESTS[0] (from Python: a SIGINT handler, :mod:`drake_osprey.engine.interrupt`)
+#: to stop a running integration at its next clock read, as if its deadline had passed
+STOP_REQUESTS = [False]
+
+
 @njit(_F(), cache=True)
 def _clock():
-    """time.perf_counter() (s), read from compiled code."""
+    """time.perf_counter() (s), read from compiled code; +inf once a stop is requested."""
     with objmode(now="float64"):
-        now = time.perf_counter()
+        now = math.inf if STOP_REQUESTS[0] else time.perf_counter()
     return now
 
 

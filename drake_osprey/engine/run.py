@@ -23,10 +23,11 @@ import numpy as np
 
 from drake_osprey.engine.events import event_times, noise_table, stop_times
 from drake_osprey.engine.imperfect_source import run_inputs
+from drake_osprey.engine.interrupt import sigint_stops_engine
 from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
 from drake_osprey.engine.trust import numba_cache_reason
 from drake_osprey.loop.imperfect import needs_wiring
-from drake_osprey.loop.limits import STEP_LOG, WALL_CLOCK
+from drake_osprey.loop.limits import INTERRUPTED, STEP_LOG, WALL_CLOCK
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
 
@@ -167,28 +168,29 @@ def simulate_compiled(
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
     limit = float(scenario.wall_clock_limit)
-    ts, zs, counters, status, bad, moments = module.integrate_events(
-        z0,
-        p,
-        stops,
-        kinds,
-        table,
-        int(source.integrated),
-        float(config.max_step_size),
-        float(h_min),
-        float(config.accuracy),
-        float(config.accuracy),
-        bound,
-        bool(source.has_gust_guard),
-        parameters.event_tolerance * float(config.accuracy),
-        int(min(parameters.max_steps, scenario.max_logged_steps)),
-        parameters.safety,
-        parameters.factor_min,
-        parameters.factor_max,
-        parameters.beta,
-        float(parameters.sample_spacing),
-        start + limit,
-    )
+    with sigint_stops_engine() as stop:
+        ts, zs, counters, status, bad, moments = module.integrate_events(
+            z0,
+            p,
+            stops,
+            kinds,
+            table,
+            int(source.integrated),
+            float(config.max_step_size),
+            float(h_min),
+            float(config.accuracy),
+            float(config.accuracy),
+            bound,
+            bool(source.has_gust_guard),
+            parameters.event_tolerance * float(config.accuracy),
+            int(min(parameters.max_steps, scenario.max_logged_steps)),
+            parameters.safety,
+            parameters.factor_min,
+            parameters.factor_max,
+            parameters.beta,
+            float(parameters.sample_spacing),
+            start + limit,
+        )
     wall = time.perf_counter() - start
     stacked = module.signals_at(ts, zs, p)
     # views of the one stacked array (a copy per signal is a large part of a study run)
@@ -224,6 +226,9 @@ def simulate_compiled(
             f"integrator failed at t = {t_end:.6g} s in {signal}: the step budget of "
             f"{parameters.max_steps} steps is used up"
         )
+    elif status == 4 and stop.requested:
+        signal = INTERRUPTED
+        message = f"interrupted (SIGINT) at t = {t_end:.6g} s"
     elif status == 4:
         signal = WALL_CLOCK
         message = (
