@@ -92,3 +92,33 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
     assert proc.returncode == 130
     lines = err.decode().strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: interrupted (SIGINT) at t = ")
+
+
+def test_a_run_interrupted_in_this_process_stops_the_study_instead_of_being_recorded(
+    monkeypatch,
+):
+    import drake_osprey.simulation as simulation
+    from drake_osprey.loop.limits import INTERRUPTED
+    from drake_osprey.scenario import paper_scenario
+    from drake_osprey.studies.records import FAILED
+    from drake_osprey.studies.worker import run_variation
+
+    def interrupted(*args, **kwargs):
+        raise simulation.SimulationError("interrupted (SIGINT) at t = 1 s", 1.0, INTERRUPTED)
+
+    def diverged(*args, **kwargs):
+        raise simulation.SimulationError("simulation diverged at t = 1 s: x = nan", 1.0, "x")
+
+    payload = {
+        "name": "a",
+        "hash": "h",
+        "labels": (),
+        "metrics": lambda result: {},
+        "backend": "fused",
+        "scenario_yaml": paper_scenario().to_yaml(),
+    }
+    monkeypatch.setattr(simulation, "simulate", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_variation(payload)
+    monkeypatch.setattr(simulation, "simulate", diverged)
+    assert run_variation(payload)["status"] == FAILED  # a failed run is still recorded

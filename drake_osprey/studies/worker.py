@@ -23,8 +23,10 @@ def run_variation(payload: dict) -> dict:
     """Worker entry point: runs one variation given as plain data, returns a record dict.
 
     ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
-    metrics function. Never raises for a failing run: the error goes into the record.
+    metrics function. Never raises for a failing run: the error goes into the record; a
+    run interrupted by Ctrl-C (in this process) raises ``KeyboardInterrupt`` instead.
     """
+    from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.simulation import SimulationError, simulate
     from drake_osprey.studies.engines import scenario_from_payload
 
@@ -44,6 +46,8 @@ def run_variation(payload: dict) -> dict:
                 scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
             )
         except SimulationError as err:
+            if err.signal == INTERRUPTED:  # Ctrl-C in this process: stop the study, no record
+                raise KeyboardInterrupt from None
             record["status"] = FAILED
             record["error"] = f"SimulationError: {err}"
             if err.result is not None and len(err.result.t) > 1:
