@@ -44,8 +44,7 @@ def test_self_tune_timeout_is_exit_1_in_one_line(tmp_path, capsys):
     assert main(args) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [
-        f"error: --timeout of 0.3 s reached: the study stopped; it keeps no records, "
-        f"nothing was written to {out}"
+        "error: --timeout of 0.3 s reached: the study stopped before its first episode finished"
     ]
 
 
@@ -91,7 +90,7 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
         proc.kill()
     assert proc.returncode == 130
     lines = err.decode().strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: interrupted (SIGINT) at t = ")
+    assert lines == ["error: interrupted before its first episode finished"]
 
 
 def test_a_run_interrupted_in_this_process_stops_the_study_instead_of_being_recorded(
@@ -122,3 +121,32 @@ def test_a_run_interrupted_in_this_process_stops_the_study_instead_of_being_reco
         run_variation(payload)
     monkeypatch.setattr(simulation, "simulate", diverged)
     assert run_variation(payload)["status"] == FAILED  # a failed run is still recorded
+
+
+def test_self_tune_interrupted_keeps_its_finished_episodes(tmp_path, capsys, monkeypatch):
+    import json
+
+    import numpy as np
+
+    import drake_osprey.studies.tuning.runs as runs
+    import drake_osprey.studies.tuning.self_tune as self_tune
+
+    real, calls = runs.simulate_with_gains, []
+
+    def second_is_interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runs, "simulate_with_gains", second_is_interrupted)
+    # a rate that never meets the criterion, so that a second episode starts
+    monkeypatch.setattr(self_tune, "relative_rate", lambda laws, t_e, e, t_g, g: np.ones(len(t_g)))
+    out = tmp_path / "s"
+    assert main(["self-tune", "--out", str(out), "--max-episodes", "5"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    path = out / "self_tuning_partial.json"
+    assert err == [f"error: interrupted; its 1 finished episode(s) are in {path}"]
+    (episode,) = json.loads(path.read_text())["finished_episodes"]
+    assert episode["episode"] == 1 and not episode["converged"]
+    assert episode["max_relative_rate"] == 1.0 and len(episode["gains"]) == 12

@@ -80,7 +80,12 @@ def _run(args) -> int:
     from drake_osprey.io.study_folder import open_study
     from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.result import SimulationError
-    from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
+    from drake_osprey.studies.tuning.self_tune import (
+        SelfTuneInterrupted,
+        self_tune,
+        write_partial_episodes,
+        write_self_tune,
+    )
 
     check_timeout(args.study_timeout)
     folder = open_study(args.out, "self-tune")  # refused before anything runs
@@ -93,8 +98,20 @@ def _run(args) -> int:
                 max_episodes=args.max_episodes,
                 backend=args.backend,
             )
-    except StudyTimeout:
-        return timed_out(args.study_timeout, args.out, records=False)
+    except SelfTuneInterrupted as stopped:
+        kept = ""
+        if stopped.episodes:
+            path = write_partial_episodes(stopped.episodes, args.out)
+            folder.publish()
+            kept = f"; its {len(stopped.episodes)} finished episode(s) are in {path}"
+        if isinstance(stopped.cause, StudyTimeout):
+            what = f"--timeout of {args.study_timeout:g} s reached: the study stopped"
+        else:
+            what = "interrupted"
+        print(f"error: {what}{kept or ' before its first episode finished'}", file=sys.stderr)
+        return 1 if isinstance(stopped.cause, StudyTimeout) else 130
+    except StudyTimeout:  # during the runs after the episodes
+        return timed_out(args.study_timeout, args.out)
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
         return 130 if err.signal == INTERRUPTED else 1

@@ -60,14 +60,12 @@ def study_deadline(seconds: float | None):
         signal.signal(signal.SIGALRM, previous)
 
 
-def timed_out(seconds: float, out, records: bool = True) -> int:
+def timed_out(seconds: float, out) -> int:
     """Prints the one-line message of a study stopped by its ``--timeout`` of ``seconds``
-    (s) (``records``:
-    the study keeps records of its finished runs in ``out``); returns 1."""
-    kept = (
-        f"the records of its finished runs are kept in {out} (rerun the same command to resume)"
-        if records
-        else f"it keeps no records, nothing was written to {out}"
+    (s), whose finished runs' records are kept in ``out``; returns 1."""
+    print(
+        f"error: --timeout of {seconds:g} s reached: the study stopped; the records of its "
+        f"finished runs are kept in {out} (rerun the same command to resume)",
+        file=sys.stderr,
     )
-    print(f"error: --timeout of {seconds:g} s reached: the study stopped; {kept}", file=sys.stderr)
     return 1

@@ -192,7 +192,8 @@ TUNE_FILES = (
     r"^(?:objective_history\.png|tuned_gains\.yaml|tuned_scenario\.yaml|tuning\.md|tuning\.json)$"
 )
 SELF_TUNE_FILES = (
-    r"^(?:gains\.png|self_tuning\.md|tuned_gains\.yaml|tuned_scenario\.yaml|self_tuning\.json)$"
+    r"^(?:gains\.png|self_tuning\.md|tuned_gains\.yaml|tuned_scenario\.yaml|self_tuning\.json|"
+    r"self_tuning_partial\.json)$"
 )
 STUDIES = {
     "robustness": (ROBUSTNESS_FILES, ("runs",)),

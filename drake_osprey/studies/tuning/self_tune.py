@@ -22,8 +22,10 @@ from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.studies.tuning.common import diag_rows, fixed_gain_scenario
 
 __all__ = [
+    "SelfTuneInterrupted",
     "SelfTuneResult",
     "check_self_tune",
+    "write_partial_episodes",
     "gain_rates",
     "relative_rate",
     "self_tune",
@@ -48,6 +50,54 @@ def relative_rate(laws, t_e, e, t_g, gains) -> np.ndarray:
     times t_e (s), interpolated to the gains' times t_g (s)."""
     e_at = np.column_stack([np.interp(t_g, t_e, e[:, i]) for i in range(e.shape[1])])
     return np.max(np.abs(gain_rates(laws, e_at, gains)) / np.abs(gains), axis=1)
+
+
+class SelfTuneInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or a study's ``--timeout``) during :func:`self_tune`: ``episodes`` holds the
+    finished ones ([(result, GainLog, converged, worst rate)]), ``cause`` the interrupt."""
+
+    def __init__(self, episodes: list, cause: BaseException):
+        super().__init__(str(cause))
+        self.episodes = episodes
+        self.cause = cause
+
+
+def _episode(current, backend: str, episodes: list):
+    """One self-tuning run; an interrupt (Ctrl-C: a run stopped as interrupted, or a
+    ``KeyboardInterrupt``) becomes :class:`SelfTuneInterrupted` with the finished
+    ``episodes``."""
+    from drake_osprey.loop.limits import INTERRUPTED
+    from drake_osprey.result import SimulationError
+    from drake_osprey.studies.tuning.runs import simulate_with_gains
+
+    try:
+        return simulate_with_gains(current, backend)
+    except SimulationError as err:
+        if err.signal == INTERRUPTED:
+            raise SelfTuneInterrupted(episodes, err) from None
+        raise
+    except KeyboardInterrupt as err:
+        raise SelfTuneInterrupted(episodes, err) from None
+
+
+def write_partial_episodes(episodes: list, out_dir) -> Path:
+    """``self_tuning_partial.json``: the finished episodes of an interrupted self-tuning
+    study, each with its final gains [diag K, diag beta, diag Lambda], whether the
+    criterion held and its largest relative gain rate in the window (1/s)."""
+    from drake_osprey.io.files import write_json
+
+    path = Path(out_dir) / "self_tuning_partial.json"
+    rows = [
+        {
+            "episode": k + 1,
+            "converged": bool(c),
+            "max_relative_rate": w,
+            "gains": log.final().tolist(),
+        }
+        for k, (_, log, c, w) in enumerate(episodes)
+    ]
+    write_json(path, {"interrupted": True, "finished_episodes": rows})
+    return path
 
 
 @dataclass
@@ -87,7 +137,7 @@ def self_tune(
 ) -> SelfTuneResult:
     """See module docstring. ``initial_K``/``initial_beta``: the starting gains (times I;
     None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults."""
-    from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
+    from drake_osprey.studies.tuning.runs import gains_of
 
     check_self_tune(scenario, max_episodes)
     params = scenario.controller.self_tuning or SelfTuningParameters()
@@ -108,7 +158,7 @@ def self_tune(
     )
     episodes, converged, current = [], False, start
     for _ in range(max_episodes):
-        result, log = simulate_with_gains(current, backend)
+        result, log = _episode(current, backend, episodes)
         rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
         window = log.t >= log.t[-1] - params.convergence_window
         worst = float(np.max(rate[window]))
