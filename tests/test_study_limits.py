@@ -35,8 +35,7 @@ CASES = [
     ),
     (
         ["tune", "--set", "tuning.final_time=1e-300"],
-        "tuning.final_time: must be at least 100 minimum steps = 1e-09 s "
-        "(minimum_step_size), got 1e-300",
+        "tuning.final_time: must be at least 100 derived minimum steps = 1e-09 s, got 1e-300",
     ),
     (
         ["self-tune", "--max-episodes", "100000000"],

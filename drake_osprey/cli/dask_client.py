@@ -26,19 +26,20 @@ def _first_line(err: BaseException) -> str:
 def _connect(address: str, timeout: float):
     """A ``distributed.Client`` of ``address``, made in a daemon thread so that a peer
     that never answers cannot hold this process past ``timeout`` (s)."""
-    import dask
+    import dask.config
     from distributed import Client
 
     outcome = {}
 
     def attempt():
         try:
-            with dask.config.set(
-                {
-                    "distributed.comm.timeouts.connect": f"{timeout}s",
-                    "distributed.comm.retry.count": 0,
-                }
-            ):
+            # Dask's own connect timeout and no retries: a failed attempt ends cleanly
+            # instead of lingering on distributed's shared event loop
+            settings = {
+                "distributed.comm.timeouts.connect": f"{timeout}s",
+                "distributed.comm.retry.count": 0,
+            }
+            with dask.config.set(settings):
                 outcome["client"] = Client(address, timeout=timeout)
         except BaseException as err:  # any failure of the peer: reported below, one line
             outcome["error"] = err

@@ -99,16 +99,16 @@ def check_sample_rate(final_time: float, sample_rate: float | None) -> None:
         )
 
 
-#: a run must be at least this many minimum steps long (a shorter one is below the
-#: resolution of its own integrator: nothing of it can be measured)
+#: a run must be at least this many derived minimum steps long (max(1e-6 accuracy, 1e-14
+#: final_time): a shorter one is below the resolution of its own integrator)
 MINIMUM_RUN_STEPS = 100
 
 
 def check_final_time(final_time: float, minimum_step: float) -> None:
     """One-line ValueError when ``final_time`` (s) is shorter than
-    :data:`MINIMUM_RUN_STEPS` minimum steps (``minimum_step`` s)."""
+    :data:`MINIMUM_RUN_STEPS` derived minimum steps (``minimum_step`` s)."""
     if final_time < MINIMUM_RUN_STEPS * minimum_step:
         raise ValueError(
-            f"final_time: must be at least {MINIMUM_RUN_STEPS} minimum steps = "
-            f"{MINIMUM_RUN_STEPS * minimum_step:g} s (minimum_step_size), got {final_time:g}"
+            f"final_time: must be at least {MINIMUM_RUN_STEPS} derived minimum steps = "
+            f"{MINIMUM_RUN_STEPS * minimum_step:g} s, got {final_time:g}"
         )

@@ -269,7 +269,10 @@ class Scenario:
             )
         _positive(self.wall_clock_limit, "wall_clock_limit")
         rate = getattr(self.controller, "sample_rate", None)
-        check_final_time(self.final_time, self.minimum_step)
+        check_final_time(
+            self.final_time,
+            max(MINIMUM_STEP_FACTOR * sim.accuracy, TIME_RESOLUTION * self.final_time),
+        )
         check_sample_rate(self.final_time, rate)
         check_step_budget(self.max_logged_steps, self.final_time, sim.max_step_size, rate)
 
