@@ -137,3 +137,26 @@ def test_a_corrupted_cache_is_rebuilt_once_with_a_note(loop_source, tmp_path, ca
     assert first.path.read_text(encoding="utf-8") == loop_source.text
     assert callable(third.module.rhs)
     sys.modules.pop(name, None)
+
+
+def test_numbas_user_wide_folder_counts_when_the_package_cache_is_read_only(tmp_path, monkeypatch):
+    import drake_osprey.engine.trust as trust
+
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    shared = tmp_path / "xdg"
+    (shared / "numba").mkdir(parents=True)
+    os.chmod(shared / "numba", 0o777)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(shared))
+    real_access = os.access
+    package = cache.Path(trust.__file__).resolve().parent
+
+    def read_only_package(path, mode, **kwargs):
+        if mode == os.W_OK and cache.Path(path).resolve() in (package, package / "__pycache__"):
+            return False
+        return real_access(path, mode, **kwargs)
+
+    monkeypatch.setattr(trust.os, "access", read_only_package)
+    reason = trust.numba_cache_reason()
+    assert reason.startswith(f"numba's user-wide cache folder {shared / 'numba'} can be written")
+    os.chmod(shared / "numba", 0o700)
+    assert trust.numba_cache_reason() is None

@@ -78,12 +78,30 @@ def private_folder(path: Path, what: str = "engine cache") -> Path:
     return _PRIVATE[key]
 
 
+def _user_wide_numba_folder() -> Path:
+    """Where numba caches a function whose own ``__pycache__`` it cannot write (its
+    user-wide cache: ``$XDG_CACHE_HOME/numba``, default ``~/.cache/numba``)."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "numba"
+
+
 def numba_cache_reason() -> str | None:
-    """Why numba's own cache folder, ``$NUMBA_CACHE_DIR`` when set (numba then keeps every
-    cached function there, the engine's integrator too), cannot be trusted, or None
-    (unset: numba caches in the trusted engine folder's ``__pycache__``)."""
+    """Why numba's own cache folder cannot be trusted, or None. With ``$NUMBA_CACHE_DIR``
+    set numba keeps every cached function there (the engine's integrator too); unset, it
+    keeps the integrator in the package's ``__pycache__``, or, when that cannot be
+    written, in its user-wide folder (``$XDG_CACHE_HOME/numba``), whose trust then counts
+    (the generated loops always cache in the trusted engine folder's ``__pycache__``)."""
     folder = os.environ.get("NUMBA_CACHE_DIR")
-    if not folder:
+    if folder:
+        reason = _checked(Path(folder))
+        return None if reason is None else f"NUMBA_CACHE_DIR {folder} {reason}"
+    package = Path(__file__).resolve().parent
+    own = package / "__pycache__"
+    if os.access(own if own.is_dir() else package, os.W_OK):
         return None
-    reason = _checked(Path(folder))
-    return None if reason is None else f"NUMBA_CACHE_DIR {folder} {reason}"
+    wide = _user_wide_numba_folder()
+    where = wide if os.path.lexists(wide) else wide.parent
+    if not os.path.lexists(where):
+        return None
+    reason = untrusted_reason(where)
+    return None if reason is None else f"numba's user-wide cache folder {where} {reason}"
