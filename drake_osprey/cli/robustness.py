@@ -77,7 +77,7 @@ def _run(args) -> int:
         changes["map_draws"] = min(params.map_draws, max(args.draws, 1))
     params = dataclasses.replace(params, **changes)
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"workers: must be a positive integer, got {args.workers}")
+        raise ValueError(f"--workers: must be a positive integer, got {args.workers}")
     from drake_osprey.studies.robustness.study import check_parameters
 
     check_parameters(params)  # before connecting to anything

@@ -65,7 +65,7 @@ def _run(args) -> int:
     for flag in ("initial_K", "initial_beta"):
         value = getattr(args, flag)
         if not value > 0:
-            raise ValueError(f"{flag}: must be positive, got {value}")
+            raise ValueError(f"--{flag.replace('_', '-')}: must be positive, got {value}")
     from drake_osprey.studies.tuning.self_tune import check_self_tune
 
     check_self_tune(scenario, args.max_episodes, "--max-episodes")
@@ -74,7 +74,8 @@ def _run(args) -> int:
         lower, upper = getattr(params, name)
         if not lower <= getattr(args, flag) <= upper:
             raise ValueError(
-                f"{flag}: must lie in controller.self_tuning.{name} [{lower:g}, {upper:g}], "
+                f"--{flag.replace('_', '-')}: must lie in controller.self_tuning.{name} "
+                f"[{lower:g}, {upper:g}], "
                 f"got {getattr(args, flag):g}"
             )
     from drake_osprey.io.study_folder import open_study

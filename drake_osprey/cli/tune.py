@@ -120,7 +120,7 @@ def _run(args) -> int:
 
     check_implementation(scenario, params)
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"workers: must be a positive integer, got {args.workers}")
+        raise ValueError(f"--workers: must be a positive integer, got {args.workers}")
     try:
         import cma  # noqa: F401
     except ImportError:
