@@ -315,7 +315,7 @@ def test_self_tune_command(tmp_path):
         timeout=120,
     )
     assert bad.returncode == 2
-    assert bad.stderr.strip().count("\n") == 0 and bad.stderr.startswith("error: initial_K:")
+    assert bad.stderr.strip().count("\n") == 0 and bad.stderr.startswith("error: --initial-K:")
 
 
 def test_self_tuning_needs_the_continuous_robust_controller():
