@@ -23,10 +23,11 @@ Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's m
 """
 
 import math
-import time
 
 import numpy as np
-from numba import njit, objmode, types
+from numba import njit, types
+
+from drake_osprey.engine.clock import CLOCK_EVERY, _clock
 
 # the tableau and step helpers, read by the njit functions below as globals
 from drake_osprey.engine.dopri5_parts import (
@@ -140,23 +141,6 @@ _INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
     _F,
     _F,
 )
-
-#: the wall clock is read every this many steps (a read leaves nopython mode, about a
-#: microsecond; the deadline is overshot by at most this many steps)
-CLOCK_EVERY = 256
-
-
-#: set STOP_REQUESTS[0] (from Python: a SIGINT handler, :mod:`drake_osprey.engine.interrupt`)
-#: to stop a running integration at its next clock read, as if its deadline had passed
-STOP_REQUESTS = [False]
-
-
-@njit(_F(), cache=True)
-def _clock():
-    """time.perf_counter() (s), read from compiled code; +inf once a stop is requested."""
-    with objmode(now="float64"):
-        now = math.inf if STOP_REQUESTS[0] else time.perf_counter()
-    return now
 
 
 @njit(_INTEGRATE, cache=True, error_model="numpy")

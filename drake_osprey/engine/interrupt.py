@@ -1,7 +1,7 @@
 """Ctrl-C during a compiled run: :func:`sigint_stops_engine`.
 
 Compiled code does not see Python's ``KeyboardInterrupt``; while a run integrates, a SIGINT
-handler sets ``dopri5_template.STOP_REQUESTS``, which the integrator reads with the wall
+handler sets ``clock.STOP_REQUESTS``, which the integrator reads with the wall
 clock (every ``CLOCK_EVERY`` steps), so the run stops there as it does at its deadline and
 is reported as interrupted, with its partial result (as
 :class:`~drake_osprey.loop.limits.RunLimits` does on Drake). A second Ctrl-C raises
@@ -14,7 +14,7 @@ import signal
 import threading
 from contextlib import contextmanager
 
-from drake_osprey.engine import dopri5_template
+from drake_osprey.engine import clock
 
 __all__ = ["sigint_stops_engine"]
 
@@ -31,7 +31,7 @@ def sigint_stops_engine():
     an object whose ``requested`` says whether it did. Only in the main thread and when
     SIGINT has Python's default handler; otherwise nothing changes."""
     stop = _Stop()
-    dopri5_template.STOP_REQUESTS[0] = False
+    clock.STOP_REQUESTS[0] = False
     if threading.current_thread() is not threading.main_thread() or (
         signal.getsignal(signal.SIGINT) is not signal.default_int_handler
     ):
@@ -42,11 +42,11 @@ def sigint_stops_engine():
         if stop.requested:
             raise KeyboardInterrupt
         stop.requested = True
-        dopri5_template.STOP_REQUESTS[0] = True
+        clock.STOP_REQUESTS[0] = True
 
     previous = signal.signal(signal.SIGINT, on_sigint)
     try:
         yield stop
     finally:
         signal.signal(signal.SIGINT, previous)
-        dopri5_template.STOP_REQUESTS[0] = False
+        clock.STOP_REQUESTS[0] = False
