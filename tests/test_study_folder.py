@@ -120,3 +120,20 @@ def test_out_naming_a_file_says_it_is_a_file(tmp_path, capsys):
     target.write_text("")
     assert main(["simulate", "--out", str(target)]) == 2
     assert capsys.readouterr().err == f"error: --out {target}: is a file, not a folder\n"
+
+
+def test_a_tune_folder_from_before_manifests_is_resumed(tmp_path):
+    out = tmp_path / "old"
+    out.mkdir()
+    for name in ("tuning.json", "tuning.md", "objective_history.png"):
+        (out / name).write_text(name)
+    folder = open_study(out, "tune")
+    (out / "tuning.md").write_text("again")
+    os.replace(_written(tmp_path, "tuning.json"), out / "tuning.json")
+    assert folder.publish() == ["objective_history.png"]
+    # without the summary file, the same names may be the user's: refused
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "tuning.md").write_text("my notes")
+    with pytest.raises(ValueError, match=r"did not write: tuning\.md;"):
+        open_study(mine, "tune")

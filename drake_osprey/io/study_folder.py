@@ -16,8 +16,9 @@ resumes. The folder is this command's only when everything in it is:
   imperfection no longer swept) is removed when the study ends, so a rerun never leaves
   stale files beside the new ones.
 
-A folder written before manifests existed is accepted when it holds records and nothing
-but the command's own file names.
+A folder written before manifests existed is accepted when it holds nothing but the
+command's own file names and a sign that the command wrote them: its records, or its
+summary file (``tuning.json``, ``self_tuning.json``).
 """
 
 from __future__ import annotations
@@ -121,12 +122,18 @@ def _record_folder_problems(path: Path) -> list:
 
 
 def open_study_folder(
-    path, command: str, files: str, folders: tuple = ("runs",), label: str = "--out"
+    path,
+    command: str,
+    files: str,
+    folders: tuple = ("runs",),
+    label: str = "--out",
+    marker: str | None = None,
 ) -> StudyFolder:
     """Checks ``path`` for the study ``command`` (module docstring) and marks it as this
     command's (created when missing); ``files``: a regular expression of the names of the
-    outputs it writes at the top level, ``folders``: its record subfolders. One-line
-    ValueError when the folder is not this command's."""
+    outputs it writes at the top level, ``folders``: its record subfolders, ``marker``: its
+    summary file (a folder without a manifest that holds it was written by the command).
+    One-line ValueError when the folder is not this command's."""
     path = Path(path)
     where = f"{label} {path}"
     own = re.compile(files)
@@ -166,7 +173,8 @@ def open_study_folder(
             foreign.append(f"{name} ({_describe(mode)})")
         else:
             foreign.append(name)
-    if manifest is None and before and not records:  # no sign that this command wrote them
+    if manifest is None and before and not records and marker not in before:
+        # no sign that this command wrote them: they may be the user's
         foreign += sorted(before)
     if foreign or changed:
         names = foreign + [f"{name} (changed since {command} wrote it)" for name in changed]
@@ -196,13 +204,13 @@ SELF_TUNE_FILES = (
     r"self_tuning_partial\.json)$"
 )
 STUDIES = {
-    "robustness": (ROBUSTNESS_FILES, ("runs",)),
-    "tune": (TUNE_FILES, ("evaluations", "validation")),
-    "self-tune": (SELF_TUNE_FILES, ()),
+    "robustness": (ROBUSTNESS_FILES, ("runs",), None),
+    "tune": (TUNE_FILES, ("evaluations", "validation"), "tuning.json"),
+    "self-tune": (SELF_TUNE_FILES, (), "self_tuning.json"),
 }
 
 
 def open_study(path, command: str, label: str = "--out") -> StudyFolder:
     """:func:`open_study_folder` with ``command``'s outputs (:data:`STUDIES`)."""
-    files, folders = STUDIES[command]
-    return open_study_folder(path, f"drake-osprey {command}", files, folders, label)
+    files, folders, marker = STUDIES[command]
+    return open_study_folder(path, f"drake-osprey {command}", files, folders, label, marker)
