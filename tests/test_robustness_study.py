@@ -74,7 +74,7 @@ def test_bad_values_exit_2(tmp_path, capsys):
         (["--controllers", "robust_optimal,pid"], "robustness.controllers"),
         (["--imperfections", "wind"], "robustness.imperfections"),
         (["--maps", "altitude"], "robustness.maps"),
-        (["--workers", "0"], "workers"),
+        (["--workers", "0"], "--workers"),
     ],
 )
 def test_bad_study_options_exit_2_before_running(args, path, tmp_path, capsys):
