@@ -6,6 +6,13 @@ import argparse
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_parallel_flags
+from drake_osprey.cli.study_timeout import (
+    StudyTimeout,
+    add_study_timeout_flag,
+    check_timeout,
+    study_deadline,
+    timed_out,
+)
 
 
 def add(sub) -> None:
@@ -48,6 +55,7 @@ def add(sub) -> None:
         help="the scenario swept (default: the paper's); aerosonde_6dof: the nonlinear 6-DOF "
         "Aerosonde (sweeps sample_rate, input_delay, noise, gust_factor)",
     )
+    add_study_timeout_flag(p)
     p.set_defaults(run=_run)
 
 
@@ -82,44 +90,37 @@ def _run(args) -> int:
         changes["map_draws"] = min(params.map_draws, max(args.draws, 1))
     params = dataclasses.replace(params, **changes)
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"workers: must be a positive integer, got {args.workers}")
+        raise ValueError(f"--workers: must be a positive integer, got {args.workers}")
     from drake_osprey.studies.robustness.study import check_parameters
 
     check_parameters(params)  # before connecting to anything
+    check_timeout(args.study_timeout)
+    from drake_osprey.io.study_folder import open_study
+
+    folder = open_study(args.out, "robustness")  # refused before anything runs
     client = None
     executor = None
-    if args.dask is not None:
-        executor, client = _dask_executor(args.dask)
     try:
-        result = run_robustness(
-            args.out,
-            params,
-            executor=executor,
-            max_workers=args.workers,
-            figures=not args.no_figures,
-        )
+        with study_deadline(args.study_timeout):
+            if args.dask is not None:
+                from drake_osprey.cli.dask_client import dask_executor
+
+                executor, client = dask_executor(args.dask)
+            result = run_robustness(
+                args.out,
+                params,
+                executor=executor,
+                max_workers=args.workers,
+                figures=not args.no_figures,
+            )
+    except StudyTimeout:
+        return timed_out(args.study_timeout, args.out)
     finally:
         if client is not None:
             client.close()
+    folder.publish()
     with open(f"{args.out}/envelope.md", encoding="utf-8") as f:
         print(f.read(), end="")
     failed = sum(not r.ok for r in result["records"])
     print(f"{len(result['records'])} runs ({failed} failed runs recorded); wrote {args.out}/")
     return 0
-
-
-def _dask_executor(address: str):
-    """(executor, client) of the Dask scheduler at ``address``; one-line ValueError when
-    distributed is missing or the scheduler does not answer within 30 s."""
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ValueError(
-            "--dask: needs the distributed package (pip install distributed)"
-        ) from None
-    try:
-        client = Client(address, timeout=30)
-    except (OSError, TimeoutError, ValueError) as err:
-        message = str(err).splitlines()[0] if str(err) else type(err).__name__
-        raise ValueError(f"--dask: cannot reach scheduler {address!r}: {message}") from None
-    return client.get_executor(), client

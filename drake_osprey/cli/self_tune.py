@@ -8,6 +8,13 @@ import sys
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_scenario_flags
+from drake_osprey.cli.study_timeout import (
+    StudyTimeout,
+    add_study_timeout_flag,
+    check_timeout,
+    study_deadline,
+    timed_out,
+)
 
 DESCRIPTION = """\
 The paper's workflow (section 5): run the scenario with self-tuning gains
@@ -42,6 +49,7 @@ def add(sub) -> None:
         "--max-episodes", type=int, default=4, help="runs until convergence (default 4)"
     )
     p.add_argument("--backend", choices=BACKENDS, default=DEFAULT_BACKEND)
+    add_study_timeout_flag(p)
     add_scenario_flags(p)
     p.set_defaults(run=_run)
 
@@ -57,33 +65,60 @@ def _run(args) -> int:
     for flag in ("initial_K", "initial_beta"):
         value = getattr(args, flag)
         if not value > 0:
-            raise ValueError(f"{flag}: must be positive, got {value}")
-    if args.max_episodes < 1:
-        raise ValueError(f"max_episodes: must be a positive integer, got {args.max_episodes}")
+            raise ValueError(f"--{flag.replace('_', '-')}: must be positive, got {value}")
+    from drake_osprey.studies.tuning.self_tune import check_self_tune
+
+    check_self_tune(scenario, args.max_episodes, "--max-episodes")
     params = scenario.controller.self_tuning or SelfTuningParameters()
     for flag, name in (("initial_K", "K_bounds"), ("initial_beta", "beta_bounds")):
         lower, upper = getattr(params, name)
         if not lower <= getattr(args, flag) <= upper:
             raise ValueError(
-                f"{flag}: must lie in controller.self_tuning.{name} [{lower:g}, {upper:g}], "
+                f"--{flag.replace('_', '-')}: must lie in controller.self_tuning.{name} "
+                f"[{lower:g}, {upper:g}], "
                 f"got {getattr(args, flag):g}"
             )
+    from drake_osprey.io.study_folder import open_study
+    from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.result import SimulationError
-    from drake_osprey.studies.tuning.self_tune import self_tune, write_self_tune
+    from drake_osprey.studies.tuning.self_tune import (
+        SelfTuneInterrupted,
+        self_tune,
+        write_partial_episodes,
+        write_self_tune,
+    )
 
+    check_timeout(args.study_timeout)
+    folder = open_study(args.out, "self-tune")  # refused before anything runs
     try:
-        result = self_tune(
-            scenario,
-            initial_K=args.initial_K,
-            initial_beta=args.initial_beta,
-            max_episodes=args.max_episodes,
-            backend=args.backend,
-        )
+        with study_deadline(args.study_timeout):
+            result = self_tune(
+                scenario,
+                initial_K=args.initial_K,
+                initial_beta=args.initial_beta,
+                max_episodes=args.max_episodes,
+                backend=args.backend,
+            )
+    except SelfTuneInterrupted as stopped:
+        kept = ""
+        if stopped.episodes:
+            path = write_partial_episodes(stopped.episodes, args.out)
+            folder.publish()
+            kept = f"; its {len(stopped.episodes)} finished episode(s) are in {path}"
+        if isinstance(stopped.cause, StudyTimeout):
+            what = f"--timeout of {args.study_timeout:g} s reached: the study stopped"
+        else:
+            what = "interrupted"
+        print(f"error: {what}{kept or ' before its first episode finished'}", file=sys.stderr)
+        return 1 if isinstance(stopped.cause, StudyTimeout) else 130
+    except StudyTimeout:  # during the runs after the episodes
+        return timed_out(args.study_timeout, args.out)
     except SimulationError as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
+        return 130 if err.signal == INTERRUPTED else 1
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_self_tune(result, args.out, command, params)
+    folder.publish()
     print(f"converged: {result.converged} after {len(result.episodes)} episode(s)")
     print(f"wrote {report}")
     return 0 if result.converged else 1

@@ -81,6 +81,7 @@ FIELD_UNITS: dict[str, tuple[str, str]] = {
     "seed": ("-", "the run's random seed"),
     "minimum_step_size": ("s", "0: derived; smaller steps fail the run"),
     "wall_clock_limit": ("s", "a run that takes longer stops (failed)"),
+    "max_logged_steps": ("-", "a run that logs more steps stops (failed)"),
     "imperfections.measurement_delay": ("s", "delay of y before the controller"),
     "imperfections.input_delay": ("s", "delay of u before the plant"),
     "imperfections.noise_std": ("output units", "per output; empty: no noise"),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from drake_osprey.scenario.budget import SEED_LIMIT
 from drake_osprey.scenario.checks import (
     _array,
     _given,
@@ -103,7 +104,7 @@ class Imperfections:
             for i, value in enumerate(self.noise_std):
                 _number(value, f"{path}.noise_std[{i}]", low=0.0, what="a non-negative std")
         _positive(self.noise_rate, f"{path}.noise_rate")
-        _integer(self.noise_seed, f"{path}.noise_seed", 0)
+        _integer(self.noise_seed, f"{path}.noise_seed", 0, SEED_LIMIT)
         for name in ("saturation", "rate_limit"):
             values = getattr(self, name)
             if values:
@@ -122,9 +123,13 @@ class Imperfections:
             raise ValueError(
                 f"{path}.parameter_uncertainty: must be in [0, 1), got {short_repr(_given(p))}"
             )
-        _integer(self.parameter_seed, f"{path}.parameter_seed", 0)
+        _integer(self.parameter_seed, f"{path}.parameter_seed", 0, SEED_LIMIT)
         _number(self.gust_factor, f"{path}.gust_factor", low=0.0, what="a non-negative factor")
         return self
+
+
+#: the largest ratio of two non-zero LQR weights (the Riccati problem's conditioning)
+LQR_WEIGHT_SPREAD = 1e12
 
 
 @dataclass(frozen=True)
@@ -139,8 +144,24 @@ class LqrWeights:
     input_weight: float = 1.0
 
     def validate(self, path: str = "lqr") -> LqrWeights:
-        """Checks the weights (state weight >= 0, integral and input weights > 0)."""
+        """Checks the weights (state weight >= 0, integral and input weights > 0) and the
+        conditioning of their Riccati problem: the largest over the smallest non-zero
+        weight at most :data:`LQR_WEIGHT_SPREAD` (the ARE's solution and gain scale with
+        that ratio; beyond it double precision leaves them no correct digits)."""
         _number(self.state_weight, f"{path}.state_weight", low=0.0, what="non-negative")
         _positive(self.integral_weight, f"{path}.integral_weight")
         _positive(self.input_weight, f"{path}.input_weight")
+        weights = {
+            "state_weight": self.state_weight,
+            "integral_weight": self.integral_weight,
+            "input_weight": self.input_weight,
+        }
+        used = {k: float(v) for k, v in weights.items() if v > 0}
+        high, low = max(used, key=used.get), min(used, key=used.get)
+        if used[high] > LQR_WEIGHT_SPREAD * used[low]:
+            raise ValueError(
+                f"{path}.{low if low == 'input_weight' else high}: {path}.{high} / {path}.{low} "
+                f"= {used[high] / used[low]:.3g} makes the Riccati problem ill-conditioned "
+                f"(at most {LQR_WEIGHT_SPREAD:g})"
+            )
         return self

@@ -22,7 +22,16 @@ from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.studies.progress import active_progress, announce, command_progress
 from drake_osprey.studies.tuning.common import diag_rows, fixed_gain_scenario
 
-__all__ = ["SelfTuneResult", "gain_rates", "relative_rate", "self_tune", "write_self_tune"]
+__all__ = [
+    "SelfTuneInterrupted",
+    "SelfTuneResult",
+    "check_self_tune",
+    "write_partial_episodes",
+    "gain_rates",
+    "relative_rate",
+    "self_tune",
+    "write_self_tune",
+]
 
 
 def gain_rates(laws: SelfTuningLaws, e, gains) -> np.ndarray:
@@ -44,6 +53,54 @@ def relative_rate(laws, t_e, e, t_g, gains) -> np.ndarray:
     return np.max(np.abs(gain_rates(laws, e_at, gains)) / np.abs(gains), axis=1)
 
 
+class SelfTuneInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or a study's ``--timeout``) during :func:`self_tune`: ``episodes`` holds the
+    finished ones ([(result, GainLog, converged, worst rate)]), ``cause`` the interrupt."""
+
+    def __init__(self, episodes: list, cause: BaseException):
+        super().__init__(str(cause))
+        self.episodes = episodes
+        self.cause = cause
+
+
+def _episode(current, backend: str, episodes: list):
+    """One self-tuning run; an interrupt (Ctrl-C: a run stopped as interrupted, or a
+    ``KeyboardInterrupt``) becomes :class:`SelfTuneInterrupted` with the finished
+    ``episodes``."""
+    from drake_osprey.loop.limits import INTERRUPTED
+    from drake_osprey.result import SimulationError
+    from drake_osprey.studies.tuning.runs import simulate_with_gains
+
+    try:
+        return simulate_with_gains(current, backend)
+    except SimulationError as err:
+        if err.signal == INTERRUPTED:
+            raise SelfTuneInterrupted(episodes, err) from None
+        raise
+    except KeyboardInterrupt as err:
+        raise SelfTuneInterrupted(episodes, err) from None
+
+
+def write_partial_episodes(episodes: list, out_dir) -> Path:
+    """``self_tuning_partial.json``: the finished episodes of an interrupted self-tuning
+    study, each with its final gains [diag K, diag beta, diag Lambda], whether the
+    criterion held and its largest relative gain rate in the window (1/s)."""
+    from drake_osprey.io.files import write_json
+
+    path = Path(out_dir) / "self_tuning_partial.json"
+    rows = [
+        {
+            "episode": k + 1,
+            "converged": bool(c),
+            "max_relative_rate": w,
+            "gains": log.final().tolist(),
+        }
+        for k, (_, log, c, w) in enumerate(episodes)
+    ]
+    write_json(path, {"interrupted": True, "finished_episodes": rows})
+    return path
+
+
 @dataclass
 class SelfTuneResult:
     """What :func:`self_tune` found: the episodes, whether the criterion held, the final
@@ -55,6 +112,20 @@ class SelfTuneResult:
     frozen: object  # SimulationResult with the frozen gains
     paper: object  # SimulationResult with the scenario's gains (eq. 54)
     initial_gains: np.ndarray
+
+
+def check_self_tune(scenario: Scenario, max_episodes: int, episodes_flag="max_episodes"):
+    """One-line ValueErrors for a self-tuning study that cannot run: ``max_episodes`` out
+    of [1, STUDY_LIMITS["max_episodes"]], a convergence window (s) longer than the run."""
+    from drake_osprey.scenario.budget import check_study_size
+
+    check_study_size(max_episodes, "max_episodes", episodes_flag)
+    params = scenario.controller.self_tuning or SelfTuningParameters()
+    if params.convergence_window > scenario.final_time:
+        raise ValueError(
+            f"controller.self_tuning.convergence_window: must not exceed final_time = "
+            f"{scenario.final_time:g} s, got {params.convergence_window:g}"
+        )
 
 
 def self_tune(
@@ -70,8 +141,7 @@ def self_tune(
     None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults.
     ``progress``: one display of the runs (at most ``max_episodes`` episodes, the frozen
     re-run and the paper's run) on stderr; None picks a bar or lines, False nothing."""
-    if max_episodes < 1:
-        raise ValueError(f"max_episodes: must be a positive integer, got {max_episodes}")
+    check_self_tune(scenario, max_episodes)
     if progress is False:
         return _self_tune(scenario, initial_K, initial_beta, max_episodes, backend)
     with command_progress("self-tune", max_episodes + 2, enabled=progress):
@@ -86,7 +156,7 @@ def _finished(name: str) -> None:
 
 def _self_tune(scenario, initial_K, initial_beta, max_episodes, backend) -> SelfTuneResult:
     """The runs of :func:`self_tune`."""
-    from drake_osprey.studies.tuning.runs import gains_of, simulate_with_gains
+    from drake_osprey.studies.tuning.runs import gains_of
 
     params = scenario.controller.self_tuning or SelfTuningParameters()
     params = dataclasses.replace(params, adapt=True)
@@ -107,7 +177,7 @@ def _self_tune(scenario, initial_K, initial_beta, max_episodes, backend) -> Self
     episodes, converged, current = [], False, start
     for episode in range(max_episodes):
         announce(f"episode {episode + 1} of at most {max_episodes}: adapting the gains")
-        result, log = simulate_with_gains(current, backend)
+        result, log = _episode(current, backend, episodes)
         _finished(f"episode {episode + 1}")
         rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
         window = log.t >= log.t[-1] - params.convergence_window
