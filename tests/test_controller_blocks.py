@@ -131,9 +131,10 @@ def test_controllers_are_designed_on_the_design_scenario():
         block.GetInputPort("state").FixValue(context, x)
         block.GetInputPort("output").FixValue(context, np.zeros(M))
         block.GetInputPort("reference_output").FixValue(context, np.zeros(M))
-        Simulator(block, context).Initialize()  # the discrete block's u(0)
-        u = block.GetOutputPort("control").Eval(context)
-        # z = 0 at t = 0 (continuous default state, and the discrete block's initialization)
+        simulator = Simulator(block, context)
+        simulator.AdvanceTo(0.005)  # past the discrete block's first sample (t = 0), not its next
+        u = block.GetOutputPort("control").Eval(simulator.get_context())
+        # z = 0 up to t = 0.005 (e = 0: the continuous z stays 0; z_0 = 0 at the first sample)
         np.testing.assert_allclose(u, -designed.K_x @ x, rtol=1e-12, atol=1e-12)
     robust = load_scenario()
     flipped = robust.model.B_matrix.copy()

@@ -78,8 +78,9 @@ def test_discrete_delay_shifts_by_whole_samples():
         t = (k + 0.5) / fs
         simulator.AdvanceTo(t)
         value = delay.get_output_port().Eval(delay.GetMyContextFromRoot(simulator.get_context()))
-        # sampled at t_k = k / fs, three samples earlier
-        assert value[0] == pytest.approx((k - 3) / fs, abs=1e-12)
+        # on its own: sampled at t_k = k / fs and held, two samples earlier (behind a
+        # controller sampling at the same instants, three: tests/test_sampled_delays.py)
+        assert value[0] == pytest.approx((k - 2) / fs, abs=1e-12)
 
 
 def test_pade_step_response_closed_form():

@@ -11,7 +11,7 @@ before it, so the switch takes effect on the step after), and the gust-end guard
 step and the step retried to end there. Status: 0 ok, 1 diverged, 2 step below the floor,
 3 step budget used up.
 
-Discrete-time parts (the sampled controller, ``DiscreteTimeDelay`` buffers, the held
+Discrete-time parts (the sampled controller, ``SampledDelay`` buffers, the held
 sensor noise) are entries of the same state vector with zero derivative, so the
 integrator leaves them exactly as they are. ``kinds[i]`` says what happens at stop i
 (bit 1: the discrete update ``update`` of the generated module, Drake's

@@ -163,7 +163,7 @@ def _parameter_values(context, groups: tuple) -> np.ndarray:
 def imperfect_loop_source(scenario) -> LoopSource:
     """The generated source of the imperfect loop (:func:`imperfect_diagram`): the time
     derivatives, the periodic discrete update (``EvalUniquePeriodicDiscreteUpdate``: the
-    discrete-time controller of eq. 23-24 and the ``DiscreteTimeDelay`` buffers), the
+    discrete-time controller of eq. 23-24 and the ``SampledDelay`` buffers), the
     initialization events (``ExecuteInitializationEvents``: e(0), u(0)) and every logged
     signal, all evaluated on the converted Diagram's symbolic context."""
     diagram, loop, readout = imperfect_diagram(scenario)

@@ -12,8 +12,10 @@ primitives or our LeafSystems:
 With ``controller.sample_rate`` the discrete-time controller is
 :class:`~drake_osprey.systems.discrete_controller.DiscreteRobustController` (robust_optimal,
 robust) or :class:`~drake_osprey.systems.lqr_controller.DiscreteLqrController` (lqr; it also
-reads the true plant state, sampled). Delays are Drake's ``DiscreteTimeDelay`` (whole
-samples at f_s) with the discrete-time controller and a first-order Pade approximation
+reads the true plant state, sampled). Delays are
+:class:`~drake_osprey.systems.sampled_delay.SampledDelay` (n whole samples at f_s: u_k
+reaches the plant at t_(k+n), the controller reads y(t_(k-n)) at t_k) with the discrete-time
+controller and a first-order Pade approximation
 (:class:`~drake_osprey.systems.pade_delay.PadeDelay`) with the continuous one. The
 discrete controller reads the (measured) y and y_m; the continuous controller inside the
 loop still runs on the measured y but drives nothing. Parametric uncertainty and the gust
@@ -33,7 +35,6 @@ from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
-    DiscreteTimeDelay,
     Gain,
     MatrixGain,
     Multiplexer,
@@ -108,12 +109,14 @@ def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
 
 
 def make_delay(seconds: float, sample_rate: float | None, before):
-    """A delay of ``seconds`` (s) on len(before) channels: ``DiscreteTimeDelay`` of whole
-    samples at ``sample_rate`` (Hz), or (None) a first-order Pade approximation whose input was
-    ``before`` before t = 0."""
-    m = len(before)
+    """A delay of ``seconds`` (s) on len(before) channels (the signal was ``before`` before
+    t = 0): a :class:`~drake_osprey.systems.sampled_delay.SampledDelay` of whole samples at
+    ``sample_rate`` (Hz), exact in a loop whose controller samples at that rate, or (None)
+    a first-order Pade approximation."""
     if sample_rate is not None:
-        return DiscreteTimeDelay(1.0 / sample_rate, delay_samples(seconds, sample_rate), m)
+        from drake_osprey.systems.sampled_delay import SampledDelay
+
+        return SampledDelay(sample_rate, delay_samples(seconds, sample_rate), before)
     from drake_osprey.systems.pade_delay import PadeDelay
 
     return PadeDelay(seconds, before)

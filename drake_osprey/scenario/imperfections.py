@@ -38,8 +38,9 @@ class Imperfections:
 
     ``measurement_delay`` / ``input_delay`` (s): transport delay of y before the controller
     and of u before the plant; a whole number of samples with a discrete-time controller
-    (``controller.sample_rate``; Drake's ``DiscreteTimeDelay``), a first-order Pade
-    approximation (1 - s T/2) / (1 + s T/2) per channel with the continuous controller.
+    (``controller.sample_rate``; n samples apply u_k at t_(k+n) and give the controller
+    y(t_(k-n)) at t_k: :class:`~drake_osprey.systems.sampled_delay.SampledDelay`), a first-order
+    Pade approximation (1 - s T/2) / (1 + s T/2) per channel with the continuous controller.
     ``noise_std`` (per output, output units; empty: none): Gaussian noise on the y the
     controller sees, a new sample every 1 / ``noise_rate`` s (held), from Drake's
     ``RandomSource`` seeded with ``noise_seed``.

@@ -2,8 +2,8 @@
 
 Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model
 (eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
-19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade delay),
-the self-tuning controller, the witness and latch helpers, the named state layouts
+19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade and
+sampled delays), the self-tuning controller, the witness and latch helpers, the named state layouts
 (:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
 ``controller.kind`` puts in the loop (:mod:`drake_osprey.systems.controllers`).
 
@@ -29,6 +29,8 @@ _EXPORTS = {
     "LqrController_": "drake_osprey.systems.lqr_controller",
     "PadeDelay": "drake_osprey.systems.pade_delay",
     "PadeDelay_": "drake_osprey.systems.pade_delay",
+    "SampledDelay": "drake_osprey.systems.sampled_delay",
+    "SampledDelay_": "drake_osprey.systems.sampled_delay",
     "SelfTuningController": "drake_osprey.systems.self_tuning_controller",
     "SelfTuningController_": "drake_osprey.systems.self_tuning_controller",
     "lqr_design": "drake_osprey.systems.lqr_controller",
@@ -79,6 +81,7 @@ if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ lo
         RobustOptimalController,
         RobustOptimalController_,
     )
+    from drake_osprey.systems.sampled_delay import SampledDelay, SampledDelay_
     from drake_osprey.systems.saturation import SymmetricSaturation, SymmetricSaturation_
     from drake_osprey.systems.self_tuning_controller import (
         SelfTuningController,
@@ -101,6 +104,8 @@ __all__ = [
     "LqrController_",
     "PadeDelay",
     "PadeDelay_",
+    "SampledDelay",
+    "SampledDelay_",
     "SelfTuningController",
     "SelfTuningController_",
     "lqr_design",

@@ -6,13 +6,14 @@ the integrals it holds, then advances them by forward Euler,
     int e        <- int e + h e_k,          h = 1 / f_s,
     int Sgn(e)   <- int Sgn(e) + h Sgn(e_k),
 
-and holds u_k until t_{k+1} (a zero-order hold: u is discrete state, so the output is
-piecewise constant and has no direct feedthrough). e(0) = y(0) - y_m(0) is captured by an
-initialization event. h is also the block's numeric parameter ``sample_period`` (default
-1 / f_s; Drake's event period is fixed at construction, so change both together: the
-compiled engine sets both from the scenario, so that one generated code serves every f_s of a
-sweep). The error against the continuous controller is first order in h
-(forward Euler and the hold's mean delay of h / 2; ``tests/test_imperfections_blocks.py``).
+and holds u_k until t_{k+1} (a zero-order hold: u is discrete state, so the output is piecewise
+constant and has no direct feedthrough). e(0) = y(0) - y_m(0) is captured by an initialization
+event, which also sets u = 0 (the output before the first sample; the first sample, at t = 0,
+writes u_0). h is also the block's numeric parameter ``sample_period`` (default 1 / f_s;
+Drake's event period is fixed at construction, so change both together: the compiled engine
+sets both from the scenario, so that one generated code serves every f_s of a sweep). The error
+against the continuous controller is first order in h (forward Euler and the hold's mean delay
+of h / 2; ``tests/test_imperfections_blocks.py``).
 
 Ports: inputs ``output`` (y, m), ``reference_output`` (y_m, m); outputs ``control`` (u),
 ``w_hat`` and ``tracking_error`` (e_k as sampled), each m. Discrete state:
@@ -63,7 +64,7 @@ def DiscreteRobustController_(T):
                 self._c, y, y_m, integral_e, integral_sgn, e0
             )
             view = self._layout.view(z)
-            view.control[:] = u
+            view.control[:] = u if advance else 0.0 * u  # no command before the first sample
             view.w_hat[:] = w_hat
             view.tracking_error[:] = e
             view.initial_error[:] = e0
@@ -76,7 +77,9 @@ def DiscreteRobustController_(T):
             discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
 
         def _initialize(self, context, discrete_state):
-            """e(0) = y(0) - y_m(0), zero integrals, u(0) of eq. (23)."""
+            """e(0) = y(0) - y_m(0), zero integrals, u = 0: the controller's output before its
+            first sample (the periodic update at t = 0 writes u_0 of eq. 23), so that a delay
+            behind it holds 0, not u_0, until u_0 is due."""
             y, y_m = self._y.Eval(context), self._y_m.Eval(context)
             z = context.get_discrete_state_vector().CopyToVector()
             zero = 0.0 * (y - y_m)

@@ -180,14 +180,16 @@ def DiscreteLqrController_(T):
             view = self._layout.view(z)
             e = self._tracking_error(context)
             integral = view.integral_e.copy() if advance else 0.0 * e
-            view.control[:] = self._law(context, integral)
+            u = self._law(context, integral)
+            view.control[:] = u if advance else 0.0 * u  # no command before the first sample
             view.tracking_error[:] = e
             view.integral_e[:] = integral + self._step(context) * e if advance else integral
             discrete_state.get_mutable_vector().SetFromVector(as_vector(z))
             return EventStatus.Succeeded()
 
         def _initialize(self, context, discrete_state):
-            """z = 0 and u(0) = -K_x x(0) before the first sample."""
+            """z = 0 and u = 0 before the first sample (the periodic update at t = 0 writes
+            u_0 = -K_x x(0)), so that a delay behind the controller holds 0 until u_0 is due."""
             return self._write(context, discrete_state, advance=False)
 
         def _sample(self, context, discrete_state):

@@ -1,0 +1,250 @@
+"""Whole-sample delays on the closed loop against an independent sampled simulation.
+
+A delay of n samples applies u_k at t_(k+n) (input) and gives the controller y(t_(k-n)) at t_k
+(measurement), on the Drake path and on the compiled engine. The reference below is written
+from the paper's equations, not from the package's code (numpy only): the plant of eq. (1-2,
+50), the 1-cos gust of eq. (51), the reference model and command of eq. (3-4, 52-53) integrated
+by fixed-step RK4 between samples, and the robust optimal controller of eq. (23-24) evaluated
+at every sample t_k = k h with forward-Euler integrals and its u held (zero-order hold). A
+delay of n samples applies u_k on [t_(k+n), t_(k+n+1)) (input) and gives the controller
+y(t_(k-n)) at t_k (measurement); before t = 0, u = 0 and y = y(0). Only the scenario's numbers
+(the YAML data) are read from the package.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import drake_osprey as osp
+from drake_osprey.result import SimulationError
+from drake_osprey.scenario import load_scenario
+
+
+def lemma1_signs(CB: np.ndarray) -> np.ndarray:
+    """D of Lemma 1: the signs of the ratios of consecutive leading principal minors of C B."""
+    minors = [1.0] + [np.linalg.det(CB[: i + 1, : i + 1]) for i in range(CB.shape[0])]
+    return np.diag(np.sign([minors[i + 1] / minors[i] for i in range(CB.shape[0])]))
+
+
+class PaperLoop:
+    """The continuous part of the loop (x, x_m, d_g) and the sampled controller's matrices."""
+
+    def __init__(self, scenario):
+        model, gust = scenario.model, scenario.gust
+        self.A, self.B, self.C = model.A_matrix, model.B_matrix, model.C_matrix
+        self.terms = [(t.row, t.state_index, t.coefficient) for t in model.disturbance_terms]
+        self.A_m = scenario.reference_model.A_m_matrix
+        self.B_m = scenario.reference_model.B_m_matrix
+        self.channels = scenario.reference_command.channels
+        self.gust = gust
+        self.direction = np.array(gust.direction, dtype=float)
+        c = scenario.controller
+        self.K, self.beta, self.Lam = (np.array(v, dtype=float) for v in (c.K, c.beta, c.Lambda))
+        self.width = c.boundary_layer_width
+        self.R_inv = np.linalg.inv(np.array(scenario.weights.R, dtype=float))
+        self.D = lemma1_signs(self.C @ self.B)
+        self.n = self.A.shape[0]
+        self.x0 = np.array(scenario.initial_state, dtype=float)
+        self.xm0 = np.array(scenario.reference_model.initial_state, dtype=float)
+
+    def command(self, t: float, window_time: float) -> np.ndarray:
+        """u_m(t) of eq. (53); which segments are on is decided at ``window_time`` (a time
+        inside the current RK4 step, so switches on step boundaries are exact)."""
+        out = []
+        for channel in self.channels:
+            total = 0.0
+            for s in channel:
+                if s.start <= window_time < s.end:
+                    total += s.offset + s.amplitude * np.sin(s.frequency * t + s.phase)
+            out.append(total)
+        return np.array(out)
+
+    def rhs(self, t, z, u, window_time):
+        """d/dt [x, x_m, d_g] with the control u held."""
+        n, g = self.n, self.gust
+        x, x_m, d_g = z[:n], z[n : 2 * n], z[2 * n]
+        f = np.zeros(n)
+        for row, index, coefficient in self.terms:
+            f[row] += coefficient * np.sin(x[index])
+        H = g.gust_length
+        disturbance = np.zeros(n)
+        rate = 0.0
+        if g.enabled and t >= g.onset_time:
+            if 0.0 <= d_g <= 2.0 * H:
+                scale = g.design_gust_velocity / (2.0 * g.entry_velocity)
+                disturbance = self.direction * scale * (1.0 - np.cos(np.pi * d_g / H))
+            if d_g < 2.0 * H:
+                v = x[g.velocity_index]
+                rate = v + g.entry_velocity if g.distance_rate == "airspeed" else v
+        xdot = self.A @ x + f + self.B @ u + disturbance
+        xmdot = self.A_m @ x_m + self.B_m @ self.command(t, window_time)
+        return np.concatenate([xdot, xmdot, [rate]])
+
+    def control(self, e, e0, integral_e, integral_sgn):
+        """Eq. (23)-(24): u = -D (w_hat + R^-1 e)."""
+        w_hat = self.K @ (e - e0 + self.Lam @ integral_e) + self.beta @ integral_sgn
+        return -self.D @ (w_hat + self.R_inv @ e)
+
+
+def sampled_run(
+    scenario,
+    sample_rate: float,
+    final_time: float,
+    input_samples: int = 0,
+    measurement_samples: int = 0,
+    substeps: int = 2,
+):
+    """(t_k, e(t_k)) of the sampled loop: e = y - y_m at every sample up to ``final_time``."""
+    loop = PaperLoop(scenario)
+    n = loop.n
+    h = 1.0 / sample_rate
+    steps = int(round(final_time * sample_rate))
+    z = np.concatenate([loop.x0, loop.xm0, [0.0]])
+    y0 = loop.C @ loop.x0
+    measured = [y0] * measurement_samples  # y(t_(k-n)), ..., y(t_(k-1))
+    applied = [np.zeros(loop.C.shape[0])] * input_samples  # u_(k-n), ..., u_(k-1)
+    e0 = None
+    integral_e = integral_sgn = np.zeros(loop.C.shape[0])
+    times, errors = [], []
+    for k in range(steps + 1):
+        t = k * h
+        y, y_m = loop.C @ z[:n], loop.C @ z[n : 2 * n]
+        times.append(t)
+        errors.append(y - y_m)
+        if k == steps:
+            break
+        measured.append(y)
+        y_seen = measured.pop(0)
+        e_seen = y_seen - y_m
+        if e0 is None:
+            e0 = e_seen
+        u_k = loop.control(e_seen, e0, integral_e, integral_sgn)
+        integral_e = integral_e + h * e_seen
+        integral_sgn = integral_sgn + h * np.tanh(e_seen / loop.width)
+        applied.append(u_k)
+        u = applied.pop(0)
+        dt = h / substeps
+        for j in range(substeps):
+            a = t + j * dt
+            mid = a + 0.5 * dt
+            k1 = loop.rhs(a, z, u, mid)
+            k2 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k1, u, mid)
+            k3 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k2, u, mid)
+            k4 = loop.rhs(a + dt, z + dt * k3, u, mid)
+            z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        if not np.all(np.abs(z) < 1e6):
+            break
+    return np.array(times), np.array(errors)
+
+
+#: the Drake path's accuracy here: the samples bound its steps, so a tight one costs little
+ACCURACY = 1e-7
+#: e at the samples, Drake path (error-controlled RK3 at ACCURACY) against the reference:
+#: |difference| <= ATOL + RTOL max_i |e_i| at each sample (a diverging loop amplifies the
+#: integrators' errors with its growth)
+ATOL, RTOL = 1e-6, 1e-3
+#: |e| below which both runs are compared (a diverging run is compared until it grows)
+COMPARED_UP_TO = 2.0
+SHORT = 2.5  # s: past the pitch-rate step at 2 s
+
+
+def _scenario(
+    rate, input_samples=0, measurement_samples=0, final_time=SHORT, window=1.0, accuracy=ACCURACY
+):
+    return load_scenario(
+        overrides=[
+            ("controller.sample_rate", float(rate)),
+            ("imperfections.input_delay", input_samples / rate),
+            ("imperfections.measurement_delay", measurement_samples / rate),
+            ("final_time", final_time),
+            ("metrics.steady_state_window", window),
+            ("simulator.accuracy", accuracy),
+        ]
+    )
+
+
+def _run(scenario, engine="drake"):
+    """(result, diverged) of the package's run."""
+    try:
+        return osp.simulate(scenario, engine=engine), False
+    except SimulationError as err:
+        return err.result, True
+
+
+def _at_samples(result, times):
+    return np.column_stack([np.interp(times, result.t, result.e[:, i]) for i in range(4)])
+
+
+def _difference(result, times, errors):
+    """max over the samples where both runs are still small of
+    |e_package - e_reference| / (ATOL + RTOL max_i |e_reference,i|) per sample: below 1 means
+    they agree."""
+    keep = np.all(np.abs(errors) < COMPARED_UP_TO, axis=1) & (times <= result.t[-1])
+    mine = _at_samples(result, times[keep])
+    both = np.all(np.abs(mine) < COMPARED_UP_TO, axis=1)
+    reference = errors[keep][both]
+    return float(
+        np.max(
+            np.abs(mine[both] - reference)
+            / (ATOL + RTOL * np.abs(reference).max(axis=1, keepdims=True))
+        )
+    )
+
+
+CASES = [(rate, 0, 0) for rate in (1000.0, 500.0)] + [
+    (rate, n_in, n_meas)
+    for rate in (1000.0, 500.0)
+    for n in (1, 2)
+    for n_in, n_meas in ((n, 0), (0, n))
+]
+
+
+@pytest.mark.parametrize(
+    "rate, input_samples, measurement_samples",
+    CASES,
+    ids=[f"{r:g}Hz-input{i}-measurement{m}" for r, i, m in CASES],
+)
+def test_sampled_loop_with_whole_sample_delays_matches_independent_simulation(
+    rate, input_samples, measurement_samples
+):
+    scenario = _scenario(rate, input_samples, measurement_samples)
+    result, diverged = _run(scenario)
+    times, errors = sampled_run(scenario, rate, SHORT, input_samples, measurement_samples)
+    reference_diverged = bool(np.any(np.abs(errors[-1]) >= COMPARED_UP_TO)) or (
+        times[-1] < SHORT - 1e-9
+    )
+    assert diverged == reference_diverged
+    assert _difference(result, times, errors) < 1.0
+    # one sample more on the delayed path: far outside the tolerance (the test can fail)
+    late = sampled_run(
+        scenario,
+        rate,
+        SHORT,
+        input_samples + (input_samples > 0 or measurement_samples == 0),
+        measurement_samples + (measurement_samples > 0),
+    )
+    assert _difference(result, *late) > 100.0
+
+
+def test_500_hz_with_one_sample_input_delay_tracks_like_the_independent_simulation():
+    """simulate --set controller.sample_rate=500 --set imperfections.input_delay=0.002: the
+    whole 20 s run tracks, its tail max |e| per output within 10% of the reference's."""
+    scenario = _scenario(500.0, 1, 0, final_time=20.0, window=5.0, accuracy=1e-5)  # the CLI's
+    result = osp.simulate(scenario)
+    times, errors = sampled_run(scenario, 500.0, 20.0, 1, 0)
+    tail = times >= 15.0
+    reference_tail = np.max(np.abs(errors[tail]), axis=0)
+    package_tail = np.array(list(result.max_steady_state_error().values()))
+    assert np.all(reference_tail < 5e-3)  # it tracks
+    np.testing.assert_allclose(package_tail, reference_tail, rtol=0.10)
+
+
+def test_compiled_engine_applies_whole_sample_delays_like_the_independent_simulation():
+    pytest.importorskip("numba")
+    scenario = _scenario(1000.0, 2, 1)
+    result, diverged = _run(scenario, engine="compiled")
+    assert result.engine == "compiled" and not diverged
+    times, errors = sampled_run(scenario, 1000.0, SHORT, 2, 1)
+    assert _difference(result, times, errors) < 10.0  # the engine's DP5 at its own accuracy
+    assert _difference(result, *sampled_run(scenario, 1000.0, SHORT, 3, 1)) > 1000.0
