@@ -27,8 +27,16 @@ CASES = {
         ("controller.sample_rate", 1000.0),
         ("imperfections.measurement_delay", 0.001),
     ],
-    "pade_input_delay": [("imperfections.input_delay", 0.002)],
-    "pade_measurement_delay": [("imperfections.measurement_delay", 0.002)],
+    "transport_input_delay": [("imperfections.input_delay", 0.002)],
+    "transport_measurement_delay": [("imperfections.measurement_delay", 0.002)],
+    "pade_input_delay": [
+        ("imperfections.input_delay", 0.002),
+        ("imperfections.delay_model", "pade"),
+    ],
+    "pade_measurement_delay": [
+        ("imperfections.measurement_delay", 0.002),
+        ("imperfections.delay_model", "pade"),
+    ],
     "noise": [("imperfections.noise_std", [1e-3, 1e-2, 1e-3, 1e-3])],
     "saturation": [("imperfections.saturation", [0.01, 100.0, 1.0, 14.0])],
     "rate_limit": [("imperfections.rate_limit", [10.0, 1000.0, 10.0, 140.0])],

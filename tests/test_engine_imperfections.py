@@ -45,7 +45,7 @@ RATE_LIMIT = (10.0, 1000.0, 10.0, 140.0)
 @pytest.fixture(scope="module")
 def discrete():
     """The robust optimal controller sampled at 1 kHz (eq. 23-24 by forward Euler), y
-    delayed one sample (DiscreteTimeDelay), held sensor noise at 1 kHz, saturation: one
+    delayed one sample (SampledDelay), held sensor noise at 1 kHz, saturation: one
     structure (one compilation) for items 1, 2 (discrete), 3 (saturation) and 4."""
     paper = paper_scenario()
     return _short(
@@ -67,6 +67,7 @@ def continuous():
     imperfections = Imperfections(
         measurement_delay=1e-3,
         input_delay=1e-3,
+        delay_model="pade",  # a transport delay runs on Drake only
         saturation=SATURATION,
         rate_limit=RATE_LIMIT,
         actuator_time_constant=5e-3,
@@ -89,7 +90,9 @@ def lqr():
     return _short(
         paper.replace(
             controller=dataclasses.replace(paper.controller, kind="lqr"),
-            imperfections=Imperfections(input_delay=4e-3, saturation=SATURATION),
+            imperfections=Imperfections(
+                input_delay=4e-3, delay_model="pade", saturation=SATURATION
+            ),
         )
     )
 

@@ -34,6 +34,8 @@ NOT_IMPORTED = (
     "drake_osprey.systems.discrete_controller",
     "drake_osprey.systems.lqr_controller",
     "drake_osprey.systems.pade_delay",
+    "drake_osprey.systems.sampled_delay",
+    "drake_osprey.systems.transport_delay",
     "drake_osprey.systems.saturation",
     "drake_osprey.systems.self_tuning_controller",
 )

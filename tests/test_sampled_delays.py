@@ -1,90 +1,23 @@
 """Whole-sample delays on the closed loop against an independent sampled simulation.
 
 A delay of n samples applies u_k at t_(k+n) (input) and gives the controller y(t_(k-n)) at t_k
-(measurement), on the Drake path and on the compiled engine. The reference below is written
-from the paper's equations, not from the package's code (numpy only): the plant of eq. (1-2,
-50), the 1-cos gust of eq. (51), the reference model and command of eq. (3-4, 52-53) integrated
-by fixed-step RK4 between samples, and the robust optimal controller of eq. (23-24) evaluated
-at every sample t_k = k h with forward-Euler integrals and its u held (zero-order hold). A
-delay of n samples applies u_k on [t_(k+n), t_(k+n+1)) (input) and gives the controller
-y(t_(k-n)) at t_k (measurement); before t = 0, u = 0 and y = y(0). Only the scenario's numbers
-(the YAML data) are read from the package.
+(measurement), on the Drake path and on the compiled engine. The reference is the paper's loop
+written independently in numpy (``paper_reference.PaperLoop``), driven here: fixed-step RK4
+between samples, the robust optimal controller of eq. (23-24) evaluated at every sample
+t_k = k h with forward-Euler integrals and its u held (zero-order hold), u_k applied on
+[t_(k+n), t_(k+n+1)) (input delay) and y(t_(k-n)) read at t_k (measurement delay); before
+t = 0, u = 0 and y = y(0).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from paper_reference import PaperLoop
 
 import drake_osprey as osp
 from drake_osprey.result import SimulationError
 from drake_osprey.scenario import load_scenario
-
-
-def lemma1_signs(CB: np.ndarray) -> np.ndarray:
-    """D of Lemma 1: the signs of the ratios of consecutive leading principal minors of C B."""
-    minors = [1.0] + [np.linalg.det(CB[: i + 1, : i + 1]) for i in range(CB.shape[0])]
-    return np.diag(np.sign([minors[i + 1] / minors[i] for i in range(CB.shape[0])]))
-
-
-class PaperLoop:
-    """The continuous part of the loop (x, x_m, d_g) and the sampled controller's matrices."""
-
-    def __init__(self, scenario):
-        model, gust = scenario.model, scenario.gust
-        self.A, self.B, self.C = model.A_matrix, model.B_matrix, model.C_matrix
-        self.terms = [(t.row, t.state_index, t.coefficient) for t in model.disturbance_terms]
-        self.A_m = scenario.reference_model.A_m_matrix
-        self.B_m = scenario.reference_model.B_m_matrix
-        self.channels = scenario.reference_command.channels
-        self.gust = gust
-        self.direction = np.array(gust.direction, dtype=float)
-        c = scenario.controller
-        self.K, self.beta, self.Lam = (np.array(v, dtype=float) for v in (c.K, c.beta, c.Lambda))
-        self.width = c.boundary_layer_width
-        self.R_inv = np.linalg.inv(np.array(scenario.weights.R, dtype=float))
-        self.D = lemma1_signs(self.C @ self.B)
-        self.n = self.A.shape[0]
-        self.x0 = np.array(scenario.initial_state, dtype=float)
-        self.xm0 = np.array(scenario.reference_model.initial_state, dtype=float)
-
-    def command(self, t: float, window_time: float) -> np.ndarray:
-        """u_m(t) of eq. (53); which segments are on is decided at ``window_time`` (a time
-        inside the current RK4 step, so switches on step boundaries are exact)."""
-        out = []
-        for channel in self.channels:
-            total = 0.0
-            for s in channel:
-                if s.start <= window_time < s.end:
-                    total += s.offset + s.amplitude * np.sin(s.frequency * t + s.phase)
-            out.append(total)
-        return np.array(out)
-
-    def rhs(self, t, z, u, window_time):
-        """d/dt [x, x_m, d_g] with the control u held."""
-        n, g = self.n, self.gust
-        x, x_m, d_g = z[:n], z[n : 2 * n], z[2 * n]
-        f = np.zeros(n)
-        for row, index, coefficient in self.terms:
-            f[row] += coefficient * np.sin(x[index])
-        H = g.gust_length
-        disturbance = np.zeros(n)
-        rate = 0.0
-        if g.enabled and t >= g.onset_time:
-            if 0.0 <= d_g <= 2.0 * H:
-                scale = g.design_gust_velocity / (2.0 * g.entry_velocity)
-                disturbance = self.direction * scale * (1.0 - np.cos(np.pi * d_g / H))
-            if d_g < 2.0 * H:
-                v = x[g.velocity_index]
-                rate = v + g.entry_velocity if g.distance_rate == "airspeed" else v
-        xdot = self.A @ x + f + self.B @ u + disturbance
-        xmdot = self.A_m @ x_m + self.B_m @ self.command(t, window_time)
-        return np.concatenate([xdot, xmdot, [rate]])
-
-    def control(self, e, e0, integral_e, integral_sgn):
-        """Eq. (23)-(24): u = -D (w_hat + R^-1 e)."""
-        w_hat = self.K @ (e - e0 + self.Lam @ integral_e) + self.beta @ integral_sgn
-        return -self.D @ (w_hat + self.R_inv @ e)
 
 
 def sampled_run(

@@ -108,6 +108,13 @@ def unsupported_reason(scenario):
         return "numba is not installed (it is a dependency of drake-osprey: pip install numba)"
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
+    imp = scenario.imperfections
+    delays = imp.input_delay or imp.measurement_delay
+    if delays and scenario.controller.sample_rate is None and imp.delay_model == "transport":
+        return (
+            "a transport delay (imperfections.delay_model: transport) keeps a history the "
+            "engine does not translate; delay_model: pade runs on the engine"
+        )
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
     return None

@@ -48,10 +48,10 @@ def structural_imperfections(scenario: Scenario):
     """``scenario.imperfections`` with every magnitude that is a run-time parameter of the
     generated code (:func:`run_parameters`) replaced by a placeholder: the noise level (the
     held samples are scaled at run time), the saturation, rate-limit, lag and continuous
-    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor.
-    What stays: which imperfections are on, the noise rate, the measurement delay (its Pade
-    x(0) is part of the code) and, with a discrete-time controller, the delays in whole
-    samples."""
+    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor. What
+    stays: which imperfections are on, the noise rate, the delay model, the measurement delay
+    (its initial state, from x(0), is part of the code) and, with a discrete-time controller,
+    the delays in whole samples."""
     imp = scenario.imperfections
     rate = scenario.controller.sample_rate
     changes = dict(noise_seed=0, parameter_seed=0)
@@ -80,9 +80,9 @@ def structure_key(scenario: Scenario):
     """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
     (x(0), final time, simulator settings, divergence bound, ...) and the run-time
     magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
-    controller is discrete). x(0) is part of it when the measurement delay is a Pade
-    approximation (its initial state is the steady state of y(0) = C x(0), written into the
-    block's default state)."""
+    controller is discrete). x(0) is part of it with a measurement delay (a Pade
+    approximation's initial state is the steady state of y(0) = C x(0), a sampled delay's
+    buffer starts filled with y(0): both are the block's default state)."""
     imperfections = scenario.imperfections
     key = []
     for f in dataclasses.fields(scenario):
@@ -94,7 +94,7 @@ def structure_key(scenario: Scenario):
         elif f.name == "controller" and value.sample_rate is not None:
             value = dataclasses.replace(value, sample_rate=1.0)
         key.append((f.name, value))
-    if imperfections.measurement_delay and scenario.controller.sample_rate is None:
+    if imperfections.measurement_delay:
         key.append(("initial_state", scenario.initial_state))
     return tuple(key)
 

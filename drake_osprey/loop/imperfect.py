@@ -15,8 +15,9 @@ robust) or :class:`~drake_osprey.systems.lqr_controller.DiscreteLqrController` (
 reads the true plant state, sampled). Delays are
 :class:`~drake_osprey.systems.sampled_delay.SampledDelay` (n whole samples at f_s: u_k
 reaches the plant at t_(k+n), the controller reads y(t_(k-n)) at t_k) with the discrete-time
-controller and a first-order Pade approximation
-(:class:`~drake_osprey.systems.pade_delay.PadeDelay`) with the continuous one. The
+controller; with the continuous one, ``imperfections.delay_model`` chooses a true transport
+delay (:class:`~drake_osprey.systems.transport_delay.TransportDelay`, default) or a
+first-order Pade approximation (:class:`~drake_osprey.systems.pade_delay.PadeDelay`). The
 discrete controller reads the (measured) y and y_m; the continuous controller inside the
 loop still runs on the measured y but drives nothing. Parametric uncertainty and the gust
 factor change the loop's plant (:func:`loop_scenario`); the controllers keep the nominal
@@ -108,15 +109,20 @@ def loop_scenario(scenario: Scenario) -> tuple[Scenario, dict]:
     return dataclasses.replace(scenario, model=model, gust=gust), info
 
 
-def make_delay(seconds: float, sample_rate: float | None, before):
+def make_delay(seconds: float, sample_rate: float | None, before, model: str = "transport"):
     """A delay of ``seconds`` (s) on len(before) channels (the signal was ``before`` before
     t = 0): a :class:`~drake_osprey.systems.sampled_delay.SampledDelay` of whole samples at
     ``sample_rate`` (Hz), exact in a loop whose controller samples at that rate, or (None)
-    a first-order Pade approximation."""
+    ``model``: a true transport delay (``transport``) or a first-order Pade approximation
+    (``pade``)."""
     if sample_rate is not None:
         from drake_osprey.systems.sampled_delay import SampledDelay
 
         return SampledDelay(sample_rate, delay_samples(seconds, sample_rate), before)
+    if model == "transport":
+        from drake_osprey.systems.transport_delay import TransportDelay
+
+        return TransportDelay(seconds, before)
     from drake_osprey.systems.pade_delay import PadeDelay
 
     return PadeDelay(seconds, before)
@@ -163,7 +169,7 @@ def add_imperfect_loop(
         return system
 
     def delay(label, seconds, before):
-        return add(label, make_delay(seconds, rate, before))
+        return add(label, make_delay(seconds, rate, before, imp.delay_model))
 
     # measurement chain
     y = loop.get_plant_output_port()

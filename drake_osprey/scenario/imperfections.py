@@ -23,6 +23,9 @@ from drake_osprey.scenario.messages import short_repr
 
 Vector = tuple[float, ...]
 
+#: how a delay of the continuous-time loop is modelled (``Imperfections.delay_model``)
+DELAY_MODELS = ("transport", "pade")
+
 #: a delay is a whole number of samples when delay * f_s is this close to an integer
 WHOLE_SAMPLE_TOLERANCE = 1e-9
 
@@ -39,8 +42,11 @@ class Imperfections:
     ``measurement_delay`` / ``input_delay`` (s): transport delay of y before the controller
     and of u before the plant; a whole number of samples with a discrete-time controller
     (``controller.sample_rate``; n samples apply u_k at t_(k+n) and give the controller
-    y(t_(k-n)) at t_k: :class:`~drake_osprey.systems.sampled_delay.SampledDelay`), a first-order
-    Pade approximation (1 - s T/2) / (1 + s T/2) per channel with the continuous controller.
+    y(t_(k-n)) at t_k: :class:`~drake_osprey.systems.sampled_delay.SampledDelay`). With the
+    continuous controller, ``delay_model`` says how: ``transport`` (default) a true delay,
+    output(t) = input(t - T) (:class:`~drake_osprey.systems.transport_delay.TransportDelay`,
+    Drake path only), ``pade`` the first-order Pade approximation (1 - s T/2) / (1 + s T/2)
+    per channel (optimistic near a stability boundary; the compiled engine runs it).
     ``noise_std`` (per output, output units; empty: none): Gaussian noise on the y the
     controller sees, a new sample every 1 / ``noise_rate`` s (held), from Drake's
     ``RandomSource`` seeded with ``noise_seed``.
@@ -57,6 +63,7 @@ class Imperfections:
 
     measurement_delay: float = 0.0
     input_delay: float = 0.0
+    delay_model: str = "transport"
     noise_std: Vector = ()
     noise_rate: float = 1000.0  # Hz
     noise_seed: int = 0
@@ -99,6 +106,11 @@ class Imperfections:
                         f"controller.sample_rate = {sample_rate:g} Hz (multiples of "
                         f"{1.0 / sample_rate:g} s), got {delay:g} s = {samples:g} samples"
                     )
+        if self.delay_model not in DELAY_MODELS:
+            raise ValueError(
+                f"{path}.delay_model: must be one of {', '.join(DELAY_MODELS)}, "
+                f"got {short_repr(_given(self.delay_model))}"
+            )
         if self.noise_std:
             _array(self.noise_std, f"{path}.noise_std", (m,))
             for i, value in enumerate(self.noise_std):

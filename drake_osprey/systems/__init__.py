@@ -1,10 +1,10 @@
 """The paper's blocks as Drake LeafSystems (TemplateSystem: float, AutoDiffXd, Expression).
 
-Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model
-(eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
-19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade and
-sampled delays), the self-tuning controller, the witness and latch helpers, the named state layouts
-(:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
+Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model (eq.
+3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9, 19), the
+robustness blocks (discrete-time controller, LQR baseline, actuator, Pade, sampled and
+transport delays), the self-tuning controller, the witness and latch helpers, the named state
+layouts (:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
 ``controller.kind`` puts in the loop (:mod:`drake_osprey.systems.controllers`).
 
 Each name is imported on first use (a module ``__getattr__``, PEP 562), so a run that
@@ -31,6 +31,8 @@ _EXPORTS = {
     "PadeDelay_": "drake_osprey.systems.pade_delay",
     "SampledDelay": "drake_osprey.systems.sampled_delay",
     "SampledDelay_": "drake_osprey.systems.sampled_delay",
+    "TransportDelay": "drake_osprey.systems.transport_delay",
+    "TransportDelay_": "drake_osprey.systems.transport_delay",
     "SelfTuningController": "drake_osprey.systems.self_tuning_controller",
     "SelfTuningController_": "drake_osprey.systems.self_tuning_controller",
     "lqr_design": "drake_osprey.systems.lqr_controller",
@@ -87,6 +89,7 @@ if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ lo
         SelfTuningController,
         SelfTuningController_,
     )
+    from drake_osprey.systems.transport_delay import TransportDelay, TransportDelay_
     from drake_osprey.systems.witnesses import (
         GustWitnesses,
         InitialValueLatch,
@@ -127,6 +130,8 @@ __all__ = [
     "SymmetricSaturation",
     "SymmetricSaturation_",
     "SwitchingTimeWitnesses",
+    "TransportDelay",
+    "TransportDelay_",
 ]
 
 __getattr__, __dir__ = lazy_exports(globals(), _EXPORTS, __all__)
