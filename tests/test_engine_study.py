@@ -61,16 +61,26 @@ def test_cross_check_passes_and_catches_a_perturbed_engine(short):
         cross_check(short, simulate_compiled=perturbed)
 
 
-def test_study_stops_on_a_perturbed_engine(short, monkeypatch, tmp_path):
+def test_a_perturbed_engine_sends_its_structure_to_drake_with_one_warning(
+    short, monkeypatch, tmp_path, capsys
+):
     original = engine_run.simulate_compiled
     monkeypatch.setattr(
         engine_run,
         "simulate_compiled",
         lambda scenario: scaled_error(original(scenario), 1.002),
     )
-    with pytest.raises(EngineMismatch, match="differs from Drake in the RMS error"):
-        run_study(variations(short, 3), tmp_path, max_workers=1, engine="compiled")
-    assert not list(tmp_path.glob("*.json"))  # stopped before any run
+    runs = variations(short, 3)
+    study = run_study(runs, tmp_path, max_workers=1, engine="compiled", progress=False)
+    assert all(r.ok and r.metrics["engine"] == "drake" for r in study.records)
+    expected = run_study(runs, max_workers=1, engine="drake", progress=False)
+    for a, b in zip(study.records, expected.records):
+        assert a.metrics["rms_error"] == b.metrics["rms_error"]
+    warnings = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and "differs from Drake in the RMS error" in warnings[0]
+    assert warnings[0].endswith("this structure runs on Drake for the rest of the study")
+    (mismatch,) = engine_study.engine_mismatches()
+    assert mismatch["run"] == "run0" and "RMS error" in mismatch["message"]
 
 
 def test_study_engines(short):
@@ -138,19 +148,23 @@ def _failing_check(scenario_yaml, name):
     return f"engine: the compiled engine's {name} differs from Drake (test)"
 
 
-def test_pool_study_defers_the_check_and_publishes_nothing_on_a_mismatch(
+def test_pool_study_defers_the_check_and_reruns_a_mismatched_structure_on_drake(
     short, monkeypatch, tmp_path
 ):
-    """With workers the first-run check runs in the pool next to the compiled runs; a
-    mismatch stops the study and no compiled record is written."""
+    """With workers the first-run check runs in the pool next to the compiled runs; after a
+    mismatch every run of that structure is published from Drake, none from the engine."""
     from drake_osprey.studies.runner import available_cpus
 
     if available_cpus() < 2:
         pytest.skip("needs two CPUs for a worker pool")
     monkeypatch.setattr(engine_study, "cross_check_task", _failing_check)
-    with pytest.raises(EngineMismatch, match=r"differs from Drake \(test\)"):
-        run_study(variations(short, 4), tmp_path, max_workers=2, engine="compiled")
-    assert not list(tmp_path.glob("*.json"))
+    study = run_study(
+        variations(short, 4), tmp_path, max_workers=2, engine="compiled", progress=False
+    )
+    assert all(r.ok and r.metrics["engine"] == "drake" for r in study.records)
+    assert len(list(tmp_path.glob("*.json"))) == 4
+    (mismatch,) = engine_study.engine_mismatches()
+    assert mismatch["message"].endswith("differs from Drake (test)")
 
 
 def test_pool_study_on_the_compiled_engine_matches_one_worker(short):

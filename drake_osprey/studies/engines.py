@@ -9,20 +9,20 @@ runs have at least :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (
 discrete-time controller's samples and sensor-noise samples are Python events on Drake), or
 when its code is already loaded.
 A structure is everything but the run-time inputs: the magnitudes of a sweep are
-parameters of one code. ``"compiled"`` uses the engine for every supported group,
-``"drake"`` never. The first compiled run of every group is run on both engines, in this
-process, before anything else (:func:`cross_check`): RMS errors that differ by more than
-``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
-:class:`EngineMismatch`. The study's first checked run is compared over its whole final
-time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
-only (a Drake run of a fast-sampled discrete controller is slow: checking every group in
-full would make the Drake side of the checks cost more than the sweep). A structure is
-checked once per process: a study made of several ``run_study`` calls (the robustness
-study's bisection levels) checks each structure's first run, not every call's (the
-magnitudes are run-time inputs of the code, so a sweep is one structure). The generated
-module is loaded here, so forked workers inherit it. Whether a case can run on the
-engine at all is :func:`drake_osprey.simulation.engine_unsupported`'s answer, the same as
-for a single run.
+parameters of one code. ``"compiled"`` uses the engine for every supported group, ``"drake"``
+never. The first compiled run of every group is run on both engines, in this process, before
+anything else (:func:`cross_check`): when RMS errors differ by more than ``RELATIVE_TOLERANCE``
+(or ``ABSOLUTE_TOLERANCE``), that structure runs on Drake for the rest of the study, with one
+warning line, and the mismatch is recorded (:func:`engine_mismatches`, which the study reports
+read). The study's first checked run is compared over its whole final time; the first runs of
+the other groups over their first ``LATER_CHECK_HORIZON`` seconds only (a Drake run of a
+fast-sampled discrete controller is slow: checking every group in full would make the Drake
+side of the checks cost more than the sweep). A structure is checked once per process: a study
+made of several ``run_study`` calls (the robustness study's bisection levels) checks each
+structure's first run, not every call's (the magnitudes are run-time inputs of the code, so a
+sweep is one structure). The generated module is loaded here, so forked workers inherit it.
+Whether a case can run on the engine at all is
+:func:`drake_osprey.simulation.engine_unsupported`'s answer, the same as for a single run.
 """
 
 from __future__ import annotations
@@ -49,6 +49,9 @@ __all__ = [
     "assign_engines",
     "check_scenario",
     "cross_check",
+    "engine_mismatches",
+    "mismatch_text",
+    "record_mismatch",
     "forget_checks",
     "sample_events",
     "scenario_from_payload",
@@ -136,8 +139,7 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
             raise EngineMismatch(
                 f"engine: the compiled engine's {name} differs from Drake in the RMS error of "
                 f"{output}: {b:.9g} vs {a:.9g} ({100 * abs(a - b) / max(abs(a), 1e-300):.3g}%"
-                f" > {100 * RELATIVE_TOLERANCE:g}% and > {ABSOLUTE_TOLERANCE:g}); run the "
-                "study with engine='drake' and report the scenario"
+                f" > {100 * RELATIVE_TOLERANCE:g}% and > {ABSOLUTE_TOLERANCE:g})"
             )
     return pairs
 
@@ -154,14 +156,51 @@ def cross_check_task(scenario_yaml: str, name: str) -> str | None:
     return None
 
 
-#: structures (structure_key) whose first run this process has cross-checked (or scheduled:
-#: a deferred check that fails stops the study and calls :func:`forget_checks`)
+#: structures (structure_key) whose first run this process has cross-checked (or scheduled)
 _CHECKED: set = set()
+#: structures whose cross-check failed: they run on Drake for the rest of the process's study
+_MISMATCHED: set = set()
+#: the failed cross-checks of this process, in order: {"run": name, "message": text}
+_MISMATCHES: list = []
 
 
 def forget_checks() -> None:
-    """Forgets every cross-check of this process: the next study checks again."""
+    """Forgets every cross-check of this process and its mismatches: the next study checks
+    again."""
     _CHECKED.clear()
+    _MISMATCHED.clear()
+    _MISMATCHES.clear()
+
+
+def record_mismatch(key, run: str, message: str) -> None:
+    """Records a failed cross-check of structure ``key`` (first run ``run``) and writes one
+    warning line: the structure runs on Drake from now on."""
+    import sys
+
+    _MISMATCHED.add(key)
+    _MISMATCHES.append({"run": run, "message": message})
+    print(
+        f"warning: {message}; this structure runs on Drake for the rest of the study",
+        file=sys.stderr,
+    )
+
+
+def mismatch_text() -> str:
+    """ "; the engine's cross-check failed for k structures, run on Drake: <message>" or ""
+    (:func:`engine_mismatches`)."""
+    mismatches = engine_mismatches()
+    if not mismatches:
+        return ""
+    return (
+        f"; the compiled engine's cross-check failed for {len(mismatches)} structure(s), "
+        f"which ran on Drake from then on ({mismatches[0]['message']})"
+    )
+
+
+def engine_mismatches() -> list:
+    """The failed cross-checks of this process (since :func:`forget_checks`), oldest first:
+    [{"run": first run's name, "message": the mismatch}], for the study reports."""
+    return [dict(item) for item in _MISMATCHES]
 
 
 def assign_engines(
@@ -174,9 +213,11 @@ def assign_engines(
     later_check_horizon: float | None = LATER_CHECK_HORIZON,
 ) -> list:
     """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
-    first compiled run of every group. With ``defer_checks`` the checks are not run but
-    returned as [(scenario YAML, name)] for :func:`cross_check_task`: the caller runs them
-    next to the compiled runs and publishes no compiled record before they pass.
+    first compiled run of every group (a group whose check fails stays on Drake,
+    :func:`record_mismatch`). With ``defer_checks`` the checks are not run but returned as
+    [(scenario YAML, name, structure key, names of the group's runs)] for
+    :func:`cross_check_task`: the caller runs them next to the compiled runs, publishes no
+    compiled record before they pass, and re-runs a failed check's group on Drake.
     ``later_check_horizon`` (s): the horizon of every check after the first."""
     checks = []
     if engine not in STUDY_ENGINES:
@@ -194,6 +235,8 @@ def assign_engines(
         groups.setdefault(key, []).append((payload, scenario))
     for key, members in groups.items():
         payload, scenario = members[0]
+        if key in _MISMATCHED:
+            continue  # its check failed earlier in this study
         reason = engine_unsupported(scenario)
         if reason is not None:
             note(reason)
@@ -216,11 +259,16 @@ def assign_engines(
                 checked_scenario = check_scenario(scenario, later_check_horizon)
                 if checked_scenario is not scenario:
                     what += f" (its first {checked_scenario.final_time:g} s)"
-            if defer_checks:
-                checks.append((checked_scenario.to_yaml(), what))
-            else:
-                cross_check(checked_scenario, what)
             _CHECKED.add(key)
+            if defer_checks:
+                names = [member["name"] for member, _ in members]
+                checks.append((checked_scenario.to_yaml(), what, key, names))
+            else:
+                try:
+                    cross_check(checked_scenario, what)
+                except EngineMismatch as err:
+                    record_mismatch(key, payload["name"], str(err))
+                    continue
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)

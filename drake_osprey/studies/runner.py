@@ -209,12 +209,7 @@ def run_study(
                 "metrics": metrics,
             }
         )
-    from drake_osprey.studies.engines import (
-        EngineMismatch,
-        assign_engines,
-        cross_check_task,
-        forget_checks,
-    )
+    from drake_osprey.studies.engines import assign_engines, cross_check_task, record_mismatch
 
     by_name = {v.name: v.scenario for v in variations}
     pool_wanted = executor is not None or worker_count(max_workers, len(todo)) > 1
@@ -230,8 +225,13 @@ def run_study(
     bar = ProgressBar(len(todo), label=label, enabled=progress)
 
     held: list[dict] = []  # compiled records waiting for the cross-checks
+    on_drake: set = set()  # runs of a structure whose deferred check failed
+    payloads = {payload["name"]: payload for payload in todo}
 
     def finish(record_data: dict, engine_of_run: str = "drake") -> None:
+        if engine_of_run == "compiled" and record_data["name"] in on_drake:
+            redo(record_data["name"])
+            return
         if engine_of_run == "compiled" and pending_checks:
             held.append(record_data)
             return
@@ -241,6 +241,12 @@ def run_study(
         bar.update(record.ok, record.name)
 
     pending_checks = set()
+
+    def redo(name: str) -> None:
+        """Runs ``name`` again on Drake (its structure's cross-check failed)."""
+        payload = dict(payloads[name], engine="drake")
+        payload.setdefault("scenario_yaml", by_name[name].to_yaml())
+        futures[executor.submit(run_batch, [payload])] = [payload]
 
     own_executor = None
     workers = 1
@@ -253,21 +259,26 @@ def run_study(
         else:
             workers = getattr(executor, "_max_workers", None) or max_workers or 0
             futures = {}
-            for base_yaml, check_name in checks:
+            for base_yaml, check_name, key, names in checks:
                 future = executor.submit(cross_check_task, base_yaml, check_name)
-                futures[future] = None
+                futures[future] = (key, names)
                 pending_checks.add(future)
             futures.update(
                 (executor.submit(run_batch, chunk), chunk)
                 for chunk in chunks(todo, max(int(workers or 1), 1))
             )
-            for future in concurrent.futures.as_completed(futures):
-                chunk = futures[future]
-                if chunk is None:  # a cross-check
+            while futures:
+                future = next(concurrent.futures.as_completed(futures))
+                chunk = futures.pop(future)
+                if future in pending_checks:  # a cross-check
                     mismatch = future.result()
+                    key, names = chunk
                     if mismatch is not None:
-                        forget_checks()
-                        raise EngineMismatch(mismatch)
+                        record_mismatch(key, names[0], mismatch)
+                        on_drake.update(names)
+                        for record_data in [r for r in held if r["name"] in on_drake]:
+                            held.remove(record_data)
+                            redo(record_data["name"])
                     pending_checks.discard(future)
                     if not pending_checks:
                         for record_data in held:

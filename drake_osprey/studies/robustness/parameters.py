@@ -18,7 +18,7 @@ __all__ = [
 #: imperfection -> (good end, bad end, log scale, unit, what the magnitude is)
 IMPERFECTIONS = {
     "sample_rate": (1000.0, 10.0, True, "Hz", "controller.sample_rate (discrete controller)"),
-    "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (Pade, continuous)"),
+    "input_delay": (2e-3, 0.05, True, "s", "imperfections.input_delay (continuous)"),
     "noise": (1e-6, 1e-2, True, "output units", "imperfections.noise_std, every output"),
     "saturation": (2.0, 0.01, True, "x (1, 100, 1, 14)", "imperfections.saturation"),
     "rate_limit": (10.0, 0.01, True, "x (10, 1000, 10, 140) /s", "imperfections.rate_limit"),
@@ -99,7 +99,7 @@ FULL = RobustnessParameters()
 # 5 s of the paper's run, after the sinusoid that ends at 10 s; with 16 s the LQR baseline's
 # slowest pole, -0.48 1/s, has not settled and its nominal run fails), fewer magnitudes and
 # draws, a 2 x 2 noise x saturation map; no sample-rate sweep (every sample is a Python
-# event) and no input-delay sweep (the Pade pole 2/T makes those runs stiff, hence slow)
+# event) and no input-delay sweep (a transport delay runs on Drake, its steps at most T)
 QUICK = RobustnessParameters(
     controllers=("robust_optimal", "lqr"),
     imperfections=("noise", "parameter_uncertainty", "gust_factor"),

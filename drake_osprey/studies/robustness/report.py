@@ -93,6 +93,11 @@ def write_envelope(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
         maps=_map_sentences(p, cells),
         skipped="\n".join(skipped) or "- none",
     )
+    from drake_osprey.studies.engines import mismatch_text
+
+    mismatches = mismatch_text()
+    if mismatches:
+        report += f"\nEngines: the study ran on the compiled engine and Drake{mismatches}.\n"
     write_text(out / "report.md", report)
     if figures:
         from drake_osprey.studies.robustness.figures import curves_figure

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from drake_osprey.studies.engines import engine_mismatches, mismatch_text
 from drake_osprey.studies.tuning.common import fmt, gains_fragment, markdown_table, render
 from drake_osprey.studies.tuning.gain_search import VALIDATION_SEED_OFFSET, TuneResult
 from drake_osprey.studies.tuning.scoring import CONSTRAINTS, score
@@ -165,7 +166,7 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
     text = render(
         "tuning.md",
         implementation=implementation_text(result.base),
-        engines=_engine_text(result.engines),
+        engines=_engine_text(result.engines) + mismatch_text(),
         validation_backend=result.validation_backend,
         command=command,
         cma_version=cma.__version__,
@@ -207,6 +208,7 @@ def write_tune(result: TuneResult, out_dir, command: str) -> Path:
             "resumed_runs": result.resumed_runs,
             "wall_time_s": result.wall_time_s,
             "engines": result.engines,
+            "engine_mismatches": engine_mismatches(),
         },
     )
     return out / "tuning.md"
