@@ -4,7 +4,8 @@ against it (not a test module: pytest puts this folder on sys.path, tests import
 From the paper's equations, not from the package's code: the plant of eq. (1-2, 50), the 1-cos
 gust of eq. (51), the reference model and command of eq. (3-4, 52-53) and the robust optimal
 controller of eq. (23-24) with the boundary-layer Sgn; only the scenario's numbers (the YAML
-data) are read from the package. The drivers (sampled, continuous, delayed) live in the tests.
+data) are read from the package. :func:`sampled_run` drives it with a sampled controller;
+the continuous drivers live in their tests.
 """
 
 from __future__ import annotations
@@ -76,3 +77,62 @@ class PaperLoop:
         """Eq. (23)-(24): u = -D (w_hat + R^-1 e)."""
         w_hat = self.K @ (e - e0 + self.Lam @ integral_e) + self.beta @ integral_sgn
         return -self.D @ (w_hat + self.R_inv @ e)
+
+
+def sampled_run(
+    scenario,
+    sample_rate: float,
+    final_time: float,
+    input_samples: int = 0,
+    measurement_samples: int = 0,
+    substeps: int = 2,
+    every_substep: bool = False,
+):
+    """(t, e(t)) of the sampled loop: e = y - y_m at every sample up to ``final_time`` (at
+    every RK4 substep with ``every_substep``). The controller runs at t_k = k / sample_rate
+    with forward-Euler integrals and holds u_k (zero-order hold); an input delay of n
+    samples applies u_k on [t_(k+n), t_(k+n+1)), a measurement delay gives the controller
+    y(t_(k-n)) at t_k; before t = 0, u = 0 and y = y(0)."""
+    loop = PaperLoop(scenario)
+    n = loop.n
+    h = 1.0 / sample_rate
+    steps = int(round(final_time * sample_rate))
+    z = np.concatenate([loop.x0, loop.xm0, [0.0]])
+    y0 = loop.C @ loop.x0
+    measured = [y0] * measurement_samples  # y(t_(k-n)), ..., y(t_(k-1))
+    applied = [np.zeros(loop.C.shape[0])] * input_samples  # u_(k-n), ..., u_(k-1)
+    e0 = None
+    integral_e = integral_sgn = np.zeros(loop.C.shape[0])
+    times, errors = [], []
+    for k in range(steps + 1):
+        t = k * h
+        y, y_m = loop.C @ z[:n], loop.C @ z[n : 2 * n]
+        times.append(t)
+        errors.append(y - y_m)
+        if k == steps:
+            break
+        measured.append(y)
+        y_seen = measured.pop(0)
+        e_seen = y_seen - y_m
+        if e0 is None:
+            e0 = e_seen
+        u_k = loop.control(e_seen, e0, integral_e, integral_sgn)
+        integral_e = integral_e + h * e_seen
+        integral_sgn = integral_sgn + h * np.tanh(e_seen / loop.width)
+        applied.append(u_k)
+        u = applied.pop(0)
+        dt = h / substeps
+        for j in range(substeps):
+            a = t + j * dt
+            mid = a + 0.5 * dt
+            k1 = loop.rhs(a, z, u, mid)
+            k2 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k1, u, mid)
+            k3 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k2, u, mid)
+            k4 = loop.rhs(a + dt, z + dt * k3, u, mid)
+            z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            if every_substep and j < substeps - 1:
+                times.append(a + dt)
+                errors.append(loop.C @ z[:n] - loop.C @ z[n : 2 * n])
+        if not np.all(np.abs(z) < 1e6):
+            break
+    return np.array(times), np.array(errors)

@@ -13,63 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from paper_reference import PaperLoop
+from paper_reference import sampled_run
 
 import drake_osprey as osp
 from drake_osprey.result import SimulationError
 from drake_osprey.scenario import load_scenario
-
-
-def sampled_run(
-    scenario,
-    sample_rate: float,
-    final_time: float,
-    input_samples: int = 0,
-    measurement_samples: int = 0,
-    substeps: int = 2,
-):
-    """(t_k, e(t_k)) of the sampled loop: e = y - y_m at every sample up to ``final_time``."""
-    loop = PaperLoop(scenario)
-    n = loop.n
-    h = 1.0 / sample_rate
-    steps = int(round(final_time * sample_rate))
-    z = np.concatenate([loop.x0, loop.xm0, [0.0]])
-    y0 = loop.C @ loop.x0
-    measured = [y0] * measurement_samples  # y(t_(k-n)), ..., y(t_(k-1))
-    applied = [np.zeros(loop.C.shape[0])] * input_samples  # u_(k-n), ..., u_(k-1)
-    e0 = None
-    integral_e = integral_sgn = np.zeros(loop.C.shape[0])
-    times, errors = [], []
-    for k in range(steps + 1):
-        t = k * h
-        y, y_m = loop.C @ z[:n], loop.C @ z[n : 2 * n]
-        times.append(t)
-        errors.append(y - y_m)
-        if k == steps:
-            break
-        measured.append(y)
-        y_seen = measured.pop(0)
-        e_seen = y_seen - y_m
-        if e0 is None:
-            e0 = e_seen
-        u_k = loop.control(e_seen, e0, integral_e, integral_sgn)
-        integral_e = integral_e + h * e_seen
-        integral_sgn = integral_sgn + h * np.tanh(e_seen / loop.width)
-        applied.append(u_k)
-        u = applied.pop(0)
-        dt = h / substeps
-        for j in range(substeps):
-            a = t + j * dt
-            mid = a + 0.5 * dt
-            k1 = loop.rhs(a, z, u, mid)
-            k2 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k1, u, mid)
-            k3 = loop.rhs(a + 0.5 * dt, z + 0.5 * dt * k2, u, mid)
-            k4 = loop.rhs(a + dt, z + dt * k3, u, mid)
-            z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        if not np.all(np.abs(z) < 1e6):
-            break
-    return np.array(times), np.array(errors)
-
 
 #: the Drake path's accuracy here: the samples bound its steps, so a tight one costs little
 ACCURACY = 1e-7

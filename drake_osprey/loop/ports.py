@@ -149,6 +149,7 @@ class LoopInternals:
     initial_state_latch: object = None  # holds the drawn x(0)
     noise_sources: list = field(default_factory=list)  # RandomSources seeded per run
     imperfections: dict | None = None  # what the imperfect loop changed (loop_scenario)
+    quadrature: object = None  # int s s^T dt of s = [e; u] (drake_osprey.loop.quadrature)
 
 
 @dataclass
@@ -314,14 +315,36 @@ class ClosedLoop:
     # ------------------------------------------------------------------ logging
     def add_loggers(self, builder: DiagramBuilder) -> None:
         """Adds loggers of every signal at the integrator's steps (before ``Build``), for
-        :func:`~drake_osprey.loop.run.simulate_diagram`. A periodic logger would
-        force extra steps."""
+        :func:`~drake_osprey.loop.run.simulate_diagram`. A periodic logger would force extra
+        steps. When e and u are ports of the loop (every loop but the lean fused one, whose
+        signals are computed after the run), it also adds their quadrature
+        (:mod:`~drake_osprey.loop.quadrature`): the RMS, MSE and J then come from integrals the
+        integrator carries (:meth:`moments`)."""
         from pydrake.systems.primitives import LogVectorOutput
+
+        from drake_osprey.loop.quadrature import MOMENT_SIGNALS, add_moment_quadrature
 
         internals = self.internals
         internals.loggers = [
             (LogVectorOutput(port, builder), cuts) for port, cuts in internals.log_sources
         ]
+        sources = self.signal_sources()
+        for signal in MOMENT_SIGNALS:  # the fused loop's signal ports, when it has them
+            if signal not in sources and signal in internals.outputs:
+                sources[signal] = (internals.outputs[signal], slice(None))
+        if all(signal in sources for signal in MOMENT_SIGNALS):
+            error_source = sources[MOMENT_SIGNALS[0]][0].get_system().get_name()
+            internals.quadrature = add_moment_quadrature(
+                builder, sources, self.scenario.model.m, f"{error_source}_moment_quadrature"
+            )
+
+    def moments(self, root_context) -> np.ndarray | None:
+        """int s s^T dt over the run so far (s = [e; u], 2m x 2m) from the quadrature
+        states, or None when the loop has none (its signals are computed after the run)."""
+        from drake_osprey.loop.quadrature import moments
+
+        quadrature = self.internals.quadrature
+        return None if quadrature is None else moments(quadrature, root_context)
 
     def collect(self, root_context) -> tuple[np.ndarray, dict]:
         """(t, {signal: time-major array}) from the loggers after a run."""

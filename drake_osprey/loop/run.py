@@ -121,6 +121,7 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
         callbacks = after - before - resume_calls  # calls from AdvanceTo
     steps, evaluations, rejected = (c + v for c, v in zip(counts, _statistics(integrator)))
     t, data = loop.collect(context)
+    moments = loop.moments(context)
     if watch is not None and watch.arms:
         keep = keep_latest_samples(t)  # a re-initialization logs its time again
         t, data = t[keep], {signal: values[keep] for signal, values in data.items()}
@@ -145,6 +146,7 @@ def simulate_diagram(diagram, loop, *, simulator=None, final_time=None) -> Simul
         wall_time_s=wall,
         rejected_steps=rejected,
         python_callbacks=callbacks,
+        moments=moments,
     )
     if result.failed:
         raise SimulationError.of(result)

@@ -57,6 +57,18 @@ def state_entry_names(diagram, loop) -> tuple[list[str], dict]:
     return names, fused_at
 
 
+def _quadrature_slice(diagram, quadrature) -> slice:
+    """The slice of ``diagram``'s continuous state that the quadrature system (or None:
+    an empty slice) owns."""
+    start = 0
+    for system in _leaves(diagram):
+        size = system.num_continuous_states()
+        if system is quadrature:
+            return slice(start, start + size)
+        start += size
+    return slice(0, 0)
+
+
 class DivergenceMonitor:
     """Simulator monitor: fails the run when the loop's state is non-finite or its largest
     entry exceeds ``bound``; ``failure`` then holds time, signal and value."""
@@ -65,6 +77,8 @@ class DivergenceMonitor:
         self.diagram = diagram
         self.bound = float(bound)
         self.names, self._fused_at = state_entry_names(diagram, loop)
+        self._ignored = _quadrature_slice(diagram, loop.internals.quadrature)
+        ignored = self._ignored.stop - self._ignored.start
         self._offset = None
         self._offset_peak = 0.0
         # the quick test applies when the fused core holds every non-inert state
@@ -73,7 +87,7 @@ class DivergenceMonitor:
             fused = self._fused_at[0][1]
             core = fused.system
             inert = fused.inert_states
-            if diagram.num_continuous_states() == core.num_continuous_states() + inert:
+            if diagram.num_continuous_states() == core.num_continuous_states() + inert + ignored:
                 self._quick_core = core
         self.failure: dict = {}
 
@@ -93,6 +107,7 @@ class DivergenceMonitor:
         """The diagram's continuous state with the fused loop's deviation state z' turned
         back into the blocks' state z = z' + z(0)."""
         x = root_context.get_continuous_state_vector().CopyToVector()
+        x[self._ignored] = 0.0  # the run's integrals, not the loop's state
         if self._fused_at:
             if self._offset is None or root_context.get_time() <= 0.0:
                 self._offset = np.zeros_like(x)

@@ -66,10 +66,13 @@ STUDY_ENGINES = ("auto", *ENGINES)
 RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
 #: accuracy of both sides of a cross-check (when the scenario's is coarser): the check is of
-#: the equations, not of the study's accuracy. Drake's RMS is a trapezoid over its steps,
-#: whose quadrature error at a coarse accuracy (long steps on a smooth loop) can exceed the
-#: tolerance by itself; near a stability boundary both engines' accuracy shows in the RMS.
-CHECK_ACCURACY = 1e-7
+#: the equations, not of the study's accuracy. Both sides' RMS are integrals their
+#: error-controlled integrators carry (Drake: the quadrature states of
+#: drake_osprey.loop.quadrature; the engine: its interpolants), so they converge to the same
+#: value as the accuracy tightens; RELATIVE_TOLERANCE rests on the measured gap at this
+#: accuracy (docs/delays/metrics.md, ``python -m benchmarks.metric_convergence``), which is
+#: far below it. Near a stability boundary both engines' accuracy shows more in the RMS.
+CHECK_ACCURACY = 1e-5
 #: a check whose runs both have an RMS error above this (output units: rad/s, m/s) on some
 #: output is inconclusive and passes: such a run is unstable (far outside any tracking
 #: specification), and differences at the integrators' accuracy grow exponentially there
@@ -90,11 +93,18 @@ class EngineMismatch(RuntimeError):
     """The compiled engine's first run disagrees with the Drake path."""
 
 
+def _with_signal_ports(builder, loop) -> None:
+    """Wires nothing in; asks for the loop with its signal ports, so the Drake path integrates
+    e e^T and u u^T as states on every loop (the lean paper loop otherwise takes a
+    trapezoid over its steps)."""
+
+
 def _rms_or_failure(scenario, engine):
     from drake_osprey.simulation import SimulationError, simulate
 
+    customize = _with_signal_ports if engine == "drake" else None
     try:
-        return simulate(scenario, engine=engine).rms_error(), None
+        return simulate(scenario, engine=engine, customize=customize).rms_error(), None
     except SimulationError as err:
         return None, str(err)
 

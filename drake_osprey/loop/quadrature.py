@@ -1,0 +1,78 @@
+"""The run's integrals of e e^T and u u^T as states of the loop: :func:`add_moment_quadrature`.
+
+The RMS errors, the mean squared error and J of eq. (11)-(12) are time integrals of products
+of e and u. A trapezoid over the integrator's steps biases them (upward, by O(h^2), most on
+a high-gain loop whose e crosses zero fast), so the Drake path integrates them with the loop:
+a ``SymbolicVectorSystem`` (C++) with input s = [e; u] (2m) and state the upper triangle of
+M = int s s^T dt, M(0) = 0, which the error-controlled integrator carries like every other
+state (the compiled engine integrates the same products on every step's interpolant).
+:func:`moments` reads M after a run as the 2m x 2m matrix of
+``SimulationResult.moments``. The divergence monitor ignores these states (they are not the
+loop's).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.symbolic import MakeVectorVariable
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
+
+__all__ = ["MOMENT_SIGNALS", "add_moment_quadrature", "moments"]
+
+#: the signals whose products are integrated, in the order of s
+MOMENT_SIGNALS = ("tracking_error", "control")
+
+
+def add_moment_quadrature(builder, sources: dict, m: int, name: str = "moment_quadrature"):
+    """Adds the quadrature system fed by ``sources`` ({signal: (OutputPort, slice)} holding
+    both :data:`MOMENT_SIGNALS`, m entries each) to ``builder`` as ``name`` (unique in the
+    builder) and returns it."""
+    ports, offsets, width = [], {}, 0
+    for signal in MOMENT_SIGNALS:
+        port, _ = sources[signal]
+        key = (port.get_system().get_name(), port.get_name())
+        if key not in offsets:
+            offsets[key] = width
+            ports.append(port)
+            width += port.size()
+    inputs = MakeVectorVariable(width, f"{name}_in")
+    s = []
+    for signal in MOMENT_SIGNALS:
+        port, cut = sources[signal]
+        start = offsets[(port.get_system().get_name(), port.get_name())]
+        s += list(inputs[start : start + port.size()][cut])
+    k = len(s)
+    if k != 2 * m:
+        raise ValueError(f"sources: e and u must have {m} entries each, got {k} in all")
+    rows, cols = np.triu_indices(k)
+    state = MakeVectorVariable(rows.size, f"{name}_M")
+    system = SymbolicVectorSystem(
+        state=state,
+        input=inputs,
+        dynamics=np.array([s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
+        output=[state[0]],  # unused; pydrake requires an output expression list
+    )
+    system.set_name(name)
+    builder.AddSystem(system)
+    if len(ports) == 1:
+        builder.Connect(ports[0], system.get_input_port())
+    else:
+        mux = builder.AddSystem(Multiplexer([p.size() for p in ports]))
+        mux.set_name(f"{name}_inputs")
+        for i, port in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), system.get_input_port())
+    return system
+
+
+def moments(system, root_context) -> np.ndarray:
+    """M = int s s^T dt (2m x 2m, symmetric; units of e and u squared times s) from the
+    quadrature ``system``'s state in ``root_context``."""
+    values = system.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+    values = values.CopyToVector()
+    k = int(round((np.sqrt(8 * values.size + 1) - 1) / 2))
+    M = np.zeros((k, k))
+    rows, cols = np.triu_indices(k)
+    M[rows, cols] = values
+    M[cols, rows] = values
+    return M
