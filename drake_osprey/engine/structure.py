@@ -25,6 +25,7 @@ __all__ = [
     "compiled_loop",
     "loaded_structures",
     "structural_imperfections",
+    "gains_are_run_time_inputs",
     "structure_key",
 ]
 
@@ -76,14 +77,29 @@ def structural_imperfections(scenario: Scenario):
     return dataclasses.replace(imp, **changes)
 
 
+def gains_are_run_time_inputs(scenario: Scenario) -> bool:
+    """True when K, beta, Lambda, the boundary-layer width and R^-1 are run-time inputs p of
+    the generated code, not part of it: the loop with imperfections or a sampled controller
+    (its code keeps the blocks' numeric parameters as inputs) with a robust controller of
+    fixed gains (``robust_optimal`` or ``robust``, no self-tuning)."""
+    controller = scenario.controller
+    return (
+        needs_wiring(scenario)
+        and controller.kind in ("robust_optimal", "robust")
+        and controller.self_tuning is None
+    )
+
+
 def structure_key(scenario: Scenario):
     """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
     (x(0), final time, simulator settings, divergence bound, ...) and the run-time
     magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
-    controller is discrete). x(0) is part of it with a measurement delay (a Pade
+    controller is discrete) and, when :func:`gains_are_run_time_inputs`, the gains and
+    weights. x(0) is part of it with a measurement delay (a Pade
     approximation's initial state is the steady state of y(0) = C x(0), a sampled delay's
     buffer starts filled with y(0): both are the block's default state)."""
     imperfections = scenario.imperfections
+    gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
     for f in dataclasses.fields(scenario):
         if f.name in RUN_TIME_FIELDS:
@@ -91,8 +107,15 @@ def structure_key(scenario: Scenario):
         value = getattr(scenario, f.name)
         if f.name == "imperfections":
             value = structural_imperfections(scenario)
-        elif f.name == "controller" and value.sample_rate is not None:
-            value = dataclasses.replace(value, sample_rate=1.0)
+        elif f.name == "controller":
+            if value.sample_rate is not None:
+                value = dataclasses.replace(value, sample_rate=1.0)
+            if gains_are_inputs:
+                value = dataclasses.replace(
+                    value, K=(), beta=(), Lambda=(), boundary_layer_width=1.0
+                )
+        elif f.name == "weights" and gains_are_inputs:
+            value = None  # R^-1 is a run-time input; Q enters only the metrics
         key.append((f.name, value))
     if imperfections.measurement_delay:
         key.append(("initial_state", scenario.initial_state))

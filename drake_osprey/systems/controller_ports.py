@@ -16,6 +16,7 @@ period h = 1 / f_s, its numeric parameter and their two events.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -95,6 +96,43 @@ class ControllerPorts(HasStateLayout):
         checked D and the scenario's parameters, the layout and the measurement inputs."""
         self._c = ControllerMatrices.from_parameters(D, controller, weights)
         self._declare_measurements(D.shape[0], layout)
+
+    def _declare_gain_parameters(self, T) -> None:
+        """The gains of eq. (23)-(24) as numeric parameters (defaults: ``self._c``'s), read
+        by :meth:`_matrices`: ``K``, ``beta``, ``Lambda`` and ``R_inv`` (m x m each,
+        row-major) and the boundary-layer width (output units), so that the compiled engine
+        takes them at run time and a tuning search compiles once."""
+        c = self._c
+        self._gain_parameters = {
+            name: self.DeclareNumericParameter(
+                BasicVector_[T](np.asarray(value, dtype=float).reshape(-1))
+            )
+            for name, value in (
+                ("K", c.K),
+                ("beta", c.beta),
+                ("Lambda", c.Lambda),
+                ("R_inv", c.R_inv),
+                ("width", [c.width]),
+            )
+        }
+
+    def _matrices(self, context) -> ControllerMatrices:
+        """``self._c`` with the gains of ``context``'s numeric parameters
+        (:meth:`_declare_gain_parameters`)."""
+        c = self._c
+        m = c.K.shape[0]
+        values = {
+            name: context.get_numeric_parameter(index).CopyToVector()
+            for name, index in self._gain_parameters.items()
+        }
+        return dataclasses.replace(
+            c,
+            K=values["K"].reshape(m, m),
+            beta=values["beta"].reshape(m, m),
+            Lambda=values["Lambda"].reshape(m, m),
+            R_inv=values["R_inv"].reshape(m, m),
+            width=values["width"][0],
+        )
 
     def _declare_estimator_outputs(self, m: int) -> None:
         """``control`` and ``w_hat`` (the first two results of ``self._evaluate``) and

@@ -53,16 +53,15 @@ def DiscreteRobustController_(T):
             sample_rate = self._declare_sampling(sample_rate, T)
             self._args = (D, controller, weights, sample_rate)
             self._declare_robust(D, controller, weights, discrete_controller_layout(m))
+            self._declare_gain_parameters(T)
             group = self.DeclareDiscreteState(self._layout.size)
             self._declare_held_outputs(group, ("control", "w_hat", "tracking_error"), m)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._args, converter=converter)
 
-        def _write(self, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance, h):
-            u, w_hat, e, de, dsgn = robust_controller(
-                self._c, y, y_m, integral_e, integral_sgn, e0
-            )
+        def _write(self, c, z, e0, integral_e, integral_sgn, y, y_m, discrete_state, advance, h):
+            u, w_hat, e, de, dsgn = robust_controller(c, y, y_m, integral_e, integral_sgn, e0)
             view = self._layout.view(z)
             view.control[:] = u if advance else 0.0 * u  # no command before the first sample
             view.w_hat[:] = w_hat
@@ -83,13 +82,15 @@ def DiscreteRobustController_(T):
             y, y_m = self._y.Eval(context), self._y_m.Eval(context)
             z = context.get_discrete_state_vector().CopyToVector()
             zero = 0.0 * (y - y_m)
-            self._write(z, y - y_m, zero, zero, y, y_m, discrete_state, False, self._h)
+            c = self._matrices(context)
+            self._write(c, z, y - y_m, zero, zero, y, y_m, discrete_state, False, self._h)
             return EventStatus.Succeeded()
 
         def _sample(self, context, discrete_state):
             z = context.get_discrete_state_vector().CopyToVector()
             view = self._layout.view(z.copy())
             self._write(
+                self._matrices(context),
                 z,
                 view.initial_error,
                 view.integral_e,

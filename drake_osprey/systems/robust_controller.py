@@ -46,6 +46,7 @@ def RobustOptimalController_(T):
             self._args = (D, controller, weights, bool(initial_error_input))
             layout = controller_layout(m, with_initial_error=not initial_error_input)
             self._declare_robust(D, controller, weights, layout)
+            self._declare_gain_parameters(T)
             self.DeclareContinuousState(layout.size)
             self._declare_estimator_outputs(m)
             self._declare_initial_error(m, initial_error_input)
@@ -63,7 +64,7 @@ def RobustOptimalController_(T):
         def _evaluate(self, context):
             z = self._layout.view(context.get_continuous_state_vector().CopyToVector())
             return robust_controller(
-                self._c,
+                self._matrices(context),
                 self._y.Eval(context),
                 self._y_m.Eval(context),
                 z.integral_e,
