@@ -4,8 +4,9 @@ The RMS errors, the mean squared error and J of eq. (11)-(12) are time integrals
 of e and u. A trapezoid over the integrator's steps biases them (upward, by O(h^2), most on
 a high-gain loop whose e crosses zero fast), so the Drake path integrates them with the loop:
 a ``SymbolicVectorSystem`` (C++) with input s = [e; u] (2m) and state the upper triangle of
-M = int s s^T dt, M(0) = 0, which the error-controlled integrator carries like every other
-state (the compiled engine integrates the same products on every step's interpolant).
+M = int s s^T dt (scaled by :data:`SCALE`), M(0) = 0, integrated by the error-controlled
+integrator's own stages on the steps the loop's states choose (the compiled engine integrates
+the same products on every step's interpolant).
 :func:`moments` reads M after a run as the 2m x 2m matrix of
 ``SimulationResult.moments``. The divergence monitor ignores these states (they are not the
 loop's).
@@ -21,6 +22,11 @@ __all__ = ["MOMENT_SIGNALS", "add_moment_quadrature", "moments"]
 
 #: the signals whose products are integrated, in the order of s
 MOMENT_SIGNALS = ("tracking_error", "control")
+#: the states hold SCALE x M: Drake's error control weighs every state's error estimate alike
+#: (absolute), and the integrals of u u^T (u of order 100) would otherwise set the step size
+#: of the whole loop; scaled down, the quadrature rides on the steps the loop's own states
+#: choose, integrated by the same Runge-Kutta stages (moments() divides it out)
+SCALE = 1e-9
 
 
 def add_moment_quadrature(builder, sources: dict, m: int, name: str = "moment_quadrature"):
@@ -49,7 +55,7 @@ def add_moment_quadrature(builder, sources: dict, m: int, name: str = "moment_qu
     system = SymbolicVectorSystem(
         state=state,
         input=inputs,
-        dynamics=np.array([s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
+        dynamics=np.array([SCALE * s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
         output=[state[0]],  # unused; pydrake requires an output expression list
     )
     system.set_name(name)
@@ -73,6 +79,6 @@ def moments(system, root_context) -> np.ndarray:
     k = int(round((np.sqrt(8 * values.size + 1) - 1) / 2))
     M = np.zeros((k, k))
     rows, cols = np.triu_indices(k)
-    M[rows, cols] = values
-    M[cols, rows] = values
+    M[rows, cols] = values / SCALE
+    M[cols, rows] = values / SCALE
     return M
