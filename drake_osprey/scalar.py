@@ -56,6 +56,8 @@ def in_window(t, start: float, end: float):
 
 def as_vector(values) -> np.ndarray:
     """An array of the values' scalar type (object arrays for non-double scalars)."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":
+        return np.array(values, dtype=float)  # a float array already: no per-entry check
     values = list(values)
     if all(isinstance(v, (float, int, np.floating)) for v in values):
         return np.array(values, dtype=float)

@@ -18,8 +18,10 @@ from drake_osprey.io.atomic import atomic_write
 __all__ = ["FORMAT_VERSION", "OK", "FAILED", "RunRecord", "StudyResult"]
 
 #: bumped when the content of a run record changes, so old records are not reused (2: the
-#: compiled engine's RMS, MSE and J come from its integrals of e and u, not trapezoids)
-FORMAT_VERSION = 2
+#: compiled engine's RMS, MSE and J come from its integrals of e and u, not trapezoids; 3: a
+#: delay of n samples is n samples, a continuous delay a transport delay, and the Drake
+#: path's RMS, MSE and J are integrals too)
+FORMAT_VERSION = 3
 
 #: a run record's ``status``
 OK = "ok"
