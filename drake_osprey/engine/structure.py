@@ -12,6 +12,7 @@ import dataclasses
 import math
 
 from drake_osprey.engine.cache import load
+from drake_osprey.engine.costs import remember
 from drake_osprey.engine.imperfect_source import imperfect_loop_source
 from drake_osprey.engine.source import loop_source
 from drake_osprey.loop.imperfect import needs_wiring
@@ -147,6 +148,8 @@ def compiled_loop(scenario: Scenario):
             source = imperfect_loop_source(scenario) if wired else loop_source(scenario)
             _SOURCES[key] = load(source)
             _SCENARIOS.append(scenario)
+            loaded = _SOURCES[key]
+            remember(key, loaded.path.stem, loaded.path.parent)
         except Untranslatable as err:
             raise EngineUnsupported(f"not expressible: {err}") from None
     return _SOURCES[key]

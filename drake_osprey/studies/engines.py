@@ -1,14 +1,14 @@
 """The engine of each run of a study, and the first-run cross-check against Drake.
 
-:func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before
-it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
+:func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before it
+dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
 :func:`~drake_osprey.engine.structure.structure_key` (what decides the generated code); a group
-runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
-runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when its
-runs have at least :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a
-discrete-time controller's samples and sensor-noise samples are Python events on Drake), or
-when its code is already loaded.
-A structure is everything but the run-time inputs: the magnitudes of a sweep are
+runs on the compiled engine when it is supported and has enough runs to pay back the one-off
+cost (:func:`drake_osprey.engine.costs.min_runs`: 5, 21 or 84 runs as the structure's code,
+numba's cache or nothing is already on this machine), or when its runs have at least
+:data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a discrete-time controller's
+samples and sensor-noise samples are Python events on Drake), or when its code is already
+loaded. A structure is everything but the run-time inputs: the magnitudes of a sweep are
 parameters of one code. ``"compiled"`` uses the engine for every supported group, ``"drake"``
 never. The first compiled run of every group is run on both engines, in this process, before
 anything else (:func:`cross_check`): when RMS errors differ by more than ``RELATIVE_TOLERANCE``
@@ -77,7 +77,9 @@ CHECK_ACCURACY = 1e-5
 #: output is inconclusive and passes: such a run is unstable (far outside any tracking
 #: specification), and differences at the integrators' accuracy grow exponentially there
 INCONCLUSIVE_RMS = 1.0
-#: ``auto``: fewest runs of one structure worth a compilation
+#: ``auto``: fewest runs of one structure worth a compilation when the caller fixes it; by
+#: default each structure's own count comes from what is cached on this machine
+#: (:func:`drake_osprey.engine.costs.min_runs`: 5, 21 or 84 runs)
 MIN_RUNS_TO_COMPILE = 20
 #: ``auto``: fewest sample events (final_time x (f_s + noise rate), summed over a group's
 #: runs) worth a compilation: on Drake every sample is a Python event, so many sampled
@@ -218,7 +220,7 @@ def assign_engines(
     scenarios,
     engine: str = "auto",
     *,
-    min_runs: int = MIN_RUNS_TO_COMPILE,
+    min_runs: int | None = None,
     defer_checks: bool = False,
     later_check_horizon: float | None = LATER_CHECK_HORIZON,
 ) -> list:
@@ -253,7 +255,13 @@ def assign_engines(
             continue
         structure = structure_key(scenario)  # the group key, unless that is id(scenario)
         loaded = any(structure_key(s) == structure for s in loaded_structures())
-        many = len(members) >= min_runs
+        if min_runs is None:
+            from drake_osprey.engine.cache import cache_dir
+            from drake_osprey.engine.costs import min_runs as measured_min_runs
+
+            many = len(members) >= measured_min_runs(structure, cache_dir())
+        else:
+            many = len(members) >= min_runs
         events = sum(sample_events(s) for _, s in members)
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
             continue
