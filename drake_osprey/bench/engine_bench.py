@@ -7,7 +7,9 @@ paper's x(0), drawn from :func:`~drake_osprey.studies.runner.run_rng`) through
 same numbers of workers, and through a plain loop calling the compiled ``integrate``
 directly (the floor: no scenario loading, no result, no metrics); it also reports the
 largest RMS difference between the engines over the runs. The compile cost is paid (or
-loaded from numba's cache) before the clock starts and reported separately.
+loaded from numba's cache) before the clock starts and reported separately; every compiled
+study pays its own first-run cross-check (the checks are forgotten before each), so the
+1- and 2-worker walls carry the same one-off costs.
 """
 
 from __future__ import annotations
@@ -85,6 +87,7 @@ def _plain_loop(variations) -> float:
 def monte_carlo(scenario: Scenario, runs: int = 200, workers=(1, 2), drake: bool = True) -> dict:
     """The Monte Carlo row (see module docstring)."""
     from drake_osprey.engine.structure import compiled_loop
+    from drake_osprey.studies.engines import forget_checks
     from drake_osprey.studies.runner import run_study
 
     variations = random_variations(scenario, runs)
@@ -101,6 +104,7 @@ def monte_carlo(scenario: Scenario, runs: int = 200, workers=(1, 2), drake: bool
     rms = {}
     for engine in ("compiled", "drake") if drake else ("compiled",):
         for count in workers:
+            forget_checks()  # every study pays its own first-run cross-check: fair ratios
             start = time.perf_counter()
             study = run_study(variations, max_workers=count, progress=False, engine=engine)
             out[f"{engine}_s"][count] = time.perf_counter() - start
