@@ -129,3 +129,20 @@ def test_compiled_engine_applies_whole_sample_delays_like_the_independent_simula
     times, errors = sampled_run(scenario, 1000.0, SHORT, 2, 1)
     assert _difference(result, times, errors) < 10.0  # the engine's DP5 at its own accuracy
     assert _difference(result, *sampled_run(scenario, 1000.0, SHORT, 3, 1)) > 1000.0
+
+
+def test_compiled_measurement_delay_starts_at_each_runs_own_y0():
+    """x(0) is a run-time input of the sampled loop's code: a measurement-delay buffer
+    starts at the run's y(0) = C x(0), not at the compiled scenario's."""
+    pytest.importorskip("numba")
+    from drake_osprey.engine.structure import compiled_loop, structure_key
+
+    base = _scenario(1000.0, 0, 1)
+    other = base.replace(initial_state=(0.5, 0.05, -0.1, 0.0, 0.02, -0.1, 0.3, 0.0))
+    assert structure_key(other) == structure_key(base)
+    code = compiled_loop(base)  # generated from base's x(0)
+    assert compiled_loop(other) is code
+    result, diverged = _run(other, engine="compiled")
+    assert result.engine == "compiled" and not diverged
+    times, errors = sampled_run(other, 1000.0, SHORT, 0, 1)
+    assert _difference(result, times, errors) < 10.0

@@ -128,6 +128,21 @@ def _fastest_entry(loop, t, z, p) -> str:
     return loop.source.entry_names[int(np.argmax(rate))]
 
 
+#: the entry names of a sampled measurement delay's buffer in the generated state
+MEASUREMENT_BUFFER = "measurement_delay.discrete["
+
+
+def _fill_measurement_buffer(z0, source, scenario) -> None:
+    """A sampled measurement delay's buffer starts filled with this run's y(0) = C x(0) (the
+    signal before t = 0), so x(0) is a run-time input of its code, not part of it."""
+    entries = [
+        i for i, name in enumerate(source.entry_names) if name.startswith(MEASUREMENT_BUFFER)
+    ]
+    if entries:
+        y0 = scenario.model.C_matrix @ scenario.initial_state_vector
+        z0[entries] = np.tile(y0, len(entries) // len(y0))
+
+
 def simulate_compiled(
     scenario: Scenario, parameters: EngineParameters | None = None, *, loop=None
 ):
@@ -142,6 +157,7 @@ def simulate_compiled(
     n = scenario.model.n
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
     z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
+    _fill_measurement_buffer(z0, source, scenario)
     if source.imperfect:
         # p of the imperfect loop: the run's numeric parameters (the imperfections'
         # magnitudes); e(0) is state there, set at initialization

@@ -52,8 +52,8 @@ def structural_imperfections(scenario: Scenario):
     held samples are scaled at run time), the saturation, rate-limit, lag and continuous
     input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor. What
     stays: which imperfections are on, the noise rate, the delay model, the measurement delay
-    (its initial state, from x(0), is part of the code) and, with a discrete-time controller,
-    the delays in whole samples."""
+    (a continuous one's initial state, from x(0), is part of the code) and, with a
+    discrete-time controller, the delays in whole samples."""
     imp = scenario.imperfections
     rate = scenario.controller.sample_rate
     changes = dict(noise_seed=0, parameter_seed=0)
@@ -96,9 +96,9 @@ def structure_key(scenario: Scenario):
     (x(0), final time, simulator settings, divergence bound, ...) and the run-time
     magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
     controller is discrete) and, when :func:`gains_are_run_time_inputs`, the gains and
-    weights. x(0) is part of it with a measurement delay (a Pade
-    approximation's initial state is the steady state of y(0) = C x(0), a sampled delay's
-    buffer starts filled with y(0): both are the block's default state)."""
+    weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
+    initial state is the steady state of y(0) = C x(0), written into the block's default
+    state; a sampled delay's buffer of y(0) is set per run)."""
     imperfections = scenario.imperfections
     gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
@@ -118,7 +118,7 @@ def structure_key(scenario: Scenario):
         elif f.name == "weights" and gains_are_inputs:
             value = None  # R^-1 is a run-time input; Q enters only the metrics
         key.append((f.name, value))
-    if imperfections.measurement_delay:
+    if imperfections.measurement_delay and scenario.controller.sample_rate is None:
         key.append(("initial_state", scenario.initial_state))
     return tuple(key)
 
