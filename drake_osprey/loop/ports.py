@@ -332,7 +332,7 @@ class ClosedLoop:
         for signal in MOMENT_SIGNALS:  # the fused loop's signal ports, when it has them
             if signal not in sources and signal in internals.outputs:
                 sources[signal] = (internals.outputs[signal], slice(None))
-        if all(signal in sources for signal in MOMENT_SIGNALS):
+        if internals.quadrature is None and all(signal in sources for signal in MOMENT_SIGNALS):
             error_source = sources[MOMENT_SIGNALS[0]][0].get_system().get_name()
             internals.quadrature = add_moment_quadrature(
                 builder, sources, self.scenario.model.m, f"{error_source}_moment_quadrature"

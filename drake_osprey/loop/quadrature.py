@@ -18,7 +18,7 @@ import numpy as np
 from pydrake.symbolic import MakeVectorVariable
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
-__all__ = ["MOMENT_SIGNALS", "add_moment_quadrature", "moments"]
+__all__ = ["MOMENT_SIGNALS", "add_moment_quadrature", "moments", "quadrature_system"]
 
 #: the signals whose products are integrated, in the order of s
 MOMENT_SIGNALS = ("tracking_error", "control")
@@ -50,15 +50,7 @@ def add_moment_quadrature(builder, sources: dict, m: int, name: str = "moment_qu
     k = len(s)
     if k != 2 * m:
         raise ValueError(f"sources: e and u must have {m} entries each, got {k} in all")
-    rows, cols = np.triu_indices(k)
-    state = MakeVectorVariable(rows.size, f"{name}_M")
-    system = SymbolicVectorSystem(
-        state=state,
-        input=inputs,
-        dynamics=np.array([SCALE * s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
-        output=[state[0]],  # unused; pydrake requires an output expression list
-    )
-    system.set_name(name)
+    system = quadrature_system(inputs, s, name)
     builder.AddSystem(system)
     if len(ports) == 1:
         builder.Connect(ports[0], system.get_input_port())
@@ -68,6 +60,24 @@ def add_moment_quadrature(builder, sources: dict, m: int, name: str = "moment_qu
         for i, port in enumerate(ports):
             builder.Connect(port, mux.get_input_port(i))
         builder.Connect(mux.get_output_port(), system.get_input_port())
+    return system
+
+
+def quadrature_system(inputs, s, name: str, time=None) -> SymbolicVectorSystem:
+    """The quadrature ``SymbolicVectorSystem`` named ``name``: input the variables ``inputs``,
+    state SCALE x the upper triangle of int s s^T dt for the expressions ``s`` (in
+    ``inputs`` and the time variable ``time``)."""
+    k = len(s)
+    rows, cols = np.triu_indices(k)
+    state = MakeVectorVariable(rows.size, f"{name}_M")
+    system = SymbolicVectorSystem(
+        time=time,
+        state=state,
+        input=inputs,
+        dynamics=np.array([SCALE * s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
+        output=[state[0]],  # unused; pydrake requires an output expression list
+    )
+    system.set_name(name)
     return system
 
 
