@@ -158,3 +158,21 @@ def test_transport_delay_of_2_4_ms_fails_the_roll_rate_tail_spec_as_the_referenc
     assert mine == pytest.approx(reference, rel=0.02)
     pade = osp.simulate(_continuous(0.0024, "pade", accuracy=1e-5))
     assert pade.max_steady_state_error()["roll_rate"] < 1e-2 * spec
+
+
+def test_an_unknown_delay_model_is_refused_in_one_line():
+    with pytest.raises(
+        ValueError,
+        match=r"^imperfections\.delay_model: must be one of transport, pade, got 'exact'$",
+    ):
+        load_scenario(overrides=[("imperfections.delay_model", "exact")])
+
+
+def test_the_compiled_engine_sends_a_transport_delay_to_drake():
+    from drake_osprey.engine.run import unsupported_reason
+
+    transport = _continuous(0.002)
+    assert "transport delay" in unsupported_reason(transport)
+    assert unsupported_reason(_continuous(0.002, "pade")) is None or "numba" in unsupported_reason(
+        _continuous(0.002, "pade")
+    )
