@@ -3,8 +3,10 @@
 G(s) = (1 - s T / 2) / (1 + s T / 2): x' = -(2 / T) x + u, y = (4 / T) x - u, with
 x(0) = (T / 2) u_before, the steady state of a signal that was u_before before t = 0.
 Ports: input ``signal`` (m), output ``delayed`` (m); state x (m,
-:func:`~drake_osprey.systems.layout.pade_delay_layout`). For the continuous-time controller;
-a discrete-time loop uses Drake's ``DiscreteTimeDelay`` (whole samples) instead. T is the
+:func:`~drake_osprey.systems.layout.pade_delay_layout`). For the continuous-time controller
+with ``imperfections.delay_model: pade`` (the default is a true transport delay,
+:class:`~drake_osprey.systems.transport_delay.TransportDelay`; a discrete-time loop delays
+by whole samples, :class:`~drake_osprey.systems.sampled_delay.SampledDelay`). T is the
 block's numeric parameter ``delay`` (default: the constructor's; x(0) uses the constructor's),
 so that the compiled engine runs every delay of a sweep with one generated code.
 """
