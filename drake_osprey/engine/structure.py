@@ -12,6 +12,7 @@ import dataclasses
 import math
 
 from drake_osprey.engine.cache import load
+from drake_osprey.engine.costs import remember
 from drake_osprey.engine.imperfect_source import imperfect_loop_source
 from drake_osprey.engine.source import loop_source
 from drake_osprey.loop.imperfect import needs_wiring
@@ -25,6 +26,7 @@ __all__ = [
     "compiled_loop",
     "loaded_structures",
     "structural_imperfections",
+    "gains_are_run_time_inputs",
     "structure_key",
 ]
 
@@ -48,10 +50,10 @@ def structural_imperfections(scenario: Scenario):
     """``scenario.imperfections`` with every magnitude that is a run-time parameter of the
     generated code (:func:`run_parameters`) replaced by a placeholder: the noise level (the
     held samples are scaled at run time), the saturation, rate-limit, lag and continuous
-    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor.
-    What stays: which imperfections are on, the noise rate, the measurement delay (its Pade
-    x(0) is part of the code) and, with a discrete-time controller, the delays in whole
-    samples."""
+    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor. What
+    stays: which imperfections are on, the noise rate, the delay model, the measurement delay
+    (a continuous one's initial state, from x(0), is part of the code) and, with a
+    discrete-time controller, the delays in whole samples."""
     imp = scenario.imperfections
     rate = scenario.controller.sample_rate
     changes = dict(noise_seed=0, parameter_seed=0)
@@ -76,14 +78,29 @@ def structural_imperfections(scenario: Scenario):
     return dataclasses.replace(imp, **changes)
 
 
+def gains_are_run_time_inputs(scenario: Scenario) -> bool:
+    """True when K, beta, Lambda, the boundary-layer width and R^-1 are run-time inputs p of
+    the generated code, not part of it: the loop with imperfections or a sampled controller
+    (its code keeps the blocks' numeric parameters as inputs) with a robust controller of
+    fixed gains (``robust_optimal`` or ``robust``, no self-tuning)."""
+    controller = scenario.controller
+    return (
+        needs_wiring(scenario)
+        and controller.kind in ("robust_optimal", "robust")
+        and controller.self_tuning is None
+    )
+
+
 def structure_key(scenario: Scenario):
     """What decides the generated code: every Scenario field but :data:`RUN_TIME_FIELDS`
     (x(0), final time, simulator settings, divergence bound, ...) and the run-time
     magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
-    controller is discrete). x(0) is part of it when the measurement delay is a Pade
-    approximation (its initial state is the steady state of y(0) = C x(0), written into the
-    block's default state)."""
+    controller is discrete) and, when :func:`gains_are_run_time_inputs`, the gains and
+    weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
+    initial state is the steady state of y(0) = C x(0), written into the block's default
+    state; a sampled delay's buffer of y(0) is set per run)."""
     imperfections = scenario.imperfections
+    gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
     for f in dataclasses.fields(scenario):
         if f.name in RUN_TIME_FIELDS:
@@ -91,8 +108,15 @@ def structure_key(scenario: Scenario):
         value = getattr(scenario, f.name)
         if f.name == "imperfections":
             value = structural_imperfections(scenario)
-        elif f.name == "controller" and value.sample_rate is not None:
-            value = dataclasses.replace(value, sample_rate=1.0)
+        elif f.name == "controller":
+            if value.sample_rate is not None:
+                value = dataclasses.replace(value, sample_rate=1.0)
+            if gains_are_inputs:
+                value = dataclasses.replace(
+                    value, K=(), beta=(), Lambda=(), boundary_layer_width=1.0
+                )
+        elif f.name == "weights" and gains_are_inputs:
+            value = None  # R^-1 is a run-time input; Q enters only the metrics
         key.append((f.name, value))
     if imperfections.measurement_delay and scenario.controller.sample_rate is None:
         key.append(("initial_state", scenario.initial_state))
@@ -124,6 +148,8 @@ def compiled_loop(scenario: Scenario):
             source = imperfect_loop_source(scenario) if wired else loop_source(scenario)
             _SOURCES[key] = load(source)
             _SCENARIOS.append(scenario)
+            loaded = _SOURCES[key]
+            remember(key, loaded.path.stem, loaded.path.parent)
         except Untranslatable as err:
             raise EngineUnsupported(f"not expressible: {err}") from None
     return _SOURCES[key]

@@ -1,28 +1,28 @@
 """The engine of each run of a study, and the first-run cross-check against Drake.
 
-:func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before
-it dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
+:func:`assign_engines` is what :func:`drake_osprey.studies.runner.run_study` calls before it
+dispatches any run. With ``engine="auto"`` (the study default) the runs are grouped by
 :func:`~drake_osprey.engine.structure.structure_key` (what decides the generated code); a group
-runs on the compiled engine when it is supported and has at least ``min_runs_to_compile``
-runs (compiling costs seconds once per machine, a Drake run a fraction of one), or when its
-runs have at least :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a
-discrete-time controller's samples and sensor-noise samples are Python events on Drake), or
-when its code is already loaded.
-A structure is everything but the run-time inputs: the magnitudes of a sweep are
-parameters of one code. ``"compiled"`` uses the engine for every supported group,
-``"drake"`` never. The first compiled run of every group is run on both engines, in this
-process, before anything else (:func:`cross_check`): RMS errors that differ by more than
-``RELATIVE_TOLERANCE`` (or ``ABSOLUTE_TOLERANCE``) stop the study with
-:class:`EngineMismatch`. The study's first checked run is compared over its whole final
-time; the first runs of the other groups over their first ``LATER_CHECK_HORIZON`` seconds
-only (a Drake run of a fast-sampled discrete controller is slow: checking every group in
-full would make the Drake side of the checks cost more than the sweep). A structure is
-checked once per process: a study made of several ``run_study`` calls (the robustness
-study's bisection levels) checks each structure's first run, not every call's (the
-magnitudes are run-time inputs of the code, so a sweep is one structure). The generated
-module is loaded here, so forked workers inherit it. Whether a case can run on the
-engine at all is :func:`drake_osprey.simulation.engine_unsupported`'s answer, the same as
-for a single run.
+runs on the compiled engine when it is supported and has enough runs to pay back the one-off
+cost (:func:`drake_osprey.engine.costs.min_runs`: 5, 21 or 84 runs as the structure's code,
+numba's cache or nothing is already on this machine), or when its runs have at least
+:data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a discrete-time controller's
+samples and sensor-noise samples are Python events on Drake), or when its code is already
+loaded. A structure is everything but the run-time inputs: the magnitudes of a sweep are
+parameters of one code. ``"compiled"`` uses the engine for every supported group, ``"drake"``
+never. The first compiled run of every group is run on both engines, in this process, before
+anything else (:func:`cross_check`): when RMS errors differ by more than ``RELATIVE_TOLERANCE``
+(or ``ABSOLUTE_TOLERANCE``), that structure runs on Drake for the rest of the study, with one
+warning line, and the mismatch is recorded (:func:`engine_mismatches`, which the study reports
+read). The study's first checked run is compared over its whole final time; the first runs of
+the other groups over their first ``LATER_CHECK_HORIZON`` seconds only (a Drake run of a
+fast-sampled discrete controller is slow: checking every group in full would make the Drake
+side of the checks cost more than the sweep). A structure is checked once per process: a study
+made of several ``run_study`` calls (the robustness study's bisection levels) checks each
+structure's first run, not every call's (the magnitudes are run-time inputs of the code, so a
+sweep is one structure). The generated module is loaded here, so forked workers inherit it.
+Whether a case can run on the engine at all is
+:func:`drake_osprey.simulation.engine_unsupported`'s answer, the same as for a single run.
 """
 
 from __future__ import annotations
@@ -50,6 +50,9 @@ __all__ = [
     "assign_engines",
     "check_scenario",
     "cross_check",
+    "engine_mismatches",
+    "mismatch_text",
+    "record_mismatch",
     "forget_checks",
     "sample_events",
     "scenario_from_payload",
@@ -64,15 +67,20 @@ STUDY_ENGINES = ("auto", *ENGINES)
 RELATIVE_TOLERANCE = 1e-3
 ABSOLUTE_TOLERANCE = 1e-6
 #: accuracy of both sides of a cross-check (when the scenario's is coarser): the check is of
-#: the equations, not of the study's accuracy. Drake's RMS is a trapezoid over its steps,
-#: whose quadrature error at a coarse accuracy (long steps on a smooth loop) can exceed the
-#: tolerance by itself; near a stability boundary both engines' accuracy shows in the RMS.
-CHECK_ACCURACY = 1e-7
+#: the equations, not of the study's accuracy. Both sides' RMS are integrals their
+#: error-controlled integrators carry (Drake: the quadrature states of
+#: drake_osprey.loop.quadrature; the engine: its interpolants), so they converge to the same
+#: value as the accuracy tightens; RELATIVE_TOLERANCE rests on the measured gap at this
+#: accuracy (docs/delays/metrics.md, ``python -m benchmarks.metric_convergence``), which is
+#: far below it. Near a stability boundary both engines' accuracy shows more in the RMS.
+CHECK_ACCURACY = 1e-5
 #: a check whose runs both have an RMS error above this (output units: rad/s, m/s) on some
 #: output is inconclusive and passes: such a run is unstable (far outside any tracking
 #: specification), and differences at the integrators' accuracy grow exponentially there
 INCONCLUSIVE_RMS = 1.0
-#: ``auto``: fewest runs of one structure worth a compilation
+#: ``auto``: fewest runs of one structure worth a compilation when the caller fixes it; by
+#: default each structure's own count comes from what is cached on this machine
+#: (:func:`drake_osprey.engine.costs.min_runs`: 5, 21 or 84 runs)
 MIN_RUNS_TO_COMPILE = 20
 #: ``auto``: fewest sample events (final_time x (f_s + noise rate), summed over a group's
 #: runs) worth a compilation: on Drake every sample is a Python event, so many sampled
@@ -88,11 +96,18 @@ class EngineMismatch(RuntimeError):
     """The compiled engine's first run disagrees with the Drake path."""
 
 
+def _with_signal_ports(builder, loop) -> None:
+    """Wires nothing in; asks for the loop with its signal ports, so the Drake path integrates
+    e e^T and u u^T as states on every loop (the lean paper loop otherwise takes a
+    trapezoid over its steps)."""
+
+
 def _rms_or_failure(scenario, engine):
     from drake_osprey.simulation import SimulationError, simulate
 
+    customize = _with_signal_ports if engine == "drake" else None
     try:
-        return simulate(scenario, engine=engine).rms_error(), None
+        return simulate(scenario, engine=engine, customize=customize).rms_error(), None
     except SimulationError as err:
         return None, str(err)
 
@@ -137,8 +152,7 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
             raise EngineMismatch(
                 f"engine: the compiled engine's {name} differs from Drake in the RMS error of "
                 f"{output}: {b:.9g} vs {a:.9g} ({100 * abs(a - b) / max(abs(a), 1e-300):.3g}%"
-                f" > {100 * RELATIVE_TOLERANCE:g}% and > {ABSOLUTE_TOLERANCE:g}); run the "
-                "study with engine='drake' and report the scenario"
+                f" > {100 * RELATIVE_TOLERANCE:g}% and > {ABSOLUTE_TOLERANCE:g})"
             )
     return pairs
 
@@ -155,14 +169,51 @@ def cross_check_task(scenario_yaml: str, name: str) -> str | None:
     return None
 
 
-#: structures (structure_key) whose first run this process has cross-checked (or scheduled:
-#: a deferred check that fails stops the study and calls :func:`forget_checks`)
+#: structures (structure_key) whose first run this process has cross-checked (or scheduled)
 _CHECKED: set = set()
+#: structures whose cross-check failed: they run on Drake for the rest of the process's study
+_MISMATCHED: set = set()
+#: the failed cross-checks of this process, in order: {"run": name, "message": text}
+_MISMATCHES: list = []
 
 
 def forget_checks() -> None:
-    """Forgets every cross-check of this process: the next study checks again."""
+    """Forgets every cross-check of this process and its mismatches: the next study checks
+    again."""
     _CHECKED.clear()
+    _MISMATCHED.clear()
+    _MISMATCHES.clear()
+
+
+def record_mismatch(key, run: str, message: str) -> None:
+    """Records a failed cross-check of structure ``key`` (first run ``run``) and writes one
+    warning line: the structure runs on Drake from now on."""
+    import sys
+
+    _MISMATCHED.add(key)
+    _MISMATCHES.append({"run": run, "message": message})
+    print(
+        f"warning: {message}; this structure runs on Drake for the rest of the study",
+        file=sys.stderr,
+    )
+
+
+def mismatch_text() -> str:
+    """ "; the engine's cross-check failed for k structures, run on Drake: <message>" or ""
+    (:func:`engine_mismatches`)."""
+    mismatches = engine_mismatches()
+    if not mismatches:
+        return ""
+    return (
+        f"; the compiled engine's cross-check failed for {len(mismatches)} structure(s), "
+        f"which ran on Drake from then on ({mismatches[0]['message']})"
+    )
+
+
+def engine_mismatches() -> list:
+    """The failed cross-checks of this process (since :func:`forget_checks`), oldest first:
+    [{"run": first run's name, "message": the mismatch}], for the study reports."""
+    return [dict(item) for item in _MISMATCHES]
 
 
 def assign_engines(
@@ -170,14 +221,16 @@ def assign_engines(
     scenarios,
     engine: str = "auto",
     *,
-    min_runs: int = MIN_RUNS_TO_COMPILE,
+    min_runs: int | None = None,
     defer_checks: bool = False,
     later_check_horizon: float | None = LATER_CHECK_HORIZON,
 ) -> list:
     """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
-    first compiled run of every group. With ``defer_checks`` the checks are not run but
-    returned as [(scenario YAML, name)] for :func:`cross_check_task`: the caller runs them
-    next to the compiled runs and publishes no compiled record before they pass.
+    first compiled run of every group (a group whose check fails stays on Drake,
+    :func:`record_mismatch`). With ``defer_checks`` the checks are not run but returned as
+    [(scenario YAML, name, structure key, names of the group's runs)] for
+    :func:`cross_check_task`: the caller runs them next to the compiled runs, publishes no
+    compiled record before they pass, and re-runs a failed check's group on Drake.
     ``later_check_horizon`` (s): the horizon of every check after the first."""
     checks = []
     if engine not in STUDY_ENGINES:
@@ -195,13 +248,21 @@ def assign_engines(
         groups.setdefault(key, []).append((payload, scenario))
     for key, members in groups.items():
         payload, scenario = members[0]
+        if key in _MISMATCHED:
+            continue  # its check failed earlier in this study
         reason = engine_unsupported(scenario)
         if reason is not None:
             note(reason)
             continue
         structure = structure_key(scenario)  # the group key, unless that is id(scenario)
         loaded = any(structure_key(s) == structure for s in loaded_structures())
-        many = len(members) >= min_runs
+        if min_runs is None:
+            from drake_osprey.engine.cache import cache_dir
+            from drake_osprey.engine.costs import min_runs as measured_min_runs
+
+            many = len(members) >= measured_min_runs(structure, cache_dir())
+        else:
+            many = len(members) >= min_runs
         events = sum(sample_events(s) for _, s in members)
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
             continue
@@ -218,12 +279,17 @@ def assign_engines(
                 checked_scenario = check_scenario(scenario, later_check_horizon)
                 if checked_scenario is not scenario:
                     what += f" (its first {checked_scenario.final_time:g} s)"
+            _CHECKED.add(key)
             if defer_checks:
-                checks.append((checked_scenario.to_yaml(), what))
+                names = [member["name"] for member, _ in members]
+                checks.append((checked_scenario.to_yaml(), what, key, names))
             else:
                 announce(f"checking the engine against Drake on the {what}")
-                cross_check(checked_scenario, what)
-            _CHECKED.add(key)
+                try:
+                    cross_check(checked_scenario, what)
+                except EngineMismatch as err:
+                    record_mismatch(key, payload["name"], str(err))
+                    continue
         for member, member_scenario in members:
             member["engine"] = "compiled"
             changes = _run_time_changes(scenario, member_scenario)
