@@ -37,6 +37,8 @@ BLOCKS = {
     "DiscreteLqrController": ((LQR.K_x, LQR.K_z, 200.0), "initial_error_input"),
     "Actuator": ((0.05, [np.inf] * M), None),
     "PadeDelay": ((0.01, np.zeros(M)), None),
+    "SampledDelay": ((200.0, 2, np.zeros(M)), None),
+    "TransportDelay": ((0.01, np.zeros(M)), None),
     "SymmetricSaturation": (([1.0] * M,), None),
     "SelfTuningController": ((D, SELF_TUNING, PAPER.weights), "initial_error_input"),
 }

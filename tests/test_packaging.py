@@ -69,11 +69,11 @@ def _imports(path: Path) -> tuple[set[str], set[str]]:
 
 def _third_party(names: set[str]) -> set[str]:
     stdlib = set(sys.stdlib_module_names) | {"__future__"}
-    return {DISTRIBUTIONS.get(n, n).lower() for n in names if n not in stdlib} - {
+    local = {path.stem for path in (ROOT / "tests").glob("*.py")}  # the tests' own helpers
+    return {DISTRIBUTIONS.get(n, n).lower() for n in names if n not in stdlib | local} - {
         "drake-osprey",
         "drake_osprey",
         "tests",
-        "conftest",
     }
 
 

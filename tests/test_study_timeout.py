@@ -28,6 +28,11 @@ def test_robustness_timeout_keeps_records_and_a_rerun_resumes(tmp_path, capsys):
     assert (out / "envelope.md").exists()
 
 
+def _without_display(stderr: str) -> list[str]:
+    """stderr's lines but the progress display's (``self-tune: <stage>``, ``self-tune k/n``)."""
+    return [line for line in stderr.strip().splitlines() if not line.startswith("self-tune")]
+
+
 @pytest.mark.parametrize("command", ["robustness", "tune", "self-tune"])
 @pytest.mark.parametrize("value", ["0", "-1", "nan"])
 def test_a_bad_study_timeout_is_refused(command, value, tmp_path, capsys):
@@ -42,7 +47,7 @@ def test_self_tune_timeout_is_exit_1_in_one_line(tmp_path, capsys):
     out = tmp_path / "s"
     args = ["self-tune", "--out", str(out), "--set", "final_time=100", "--timeout", "0.3"]
     assert main(args) == 1
-    err = capsys.readouterr().err.strip().splitlines()
+    err = _without_display(capsys.readouterr().err)
     assert err == [
         "error: --timeout of 0.3 s reached: the study stopped before its first episode finished"
     ]
@@ -89,7 +94,7 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
     finally:
         proc.kill()
     assert proc.returncode == 130
-    lines = err.decode().strip().splitlines()
+    lines = _without_display(err.decode())
     assert lines == ["error: interrupted before its first episode finished"]
 
 
@@ -144,7 +149,7 @@ def test_self_tune_interrupted_keeps_its_finished_episodes(tmp_path, capsys, mon
     monkeypatch.setattr(self_tune, "relative_rate", lambda laws, t_e, e, t_g, g: np.ones(len(t_g)))
     out = tmp_path / "s"
     assert main(["self-tune", "--out", str(out), "--max-episodes", "5"]) == 130
-    err = capsys.readouterr().err.strip().splitlines()
+    err = _without_display(capsys.readouterr().err)
     path = out / "self_tuning_partial.json"
     assert err == [f"error: interrupted; its 1 finished episode(s) are in {path}"]
     (episode,) = json.loads(path.read_text())["finished_episodes"]

@@ -23,7 +23,6 @@ import numpy as np
 
 from drake_osprey.engine.events import event_times, noise_table, stop_times
 from drake_osprey.engine.imperfect_source import run_inputs
-from drake_osprey.engine.interrupt import sigint_stops_engine
 from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
 from drake_osprey.engine.trust import numba_cache_reason
 from drake_osprey.loop.imperfect import needs_wiring
@@ -194,6 +193,10 @@ def simulate_compiled(
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
     limit = float(scenario.wall_clock_limit)
+    # imported here: the interrupt's flag lives in numba-compiled code, and this module
+    # must import without numba (unsupported_reason says how to install it)
+    from drake_osprey.engine.interrupt import sigint_stops_engine
+
     with sigint_stops_engine() as stop:
         ts, zs, counters, status, bad, moments = module.integrate_events(
             z0,

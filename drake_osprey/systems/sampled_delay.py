@@ -24,17 +24,31 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 
 from drake_osprey.scalar import as_vector
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["SampledDelay", "SampledDelay_"]
 
 
-@define_system("SampledDelay_")
+PORTS = (
+    Port("input", "signal", "m", "the signal's unit", "the signal to delay"),
+    Port("output", "delayed", "m", "the signal's unit", "it n samples earlier"),
+)
+
+
+@define_system("SampledDelay_", PORTS)
 def SampledDelay_(T):
     class Impl(LeafSystem_[T]):
         """n whole samples of delay at ``sample_rate`` (Hz) on every channel."""
 
         def _construct(self, sample_rate: float, samples: int, initial_value, converter=None):
+            """n whole samples of delay: the sample of t_k is output on [t_(k+n), t_(k+n+1)).
+
+            Args:
+                sample_rate: f_s [Hz] of the sampled loop, positive.
+                samples: n, a whole number >= 1.
+                initial_value: the signal before t = 0, m entries (its size sets m) [the
+                    signal's unit].
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             sample_rate = float(sample_rate)
             if not (math.isfinite(sample_rate) and sample_rate > 0):

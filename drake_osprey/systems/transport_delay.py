@@ -29,7 +29,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem_
 
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["DelayHistory", "TransportDelay", "TransportDelay_"]
 
@@ -89,12 +89,25 @@ class DelayHistory:
         return np.dot(weights, self.values[start : start + count])
 
 
-@define_system("TransportDelay_")
+PORTS = (
+    Port("input", "signal", "m", "the signal's unit", "the signal to delay"),
+    Port("output", "delayed", "m", "the signal's unit", "it T seconds earlier"),
+)
+
+
+@define_system("TransportDelay_", PORTS)
 def TransportDelay_(T):
     class Impl(LeafSystem_[T]):
         """output(t) = input(t - T) on every channel, from a recorded history."""
 
         def _construct(self, delay: float, initial_value, converter=None):
+            """A true transport delay T: output(t) = input(t - T).
+
+            Args:
+                delay: T [s], positive.
+                initial_value: the signal before t = 0, m entries (its size sets m) [the
+                    signal's unit].
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             delay = float(delay)
             if not (math.isfinite(delay) and delay > 0):
