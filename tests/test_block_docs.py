@@ -13,6 +13,7 @@ import pytest
 
 import drake_osprey
 import drake_osprey.systems as systems
+from drake_osprey.aircraft.parameters import aerosonde
 from drake_osprey.scenario import paper_scenario
 from drake_osprey.scenario.tuning import SelfTuningParameters
 from drake_osprey.systems.lqr_controller import lqr_design
@@ -23,6 +24,8 @@ M, N = PAPER.model.m, PAPER.model.n
 D = PAPER.lemma1.D
 LQR = lqr_design(PAPER.model, PAPER.lqr)
 SELF_TUNING = dataclasses.replace(PAPER.controller, self_tuning=SelfTuningParameters())
+#: a 6-DOF state flying north at 25 m/s, 100 m up (the block refuses u <= 0)
+LEVEL_FLIGHT = np.array([0.0, 0.0, -100.0, 25.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
 #: block name -> (its constructor's arguments, the flag that adds its optional ports)
 BLOCKS = {
@@ -39,6 +42,7 @@ BLOCKS = {
     "PadeDelay": ((0.01, np.zeros(M)), None),
     "SymmetricSaturation": (([1.0] * M,), None),
     "SelfTuningController": ((D, SELF_TUNING, PAPER.weights), "initial_error_input"),
+    "FixedWingAircraft": ((aerosonde(), LEVEL_FLIGHT), None),
 }
 
 

@@ -3,7 +3,8 @@
 Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model
 (eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
 19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade delay),
-the self-tuning controller, the witness and latch helpers, the named state layouts
+the self-tuning controller, the nonlinear 6-DOF fixed-wing aircraft (Beard and McLain
+2012), the witness and latch helpers, the named state layouts
 (:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
 ``controller.kind`` puts in the loop (:mod:`drake_osprey.systems.controllers`).
 
@@ -37,6 +38,8 @@ _EXPORTS = {
     "AnalyticOptimalController": "drake_osprey.systems.analytic_controller",
     "AnalyticOptimalController_": "drake_osprey.systems.analytic_controller",
     "DiscreteGust": "drake_osprey.systems.gust",
+    "FixedWingAircraft": "drake_osprey.systems.aircraft6dof",
+    "FixedWingAircraft_": "drake_osprey.systems.aircraft6dof",
     "DiscreteGust_": "drake_osprey.systems.gust",
     "GustWitnesses": "drake_osprey.systems.witnesses",
     "InitialValueLatch": "drake_osprey.systems.witnesses",
@@ -54,6 +57,7 @@ _EXPORTS = {
 
 if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ loads them
     from drake_osprey.systems.actuator import Actuator, Actuator_
+    from drake_osprey.systems.aircraft6dof import FixedWingAircraft, FixedWingAircraft_
     from drake_osprey.systems.analytic_controller import (
         AnalyticOptimalController,
         AnalyticOptimalController_,
@@ -110,6 +114,8 @@ __all__ = [
     "AnalyticOptimalController_",
     "DiscreteGust",
     "DiscreteGust_",
+    "FixedWingAircraft",
+    "FixedWingAircraft_",
     "GustWitnesses",
     "InitialValueLatch",
     "ReferenceCommand",

@@ -7,19 +7,7 @@ eq. (3.14)-(3.17) and (4.18)-(4.20), from :mod:`drake_osprey.aircraft.equations`
 through the air-relative velocity. Scalar-generic (float, AutoDiffXd, Expression), so
 ``Linearize``, ``ToAutoDiffXd`` and ``ToSymbolic`` work on it.
 
-Ports (units)::
-
-                 +-------------------+
-   control  ---->|                   |----> state   x: p_n, p_e, p_d (m, NED), u, v, w (m/s,
-   (4: elevator, |                   |      body), phi, theta, psi (rad), p, q, r (rad/s)
-   throttle,     | FixedWingAircraft |
-   aileron,      |                   |----> output  y: q (rad/s), Va (m/s), p (rad/s),
-   rudder; rad,  |                   |      r (rad/s), the paper's outputs
-   throttle 0-1) |                   |
-   wind     ---->|                   |
-   (6: steady north, east, down, m/s; gust / turbulence along body x, y, z, m/s)
-                 +-------------------+
-
+Ports (units): the table ``PORTS``, also at the end of the block's docstring.
 The wind port may be left unconnected (still air). The default state is ``initial_state``.
 """
 
@@ -37,12 +25,45 @@ from drake_osprey.aircraft.equations import (
 )
 from drake_osprey.aircraft.parameters import AircraftParameters
 from drake_osprey.scalar import as_vector
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["FixedWingAircraft", "FixedWingAircraft_"]
 
+#: the block's ports (sizes are fixed: 4 controls, 6 wind entries, 12 states, 4 outputs)
+PORTS = (
+    Port(
+        "input",
+        "control",
+        "4",
+        "rad, rad, rad; throttle fraction in [0, 1]",
+        "elevator, throttle, aileron, rudder deflections",
+    ),
+    Port(
+        "input",
+        "wind",
+        "6",
+        "m/s",
+        "steady wind north, east, down (NED), then gust / turbulence along body x, y, z "
+        "(eq. 2.10); unconnected: still air",
+    ),
+    Port(
+        "output",
+        "state",
+        "12",
+        "m (3), m/s (3), rad (3), rad/s (3)",
+        "p_n, p_e, p_d (NED), u, v, w (body), phi, theta, psi, p, q, r (eq. 3.14-3.17)",
+    ),
+    Port(
+        "output",
+        "output",
+        "4",
+        "rad/s, m/s, rad/s, rad/s",
+        "the paper's outputs q, Va (air-relative, eq. 2.8), p, r",
+    ),
+)
 
-@define_system("FixedWingAircraft_")
+
+@define_system("FixedWingAircraft_", PORTS)
 def FixedWingAircraft_(T):
     class Impl(LeafSystem_[T]):
         """The 6-DOF aircraft of Beard and McLain (2012), chapters 3-4."""
@@ -54,6 +75,20 @@ def FixedWingAircraft_(T):
             switches: Switches = ALL_FORCES,
             converter=None,
         ):
+            """The aircraft of ``parameters`` starting at ``initial_state``.
+
+            Args:
+                parameters: the aircraft's mass (kg), inertia (kg m^2), geometry (m, m^2),
+                    aerodynamic derivatives (per rad) and propeller
+                    (:class:`~drake_osprey.aircraft.parameters.AircraftParameters`; the
+                    shipped set is :func:`~drake_osprey.aircraft.parameters.aerosonde`).
+                initial_state: x(0), 12 entries [m, m, m, m/s, m/s, m/s, rad, rad, rad,
+                    rad/s, rad/s, rad/s], the default state of the block's context; u must
+                    be positive (alpha and beta need a relative wind), so None (zeros) is
+                    refused: start from a trim's ``x``
+                    (:func:`~drake_osprey.aircraft.trim.trim_level_flight`).
+                switches: which forces act (aerodynamics, thrust, gravity); default all.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             if not isinstance(parameters, AircraftParameters):
                 raise ValueError(
