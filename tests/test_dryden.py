@@ -64,3 +64,47 @@ def test_same_seed_same_turbulence():
     c = _record(8, 25.0, 0.01, 5.0, 0.05)
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
+
+
+def _stationary_variance(A, B, C):
+    """diag(C P C^T) with A P + P A^T + B B^T = 0: the variance of a filter driven by
+    unit-intensity white noise (SciPy's Lyapunov solver)."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    P = solve_continuous_lyapunov(A, -B @ B.T)
+    return np.diag(C @ P @ C.T)
+
+
+@pytest.mark.parametrize("intensity", [0.0, 0.35, 2.5])
+def test_turbulence_intensity_scales_the_loops_dryden_sigmas(intensity):
+    from drake_osprey.loop.sixdof import SHIPPED_SCENARIO, add_sixdof_loop
+    from drake_osprey.scenario import load_scenario
+
+    scenario = load_scenario(
+        SHIPPED_SCENARIO,
+        overrides=("plant.turbulence=moderate", f"plant.turbulence_intensity={intensity}"),
+    )
+    builder = DiagramBuilder()
+    add_sixdof_loop(builder, scenario)
+    diagram = builder.Build()
+    filters = next(s for s in diagram.GetSystems() if s.get_name() == "dryden_filters")
+    period = scenario.plant.turbulence_sample_period
+    # the filters take held unit-variance samples times 1 / sqrt(period): unit intensity
+    B = filters.B() * np.sqrt(period)
+    variance = _stationary_variance(filters.A(), B, filters.C())
+    # MIL-F-8785C at 100 m, W20 = 30 kt, every sigma times the intensity
+    h = 100.0 / FOOT
+    sigma_w = 0.1 * 30 * KNOT * intensity
+    sigma_uv = sigma_w / (0.177 + 0.000823 * h) ** 0.4
+    expected = np.array([sigma_uv, sigma_uv, sigma_w]) ** 2
+    np.testing.assert_allclose(variance, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_turbulence_intensity_must_be_a_non_negative_factor():
+    from drake_osprey.loop.sixdof import SHIPPED_SCENARIO
+    from drake_osprey.scenario import load_scenario
+
+    with pytest.raises(ValueError, match=r"^plant\.turbulence_intensity: must be a non-neg"):
+        load_scenario(SHIPPED_SCENARIO, overrides=("plant.turbulence_intensity=-0.5",))
+    with pytest.raises(ValueError, match="turbulence_intensity"):
+        dryden_turbulence("light", 100.0, float("nan"))

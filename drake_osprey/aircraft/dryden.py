@@ -44,14 +44,18 @@ class DrydenTurbulence(NamedTuple):
     length: tuple[float, float, float]
 
 
-def dryden_turbulence(level: str, altitude: float) -> DrydenTurbulence:
+def dryden_turbulence(level: str, altitude: float, intensity: float = 1.0) -> DrydenTurbulence:
     """The MIL-F-8785C low-altitude intensities and scale lengths at ``altitude`` (m, clipped
-    to the model's range 10 ft ... 1000 ft) for ``level`` light, moderate or severe."""
+    to the model's range 10 ft ... 1000 ft) for ``level`` light, moderate or severe, the
+    intensities multiplied by ``intensity`` (dimensionless, >= 0; 1: the standard's), a
+    continuous scale between and beyond the levels (the scale lengths do not change)."""
     if level not in DRYDEN_LEVELS:
         raise ValueError(f"turbulence: must be one of {', '.join(DRYDEN_LEVELS)}, got {level!r}")
+    if not (math.isfinite(intensity) and intensity >= 0):
+        raise ValueError(f"turbulence_intensity: must be a non-negative factor, got {intensity}")
     h = min(max(altitude / FOOT, 10.0), 1000.0)  # ft
     factor = 0.177 + 0.000823 * h
-    sigma_w = 0.1 * DRYDEN_LEVELS[level] * KNOT
+    sigma_w = 0.1 * DRYDEN_LEVELS[level] * KNOT * intensity
     sigma_uv = sigma_w / factor**0.4
     L_uv = h / factor**1.2 * FOOT
     return DrydenTurbulence((sigma_uv, sigma_uv, sigma_w), (L_uv, L_uv, h * FOOT))
@@ -84,9 +88,15 @@ def dryden_filters(turbulence: DrydenTurbulence, airspeed: float):
 
 
 def add_dryden_turbulence(
-    builder, level: str, altitude: float, airspeed: float, sample_period: float = 0.01
+    builder,
+    level: str,
+    altitude: float,
+    airspeed: float,
+    sample_period: float = 0.01,
+    intensity: float = 1.0,
 ):
-    """Adds RandomSource -> Dryden filters to ``builder``; returns (output port of the gust
+    """Adds RandomSource -> Dryden filters to ``builder`` (the ``level``'s intensities times
+    ``intensity``, :func:`dryden_turbulence`); returns (output port of the gust
     velocity along body x, y, z in m/s, the RandomSource). Seed the source through its
     ``SetRandomContext`` (:func:`drake_osprey.loop.sixdof_run.seed_turbulence`)."""
     from pydrake.common import RandomDistribution
@@ -94,7 +104,7 @@ def add_dryden_turbulence(
 
     if not (math.isfinite(sample_period) and sample_period > 0):
         raise ValueError(f"sample_period: must be positive (s), got {sample_period}")
-    A, B, C, D = dryden_filters(dryden_turbulence(level, altitude), airspeed)
+    A, B, C, D = dryden_filters(dryden_turbulence(level, altitude, intensity), airspeed)
     source = builder.AddNamedSystem(
         "turbulence_noise", RandomSource(RandomDistribution.kGaussian, 3, sample_period)
     )

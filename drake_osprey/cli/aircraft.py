@@ -14,8 +14,9 @@ Aerosonde in still air, (c) with the 1-cos gust of eq. (51) along the flight pat
 moderate Dryden turbulence, (e) as (b) with ideal actuators, for the robust optimal
 controller and the LQR baseline designed on the linearization; then each Dryden level
 (light, moderate, severe), and by bisection the
-minimum sample rate and the maximum input delay (whole samples at 200 Hz) for which the
-tail specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
+minimum sample rate, the maximum input delay (whole samples at 200 Hz) and the maximum
+turbulence intensity (plant.turbulence_intensity, a factor on the moderate Dryden sigmas)
+for which the tail specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
   comparison.md    the tables of docs/aircraft/comparison.md
   comparison.csv   one row per run
   outputs.png      the robust optimal controller's outputs per case
@@ -52,7 +53,8 @@ def add(sub) -> None:
     p.add_argument(
         "--no-envelope",
         action="store_true",
-        help="skip the minimum sample rate and maximum input delay rows (bisection)",
+        help="skip the minimum sample rate, maximum input delay and maximum turbulence "
+        "intensity rows (bisection)",
     )
     p.set_defaults(run=_run)
 

@@ -117,6 +117,7 @@ def _add_wind(builder, scenario: Scenario, trim: Trim):
             plant.altitude,
             trim.airspeed,
             plant.turbulence_sample_period,
+            plant.turbulence_intensity,
         )
         parts.append(port)
     if not parts:

@@ -102,6 +102,7 @@ FIELD_UNITS: dict[str, tuple[str, str]] = {
     "plant.turbulence": ("-", "Dryden: none, light, moderate or severe"),
     "plant.turbulence_seed": ("-", "the turbulence's seed"),
     "plant.turbulence_sample_period": ("s", "the turbulence's white noise is held this long"),
+    "plant.turbulence_intensity": ("dimensionless", "the Dryden sigmas multiplied by this"),
     "plant.actuator_limits": ("-", "the aircraft's deflection and rate limits"),
     "plant.actuator_time_constant": ("s", "tau of the 6-DOF actuators"),
     "plant.trim_feedforward": ("-", "add the trim inputs to u (false: integral action)"),

@@ -32,7 +32,9 @@ class PlantParameters:
     airspeed) along ``gust_direction`` in body axes (default (1, 0, 0): along the flight
     path, a positive gust lowering the airspeed, as the paper's gust does). ``turbulence``:
     Dryden (MIL-F-8785C low altitude) "none", "light", "moderate" or "severe", seeded with
-    ``turbulence_seed``, white noise held ``turbulence_sample_period`` s.
+    ``turbulence_seed``, white noise held ``turbulence_sample_period`` s, its intensities
+    sigma_u, sigma_v, sigma_w multiplied by ``turbulence_intensity`` (dimensionless, >= 0;
+    default 1: the standard's; the scale lengths are kept).
     ``actuator_limits``: apply the aircraft's deflection and rate limits (rate limit through
     the first-order actuator with time constant ``actuator_time_constant`` s).
     ``trim_feedforward``: add the trim inputs to the controller's u (default false: the
@@ -48,6 +50,7 @@ class PlantParameters:
     turbulence: str = "none"
     turbulence_seed: int = 0
     turbulence_sample_period: float = 0.01
+    turbulence_intensity: float = 1.0
     actuator_limits: bool = True
     actuator_time_constant: float = 0.02
     trim_feedforward: bool = False
@@ -69,6 +72,12 @@ class PlantParameters:
         _choice(self.turbulence, f"{path}.turbulence", TURBULENCE_LEVELS)
         _integer(self.turbulence_seed, f"{path}.turbulence_seed", 0)
         _positive(self.turbulence_sample_period, f"{path}.turbulence_sample_period")
+        _number(
+            self.turbulence_intensity,
+            f"{path}.turbulence_intensity",
+            low=0.0,
+            what="a non-negative factor on the Dryden sigmas",
+        )
         _boolean(self.actuator_limits, f"{path}.actuator_limits")
         _positive(self.actuator_time_constant, f"{path}.actuator_time_constant")
         _boolean(self.trim_feedforward, f"{path}.trim_feedforward")

@@ -13,6 +13,7 @@ plant:
   turbulence: none             # Dryden: none, light, moderate, severe
   turbulence_seed: 0
   turbulence_sample_period: 0.01
+  turbulence_intensity: 1.0    # the Dryden sigmas multiplied by this (a continuous scale)
   actuator_limits: true        # the aircraft file's deflection and rate limits
   actuator_time_constant: 0.02 # s, first-order actuator carrying the rate limits
   trim_feedforward: false      # the controller finds the trim inputs itself

@@ -7,8 +7,9 @@ turbulence, (e) case (b) with ideal actuators (no lag, no limits); each for the 
 optimal controller and the LQR baseline designed on the linearization. Per run: RMS and
 steady-state error per output, peak deviation from trim and peak rate of each input, time
 at a deflection limit, and whether it completed. Envelope rows on the nonlinear plant: the
-Dryden levels each controller completes, and the minimum sample rate and maximum input
-delay (:mod:`drake_osprey.studies.aircraft.envelope`).
+Dryden levels each controller completes, and by bisection the minimum sample rate, the
+maximum input delay and the maximum turbulence intensity (a continuous factor on the
+moderate Dryden sigmas) (:mod:`drake_osprey.studies.aircraft.envelope`).
 """
 
 from __future__ import annotations
@@ -211,7 +212,7 @@ def envelope_markdown(rows) -> str:
     """The envelope rows (:mod:`drake_osprey.studies.aircraft.envelope`) as a table."""
 
     def value(v, unit):
-        return "none in range" if v is None else f"{v:.4g} {unit}"
+        return "none in range" if v is None else f"{v:.4g} {unit}".rstrip()
 
     lines = ["| controller | quantity | holds at | fails at | runs |", "|---|---|---|---|---|"]
     for r in rows:
@@ -221,13 +222,19 @@ def envelope_markdown(rows) -> str:
 
 
 def envelope_rows(base_file: str, progress=print) -> list:
-    """The minimum sample rate and maximum input delay rows for every controller."""
-    from drake_osprey.studies.aircraft.envelope import input_delay_row, sample_rate_row
+    """The minimum sample rate, maximum input delay and maximum turbulence intensity rows
+    for every controller."""
+    from drake_osprey.studies.aircraft.envelope import (
+        input_delay_row,
+        sample_rate_row,
+        turbulence_intensity_row,
+    )
 
     rows = []
     for controller in CONTROLLERS:
         rows.append(sample_rate_row(base_file, controller, progress=progress))
         rows.append(input_delay_row(base_file, controller, progress=progress))
+        rows.append(turbulence_intensity_row(base_file, controller, progress=progress))
     return rows
 
 
@@ -278,9 +285,10 @@ def write_comparison(
     out_dir, base_file: str, final_time=None, progress=print, envelope: bool = True
 ) -> str:
     """Runs the comparison to ``final_time`` s (None: the scenario's; and with ``envelope``
-    the sample-rate and delay rows) and writes :data:`COMPARISON_FILES` (the tables, one CSV
-    row per run, the figure) as the folder ``out_dir``: built in a staging folder beside it
-    and moved into place whole, replacing a previous comparison there
+    the sample-rate, delay and turbulence-intensity rows) and writes
+    :data:`COMPARISON_FILES` (the tables, one CSV row per run, the figure) as the folder
+    ``out_dir``: built in a staging folder beside it and moved into place whole, replacing
+    a previous comparison there
     (:func:`check_comparison_dir`, checked before anything runs); returns the tables' text."""
     import os
     import shutil

@@ -1,13 +1,16 @@
-"""The envelope rows on the nonlinear 6-DOF plant: the minimum sample rate and the maximum
-true input delay for which the tracking specification holds, by bisection.
+"""The envelope rows on the nonlinear 6-DOF plant: the minimum sample rate, the maximum
+true input delay and the maximum turbulence intensity for which the tracking specification
+holds, by bisection.
 
 The specification (:data:`TAIL_TOLERANCE`): the run completes and max |e_i| over the
 scenario's steady-state window stays within 0.01 rad/s for the rates and 0.1 m/s for the
 airspeed. The sample rate f_s is bisected on a log scale in [``low_rate``, ``high_rate``] Hz;
 the input delay, in whole samples at ``delay_rate`` Hz (Drake's ``DiscreteTimeDelay``
 after the sampled controller: a true transport delay at the samples), in
-[0, ``max_samples``]. Bisection assumes one boundary (the specification holds on one side
-of it); the rows say the bracket it ends in.
+[0, ``max_samples``]; the turbulence intensity (``plant.turbulence_intensity``, the factor
+on the sigmas of one Dryden ``level``, one seed), on a log scale in [``low``, ``high``].
+Bisection assumes one boundary (the specification holds on one side of it); the rows say
+the bracket it ends in.
 """
 
 from __future__ import annotations
@@ -17,7 +20,15 @@ from typing import NamedTuple
 
 from drake_osprey.scenario import load_scenario
 
-__all__ = ["TAIL_TOLERANCE", "EnvelopeRow", "holds", "sample_rate_row", "input_delay_row"]
+__all__ = [
+    "TAIL_TOLERANCE",
+    "EnvelopeRow",
+    "geometric_bisection",
+    "holds",
+    "input_delay_row",
+    "sample_rate_row",
+    "turbulence_intensity_row",
+]
 
 #: max |e| over the steady-state window per output: q (rad/s), Va (m/s), p, r (rad/s)
 TAIL_TOLERANCE = (0.01, 0.1, 0.01, 0.01)
@@ -53,6 +64,19 @@ def _scenario(base_file: str, controller: str, overrides):
     return load_scenario(base_file, overrides=(f"controller.kind={controller}", *overrides))
 
 
+def geometric_bisection(ok, good: float, bad: float, iterations: int) -> tuple[float, float]:
+    """(good, bad) after ``iterations`` halvings of the bracket on a log scale: ``ok(good)``
+    holds and ``ok(bad)`` does not (both positive; either may be the larger); each step
+    evaluates ``ok`` at sqrt(good bad) and keeps the half where the boundary lies."""
+    for _ in range(iterations):
+        middle = math.sqrt(good * bad)
+        if ok(middle):
+            good = middle
+        else:
+            bad = middle
+    return good, bad
+
+
 def sample_rate_row(
     base_file, controller, low_rate=5.0, high_rate=1000.0, iterations=6, progress=print
 ) -> EnvelopeRow:
@@ -69,13 +93,7 @@ def sample_rate_row(
         return EnvelopeRow(controller, "minimum sample rate", "Hz", None, high_rate, runs)
     if ok(low_rate):
         return EnvelopeRow(controller, "minimum sample rate", "Hz", low_rate, None, runs)
-    good, bad = high_rate, low_rate
-    for _ in range(iterations):
-        middle = math.sqrt(good * bad)
-        if ok(middle):
-            good = middle
-        else:
-            bad = middle
+    good, bad = geometric_bisection(ok, high_rate, low_rate, iterations)
     return EnvelopeRow(controller, "minimum sample rate", "Hz", good, bad, runs)
 
 
@@ -107,3 +125,26 @@ def input_delay_row(
         else:
             bad = middle
     return EnvelopeRow(controller, "maximum input delay", "s", good * h, bad * h, runs)
+
+
+def turbulence_intensity_row(
+    base_file, controller, level="moderate", low=0.01, high=4.0, iterations=6, progress=print
+) -> EnvelopeRow:
+    """The maximum ``plant.turbulence_intensity`` (the factor on the Dryden ``level``'s
+    sigmas, dimensionless) at which the specification holds, searched in [``low``, ``high``]."""
+    runs = 0
+    quantity = f"maximum turbulence intensity (x {level} Dryden sigmas)"
+
+    def ok(intensity):
+        nonlocal runs
+        runs += 1
+        progress(f"{controller}: turbulence intensity {intensity:.4g} x {level}")
+        overrides = (f"plant.turbulence={level}", f"plant.turbulence_intensity={intensity:.6g}")
+        return holds(_scenario(base_file, controller, overrides))
+
+    if not ok(low):
+        return EnvelopeRow(controller, quantity, "", None, low, runs)
+    if ok(high):
+        return EnvelopeRow(controller, quantity, "", high, None, runs)
+    good, bad = geometric_bisection(ok, low, high, iterations)
+    return EnvelopeRow(controller, quantity, "", good, bad, runs)
