@@ -23,8 +23,11 @@ import numpy as np
 
 from drake_osprey.engine.events import event_times, noise_table, stop_times
 from drake_osprey.engine.imperfect_source import run_inputs
+from drake_osprey.engine.interrupt import sigint_stops_engine
 from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
+from drake_osprey.engine.trust import numba_cache_reason
 from drake_osprey.loop.imperfect import needs_wiring
+from drake_osprey.loop.limits import INTERRUPTED, STEP_LOG, WALL_CLOCK
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
 
@@ -109,8 +112,18 @@ def unsupported_reason(scenario):
 
         hint = install_hint("engine", ["numba"])
         return f"numba is not installed ({hint}: the engine extra, for the compiled engine)"
+    untrusted = numba_cache_reason()
+    if untrusted is not None:
+        return untrusted
     if not scenario.simulator.use_error_control:
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
+    imp = scenario.imperfections
+    delays = imp.input_delay or imp.measurement_delay
+    if delays and scenario.controller.sample_rate is None and imp.delay_model == "transport":
+        return (
+            "a transport delay (imperfections.delay_model: transport) keeps a history the "
+            "engine does not translate; delay_model: pade runs on the engine"
+        )
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
     return None
@@ -122,6 +135,21 @@ def _fastest_entry(loop, t, z, p) -> str:
     rate = np.abs(xdot) / np.maximum(1.0, np.abs(z))
     rate = np.where(np.isfinite(rate), rate, np.inf)
     return loop.source.entry_names[int(np.argmax(rate))]
+
+
+#: the entry names of a sampled measurement delay's buffer in the generated state
+MEASUREMENT_BUFFER = "measurement_delay.discrete["
+
+
+def _fill_measurement_buffer(z0, source, scenario) -> None:
+    """A sampled measurement delay's buffer starts filled with this run's y(0) = C x(0) (the
+    signal before t = 0), so x(0) is a run-time input of its code, not part of it."""
+    entries = [
+        i for i, name in enumerate(source.entry_names) if name.startswith(MEASUREMENT_BUFFER)
+    ]
+    if entries:
+        y0 = scenario.model.C_matrix @ scenario.initial_state_vector
+        z0[entries] = np.tile(y0, len(entries) // len(y0))
 
 
 def simulate_compiled(
@@ -138,6 +166,7 @@ def simulate_compiled(
     n = scenario.model.n
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
     z0[source.state_slices["reference_model"]] = scenario.reference_model.initial_state_vector(n)
+    _fill_measurement_buffer(z0, source, scenario)
     if source.imperfect:
         # p of the imperfect loop: the run's numeric parameters (the imperfections'
         # magnitudes); e(0) is state there, set at initialization
@@ -164,27 +193,30 @@ def simulate_compiled(
     h_min = scenario.minimum_step
     bound = float(scenario.divergence_bound)
     start = time.perf_counter()
-    ts, zs, counters, status, bad, moments = module.integrate_events(
-        z0,
-        p,
-        stops,
-        kinds,
-        table,
-        int(source.integrated),
-        float(config.max_step_size),
-        float(h_min),
-        float(config.accuracy),
-        float(config.accuracy),
-        bound,
-        bool(source.has_gust_guard),
-        parameters.event_tolerance * float(config.accuracy),
-        int(parameters.max_steps),
-        parameters.safety,
-        parameters.factor_min,
-        parameters.factor_max,
-        parameters.beta,
-        float(parameters.sample_spacing),
-    )
+    limit = float(scenario.wall_clock_limit)
+    with sigint_stops_engine() as stop:
+        ts, zs, counters, status, bad, moments = module.integrate_events(
+            z0,
+            p,
+            stops,
+            kinds,
+            table,
+            int(source.integrated),
+            float(config.max_step_size),
+            float(h_min),
+            float(config.accuracy),
+            float(config.accuracy),
+            bound,
+            bool(source.has_gust_guard),
+            parameters.event_tolerance * float(config.accuracy),
+            int(min(parameters.max_steps, scenario.max_logged_steps)),
+            parameters.safety,
+            parameters.factor_min,
+            parameters.factor_max,
+            parameters.beta,
+            float(parameters.sample_spacing),
+            start + limit,
+        )
     wall = time.perf_counter() - start
     stacked = module.signals_at(ts, zs, p)
     # views of the one stacked array (a copy per signal is a large part of a study run)
@@ -208,11 +240,26 @@ def simulate_compiled(
             f"below the minimum step size {h_min:g} s (minimum_step_size): the run is going "
             f"unstable or is too stiff for {SCHEME}"
         )
+    elif status == 3 and scenario.max_logged_steps <= parameters.max_steps:
+        signal = STEP_LOG
+        message = (
+            f"step log limit of {scenario.max_logged_steps} steps (max_logged_steps) "
+            f"reached at t = {t_end:.6g} s"
+        )
     elif status == 3:
         signal = "engine.max_steps"
         message = (
             f"integrator failed at t = {t_end:.6g} s in {signal}: the step budget of "
             f"{parameters.max_steps} steps is used up"
+        )
+    elif status == 4 and stop.requested:
+        signal = INTERRUPTED
+        message = f"interrupted (SIGINT) at t = {t_end:.6g} s"
+    elif status == 4:
+        signal = WALL_CLOCK
+        message = (
+            f"wall-clock limit of {limit:g} s (wall_clock_limit, --timeout) reached "
+            f"at t = {t_end:.6g} s"
         )
     failure = None if message is None else (message, t_end, signal)
     extras = dict(

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from drake_osprey.scenario.budget import SEED_LIMIT
 from drake_osprey.scenario.checks import (
     _array,
     _given,
@@ -22,6 +23,9 @@ from drake_osprey.scenario.checks import (
 from drake_osprey.scenario.messages import short_repr
 
 Vector = tuple[float, ...]
+
+#: how a delay of the continuous-time loop is modelled (``Imperfections.delay_model``)
+DELAY_MODELS = ("transport", "pade")
 
 #: a delay is a whole number of samples when delay * f_s is this close to an integer
 WHOLE_SAMPLE_TOLERANCE = 1e-9
@@ -38,8 +42,12 @@ class Imperfections:
 
     ``measurement_delay`` / ``input_delay`` (s): transport delay of y before the controller
     and of u before the plant; a whole number of samples with a discrete-time controller
-    (``controller.sample_rate``; Drake's ``DiscreteTimeDelay``), a first-order Pade
-    approximation (1 - s T/2) / (1 + s T/2) per channel with the continuous controller.
+    (``controller.sample_rate``; n samples apply u_k at t_(k+n) and give the controller
+    y(t_(k-n)) at t_k: :class:`~drake_osprey.systems.sampled_delay.SampledDelay`). With the
+    continuous controller, ``delay_model`` says how: ``transport`` (default) a true delay,
+    output(t) = input(t - T) (:class:`~drake_osprey.systems.transport_delay.TransportDelay`,
+    Drake path only), ``pade`` the first-order Pade approximation (1 - s T/2) / (1 + s T/2)
+    per channel (optimistic near a stability boundary; the compiled engine runs it).
     ``noise_std`` (per output, output units; empty: none): Gaussian noise on the y the
     controller sees, a new sample every 1 / ``noise_rate`` s (held), from Drake's
     ``RandomSource`` seeded with ``noise_seed``.
@@ -56,6 +64,7 @@ class Imperfections:
 
     measurement_delay: float = 0.0
     input_delay: float = 0.0
+    delay_model: str = "transport"
     noise_std: Vector = ()
     noise_rate: float = 1000.0  # Hz
     noise_seed: int = 0
@@ -98,12 +107,17 @@ class Imperfections:
                         f"controller.sample_rate = {sample_rate:g} Hz (multiples of "
                         f"{1.0 / sample_rate:g} s), got {delay:g} s = {samples:g} samples"
                     )
+        if self.delay_model not in DELAY_MODELS:
+            raise ValueError(
+                f"{path}.delay_model: must be one of {', '.join(DELAY_MODELS)}, "
+                f"got {short_repr(_given(self.delay_model))}"
+            )
         if self.noise_std:
             _array(self.noise_std, f"{path}.noise_std", (m,))
             for i, value in enumerate(self.noise_std):
                 _number(value, f"{path}.noise_std[{i}]", low=0.0, what="a non-negative std")
         _positive(self.noise_rate, f"{path}.noise_rate")
-        _integer(self.noise_seed, f"{path}.noise_seed", 0)
+        _integer(self.noise_seed, f"{path}.noise_seed", 0, SEED_LIMIT)
         for name in ("saturation", "rate_limit"):
             values = getattr(self, name)
             if values:
@@ -122,9 +136,13 @@ class Imperfections:
             raise ValueError(
                 f"{path}.parameter_uncertainty: must be in [0, 1), got {short_repr(_given(p))}"
             )
-        _integer(self.parameter_seed, f"{path}.parameter_seed", 0)
+        _integer(self.parameter_seed, f"{path}.parameter_seed", 0, SEED_LIMIT)
         _number(self.gust_factor, f"{path}.gust_factor", low=0.0, what="a non-negative factor")
         return self
+
+
+#: the largest ratio of two non-zero LQR weights (the Riccati problem's conditioning)
+LQR_WEIGHT_SPREAD = 1e12
 
 
 @dataclass(frozen=True)
@@ -139,8 +157,24 @@ class LqrWeights:
     input_weight: float = 1.0
 
     def validate(self, path: str = "lqr") -> LqrWeights:
-        """Checks the weights (state weight >= 0, integral and input weights > 0)."""
+        """Checks the weights (state weight >= 0, integral and input weights > 0) and the
+        conditioning of their Riccati problem: the largest over the smallest non-zero
+        weight at most :data:`LQR_WEIGHT_SPREAD` (the ARE's solution and gain scale with
+        that ratio; beyond it double precision leaves them no correct digits)."""
         _number(self.state_weight, f"{path}.state_weight", low=0.0, what="non-negative")
         _positive(self.integral_weight, f"{path}.integral_weight")
         _positive(self.input_weight, f"{path}.input_weight")
+        weights = {
+            "state_weight": self.state_weight,
+            "integral_weight": self.integral_weight,
+            "input_weight": self.input_weight,
+        }
+        used = {k: float(v) for k, v in weights.items() if v > 0}
+        high, low = max(used, key=used.get), min(used, key=used.get)
+        if used[high] > LQR_WEIGHT_SPREAD * used[low]:
+            raise ValueError(
+                f"{path}.{low if low == 'input_weight' else high}: {path}.{high} / {path}.{low} "
+                f"= {used[high] / used[low]:.3g} makes the Riccati problem ill-conditioned "
+                f"(at most {LQR_WEIGHT_SPREAD:g})"
+            )
         return self

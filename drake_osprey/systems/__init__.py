@@ -1,11 +1,11 @@
 """The paper's blocks as Drake LeafSystems (TemplateSystem: float, AutoDiffXd, Expression).
 
-Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model
-(eq. 3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9,
-19), the robustness blocks (discrete-time controller, LQR baseline, actuator, Pade delay),
-the self-tuning controller, the nonlinear 6-DOF fixed-wing aircraft (Beard and McLain
-2012), the witness and latch helpers, the named state layouts
-(:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
+Plant (eq. 1-2, 50), discrete gust (eq. 51), reference command (eq. 53), reference model (eq.
+3-4), robust optimal controller (eq. 23-25), analytic optimal controller (eq. 8, 9, 19), the
+robustness blocks (discrete-time controller, LQR baseline, actuator, Pade, sampled and
+transport delays), the self-tuning controller, the nonlinear 6-DOF fixed-wing aircraft
+(Beard and McLain 2012), the witness and latch helpers, the named state
+layouts (:mod:`drake_osprey.systems.layout`) and the table of which controller blocks each
 ``controller.kind`` puts in the loop (:mod:`drake_osprey.systems.controllers`).
 
 Each name is imported on first use (a module ``__getattr__``, PEP 562), so a run that
@@ -30,6 +30,10 @@ _EXPORTS = {
     "LqrController_": "drake_osprey.systems.lqr_controller",
     "PadeDelay": "drake_osprey.systems.pade_delay",
     "PadeDelay_": "drake_osprey.systems.pade_delay",
+    "SampledDelay": "drake_osprey.systems.sampled_delay",
+    "SampledDelay_": "drake_osprey.systems.sampled_delay",
+    "TransportDelay": "drake_osprey.systems.transport_delay",
+    "TransportDelay_": "drake_osprey.systems.transport_delay",
     "SelfTuningController": "drake_osprey.systems.self_tuning_controller",
     "SelfTuningController_": "drake_osprey.systems.self_tuning_controller",
     "lqr_design": "drake_osprey.systems.lqr_controller",
@@ -83,11 +87,13 @@ if TYPE_CHECKING:  # the same names for static tools; at run time __getattr__ lo
         RobustOptimalController,
         RobustOptimalController_,
     )
+    from drake_osprey.systems.sampled_delay import SampledDelay, SampledDelay_
     from drake_osprey.systems.saturation import SymmetricSaturation, SymmetricSaturation_
     from drake_osprey.systems.self_tuning_controller import (
         SelfTuningController,
         SelfTuningController_,
     )
+    from drake_osprey.systems.transport_delay import TransportDelay, TransportDelay_
     from drake_osprey.systems.witnesses import (
         GustWitnesses,
         InitialValueLatch,
@@ -105,6 +111,8 @@ __all__ = [
     "LqrController_",
     "PadeDelay",
     "PadeDelay_",
+    "SampledDelay",
+    "SampledDelay_",
     "SelfTuningController",
     "SelfTuningController_",
     "lqr_design",
@@ -128,6 +136,8 @@ __all__ = [
     "SymmetricSaturation",
     "SymmetricSaturation_",
     "SwitchingTimeWitnesses",
+    "TransportDelay",
+    "TransportDelay_",
 ]
 
 __getattr__, __dir__ = lazy_exports(globals(), _EXPORTS, __all__)
