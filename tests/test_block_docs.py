@@ -43,6 +43,8 @@ BLOCKS = {
     "SymmetricSaturation": (([1.0] * M,), None),
     "SelfTuningController": ((D, SELF_TUNING, PAPER.weights), "initial_error_input"),
     "FixedWingAircraft": ((aerosonde(), LEVEL_FLIGHT), None),
+    "SampledDelay": ((200.0, 2, np.zeros(M)), None),
+    "TransportDelay": ((0.01, np.zeros(M)), None),
 }
 
 

@@ -24,17 +24,36 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, EventStatus, LeafSystem_
 
 from drake_osprey.scalar import as_vector
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["SampledDelay", "SampledDelay_"]
 
+PORTS = (
+    Port(
+        "input",
+        "signal",
+        "m",
+        "the signal's units",
+        "the sampled controller's u or the y it reads",
+    ),
+    Port("output", "delayed", "m", "the signal's units", "the signal n samples earlier, held"),
+)
 
-@define_system("SampledDelay_")
+
+@define_system("SampledDelay_", PORTS)
 def SampledDelay_(T):
     class Impl(LeafSystem_[T]):
         """n whole samples of delay at ``sample_rate`` (Hz) on every channel."""
 
         def _construct(self, sample_rate: float, samples: int, initial_value, converter=None):
+            """n = ``samples`` samples of delay at ``sample_rate``.
+
+            Args:
+                sample_rate: f_s (Hz), the sampled controller's rate.
+                samples: n, the delay in whole samples (>= 1).
+                initial_value: the signal before t = 0 (m entries, the signal's units);
+                    the buffer starts filled with it.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             sample_rate = float(sample_rate)
             if not (math.isfinite(sample_rate) and sample_rate > 0):

@@ -29,9 +29,20 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem_
 
-from drake_osprey.systems.template import define_system
+from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["DelayHistory", "TransportDelay", "TransportDelay_"]
+
+PORTS = (
+    Port("input", "signal", "m", "the signal's units", "the signal to delay"),
+    Port(
+        "output",
+        "delayed",
+        "m",
+        "the signal's units",
+        "input(t - T); before t = T the initial value",
+    ),
+)
 
 #: points of the interpolating polynomial (cubic)
 INTERPOLATION_POINTS = 4
@@ -89,12 +100,19 @@ class DelayHistory:
         return np.dot(weights, self.values[start : start + count])
 
 
-@define_system("TransportDelay_")
+@define_system("TransportDelay_", PORTS)
 def TransportDelay_(T):
     class Impl(LeafSystem_[T]):
         """output(t) = input(t - T) on every channel, from a recorded history."""
 
         def _construct(self, delay: float, initial_value, converter=None):
+            """A delay of ``delay`` seconds.
+
+            Args:
+                delay: T (s), positive and finite.
+                initial_value: the signal before t = 0 (m entries, the signal's units), the
+                    output until t = T.
+            """
             LeafSystem_[T].__init__(self, converter=converter)
             delay = float(delay)
             if not (math.isfinite(delay) and delay > 0):
