@@ -216,7 +216,8 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
     else:
         block = make_discrete_controller(scenario)
     controller = builder.AddNamedSystem("controller", block)
-    measured, noise = add_measurement_path(builder, scenario, deviation.get_output_port())
+    y0 = aircraft.get_output_port_y().Eval(_context_at_start(aircraft, scenario, trim)) - y_trim
+    measured, noise = add_measurement_path(builder, scenario, deviation.get_output_port(), y0)
     builder.Connect(measured, controller.GetInputPort("output"))
     builder.Connect(
         reference.GetOutputPort("reference_output"), controller.GetInputPort("reference_output")
@@ -245,6 +246,16 @@ def add_sixdof_loop(builder, scenario: Scenario) -> SixDofLoop:
         "wind": wind,
     }
     return SixDofLoop(scenario, trim, aircraft, controller, signals, source, actuator, wind, noise)
+
+
+def _context_at_start(aircraft, scenario: Scenario, trim: Trim):
+    """The aircraft's context at t = 0: its x(0), the steady wind (gust and turbulence are
+    zero then), the trim inputs (y does not read them)."""
+    context = aircraft.CreateDefaultContext()
+    aircraft.get_control_input_port().FixValue(context, trim.inputs)
+    wind = np.concatenate([np.asarray(scenario.plant.steady_wind, float), np.zeros(3)])
+    aircraft.get_wind_input_port().FixValue(context, wind)
+    return context
 
 
 def _context_at_trim(aircraft, trim: Trim):

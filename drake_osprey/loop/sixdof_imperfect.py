@@ -5,9 +5,12 @@ What :mod:`drake_osprey.loop.sixdof` wires between the aircraft and the controll
 - ``controller.sample_rate`` f_s: the discrete-time controller of the kind
   (:func:`~drake_osprey.systems.controllers.make_discrete_controller`), holding u between
   samples;
-- ``imperfections.measurement_delay`` / ``input_delay`` (s): Drake's ``DiscreteTimeDelay``
-  of whole samples with the sampled controller (a true transport delay at the samples), the
-  first-order Pade block with the continuous one;
+- ``imperfections.measurement_delay`` / ``input_delay`` (s): with the sampled controller,
+  :class:`~drake_osprey.systems.sampled_delay.SampledDelay` of whole samples (exact: n
+  samples apply u_k at t_(k+n)); with the continuous one, ``imperfections.delay_model``'s
+  block (:func:`~drake_osprey.loop.imperfect.make_delay`): a true transport delay
+  (:class:`~drake_osprey.systems.transport_delay.TransportDelay`, default) or the
+  first-order Pade approximation;
 - ``imperfections.noise_std`` (per output, output units): Gaussian noise on the y the
   controller sees, from Drake's ``RandomSource`` held 1 / ``noise_rate`` s, seeded with
   ``noise_seed``.
@@ -41,22 +44,18 @@ def check_imperfections(scenario: Scenario) -> None:
             )
 
 
-def _delay(builder, name: str, seconds: float, sample_rate, size: int, before):
-    from pydrake.systems.primitives import DiscreteTimeDelay
+def _delay(builder, name: str, scenario: Scenario, seconds: float, before):
+    from drake_osprey.loop.imperfect import make_delay
 
-    from drake_osprey.scenario.imperfections import delay_samples
-    from drake_osprey.systems.pade_delay import PadeDelay
-
-    if sample_rate is not None:
-        block = DiscreteTimeDelay(1.0 / sample_rate, delay_samples(seconds, sample_rate), size)
-    else:
-        block = PadeDelay(seconds, before)
+    sample_rate = scenario.controller.sample_rate
+    block = make_delay(seconds, sample_rate, before, scenario.imperfections.delay_model)
     return builder.AddNamedSystem(name, block)
 
 
-def add_measurement_path(builder, scenario: Scenario, y):
+def add_measurement_path(builder, scenario: Scenario, y, y0=None):
     """y (output units) -> [+ noise] -> [measurement delay, s]: the y the controller reads,
-    and the noise RandomSource (None without noise)."""
+    and the noise RandomSource (None without noise). ``y0``: y before t = 0 (output units;
+    None: zeros), what the measurement delay puts out until the first delayed y arrives."""
     from pydrake.common import RandomDistribution
     from pydrake.systems.primitives import Adder, Gain, RandomSource
 
@@ -78,13 +77,9 @@ def add_measurement_path(builder, scenario: Scenario, y):
         y = adder.get_output_port()
     if imperfections.measurement_delay > 0:
         m = scenario.model.m
+        before = np.zeros(m) if y0 is None else np.asarray(y0, dtype=float)
         delay = _delay(
-            builder,
-            "measurement_delay",
-            imperfections.measurement_delay,
-            scenario.controller.sample_rate,
-            m,
-            np.zeros(m),
+            builder, "measurement_delay", scenario, imperfections.measurement_delay, before
         )
         builder.Connect(y, delay.get_input_port())
         y = delay.get_output_port()
@@ -97,14 +92,7 @@ def add_input_path(builder, scenario: Scenario, u):
     imperfections = scenario.imperfections
     if imperfections.input_delay > 0:
         m = scenario.model.m
-        delay = _delay(
-            builder,
-            "input_delay",
-            imperfections.input_delay,
-            scenario.controller.sample_rate,
-            m,
-            np.zeros(m),
-        )
+        delay = _delay(builder, "input_delay", scenario, imperfections.input_delay, np.zeros(m))
         builder.Connect(u, delay.get_input_port())
         u = delay.get_output_port()
     return u

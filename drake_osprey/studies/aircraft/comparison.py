@@ -222,11 +222,12 @@ def envelope_markdown(rows) -> str:
 
 
 def envelope_rows(base_file: str, progress=print) -> list:
-    """The minimum sample rate, maximum input delay and maximum turbulence intensity rows
-    for every controller."""
+    """The minimum sample rate, maximum input delay (sampled at 200 Hz; continuous with a
+    transport delay) and maximum turbulence intensity rows for every controller."""
     from drake_osprey.studies.aircraft.envelope import (
         input_delay_row,
         sample_rate_row,
+        transport_delay_row,
         turbulence_intensity_row,
     )
 
@@ -234,6 +235,7 @@ def envelope_rows(base_file: str, progress=print) -> list:
     for controller in CONTROLLERS:
         rows.append(sample_rate_row(base_file, controller, progress=progress))
         rows.append(input_delay_row(base_file, controller, progress=progress))
+        rows.append(transport_delay_row(base_file, controller, progress=progress))
         rows.append(turbulence_intensity_row(base_file, controller, progress=progress))
     return rows
 

@@ -1,14 +1,18 @@
 """The envelope rows on the nonlinear 6-DOF plant: the minimum sample rate, the maximum
-true input delay and the maximum turbulence intensity for which the tracking specification
-holds, by bisection.
+true input delay (sampled and continuous controller) and the maximum turbulence intensity
+for which the tracking specification holds, by bisection.
 
 The specification (:data:`TAIL_TOLERANCE`): the run completes and max |e_i| over the
 scenario's steady-state window stays within 0.01 rad/s for the rates and 0.1 m/s for the
 airspeed. The sample rate f_s is bisected on a log scale in [``low_rate``, ``high_rate``] Hz;
-the input delay, in whole samples at ``delay_rate`` Hz (Drake's ``DiscreteTimeDelay``
-after the sampled controller: a true transport delay at the samples), in
-[0, ``max_samples``]; the turbulence intensity (``plant.turbulence_intensity``, the factor
-on the sigmas of one Dryden ``level``, one seed), on a log scale in [``low``, ``high``].
+the input delay, in whole samples at ``delay_rate`` Hz
+(:class:`~drake_osprey.systems.sampled_delay.SampledDelay` after the sampled controller: n
+samples apply u_k at t_(k+n), a true delay at the samples), in [0, ``max_samples``]; with
+the continuous controller, a true transport delay
+(:class:`~drake_osprey.systems.transport_delay.TransportDelay`, output(t) = u(t - T)) in
+[0, ``high``] s, bisected on a linear scale; the turbulence intensity
+(``plant.turbulence_intensity``, the factor on the sigmas of one Dryden ``level``, one
+seed), on a log scale in [``low``, ``high``].
 Bisection assumes one boundary (the specification holds on one side of it); the rows say
 the bracket it ends in.
 """
@@ -27,6 +31,7 @@ __all__ = [
     "holds",
     "input_delay_row",
     "sample_rate_row",
+    "transport_delay_row",
     "turbulence_intensity_row",
 ]
 
@@ -100,7 +105,8 @@ def sample_rate_row(
 def input_delay_row(
     base_file, controller, delay_rate=200.0, max_samples=64, progress=print
 ) -> EnvelopeRow:
-    """The maximum input delay (s, whole samples at ``delay_rate`` Hz) that still holds."""
+    """The maximum input delay (s, whole samples at ``delay_rate`` Hz, the sampled
+    controller's) that still holds."""
     runs = 0
     h = 1.0 / delay_rate
 
@@ -113,10 +119,11 @@ def input_delay_row(
             overrides += (f"imperfections.input_delay={samples * h:.9g}",)
         return holds(_scenario(base_file, controller, overrides))
 
+    quantity = f"maximum input delay (controller sampled at {delay_rate:g} Hz)"
     if not ok(0):
-        return EnvelopeRow(controller, "maximum input delay", "s", None, 0.0, runs)
+        return EnvelopeRow(controller, quantity, "s", None, 0.0, runs)
     if ok(max_samples):
-        return EnvelopeRow(controller, "maximum input delay", "s", max_samples * h, None, runs)
+        return EnvelopeRow(controller, quantity, "s", max_samples * h, None, runs)
     good, bad = 0, max_samples
     while bad - good > 1:
         middle = (good + bad) // 2
@@ -124,7 +131,37 @@ def input_delay_row(
             good = middle
         else:
             bad = middle
-    return EnvelopeRow(controller, "maximum input delay", "s", good * h, bad * h, runs)
+    return EnvelopeRow(controller, quantity, "s", good * h, bad * h, runs)
+
+
+def transport_delay_row(base_file, controller, high=0.1, iterations=7, progress=print):
+    """The maximum true input delay T (s) of the continuous controller
+    (``imperfections.input_delay`` with ``delay_model: transport``) that still holds,
+    searched in [0, ``high``] s."""
+    runs = 0
+    quantity = "maximum input delay (continuous controller, transport delay)"
+
+    def ok(delay):
+        nonlocal runs
+        runs += 1
+        progress(f"{controller}: transport delay {delay:.4g} s")
+        overrides = ("imperfections.delay_model=transport",)
+        if delay > 0:
+            overrides += (f"imperfections.input_delay={delay:.9g}",)
+        return holds(_scenario(base_file, controller, overrides))
+
+    if not ok(0.0):
+        return EnvelopeRow(controller, quantity, "s", None, 0.0, runs)
+    if ok(high):
+        return EnvelopeRow(controller, quantity, "s", high, None, runs)
+    good, bad = 0.0, float(high)
+    for _ in range(iterations):
+        middle = 0.5 * (good + bad)
+        if ok(middle):
+            good = middle
+        else:
+            bad = middle
+    return EnvelopeRow(controller, quantity, "s", good, bad, runs)
 
 
 def turbulence_intensity_row(
