@@ -8,7 +8,8 @@ optimal controller and the LQR baseline designed on the linearization. Per run: 
 steady-state error per output, peak deviation from trim and peak rate of each input, time
 at a deflection limit, and whether it completed. Envelope rows on the nonlinear plant: the
 Dryden levels each controller completes, and by bisection the minimum sample rate, the
-maximum input delay and the maximum turbulence intensity (a continuous factor on the
+maximum true input delay (sampled and continuous controller) and the maximum turbulence
+intensity (a continuous factor on the
 moderate Dryden sigmas) (:mod:`drake_osprey.studies.aircraft.envelope`).
 """
 
