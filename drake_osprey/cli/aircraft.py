@@ -13,11 +13,11 @@ plant.kind fixed_wing_6dof) on (a) the linearized Aerosonde, (b) the nonlinear 6
 Aerosonde in still air, (c) with the 1-cos gust of eq. (51) along the flight path, (d) with
 moderate Dryden turbulence, (e) as (b) with ideal actuators, for the robust optimal
 controller and the LQR baseline designed on the linearization; then each Dryden level
-(light, moderate, severe), and by bisection the
-minimum sample rate, the maximum input delay (a true delay: whole samples with the
-controller sampled at 200 Hz, and a transport delay with the continuous one) and the maximum
-turbulence intensity (plant.turbulence_intensity, a factor on the moderate Dryden sigmas)
-for which the tail specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
+(light, moderate, severe), and by bisection the minimum sample rate, the maximum input
+delay (a true delay: whole samples with the controller sampled at 200 Hz, and a transport
+delay with the continuous one) and the maximum turbulence intensity
+(plant.turbulence_intensity, a factor on the moderate Dryden sigmas) for which the tail
+specification holds (drake_osprey.studies.aircraft.envelope). Writes into --out:
   comparison.md    the tables of docs/aircraft/comparison.md
   comparison.csv   one row per run
   outputs.png      the robust optimal controller's outputs per case
