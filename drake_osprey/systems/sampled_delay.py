@@ -28,10 +28,15 @@ from drake_osprey.systems.template import Port, define_system
 
 __all__ = ["SampledDelay", "SampledDelay_"]
 
-
 PORTS = (
-    Port("input", "signal", "m", "the signal's unit", "the signal to delay"),
-    Port("output", "delayed", "m", "the signal's unit", "it n samples earlier"),
+    Port(
+        "input",
+        "signal",
+        "m",
+        "the signal's units",
+        "the sampled controller's u or the y it reads",
+    ),
+    Port("output", "delayed", "m", "the signal's units", "the signal n samples earlier, held"),
 )
 
 
@@ -41,13 +46,13 @@ def SampledDelay_(T):
         """n whole samples of delay at ``sample_rate`` (Hz) on every channel."""
 
         def _construct(self, sample_rate: float, samples: int, initial_value, converter=None):
-            """n whole samples of delay: the sample of t_k is output on [t_(k+n), t_(k+n+1)).
+            """n = ``samples`` samples of delay at ``sample_rate``.
 
             Args:
-                sample_rate: f_s [Hz] of the sampled loop, positive.
-                samples: n, a whole number >= 1.
-                initial_value: the signal before t = 0, m entries (its size sets m) [the
-                    signal's unit].
+                sample_rate: f_s (Hz), the sampled controller's rate.
+                samples: n, the delay in whole samples (>= 1).
+                initial_value: the signal before t = 0 (m entries, the signal's units);
+                    the buffer starts filled with it.
             """
             LeafSystem_[T].__init__(self, converter=converter)
             sample_rate = float(sample_rate)
