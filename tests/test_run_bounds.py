@@ -132,14 +132,14 @@ def test_ctrl_c_stops_a_compiled_run_with_its_partial_result(tmp_path):
         import sys
         from contextlib import contextmanager
         from pathlib import Path
-        import drake_osprey.engine.run as run
-        real = run.sigint_stops_engine
+        import drake_osprey.engine.interrupt as interrupt
+        real = interrupt.sigint_stops_engine
         @contextmanager
         def marked():
             with real() as stop:
                 Path({str(marker)!r}).write_text("")
                 yield stop
-        run.sigint_stops_engine = marked
+        interrupt.sigint_stops_engine = marked  # the engine imports it with each run
         from drake_osprey.cli import main
         sys.exit(main(["simulate", "--engine", "compiled", "--no-figures", "--out",
                        {str(out)!r}, "--final-time", "2000", "--set",
