@@ -313,7 +313,7 @@
 - name: max step below the default minimum step
   set:
   - simulator.max_step_size=1e-300
-  message: 'simulator.max_step_size: must be at least the minimum step max(1e-06 accuracy, 1e-14 final_time) = 1e-11 s, got 1e-300'
+  message: 'simulator.max_step_size: must be at least the minimum step max(1e-06 x simulator.accuracy, 1e-14 x final_time) = 1e-11 s, got 1e-300'
 - name: wall clock limit zero
   set:
   - wall_clock_limit=0
@@ -327,3 +327,11 @@
   - reference_model.A_m[0][0]=1e308
   - reference_model.A_m[0][1]=1e308
   message: 'reference_model.A_m: must be Hurwitz (all eigenvalues with negative real part), got an eigenvalue with real part 1e+308'
+- name: initial K outside the self-tuning bounds
+  set:
+  - controller.self_tuning.K_bounds=[1, 2]
+  message: 'controller.K[0][0]: must lie in controller.self_tuning.K_bounds [1, 2], got 300'
+- name: accuracy so coarse the minimum step exceeds the largest step
+  set:
+  - simulator.accuracy=1e300
+  message: 'simulator.max_step_size: must be at least the minimum step max(1e-06 x simulator.accuracy, 1e-14 x final_time) = 1e+294 s, got 0.05'

@@ -123,9 +123,16 @@ def test_a_shared_display_grows_past_its_plan_and_ends_at_what_was_done():
 
 
 def test_self_tune_shows_one_display_of_its_runs(paper, capsys):
+    import dataclasses
+
+    from drake_osprey.scenario.tuning import SelfTuningParameters
     from drake_osprey.studies.tuning.self_tune import self_tune
 
-    result = self_tune(paper.replace(final_time=2.0), max_episodes=1, progress=True)
+    window = SelfTuningParameters(convergence_window=1.0)  # within the 2 s run
+    short = paper.replace(
+        final_time=2.0, controller=dataclasses.replace(paper.controller, self_tuning=window)
+    )
+    result = self_tune(short, max_episodes=1, progress=True)
     lines = capsys.readouterr().err.splitlines()
     runs = re.findall(r"^self-tune (\d+)/(\d+) (.+): ok; ", "\n".join(lines), re.M)
     assert [(int(k), int(n)) for k, n, _ in runs] == [(1, 3), (2, 3), (3, 3)]

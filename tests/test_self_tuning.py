@@ -258,7 +258,7 @@ def test_self_tune_converges_and_the_frozen_rerun_tracks(paper):
         ),
         (
             "controller.self_tuning.beta_bounds=[100, 200]",
-            "controller.beta[0][0]: must lie in self_tuning.beta_bounds",
+            "controller.beta[0][0]: must lie in controller.self_tuning.beta_bounds",
         ),
     ],
 )

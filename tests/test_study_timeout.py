@@ -42,10 +42,11 @@ def test_self_tune_timeout_is_exit_1_in_one_line(tmp_path, capsys):
     out = tmp_path / "s"
     args = ["self-tune", "--out", str(out), "--set", "final_time=100", "--timeout", "0.3"]
     assert main(args) == 1
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err == [
+    err = capsys.readouterr().err.strip().splitlines()  # progress lines, then the error
+    assert err[-1] == (
         "error: --timeout of 0.3 s reached: the study stopped before its first episode finished"
-    ]
+    )
+    assert [line for line in err if line.startswith("error")] == err[-1:]
 
 
 def test_self_tune_ctrl_c_exits_130(tmp_path):
@@ -89,8 +90,9 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
     finally:
         proc.kill()
     assert proc.returncode == 130
-    lines = err.decode().strip().splitlines()
-    assert lines == ["error: interrupted before its first episode finished"]
+    lines = err.decode().strip().splitlines()  # progress lines, then the error
+    assert lines[-1] == "error: interrupted before its first episode finished"
+    assert [line for line in lines if line.startswith("error")] == lines[-1:]
 
 
 def test_a_run_interrupted_in_this_process_stops_the_study_instead_of_being_recorded(
@@ -146,7 +148,10 @@ def test_self_tune_interrupted_keeps_its_finished_episodes(tmp_path, capsys, mon
     assert main(["self-tune", "--out", str(out), "--max-episodes", "5"]) == 130
     err = capsys.readouterr().err.strip().splitlines()
     path = out / "self_tuning_partial.json"
-    assert err == [f"error: interrupted; its 1 finished episode(s) are in {path}"]
+    assert err[-1] == (
+        f"error: interrupted; its 1 finished episode(s) are in {path} (rerun the same "
+        "command to resume)"
+    )
     (episode,) = json.loads(path.read_text())["finished_episodes"]
     assert episode["episode"] == 1 and not episode["converged"]
     assert episode["max_relative_rate"] == 1.0 and len(episode["gains"]) == 12

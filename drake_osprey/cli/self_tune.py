@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 
 from drake_osprey.cli import command_summary
 from drake_osprey.cli.common import add_scenario_flags
@@ -24,7 +25,9 @@ beta = initial-beta I, repeat the run from the gains reached until they converge
 freeze them, re-run the scenario with the frozen gains, and compare with the scenario's
 own gains (eq. 54). Writes into --out: self_tuning.md, gains.png (K(t), beta(t)),
 tuned_gains.yaml (a controller: fragment), tuned_scenario.yaml (use with --scenario),
-self_tuning.json. Exit code 1 when the gains did not converge.
+self_tuning.json. Each finished episode is kept in self_tuning_partial.json until the
+study ends, so that rerunning a stopped study (Ctrl-C, --timeout) continues from its last
+finished episode. Exit code 1 when the gains did not converge.
 
 Example: drake-osprey self-tune --out st --set controller.self_tuning.gamma_K=5000
 """
@@ -84,9 +87,9 @@ def _run(args) -> int:
     from drake_osprey.studies.tuning.self_tune import (
         SelfTuneInterrupted,
         self_tune,
-        write_partial_episodes,
         write_self_tune,
     )
+    from drake_osprey.studies.tuning.self_tune_record import PARTIAL, discard_episodes
 
     check_timeout(args.study_timeout)
     folder = open_study(args.out, "self-tune")  # refused before anything runs
@@ -98,13 +101,16 @@ def _run(args) -> int:
                 initial_beta=args.initial_beta,
                 max_episodes=args.max_episodes,
                 backend=args.backend,
+                out_dir=args.out,  # each finished episode saved; a rerun continues
             )
     except SelfTuneInterrupted as stopped:
         kept = ""
         if stopped.episodes:
-            path = write_partial_episodes(stopped.episodes, args.out)
             folder.publish()
-            kept = f"; its {len(stopped.episodes)} finished episode(s) are in {path}"
+            kept = (
+                f"; its {len(stopped.episodes)} finished episode(s) are in "
+                f"{Path(args.out) / PARTIAL} (rerun the same command to resume)"
+            )
         if isinstance(stopped.cause, StudyTimeout):
             what = f"--timeout of {args.study_timeout:g} s reached: the study stopped"
         else:
@@ -118,6 +124,7 @@ def _run(args) -> int:
         return 130 if err.signal == INTERRUPTED else 1
     command = "drake-osprey " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     report = write_self_tune(result, args.out, command, params)
+    discard_episodes(args.out)  # the study is done: nothing left to resume
     folder.publish()
     print(f"converged: {result.converged} after {len(result.episodes)} episode(s)")
     print(f"wrote {report}")

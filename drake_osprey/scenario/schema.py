@@ -275,7 +275,8 @@ class Scenario:
         if self.minimum_step > sim.max_step_size:
             raise ValueError(
                 f"simulator.max_step_size: must be at least the minimum step "
-                f"max({MINIMUM_STEP_FACTOR:g} accuracy, {TIME_RESOLUTION:g} final_time) = "
+                f"max({MINIMUM_STEP_FACTOR:g} x simulator.accuracy, "
+                f"{TIME_RESOLUTION:g} x final_time) = "
                 f"{self.minimum_step:g} s, got {sim.max_step_size:g}"
             )
         _positive(self.wall_clock_limit, "wall_clock_limit")

@@ -109,7 +109,7 @@ class SelfTuningParameters:
             for i, row in enumerate(rows):
                 if not bounds[0] <= row[i] <= bounds[1]:
                     raise ValueError(
-                        f"{path}.{name}[{i}][{i}]: must lie in self_tuning.{name}_bounds "
+                        f"{path}.{name}[{i}][{i}]: must lie in {path}.self_tuning.{name}_bounds "
                         f"[{bounds[0]:g}, {bounds[1]:g}], got {row[i]:g}"
                     )
 

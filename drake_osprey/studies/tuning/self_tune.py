@@ -26,7 +26,6 @@ __all__ = [
     "SelfTuneInterrupted",
     "SelfTuneResult",
     "check_self_tune",
-    "write_partial_episodes",
     "gain_rates",
     "relative_rate",
     "self_tune",
@@ -64,9 +63,8 @@ class SelfTuneInterrupted(KeyboardInterrupt):
 
 
 def _episode(current, backend: str, episodes: list):
-    """One self-tuning run; an interrupt (Ctrl-C: a run stopped as interrupted, or a
-    ``KeyboardInterrupt``) becomes :class:`SelfTuneInterrupted` with the finished
-    ``episodes``."""
+    """One self-tuning run; a run stopped as interrupted (Ctrl-C) becomes
+    :class:`SelfTuneInterrupted` with the finished ``episodes``."""
     from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.result import SimulationError
     from drake_osprey.studies.tuning.runs import simulate_with_gains
@@ -77,28 +75,6 @@ def _episode(current, backend: str, episodes: list):
         if err.signal == INTERRUPTED:
             raise SelfTuneInterrupted(episodes, err) from None
         raise
-    except KeyboardInterrupt as err:
-        raise SelfTuneInterrupted(episodes, err) from None
-
-
-def write_partial_episodes(episodes: list, out_dir) -> Path:
-    """``self_tuning_partial.json``: the finished episodes of an interrupted self-tuning
-    study, each with its final gains [diag K, diag beta, diag Lambda], whether the
-    criterion held and its largest relative gain rate in the window (1/s)."""
-    from drake_osprey.io.files import write_json
-
-    path = Path(out_dir) / "self_tuning_partial.json"
-    rows = [
-        {
-            "episode": k + 1,
-            "converged": bool(c),
-            "max_relative_rate": w,
-            "gains": log.final().tolist(),
-        }
-        for k, (_, log, c, w) in enumerate(episodes)
-    ]
-    write_json(path, {"interrupted": True, "finished_episodes": rows})
-    return path
 
 
 @dataclass
@@ -106,7 +82,9 @@ class SelfTuneResult:
     """What :func:`self_tune` found: the episodes, whether the criterion held, the final
     gains, the frozen re-run and the run with the scenario's own gains (eq. 54)."""
 
-    episodes: list  # [(SimulationResult, GainLog, converged, max relative rate in window)]
+    # [(SimulationResult, GainLog, converged, max relative rate in window)]; the result is
+    # None for an episode read back from the study folder's record (resumed)
+    episodes: list
     converged: bool
     gains: np.ndarray  # final [diag K, diag beta, diag Lambda]
     frozen: object  # SimulationResult with the frozen gains
@@ -136,16 +114,21 @@ def self_tune(
     max_episodes: int = 4,
     backend: str = "fused",
     progress: bool | None = None,
+    out_dir=None,
 ) -> SelfTuneResult:
     """See module docstring. ``initial_K``/``initial_beta``: the starting gains (times I;
     None: the scenario's). Uses the scenario's ``controller.self_tuning`` or the defaults.
     ``progress``: one display of the runs (at most ``max_episodes`` episodes, the frozen
-    re-run and the paper's run) on stderr; None picks a bar or lines, False nothing."""
+    re-run and the paper's run) on stderr; None picks a bar or lines, False nothing.
+    ``out_dir``: the study folder; each finished episode is saved there and a study with
+    the same starting scenario and backend continues from the episodes saved
+    (:mod:`~drake_osprey.studies.tuning.self_tune_record`)."""
     check_self_tune(scenario, max_episodes)
+    runs = (scenario, initial_K, initial_beta, max_episodes, backend, out_dir)
     if progress is False:
-        return _self_tune(scenario, initial_K, initial_beta, max_episodes, backend)
+        return _self_tune(*runs)
     with command_progress("self-tune", max_episodes + 2, enabled=progress):
-        return _self_tune(scenario, initial_K, initial_beta, max_episodes, backend)
+        return _self_tune(*runs)
 
 
 def _finished(name: str) -> None:
@@ -154,8 +137,17 @@ def _finished(name: str) -> None:
         display.update(True, name)
 
 
-def _self_tune(scenario, initial_K, initial_beta, max_episodes, backend) -> SelfTuneResult:
+def _adapting(scenario, gains, params):
+    """``scenario`` with the self-tuning controller ``params`` starting from ``gains``."""
+    fixed = fixed_gain_scenario(scenario, gains)
+    return fixed.replace(controller=dataclasses.replace(fixed.controller, self_tuning=params))
+
+
+def _self_tune(
+    scenario, initial_K, initial_beta, max_episodes, backend, out_dir
+) -> SelfTuneResult:
     """The runs of :func:`self_tune`."""
+    from drake_osprey.studies.tuning import self_tune_record as record
     from drake_osprey.studies.tuning.runs import gains_of
 
     params = scenario.controller.self_tuning or SelfTuningParameters()
@@ -174,25 +166,39 @@ def _self_tune(scenario, initial_K, initial_beta, max_episodes, backend) -> Self
         np.repeat([params.K_bounds[j], params.beta_bounds[j], params.Lambda_bounds[j]], m)
         for j in (0, 1)
     )
-    episodes, converged, current = [], False, start
-    for episode in range(max_episodes):
-        announce(f"episode {episode + 1} of at most {max_episodes}: adapting the gains")
-        result, log = _episode(current, backend, episodes)
-        _finished(f"episode {episode + 1}")
-        rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
-        window = log.t >= log.t[-1] - params.convergence_window
-        worst = float(np.max(rate[window]))
-        converged = worst < params.convergence_tolerance
-        episodes.append((result, log, converged, worst))
-        # the projection holds the bounds to within one integrator step: clip the overshoot
-        gains = np.clip(log.final(), lower, upper)
-        if converged:
-            break
-        current = fixed_gain_scenario(current, gains).replace(
-            controller=dataclasses.replace(
-                fixed_gain_scenario(current, gains).controller, self_tuning=params
-            )
-        )
+    digest = record.study_hash(start, backend)
+    episodes = [] if out_dir is None else record.load_episodes(out_dir, digest, m)
+    episodes = episodes[:max_episodes]
+    for k in range(len(episodes)):
+        _finished(f"episode {k + 1} (resumed)")
+    if episodes:
+        announce(f"resumed {len(episodes)} finished episode(s) from {out_dir}")
+        # written again, so that this invocation keeps it (io/study_folder.py)
+        record.save_episodes(out_dir, episodes, digest)
+    converged = bool(episodes) and episodes[-1][2]
+    # the projection holds the bounds to within one integrator step: clip the overshoot
+    gains = np.clip(episodes[-1][1].final(), lower, upper) if episodes else None
+    current = start if gains is None else _adapting(start, gains, params)
+    try:  # a KeyboardInterrupt (Ctrl-C, --timeout) anywhere: the finished episodes kept
+        while len(episodes) < max_episodes and not converged:
+            announce(f"episode {len(episodes) + 1} of at most {max_episodes}: adapting the gains")
+            result, log = _episode(current, backend, episodes)
+            _finished(f"episode {len(episodes) + 1}")
+            rate = relative_rate(laws, result.t, result.e, log.t, log.gains)
+            window = log.t >= log.t[-1] - params.convergence_window
+            worst = float(np.max(rate[window]))
+            converged = worst < params.convergence_tolerance
+            episodes.append((result, log, converged, worst))
+            if out_dir is not None:
+                record.save_episodes(out_dir, episodes, digest)
+            gains = np.clip(log.final(), lower, upper)
+            current = _adapting(current, gains, params)
+    except SelfTuneInterrupted:
+        raise
+    except KeyboardInterrupt as err:
+        if out_dir is not None and episodes:  # whole on disk, whatever was interrupted
+            record.save_episodes(out_dir, episodes, digest)
+        raise SelfTuneInterrupted(episodes, err) from None
     from drake_osprey.simulation import simulate
 
     announce("re-running with the frozen gains, then with eq. (54)'s")
