@@ -82,6 +82,15 @@ def simulate(
         from drake_osprey.loop.ports import connection_flags
 
         connection_flags(connect)  # TypeError/ValueError before anything is chosen
+    if customize is not None and not callable(customize):
+        raise TypeError(
+            f"customize: must be a function customize(builder, loop) or None, got "
+            f"{type(customize).__name__}"
+        )
+    if initial_state_distribution is not None:
+        from drake_osprey.loop.build import check_loop_arguments
+
+        check_loop_arguments(initial_state_distribution)
     if final_time is not None:
         scenario = scenario.replace(final_time=final_time)
     check_engine(engine)

@@ -31,3 +31,97 @@ def test_connect_accepts_numpy_booleans():
 
     flags = connection_flags({"control": np.bool_(False)})
     assert flags["control"] is False and all(v for k, v in flags.items() if k != "control")
+
+
+def _builder():
+    from pydrake.systems.framework import DiagramBuilder
+
+    return DiagramBuilder()
+
+
+#: (call, the exception, its whole message): each names the Python argument as written
+API_CASES = [
+    (
+        lambda p: osp.add_closed_loop(None, p),
+        TypeError,
+        "builder: must be a DiagramBuilder, got NoneType",
+    ),
+    (
+        lambda p: osp.add_closed_loop(_builder(), {}),
+        TypeError,
+        "scenario: must be a Scenario, got dict",
+    ),
+    (
+        lambda p: osp.add_closed_loop(_builder(), p, initial_state_distribution="uniform"),
+        TypeError,
+        "initial_state_distribution: must be an InitialStateDistribution or None, got str",
+    ),
+    (
+        lambda p: osp.add_closed_loop(_builder(), p, design="paper"),
+        TypeError,
+        "design: must be a Scenario or None, got str",
+    ),
+    (
+        lambda p: osp.add_closed_loop(_builder(), p, prefix=1),
+        TypeError,
+        "prefix: must be a string, got int",
+    ),
+    (
+        lambda p: osp.add_closed_loop(_builder(), p, signal_ports="no"),
+        TypeError,
+        "signal_ports: must be True or False, got 'no'",
+    ),
+    (
+        lambda p: osp.simulate(p, customize="wire"),
+        TypeError,
+        "customize: must be a function customize(builder, loop) or None, got str",
+    ),
+    (
+        lambda p: osp.simulate(p, initial_state_distribution=0.1),
+        TypeError,
+        "initial_state_distribution: must be an InitialStateDistribution or None, got float",
+    ),
+    (
+        lambda p: osp.simulate(p, backend="numba"),
+        ValueError,
+        "backend: must be one of fused, python, got 'numba'",
+    ),
+    (
+        lambda p: osp.simulate(p, engine=None),
+        ValueError,
+        "engine: must be one of drake, compiled, got None",
+    ),
+    (
+        lambda p: osp.linearize(p, point="end"),
+        TypeError,
+        "point: must be an OperatingPoint (operating_point(...)) or None, got str",
+    ),
+    (
+        lambda p: osp.linearize(p, break_at="u"),
+        ValueError,
+        "break_at: must be one of plant_input, plant_output, got 'u'",
+    ),
+    (
+        lambda p: osp.linearize(p, at=-1),
+        ValueError,
+        "at: must be in [0, final_time = 20] s, got -1",
+    ),
+]
+
+
+@pytest.mark.parametrize(("call", "kind", "message"), API_CASES, ids=[c[2] for c in API_CASES])
+def test_a_bad_argument_is_named_before_anything_runs(call, kind, message, paper):
+    with pytest.raises(kind) as info:
+        call(paper)
+    assert str(info.value) == message
+
+
+def test_robustness_parameters_are_named_as_fields_from_python():
+    import dataclasses
+
+    from drake_osprey.studies.robustness import QUICK
+    from drake_osprey.studies.robustness.study import check_parameters
+
+    with pytest.raises(ValueError) as info:
+        check_parameters(dataclasses.replace(QUICK, draws=0))
+    assert str(info.value) == "robustness.draws: must be an integer in [1, 10000], got 0"

@@ -65,15 +65,15 @@ def test_envelope_end_to_end_and_resume(tmp_path):
 def test_bad_values_exit_2(tmp_path, capsys):
     assert main(["robustness", "--out", str(tmp_path), "--draws", "0"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("error: robustness.draws: ") and "\n" not in err
+    assert err.startswith("error: --draws: ") and "\n" not in err
 
 
 @pytest.mark.parametrize(
     "args, path",
     [
-        (["--controllers", "robust_optimal,pid"], "robustness.controllers"),
-        (["--imperfections", "wind"], "robustness.imperfections"),
-        (["--maps", "altitude"], "robustness.maps"),
+        (["--controllers", "robust_optimal,pid"], "--controllers"),
+        (["--imperfections", "wind"], "--imperfections"),
+        (["--maps", "altitude"], "--maps"),
         (["--workers", "0"], "--workers"),
     ],
 )

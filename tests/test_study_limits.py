@@ -10,15 +10,15 @@ from drake_osprey.cli import main
 CASES = [
     (
         ["robustness", "--draws", "1000000000"],
-        "robustness.draws: must be an integer in [1, 10000], got 1000000000",
+        "--draws: must be an integer in [1, 10000], got 1000000000",
     ),
     (
         ["robustness", "--iterations", "100000"],
-        "robustness.iterations: must be an integer in [0, 40], got 100000",
+        "--iterations: must be an integer in [0, 40], got 100000",
     ),
     (
         ["robustness", "--controllers", ""],
-        "robustness.controllers: must name at least one, got none",
+        "--controllers: must name at least one, got none",
     ),
     (
         ["tune", "--set", "tuning.max_evaluations=100000000"],
@@ -54,6 +54,48 @@ CASES = [
         ["simulate", "--set", "seed=4294967297"],
         "seed: must be an integer in [0, 4294967296), got 4294967297",
     ),
+    # a flag's bad value is named by the flag (and the field it sets)
+    (
+        ["simulate", "--final-time", "-1"],
+        "--final-time (final_time): must be positive and finite, got -1.0",
+    ),
+    (
+        ["simulate", "--accuracy", "nan"],
+        "--accuracy (simulator.accuracy): must be positive and finite, got nan",
+    ),
+    (
+        ["simulate", "--timeout", "0"],
+        "--timeout (wall_clock_limit): must be positive and finite, got 0.0",
+    ),
+    # the same field set by --set is named by its path
+    (["simulate", "--set", "final_time=-1"], "final_time: must be positive and finite, got -1.0"),
+    (
+        ["robustness", "--imperfections", "wind"],
+        "--imperfections: unknown 'wind'; known: "
+        "sample_rate, input_delay, noise, saturation, rate_limit, actuator_lag, "
+        "parameter_uncertainty, gust_factor",
+    ),
+    (
+        ["robustness", "--maps", "altitude"],
+        "--maps: unknown map 'altitude'; known: sample_rate_delay, noise_saturation",
+    ),
+    (
+        ["robustness", "--timeout", "1e300"],
+        "--timeout: must be at most 1e+08 s (about 3 years), got 1e+300",
+    ),
+    (
+        ["tune", "--timeout", "1e10"],
+        "--timeout: must be at most 1e+08 s (about 3 years), got 1e+10",
+    ),
+    (
+        ["self-tune", "--timeout", "1e300"],
+        "--timeout: must be at most 1e+08 s (about 3 years), got 1e+300",
+    ),
+    (["tune", "--tuning", "no_such.yaml"], "no_such.yaml: no such tuning file"),
+    (
+        ["self-tune", "--set", "controller.self_tuning.K_bounds=[1, 2]"],
+        "controller.K[0][0]: must lie in controller.self_tuning.K_bounds [1, 2], got 300",
+    ),
 ]
 
 
@@ -63,3 +105,20 @@ def test_degenerate_study_input_is_one_line_and_exit_2(args, message, tmp_path, 
     assert main([args[0], "--out", str(out), *args[1:]]) == 2
     assert capsys.readouterr().err == f"error: {message}\n"
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["--scaling-times", "0"],
+            "--scaling-times: must be a positive number of seconds, got 0.0",
+        ),
+        (["--final-time", "nan"], "--final-time: must be a positive number of seconds, got nan"),
+    ],
+)
+def test_bench_flags_are_named_before_anything_runs(args, message, capsys):
+    pytest.importorskip("control")
+    pytest.importorskip("scipy")
+    assert main(["bench", *args]) == 2
+    assert capsys.readouterr().err == f"error: {message}\n"

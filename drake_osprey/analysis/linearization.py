@@ -215,6 +215,11 @@ def linearize(
         scenario = scenario.scenario
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario: must be a Scenario or a ClosedLoop, got {scenario!r}")
+    if point is not None and not isinstance(point, OperatingPoint):
+        raise TypeError(
+            f"point: must be an OperatingPoint (operating_point(...)) or None, got "
+            f"{type(point).__name__}"
+        )
     backend = DEFAULT_BACKEND if backend is None else backend
     _check(scenario, break_at)
     names = _channel_names(scenario, break_at)

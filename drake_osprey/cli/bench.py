@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import math
 import os
 import sys
 
@@ -44,6 +45,10 @@ def run(args, command: str | None = None) -> int:
         raise ValueError(f"--repeats: must be at least 1, got {args.repeats}")
     if args.monte_carlo_runs < 0:
         raise ValueError(f"--monte-carlo-runs: must be >= 0, got {args.monte_carlo_runs}")
+    times = [("--final-time", args.final_time)] if args.final_time is not None else []
+    for flag, value in times + [("--scaling-times", T) for T in args.scaling_times]:
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{flag}: must be a positive number of seconds, got {value}")
     from drake_osprey.bench.report import format_report, machine_info, results_markdown
     from drake_osprey.bench.runner import check_exit_code, run_benchmark
 

@@ -126,6 +126,8 @@ def scenario_from_args(args):
     controller = getattr(args, "controller", None)
     if controller is not None:
         overrides += CONTROLLER_KINDS[controller].scenario_changes
+    given = {}  # field -> the flag that set it (when no --set sets it too)
+    written = {o.split("=", 1)[0].strip() for o in overrides if isinstance(o, str)}
     for flag, path in (
         ("sign", "controller.sign"),
         ("final_time", "final_time"),
@@ -135,7 +137,24 @@ def scenario_from_args(args):
         value = getattr(args, flag, None)
         if value is not None:
             overrides.append((path, value))
-    return load_scenario(shipped_scenario(getattr(args, "scenario", None)), overrides=overrides)
+            if path not in written:
+                given[path] = "--" + flag.replace("_", "-")
+    try:
+        return load_scenario(
+            shipped_scenario(getattr(args, "scenario", None)), overrides=overrides
+        )
+    except ValueError as err:
+        raise ValueError(_named_by_flag(str(err), given)) from None
+
+
+def _named_by_flag(message: str, given: dict) -> str:
+    """``message`` (a one-line error "path: what is wrong") naming the flag that set its
+    field (``given``: field -> flag), e.g. "--final-time (final_time): ..."; unchanged
+    when no flag set that field."""
+    path, sep, rest = message.partition(": ")
+    if sep and path in given:
+        return f"{given[path]} ({path}): {rest}"
+    return message
 
 
 #: shipped scenario name -> its file in drake_osprey/scenario/data

@@ -93,7 +93,9 @@ def _run(args) -> int:
         raise ValueError(f"--workers: must be a positive integer, got {args.workers}")
     from drake_osprey.studies.robustness.study import check_parameters
 
-    check_parameters(params)  # before connecting to anything
+    flags = ("draws", "iterations", "controllers", "imperfections", "maps")
+    given = {name: f"--{name}" for name in flags if getattr(args, name) is not None}
+    check_parameters(params, given)  # before connecting to anything
     check_timeout(args.study_timeout)
     from drake_osprey.io.study_folder import open_study
 

@@ -14,7 +14,14 @@ import signal
 import sys
 from contextlib import contextmanager
 
-__all__ = ["StudyTimeout", "add_study_timeout_flag", "study_deadline", "timed_out"]
+__all__ = [
+    "MAX_STUDY_TIMEOUT",
+    "StudyTimeout",
+    "add_study_timeout_flag",
+    "check_timeout",
+    "study_deadline",
+    "timed_out",
+]
 
 
 class StudyTimeout(KeyboardInterrupt):
@@ -34,10 +41,19 @@ def add_study_timeout_flag(p) -> None:
     )
 
 
+#: the longest ``--timeout`` (s, about 3 years): the interval timer takes no more
+MAX_STUDY_TIMEOUT = 1e8
+
+
 def check_timeout(seconds) -> None:
-    """One-line ValueError unless ``seconds`` (s) is None or a positive finite number."""
+    """One-line ValueError unless ``seconds`` (s) is None or a positive finite number of at
+    most :data:`MAX_STUDY_TIMEOUT`."""
     if seconds is not None and not (math.isfinite(seconds) and seconds > 0):
         raise ValueError(f"--timeout: must be a positive number of seconds, got {seconds}")
+    if seconds is not None and seconds > MAX_STUDY_TIMEOUT:
+        raise ValueError(
+            f"--timeout: must be at most {MAX_STUDY_TIMEOUT:g} s (about 3 years), got {seconds:g}"
+        )
 
 
 @contextmanager

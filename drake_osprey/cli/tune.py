@@ -91,7 +91,7 @@ def tuning_from_args(args):
 
     data = dict(QUICK) if args.quick else {}
     if args.tuning is not None:
-        loaded = parse_yaml(filename=args.tuning)
+        loaded = parse_yaml(filename=args.tuning, what="tuning file")
         if loaded is not None and not isinstance(loaded, dict):
             raise ValueError(f"{args.tuning}: must be a mapping of tuning fields")
         data.update(loaded or {})

@@ -21,7 +21,7 @@ from drake_osprey.loop.ports import (
 )
 from drake_osprey.scenario import Scenario
 
-__all__ = ["add_closed_loop", "build_closed_loop"]
+__all__ = ["add_closed_loop", "build_closed_loop", "check_loop_arguments"]
 
 
 def add_closed_loop(
@@ -61,8 +61,11 @@ def add_closed_loop(
     seeds the sensor noise), or with :func:`~drake_osprey.loop.run.simulate_diagram`.
     """
     check_backend(backend)
+    if not isinstance(builder, DiagramBuilder):
+        raise TypeError(f"builder: must be a DiagramBuilder, got {type(builder).__name__}")
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario: must be a Scenario, got {type(scenario).__name__}")
+    check_loop_arguments(initial_state_distribution, design, prefix, signal_ports)
     connections = connection_flags(connect)
     if initial_state_distribution is not None:
         initial_state_distribution.check(scenario.model.n)
@@ -91,6 +94,25 @@ def add_closed_loop(
         prefix=prefix,
         lean=not signal_ports,
     )
+
+
+def check_loop_arguments(
+    initial_state_distribution=None, design=None, prefix: str = "", signal_ports: bool = True
+) -> None:
+    """A one-line TypeError naming the argument of :func:`add_closed_loop` (or of
+    :func:`~drake_osprey.simulation.simulate`) whose value has the wrong type."""
+    distribution = initial_state_distribution
+    if distribution is not None and not isinstance(distribution, InitialStateDistribution):
+        raise TypeError(
+            "initial_state_distribution: must be an InitialStateDistribution or None, got "
+            f"{type(distribution).__name__}"
+        )
+    if design is not None and not isinstance(design, Scenario):
+        raise TypeError(f"design: must be a Scenario or None, got {type(design).__name__}")
+    if not isinstance(prefix, str):
+        raise TypeError(f"prefix: must be a string, got {type(prefix).__name__}")
+    if not isinstance(signal_ports, bool):
+        raise TypeError(f"signal_ports: must be True or False, got {signal_ports!r}")
 
 
 def build_closed_loop(

@@ -243,11 +243,13 @@ def read_text_bounded(filename, what: str = "scenario file", limit: int = MAX_YA
         raise ValueError(f"{filename}: cannot read the {what} ({err})") from None
 
 
-def parse_yaml(*, filename: str | None = None, data: str | None = None):
+def parse_yaml(
+    *, filename: str | None = None, data: str | None = None, what: str = "scenario file"
+):
     """Strict parsing (:func:`strict_yaml_data`) of a file or a string; one-line ValueError
-    for a missing file or bad YAML."""
+    for a missing file or bad YAML (``what``: the file's kind, as the message names it)."""
     if filename is not None:
-        data = read_text_bounded(filename)
+        data = read_text_bounded(filename, what)
     return strict_yaml_data(data, filename if filename else "<yaml text>")
 
 

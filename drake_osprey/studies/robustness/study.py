@@ -43,30 +43,34 @@ def robustness_metrics(result) -> dict:
 robustness_metrics.version = 1
 
 
-def check_parameters(p: RobustnessParameters) -> RobustnessParameters:
-    """One-line ValueErrors for bad study parameters."""
+def check_parameters(p: RobustnessParameters, labels: dict | None = None) -> RobustnessParameters:
+    """One-line ValueErrors for bad study parameters, each naming the field as
+    ``robustness.<field>`` or as ``labels[field]`` (the command line's flag that set it)."""
     from drake_osprey.scenario.budget import check_study_size
+
+    def label(name: str) -> str:
+        return (labels or {}).get(name, f"robustness.{name}")
 
     for c in p.controllers:
         if c not in discrete_time_kinds():
-            raise ValueError(f"robustness.controllers: unknown controller {c!r}")
+            raise ValueError(f"{label('controllers')}: unknown controller {c!r}")
     for i in p.imperfections:
         if i not in IMPERFECTIONS:
             raise ValueError(
-                f"robustness.imperfections: unknown {i!r}; known: {', '.join(IMPERFECTIONS)}"
+                f"{label('imperfections')}: unknown {i!r}; known: {', '.join(IMPERFECTIONS)}"
             )
     for name in ("controllers", "imperfections"):
         if not getattr(p, name):
-            raise ValueError(f"robustness.{name}: must name at least one, got none")
-    check_study_size(p.draws, "draws", "robustness.draws")
-    check_study_size(p.iterations, "iterations", "robustness.iterations", 0)
+            raise ValueError(f"{label(name)}: must name at least one, got none")
+    check_study_size(p.draws, "draws", label("draws"))
+    check_study_size(p.iterations, "iterations", label("iterations"), 0)
     if not p.initial_state_spread >= 0:
         raise ValueError("robustness.initial_state_spread: must be >= 0")
     if not p.final_time > p.specification.window:
         raise ValueError("robustness.final_time: must exceed specification.window")
     for name in p.maps:
         if p.grid(name) is None:
-            raise ValueError(f"robustness.maps: unknown map {name!r}; known: {', '.join(MAPS)}")
+            raise ValueError(f"{label('maps')}: unknown map {name!r}; known: {', '.join(MAPS)}")
     _check_sixdof(p)
     if not (isinstance(p.map_draws, int) and 1 <= p.map_draws <= p.draws):
         raise ValueError(
