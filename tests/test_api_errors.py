@@ -125,3 +125,79 @@ def test_robustness_parameters_are_named_as_fields_from_python():
     with pytest.raises(ValueError) as info:
         check_parameters(dataclasses.replace(QUICK, draws=0))
     assert str(info.value) == "robustness.draws: must be an integer in [1, 10000], got 0"
+
+
+def _self_tune(*args, **kwargs):
+    from drake_osprey.studies.tuning.self_tune import self_tune
+
+    return self_tune(*args, progress=False, **kwargs)
+
+
+def _tune(scenario, params, out, **kwargs):
+    from drake_osprey.studies.tuning.gain_search import tune
+
+    return tune(scenario, params, out, progress=None, **kwargs)
+
+
+def _robustness(parameters, **kwargs):
+    from drake_osprey.studies.robustness import run_robustness
+
+    return run_robustness(None, parameters, figures=False, **kwargs)
+
+
+def _tuning():
+    from drake_osprey.scenario.tuning import TuningParameters
+
+    return TuningParameters()
+
+
+STUDY_CASES = [
+    (lambda p, out: _self_tune({}), TypeError, "scenario: must be a Scenario, got dict"),
+    (
+        lambda p, out: _self_tune(p, initial_K=-1.0),
+        ValueError,
+        "initial_K: must be a positive number or None, got -1.0",
+    ),
+    (
+        lambda p, out: _self_tune(p, initial_beta="10"),
+        ValueError,
+        "initial_beta: must be a positive number or None, got '10'",
+    ),
+    (
+        lambda p, out: _self_tune(p, backend="numba"),
+        ValueError,
+        "backend: must be one of fused, python, got 'numba'",
+    ),
+    (
+        lambda p, out: _tune({}, _tuning(), out),
+        TypeError,
+        "scenario: must be a Scenario, got dict",
+    ),
+    (lambda p, out: _tune(p, {}, out), TypeError, "params: must be a TuningParameters, got dict"),
+    (
+        lambda p, out: _tune(p, _tuning(), out, validation_backend="drake"),
+        ValueError,
+        "validation_backend: must be one of fused, python, got 'drake'",
+    ),
+    (
+        lambda p, out: _robustness({}),
+        TypeError,
+        "parameters: must be a RobustnessParameters, got dict",
+    ),
+    (
+        lambda p, out: _tune(p, _tuning(), out, max_workers=0),
+        ValueError,
+        "max_workers: must be a positive integer or None, got 0",
+    ),
+]
+
+
+@pytest.mark.parametrize(("call", "kind", "message"), STUDY_CASES, ids=[c[2] for c in STUDY_CASES])
+def test_a_study_function_names_its_bad_argument_before_running(
+    call, kind, message, paper, tmp_path
+):
+    out = tmp_path / "out"
+    with pytest.raises(kind) as info:
+        call(paper, out)
+    assert str(info.value) == message
+    assert not (out / "evaluations").exists() or not any((out / "evaluations").iterdir())

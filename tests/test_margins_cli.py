@@ -37,7 +37,11 @@ def test_margins_command_writes_the_table_and_the_figures(tmp_path):
     ("args", "message"),
     [
         (["--times", "99"], "--times"),
-        (["--controllers", "bogus"], "--controllers bogus"),
+        (
+            ["--controllers", "bogus"],
+            "error: --controllers: unknown or gain-adapting controller 'bogus'; known: "
+            "robust_optimal, robust, analytic, lqr\n",
+        ),
         (["--set", "controller.sign=exact"], "controller.sign"),
     ],
 )

@@ -94,7 +94,15 @@ def _run(args) -> int:
         kinds = tuple(v.strip() for v in args.controllers.split(",") if v.strip())
         if not kinds:
             raise ValueError("--controllers: give at least one controller kind")
+    from drake_osprey.scenario.controllers import CONTROLLER_KINDS
+
+    known = [k for k, v in CONTROLLER_KINDS.items() if not v.adapts_gains]
     for kind in kinds:
+        if kind not in known:
+            raise ValueError(
+                f"--controllers: unknown or gain-adapting controller {kind!r}; known: "
+                f"{', '.join(known)}"
+            )
         try:
             check_linearizable(with_kind(scenario, kind))
         except ValueError as err:

@@ -187,6 +187,9 @@ def run_study(
     :mod:`drake_osprey.studies.engines`; the first compiled run is checked against Drake).
     """
     _check_variations(variations)
+    whole = isinstance(max_workers, int) and not isinstance(max_workers, bool)
+    if max_workers is not None and not (whole and max_workers >= 1):
+        raise ValueError(f"max_workers: must be a positive integer or None, got {max_workers!r}")
     out = Path(out_dir) if out_dir is not None else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

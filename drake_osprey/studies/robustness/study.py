@@ -182,6 +182,10 @@ def run_robustness(
     "records": every run record, "cells": map cells}. ``progress``: None picks a bar
     (terminal) or lines, False shows nothing; one display for the whole study, whose ETA
     is that of :func:`planned_runs`."""
+    if not isinstance(parameters, RobustnessParameters):
+        raise TypeError(
+            f"parameters: must be a RobustnessParameters, got {type(parameters).__name__}"
+        )
     p = check_parameters(parameters)
     if progress is False:
         return _run(out_dir, p, executor, max_workers, False, figures)

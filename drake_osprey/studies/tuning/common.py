@@ -10,7 +10,31 @@ import numpy as np
 
 from drake_osprey.scenario import Scenario
 
-__all__ = ["diag_rows", "fixed_gain_scenario", "gains_fragment", "render", "markdown_table"]
+__all__ = [
+    "check_arguments",
+    "diag_rows",
+    "fixed_gain_scenario",
+    "gains_fragment",
+    "render",
+    "markdown_table",
+]
+
+
+def check_arguments(scenario, backends: dict, **typed) -> None:
+    """A one-line TypeError or ValueError naming the argument of a study function
+    (``tune``, ``self_tune``): ``scenario`` not a Scenario, ``backends`` (argument name ->
+    value) not a backend, ``typed`` (argument name -> (value, its class)) of another type."""
+    from drake_osprey.loop.backends import check_backend
+
+    typed = {"scenario": (scenario, Scenario), **typed}
+    for name, (value, kind) in typed.items():
+        if not isinstance(value, kind):
+            raise TypeError(f"{name}: must be a {kind.__name__}, got {type(value).__name__}")
+    for name, value in backends.items():
+        try:
+            check_backend(value)
+        except ValueError as err:
+            raise ValueError(f"{name}: {str(err).partition(': ')[2]}") from None
 
 
 def diag_rows(values) -> tuple[tuple[float, ...], ...]:

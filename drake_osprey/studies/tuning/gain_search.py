@@ -261,6 +261,10 @@ def tune(
     """Searches the gains (module docstring); evaluations are saved under
     ``out_dir/evaluations`` (a re-run on the same folder reuses them). ``progress``: the
     stream of the one progress display of the search (None: nothing shown)."""
+    from drake_osprey.studies.tuning.common import check_arguments
+
+    backends = {"backend": backend, "validation_backend": validation_backend}
+    check_arguments(scenario, backends, params=(params, TuningParameters))
     check_implementation(scenario, params)
     searched = search_scenario(scenario, params)
     planned = (1 + params.max_evaluations) * len(draws(searched, params, held_out=False))

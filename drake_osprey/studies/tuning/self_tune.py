@@ -11,6 +11,7 @@ scenario with the frozen gains and with the scenario's own gains (eq. 54).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -123,6 +124,13 @@ def self_tune(
     ``out_dir``: the study folder; each finished episode is saved there and a study with
     the same starting scenario and backend continues from the episodes saved
     (:mod:`~drake_osprey.studies.tuning.self_tune_record`)."""
+    from drake_osprey.studies.tuning.common import check_arguments
+
+    check_arguments(scenario, {"backend": backend})
+    for name, value in (("initial_K", initial_K), ("initial_beta", initial_beta)):
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if value is not None and not (number and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name}: must be a positive number or None, got {value!r}")
     check_self_tune(scenario, max_episodes)
     runs = (scenario, initial_K, initial_beta, max_episodes, backend, out_dir)
     if progress is False:
