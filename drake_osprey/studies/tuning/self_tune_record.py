@@ -52,7 +52,7 @@ def save_episodes(out_dir, episodes: list, digest: str | None = None) -> Path:
     """Writes the finished ``episodes`` ([(result, GainLog, converged, worst rate)]) of the
     study ``digest`` (:func:`study_hash`) to ``out_dir/self_tuning_partial.json``
     atomically; the path."""
-    from drake_osprey.io.files import write_json
+    from drake_osprey.io.atomic import atomic_write
 
     rows = [
         {
@@ -66,7 +66,9 @@ def save_episodes(out_dir, episodes: list, digest: str | None = None) -> Path:
     ]
     path = Path(out_dir) / PARTIAL
     data = {"format": FORMAT_VERSION, "hash": digest, "interrupted": True}
-    write_json(path, {**data, "finished_episodes": rows})
+    # compact: the gain logs (a row per logged sample) are most of it
+    text = json.dumps({**data, "finished_episodes": rows}, separators=(",", ":")) + "\n"
+    atomic_write(path, lambda f: f.write(text.encode()))
     return path
 
 
