@@ -256,11 +256,12 @@ def tune(
     backend: str = "fused",
     validation_backend: str = "python",
     max_workers: int | None = None,
-    progress=sys.stderr,
+    progress=True,
 ) -> TuneResult:
     """Searches the gains (module docstring); evaluations are saved under
     ``out_dir/evaluations`` (a re-run on the same folder reuses them). ``progress``: the
-    stream of the one progress display of the search (None: nothing shown)."""
+    stream of the one progress display of the search; True (default): standard error as it
+    is when the search starts; None or False: nothing shown."""
     from drake_osprey.studies.tuning.common import check_arguments
 
     backends = {"backend": backend, "validation_backend": validation_backend}
@@ -269,8 +270,10 @@ def tune(
     searched = search_scenario(scenario, params)
     planned = (1 + params.max_evaluations) * len(draws(searched, params, held_out=False))
     planned += 2 * len(draws(searched, params, held_out=True))
-    enabled = False if progress is None else None
-    with command_progress("tune", planned, enabled=enabled, stream=progress):
+    enabled = False if progress is None or progress is False else None
+    shown_on_stderr = progress is True or enabled is False
+    stream = sys.stderr if shown_on_stderr else progress
+    with command_progress("tune", planned, enabled=enabled, stream=stream):
         return _tune(scenario, params, out_dir, backend, validation_backend, max_workers)
 
 
