@@ -35,9 +35,6 @@ def engine_unsupported(scenario, *, connect=None, customize=None, distribution=N
     """Why the compiled engine cannot run this case (one line), or None."""
     from drake_osprey.engine.run import unsupported_reason
 
-    if scenario.plant.is_6dof:
-        return "the fixed_wing_6dof plant runs on Drake"
-
     if connect is not None and not all(bool(v) for v in dict(connect).values()):
         return "open connections (connect=...) need the Drake diagram"
     if customize is not None:
@@ -112,16 +109,25 @@ def simulate(
 
 
 def _simulate_6dof(scenario, engine, connect, customize, distribution) -> SimulationResult:
-    """The nonlinear 6-DOF aircraft's loop (``plant.kind: fixed_wing_6dof``), on Drake."""
+    """The nonlinear 6-DOF aircraft's loop (``plant.kind: fixed_wing_6dof``), on Drake or
+    the compiled engine (:mod:`drake_osprey.engine.sixdof_run`)."""
     if connect is not None or customize is not None or distribution is not None:
         raise ValueError(
             "plant.kind: the fixed_wing_6dof loop takes no connect, customize or "
             "initial_state_distribution (compose drake_osprey.loop.sixdof.add_sixdof_loop)"
         )
     if engine == "compiled":
-        from drake_osprey.engine.run import note
+        from drake_osprey.engine.run import EngineUnsupported, note
 
-        note("the fixed_wing_6dof plant runs on Drake")
+        reason = engine_unsupported(scenario)
+        if reason is None:
+            from drake_osprey.engine.sixdof_run import simulate_sixdof_compiled
+
+            try:
+                return simulate_sixdof_compiled(scenario)
+            except EngineUnsupported as err:
+                reason = str(err)
+        note(reason)
     from drake_osprey.loop.sixdof_run import simulate_sixdof
 
     return simulate_sixdof(scenario)

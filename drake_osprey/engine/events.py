@@ -51,13 +51,23 @@ def event_times(
     return stops, kinds
 
 
-def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarray:
+def noise_table(
+    scenario: Scenario,
+    final_time: float | None = None,
+    *,
+    size: int | None = None,
+    period: float | None = None,
+    seed: int | None = None,
+) -> np.ndarray:
     """The held sensor-noise samples of a run (rows of m, before ``noise_std``): row 0 the
     one drawn by ``SetRandomContext`` (seen at initialization), row j + 1 the one drawn at
     t = j / noise_rate. They come from Drake itself: the same ``RandomSource`` as
     :func:`~drake_osprey.loop.imperfect.add_imperfect_loop`, seeded the same way
     (``RandomGenerator(noise_seed)``), simulated alone (C++ only, a few ms). ``final_time``
-    (s) defaults to the scenario's; the samples are dimensionless (unit variance)."""
+    (s) defaults to the scenario's; the samples are dimensionless (unit variance).
+    ``size``, ``period`` (s), ``seed``: another source's (default: the sensor noise's m,
+    1 / noise_rate, noise_seed; the 6-DOF Dryden noise: 3, turbulence_sample_period,
+    turbulence_seed)."""
     from pydrake.common import RandomDistribution, RandomGenerator
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
@@ -65,15 +75,16 @@ def noise_table(scenario: Scenario, final_time: float | None = None) -> np.ndarr
 
     imperfections = scenario.imperfections
     T = float(scenario.final_time if final_time is None else final_time)
-    m = scenario.model.m
+    m = scenario.model.m if size is None else int(size)
     builder = DiagramBuilder()
-    period = 1.0 / imperfections.noise_rate
+    period = 1.0 / imperfections.noise_rate if period is None else float(period)
+    seed = imperfections.noise_seed if seed is None else seed
     source = builder.AddSystem(RandomSource(RandomDistribution.kGaussian, m, period))
     logger = LogVectorOutput(source.get_output_port(), builder)  # at every event
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    generator = RandomGenerator(int(imperfections.noise_seed))
+    generator = RandomGenerator(int(seed))
     source.SetRandomContext(source.GetMyMutableContextFromRoot(context), generator)
     simulator.Initialize()
     rows = len(_periodic(period, T)) + 1

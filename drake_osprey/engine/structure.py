@@ -14,6 +14,7 @@ import math
 from drake_osprey.engine.cache import load
 from drake_osprey.engine.costs import remember
 from drake_osprey.engine.imperfect_source import imperfect_loop_source
+from drake_osprey.engine.sixdof_source import sixdof_loop_source
 from drake_osprey.engine.source import loop_source
 from drake_osprey.loop.imperfect import needs_wiring
 from drake_osprey.scenario import RUN_SETTINGS, Scenario
@@ -99,6 +100,12 @@ def structure_key(scenario: Scenario):
     weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
     initial state is the steady state of y(0) = C x(0), written into the block's default
     state; a sampled delay's buffer of y(0) is set per run)."""
+    if scenario.plant.is_6dof:  # its code keeps every magnitude as a constant
+        return tuple(
+            (f.name, getattr(scenario, f.name))
+            for f in dataclasses.fields(scenario)
+            if f.name not in RUN_TIME_FIELDS
+        )
     imperfections = scenario.imperfections
     gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
@@ -144,8 +151,12 @@ def compiled_loop(scenario: Scenario):
         key = key.to_yaml()
     if key not in _SOURCES:
         try:
-            wired = needs_wiring(scenario)
-            source = imperfect_loop_source(scenario) if wired else loop_source(scenario)
+            if scenario.plant.is_6dof:
+                source = sixdof_loop_source(scenario)
+            elif needs_wiring(scenario):
+                source = imperfect_loop_source(scenario)
+            else:
+                source = loop_source(scenario)
             _SOURCES[key] = load(source)
             _SCENARIOS.append(scenario)
             loaded = _SOURCES[key]
