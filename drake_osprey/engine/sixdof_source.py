@@ -18,7 +18,14 @@ import hashlib
 import math
 
 import numpy as np
-from pydrake.symbolic import Expression, MakeVectorVariable, Variable, cos, if_then_else
+from pydrake.symbolic import (
+    Expression,
+    MakeVectorVariable,
+    Variable,
+    cos,
+    if_then_else,
+    logical_and,
+)
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_osprey.engine.code import MOMENTS, LoopSource, module_text
@@ -52,7 +59,7 @@ def gust_expression(scenario, t) -> list:
     U = gust.design_gust_velocity * scenario.imperfections.gust_factor
     V, H = trim_of(scenario).airspeed, gust.gust_length
     t1, t2 = gust_stop_times(scenario)
-    inside = (Expression(t) >= t1) & (Expression(t) <= t2)
+    inside = logical_and(Expression(t) >= t1, Expression(t) <= t2)
     profile = if_then_else(inside, 0.5 * U * (1.0 - cos(math.pi * V * (t - t1) / H)), 0.0)
     return [float(d) * profile for d in scenario.plant.gust_direction]
 
