@@ -1,0 +1,98 @@
+"""The 6-DOF loop on the compiled engine against the Drake path (an independent integrator of
+the same Diagram, with the TrajectorySource gust and the RandomSource turbulence), the gust's
+closed form against eq. (51) evaluated here, and the domain stop on hand-built states."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from drake_osprey.loop.sixdof import SHIPPED_SCENARIO, trim_of  # noqa: E402
+from drake_osprey.scenario import load_scenario  # noqa: E402
+from drake_osprey.simulation import engine_unsupported, simulate  # noqa: E402
+
+#: per output: |RMS_compiled - RMS_drake| <= RELATIVE * RMS_drake + ABSOLUTE (rad/s, m/s), both
+#: engines at accuracy 1e-5 (the study's first-run cross-check tolerances)
+RELATIVE = 1e-3
+ABSOLUTE = 1e-6
+
+
+def _base():
+    return load_scenario(SHIPPED_SCENARIO).replace(final_time=5.0)
+
+
+def _cases():
+    base = _base()
+    gust = dataclasses.replace(base.gust, enabled=True, onset_time=2.0)
+    return {
+        "still_air": base,
+        "gust": base.replace(gust=gust),
+        "moderate_dryden": base.replace(
+            plant=dataclasses.replace(base.plant, turbulence="moderate")
+        ),
+    }
+
+
+@pytest.mark.parametrize("case", ["still_air", "gust", "moderate_dryden"])
+def test_sixdof_engine_matches_drake_path(case):
+    scenario = _cases()[case]
+    assert engine_unsupported(scenario) is None
+    compiled = simulate(scenario, engine="compiled")
+    drake = simulate(scenario, engine="drake")
+    assert compiled.engine == "compiled" and drake.engine != "compiled"
+    a, b = compiled.rms_error(), drake.rms_error()
+    for output, value in b.items():
+        assert value > 0
+        assert abs(a[output] - value) <= RELATIVE * value + ABSOLUTE, (output, a[output], value)
+    # the 6-DOF state at the end, interpolated to the same time
+    end_a = compiled.extras["aircraft_state"][-1]
+    end_b = drake.extras["aircraft_state"][-1]
+    assert compiled.t[-1] == pytest.approx(drake.t[-1])
+    np.testing.assert_allclose(end_a[3:], end_b[3:], rtol=1e-3, atol=1e-4)
+
+
+def test_gust_expression_is_eq51():
+    from pydrake.symbolic import Variable
+
+    from drake_osprey.engine.sixdof_source import gust_expression, gust_stop_times
+
+    scenario = _cases()["gust"]
+    t = Variable("t")
+    expression = gust_expression(scenario, t)
+    V = trim_of(scenario).airspeed
+    U, H, t1 = 10.12, 15.24, 2.0
+    assert gust_stop_times(scenario) == pytest.approx((t1, t1 + 2 * H / V))
+    for time in (0.0, 1.99, 2.0, 2.3, 2.6, t1 + 2 * H / V, 4.0):
+        d = V * (time - t1)
+        expected = 0.5 * U * (1 - math.cos(math.pi * d / H)) if 0 <= d <= 2 * H else 0.0
+        assert expression[0].Evaluate({t: time}) == pytest.approx(expected, abs=1e-12)
+        assert expression[1].Evaluate({t: time}) == 0.0
+
+
+def test_sixdof_stop_finds_the_first_state_out_of_the_domain():
+    from drake_osprey.engine.sixdof_run import sixdof_stop
+
+    x = np.zeros((5, 12))
+    x[:, 3] = 25.0
+    assert sixdof_stop(x, 1e6) is None
+    x[3, 7] = math.radians(81.0)
+    x[4, 3:6] = 0.5
+    assert sixdof_stop(x, 1e6)[0] == 3 and sixdof_stop(x, 1e6)[2] == "theta"
+    x[2, 4] = 2e6
+    assert sixdof_stop(x, 1e6)[0] == 2 and sixdof_stop(x, 1e6)[2] == "aircraft_state"
+    y = np.zeros((3, 12))
+    y[:, 3] = 25.0
+    y[1, 3] = 0.5
+    assert sixdof_stop(y, 1e6)[0] == 1 and sixdof_stop(y, 1e6)[2] == "velocity"
+
+
+def test_sixdof_transport_delay_stays_on_drake():
+    base = _base()
+    imperfections = dataclasses.replace(
+        base.imperfections, input_delay=0.01, delay_model="transport"
+    )
+    scenario = base.replace(imperfections=imperfections)
+    assert "transport" in engine_unsupported(scenario)
