@@ -96,3 +96,33 @@ def test_sixdof_transport_delay_stays_on_drake():
     )
     scenario = base.replace(imperfections=imperfections)
     assert "transport" in engine_unsupported(scenario)
+
+
+def test_a_sixdof_study_runs_on_the_compiled_engine():
+    """The study's engine choice (assign_engines) puts the 6-DOF runs of one structure on the
+    engine after its first-run cross-check, and a worker's run of a payload is the engine's."""
+    from drake_osprey.studies import engines
+    from drake_osprey.studies.worker import run_variation
+
+    engines.forget_checks()
+    base = _base()
+    other = base.replace(initial_state=(0.5, 0, 0, 0, 0, 0, 0, 0))
+    payloads = [{"name": "a"}, {"name": "b"}]
+    engines.assign_engines(payloads, [base, other], "compiled")
+    assert [p["engine"] for p in payloads] == ["compiled", "compiled"]
+    record = {
+        **payloads[1],
+        "hash": "b",
+        "labels": {},
+        "backend": "fused",
+        "metrics": lambda result: {"engine": result.engine, "rms": result.rms_error()},
+    }
+    if "scenario_base_yaml" not in record:
+        record["scenario_yaml"] = other.to_yaml()
+    out = run_variation(record)
+    assert out["status"] == "ok", out["error"]
+    assert out["metrics"]["engine"] == "compiled"
+    expected = simulate(other, engine="drake").rms_error()
+    for output, value in expected.items():
+        got = out["metrics"]["rms"][output]
+        assert abs(got - value) <= RELATIVE * value + ABSOLUTE

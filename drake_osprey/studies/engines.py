@@ -105,7 +105,8 @@ def _with_signal_ports(builder, loop) -> None:
 def _rms_or_failure(scenario, engine):
     from drake_osprey.simulation import SimulationError, simulate
 
-    customize = _with_signal_ports if engine == "drake" else None
+    lean = engine == "drake" and not scenario.plant.is_6dof  # the 6-DOF loop takes none
+    customize = _with_signal_ports if lean else None
     try:
         return simulate(scenario, engine=engine, customize=customize).rms_error(), None
     except SimulationError as err:
