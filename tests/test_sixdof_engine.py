@@ -126,3 +126,41 @@ def test_a_sixdof_study_runs_on_the_compiled_engine():
     for output, value in expected.items():
         got = out["metrics"]["rms"][output]
         assert abs(got - value) <= RELATIVE * value + ABSOLUTE
+
+
+def test_sampled_sixdof_engine_matches_drake_at_the_sample_times():
+    """With the controller sampled at 200 Hz both engines end a step at every sample time:
+    the tracking errors and inputs there agree (the RMS of the Drake path is a trapezoid over
+    its steps, the engine's the integral over its interpolants, so the trajectories are the
+    sharper comparison)."""
+    base = _base()
+    controller = dataclasses.replace(base.controller, sample_rate=200.0)
+    scenario = base.replace(controller=controller).with_simulator(accuracy=1e-7)
+    compiled = simulate(scenario, engine="compiled")
+    drake = simulate(scenario, engine="drake")
+    assert compiled.engine == "compiled"
+    common = np.intersect1d(np.round(compiled.t, 9), np.round(drake.t, 9))
+    assert common.size >= 5.0 * 200
+
+    def at_common(result, values):
+        rounded = np.round(result.t, 9)
+        return np.asarray(values)[[np.flatnonzero(rounded == c)[-1] for c in common]]
+
+    for name in ("e", "u"):
+        a = at_common(compiled, getattr(compiled, name))
+        b = at_common(drake, getattr(drake, name))
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "drake"])
+def test_sixdof_run_stops_where_the_drake_monitor_does(engine):
+    """A velocity above divergence_bound (the trim's u of about 25 m/s above 20) stops the run
+    after its first step on both engines, with the same signal."""
+    from drake_osprey.result import SimulationError
+
+    scenario = _base().replace(divergence_bound=20.0)
+    with pytest.raises(SimulationError) as caught:
+        simulate(scenario, engine=engine)
+    assert caught.value.signal == "aircraft_state"
+    assert "the 6-DOF state diverged" in str(caught.value)
+    assert 0 < caught.value.result.t[-1] <= scenario.simulator.max_step_size

@@ -9,7 +9,7 @@ aircraft at the trim plus the scenario's deviation (as
 where the Drake path's monitor stops it (:func:`sixdof_stop`: |theta| above
 :data:`~drake_osprey.loop.sixdof_run.MAX_PITCH`, airspeed below
 :data:`~drake_osprey.loop.sixdof_run.MIN_AIRSPEED`, a velocity or rate above
-``divergence_bound``), checked at every accepted step, as Drake's monitor is. The result
+``divergence_bound``), checked after every accepted step, as Drake's monitor is. The result
 is the Drake path's: the same signals, the same extras, built by ``from_signals``.
 """
 
@@ -133,9 +133,11 @@ def simulate_sixdof_compiled(scenario, parameters=None) -> SimulationResult:
     stacked = module.signals_at(ts, zs, p)
     signals = {s: stacked[:, cut] for s, cut in source.signal_slices.items()}
     failure = None
-    found = sixdof_stop(signals["aircraft_state"], float(scenario.divergence_bound))
+    # after every accepted step, not at t = 0 (Drake calls its monitor after each step)
+    found = sixdof_stop(signals["aircraft_state"][1:], float(scenario.divergence_bound))
     if found is not None:
         row, what, signal = found
+        row += 1
         ts = ts[: row + 1]
         signals = {s: v[: row + 1] for s, v in signals.items()}
         failure = (f"the 6-DOF run stopped at t = {ts[-1]:.6g} s: {what}", float(ts[-1]), signal)
