@@ -2,8 +2,9 @@
 
 ``python -m benchmarks.sixdof_cost`` runs the shipped ``aerosonde_6dof`` scenario (20 s,
 RK3 at accuracy 1e-5) on the linearized Aerosonde (``plant.kind: linear``, the fused loop)
-and on the nonlinear 6-DOF Aerosonde (Python LeafSystems on Drake) in still air and in
-moderate Dryden turbulence, ``--repeats`` times each, alternating, and prints per case the
+and on the nonlinear 6-DOF Aerosonde (Python LeafSystems on Drake, and the same Diagram on
+the compiled engine, after one warm-up run that compiles or loads its code) in still air and
+in moderate Dryden turbulence, ``--repeats`` times each, alternating, and prints per case the
 median wall time, the integrator's steps and derivative evaluations, and the wall time per
 evaluation; then the cost of one derivative evaluation of the 6-DOF block alone.
 """
@@ -20,10 +21,13 @@ from drake_osprey.loop.sixdof import SHIPPED_SCENARIO
 from drake_osprey.scenario import load_scenario
 from drake_osprey.simulation import simulate
 
+#: case -> (scenario overrides, engine)
 CASES = {
-    "linearized (fused loop)": ("plant.kind=linear",),
-    "6-DOF, still air": (),
-    "6-DOF, moderate Dryden": ("plant.turbulence=moderate",),
+    "linearized (fused loop)": (("plant.kind=linear",), "drake"),
+    "6-DOF, still air": ((), "drake"),
+    "6-DOF, moderate Dryden": (("plant.turbulence=moderate",), "drake"),
+    "6-DOF, still air, compiled": ((), "compiled"),
+    "6-DOF, moderate, compiled": (("plant.turbulence=moderate",), "compiled"),
 }
 
 
@@ -51,20 +55,25 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
-    scenarios = {name: load_scenario(SHIPPED_SCENARIO, overrides=o) for name, o in CASES.items()}
+    scenarios = {
+        name: load_scenario(SHIPPED_SCENARIO, overrides=o) for name, (o, _) in CASES.items()
+    }
     walls = {name: [] for name in CASES}
     last = {}
+    for name, (_, engine) in CASES.items():
+        if engine == "compiled":
+            simulate(scenarios[name], engine=engine)  # compiles or loads the code
     for _ in range(args.repeats):
         for name, scenario in scenarios.items():
             start = time.perf_counter()
-            last[name] = simulate(scenario)
+            last[name] = simulate(scenario, engine=CASES[name][1])
             walls[name].append(time.perf_counter() - start)
-    print(f"{'case':28s} {'wall s':>8s} {'steps':>7s} {'evals':>7s} {'us/eval':>8s}")
+    print(f"{'case':30s} {'wall s':>8s} {'steps':>7s} {'evals':>7s} {'us/eval':>8s}")
     for name in CASES:
         wall = statistics.median(walls[name])
         r = last[name]
         per = wall / r.derivative_evaluations * 1e6
-        print(f"{name:28s} {wall:8.3f} {r.steps:7d} {r.derivative_evaluations:7d} {per:8.1f}")
+        print(f"{name:30s} {wall:8.3f} {r.steps:7d} {r.derivative_evaluations:7d} {per:8.1f}")
     print(f"FixedWingAircraft alone: {block_evaluation_us():.1f} us per derivative evaluation")
     return 0
 
