@@ -130,9 +130,7 @@ def test_a_sixdof_study_runs_on_the_compiled_engine():
 
 def test_sampled_sixdof_engine_matches_drake_at_the_sample_times():
     """With the controller sampled at 200 Hz both engines end a step at every sample time:
-    the tracking errors and inputs there agree (the RMS of the Drake path is a trapezoid over
-    its steps, the engine's the integral over its interpolants, so the trajectories are the
-    sharper comparison)."""
+    the tracking errors and inputs there agree, and so do the RMS errors."""
     base = _base()
     controller = dataclasses.replace(base.controller, sample_rate=200.0)
     scenario = base.replace(controller=controller).with_simulator(accuracy=1e-7)
@@ -150,6 +148,9 @@ def test_sampled_sixdof_engine_matches_drake_at_the_sample_times():
         a = at_common(compiled, getattr(compiled, name))
         b = at_common(drake, getattr(drake, name))
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-6)
+    expected = drake.rms_error()
+    for output, value in compiled.rms_error().items():
+        assert abs(value - expected[output]) <= RELATIVE * expected[output] + ABSOLUTE
 
 
 @pytest.mark.parametrize("engine", ["compiled", "drake"])

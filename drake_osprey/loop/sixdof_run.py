@@ -8,7 +8,9 @@ are deviations from trim (``x`` the 8 linear-model states as deviations). The 6-
 (12, ``aircraft_state``), the wind (6, ``wind``) and the trim are in ``result.extras``. A run
 stops as failed when the 6-DOF state leaves the model's domain: |theta| above 80 deg (the
 Euler angles' singularity at 90 deg), airspeed below 1 m/s, any state above
-``divergence_bound``, or the wall-clock limit.
+``divergence_bound``, or the wall-clock limit. The RMS, MSE and J come from the integrals of
+e e^T and u u^T carried as states (:mod:`drake_osprey.loop.quadrature`), as on the linear
+loop.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 
 import numpy as np
 
+from drake_osprey.loop.quadrature import MOMENT_SIGNALS, add_moment_quadrature, moments
 from drake_osprey.loop.sixdof import add_sixdof_loop
 from drake_osprey.result import SimulationError, SimulationResult
 from drake_osprey.scenario import Scenario
@@ -69,6 +72,10 @@ def simulate_sixdof(scenario: Scenario, *, final_time: float | None = None) -> S
     builder = DiagramBuilder()
     loop = add_sixdof_loop(builder, scenario)
     loggers = {name: LogVectorOutput(port, builder) for name, port in loop.signals.items()}
+    m = scenario.model.m
+    quadrature = add_moment_quadrature(
+        builder, {s: (loop.signals[s], slice(0, m)) for s in MOMENT_SIGNALS}, m
+    )
     diagram = builder.Build()
     diagram.set_name("sixdof_closed_loop")
     simulator = Simulator(diagram)
@@ -104,7 +111,7 @@ def simulate_sixdof(scenario: Scenario, *, final_time: float | None = None) -> S
     data = {name: logger.FindLog(context) for name, logger in loggers.items()}
     t = data["output"].sample_times()
     signals = {name: log.data().T for name, log in data.items()}
-    m, n = scenario.model.m, scenario.model.n
+    n = scenario.model.n
     zeros_m, zeros_n = np.zeros((t.size, m)), np.zeros((t.size, n))
     signals.update(disturbance=zeros_n, w=zeros_m, optimal_control=zeros_m)
     failure = None
@@ -130,6 +137,7 @@ def simulate_sixdof(scenario: Scenario, *, final_time: float | None = None) -> S
         derivative_evaluations=integrator.get_num_derivative_evaluations(),
         wall_time_s=wall,
         rejected_steps=integrator.get_num_step_shrinkages_from_error_control(),
+        moments=moments(quadrature, context),
     )
     if result.failed:
         raise SimulationError.of(result)
