@@ -165,3 +165,19 @@ def test_sixdof_run_stops_where_the_drake_monitor_does(engine):
     assert caught.value.signal == "aircraft_state"
     assert "the 6-DOF state diverged" in str(caught.value)
     assert 0 < caught.value.result.t[-1] <= scenario.simulator.max_step_size
+
+
+def test_sixdof_gains_are_run_time_inputs_of_one_code():
+    """Two gain sets of the robust optimal controller are one structure (the gains are inputs
+    p of the code, so a tuning study compiles once), and the run with the other gains still
+    matches the Drake path."""
+    from drake_osprey.engine.structure import structure_key
+
+    base = _base()
+    K = np.array(base.controller.K, dtype=float) * 1.3
+    other = base.replace(controller=dataclasses.replace(base.controller, K=tuple(map(tuple, K))))
+    assert structure_key(base) == structure_key(other)
+    a, b = simulate(other, engine="compiled").rms_error(), simulate(other).rms_error()
+    assert a != simulate(base, engine="compiled").rms_error()
+    for output, value in b.items():
+        assert abs(a[output] - value) <= RELATIVE * value + ABSOLUTE

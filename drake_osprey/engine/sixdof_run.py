@@ -5,7 +5,8 @@ The code of :func:`~drake_osprey.engine.sixdof_source.sixdof_loop_source`, integ
 discrete update and every held Dryden (or sensor-noise) sample. x(0) is set per run: the
 aircraft at the trim plus the scenario's deviation (as
 :func:`~drake_osprey.loop.sixdof.add_sixdof_loop`), the actuators at the trim inputs with
-``trim_feedforward``; e(0) comes from the controller's initialization event. The run stops
+``trim_feedforward``; e(0) comes from the controller's initialization event; p (the
+controller's gains) from the scenario's own Diagram. The run stops
 where the Drake path's monitor stops it (:func:`sixdof_stop`: |theta| above
 :data:`~drake_osprey.loop.sixdof_run.MAX_PITCH`, airspeed below
 :data:`~drake_osprey.loop.sixdof_run.MIN_AIRSPEED`, a velocity or rate above
@@ -21,7 +22,7 @@ import numpy as np
 
 from drake_osprey.aircraft.linear import LINEAR_STATES
 from drake_osprey.engine.events import event_times, noise_table
-from drake_osprey.engine.sixdof_source import gust_on, gust_stop_times
+from drake_osprey.engine.sixdof_source import controller_parameters, gust_on, gust_stop_times
 from drake_osprey.engine.structure import compiled_loop
 from drake_osprey.loop.sixdof import trim_of
 from drake_osprey.loop.sixdof_run import MAX_PITCH, MIN_AIRSPEED
@@ -100,7 +101,7 @@ def simulate_sixdof_compiled(scenario, parameters=None) -> SimulationResult:
     loop = compiled_loop(scenario)
     source, module, config = loop.source, loop.module, scenario.simulator
     before, table = _initial_state(scenario, source, loop)
-    p = np.zeros(1)
+    p = controller_parameters(scenario)  # the gains: run-time inputs of the code
     z0 = np.empty_like(before)
     module.initialize(0.0, before, p, z0)
     stops, kinds = _stops(scenario, source)

@@ -7,8 +7,10 @@ eq. (51) in closed form on symbolic t (:func:`gust_expression`; its onset and en
 times of the run, :func:`gust_stop_times`), and the Dryden ``RandomSource`` by its held
 sample, an entry of z set from a table at every ``turbulence_sample_period``
 (:func:`~drake_osprey.engine.events.noise_table`, seeded as the Drake path seeds it). Every
-numeric parameter stays a constant of the code (a 6-DOF structure is its whole scenario but
-its run settings). A ``TransportDelay`` (abstract state) and sensor noise together with
+numeric parameter but the controller's (its gains K, beta, Lambda, the boundary-layer width,
+R^-1 and a sampled controller's h: inputs p of the code, :func:`controller_parameters`) stays
+a constant of the code, so a 6-DOF structure is its whole scenario but its run settings and
+those gains. A ``TransportDelay`` (abstract state) and sensor noise together with
 the turbulence are not translated: those runs stay on Drake.
 """
 
@@ -30,11 +32,18 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_osprey.engine.code import MOMENTS, LoopSource, module_text
 from drake_osprey.engine.code import integrands as integrand_source
+from drake_osprey.engine.imperfect_source import parameter_owners
 from drake_osprey.loop.sixdof import add_sixdof_loop, trim_of
 from drake_osprey.symbolic.codegen import SourceWriter, Untranslatable
 from drake_osprey.symbolic.extract import symbolic_form
 
-__all__ = ["gust_expression", "gust_stop_times", "sixdof_diagram", "sixdof_loop_source"]
+__all__ = [
+    "controller_parameters",
+    "gust_expression",
+    "gust_stop_times",
+    "sixdof_diagram",
+    "sixdof_loop_source",
+]
 
 #: the systems of the 6-DOF loop that become input ports of the converted Diagram
 _REPLACED = {"gust_1_cos": "gust", "turbulence_noise": "noise"}
@@ -98,6 +107,26 @@ def sixdof_diagram(scenario):
     return builder.Build(), loop, names, replaced
 
 
+def _controller_groups(diagram, loop) -> tuple:
+    return tuple(
+        g for g, owner in enumerate(parameter_owners(diagram)) if owner is loop.controller
+    )
+
+
+def _values(context, groups) -> np.ndarray:
+    if not groups:
+        return np.zeros(1)
+    return np.concatenate([context.get_numeric_parameter(g).CopyToVector() for g in groups])
+
+
+def controller_parameters(scenario) -> np.ndarray:
+    """p of a run: the controller's numeric parameter groups of ``scenario``'s own 6-DOF
+    Diagram, stacked (at least one entry)."""
+    diagram, loop, _, _ = sixdof_diagram(scenario)
+    groups = _controller_groups(diagram, loop)
+    return _values(diagram.CreateDefaultContext(), groups).astype(float)
+
+
 def _continuous_slices(diagram) -> dict:
     slices, start = {}, 0
     for system in diagram.GetSystems():
@@ -144,6 +173,11 @@ def sixdof_loop_source(scenario) -> LoopSource:
     for size in groups:
         discrete.append(z[start : start + size])
         start += size
+    parameter_groups = _controller_groups(diagram, loop)
+    parameters, q = {}, []
+    for g in parameter_groups:
+        parameters[g] = MakeVectorVariable(default.get_numeric_parameter(g).size(), f"q{g}_")
+        q += list(parameters[g])
     inputs = {}
     if nn:
         inputs["noise"] = z[nc + nd :]
@@ -156,6 +190,7 @@ def sixdof_loop_source(scenario) -> LoopSource:
             z[:nc],
             discrete_state=discrete,
             inputs=inputs,
+            parameters=parameters,
             outputs=tuple(readout.values()),
             update=bool(nd),
             initialization=True,
@@ -163,6 +198,7 @@ def sixdof_loop_source(scenario) -> LoopSource:
     except (RuntimeError, TypeError, AttributeError) as err:
         raise Untranslatable(" ".join(str(err).split())[:160]) from None
     names = {v.get_id(): f"z[{i}]" for i, v in enumerate(z)}
+    names.update({v.get_id(): f"p[{j}]" for j, v in enumerate(q)})
     names[t.get_id()] = "t"
     rhs = SourceWriter(names)
     rhs_out = [rhs.expression(d) for d in form.derivatives] + ["0.0"] * (nd + nn)
@@ -227,4 +263,6 @@ def sixdof_loop_source(scenario) -> LoopSource:
         sample_period=period,
         noise_period=noise_period,
         imperfect=True,
+        parameter_groups=parameter_groups,
+        p0=_values(default, parameter_groups),
     )

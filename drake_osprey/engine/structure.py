@@ -100,12 +100,8 @@ def structure_key(scenario: Scenario):
     weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
     initial state is the steady state of y(0) = C x(0), written into the block's default
     state; a sampled delay's buffer of y(0) is set per run)."""
-    if scenario.plant.is_6dof:  # its code keeps every magnitude as a constant
-        return tuple(
-            (f.name, getattr(scenario, f.name))
-            for f in dataclasses.fields(scenario)
-            if f.name not in RUN_TIME_FIELDS
-        )
+    if scenario.plant.is_6dof:  # its code keeps every magnitude but the gains as a constant
+        return _sixdof_key(scenario)
     imperfections = scenario.imperfections
     gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
@@ -127,6 +123,26 @@ def structure_key(scenario: Scenario):
         key.append((f.name, value))
     if imperfections.measurement_delay and scenario.controller.sample_rate is None:
         key.append(("initial_state", scenario.initial_state))
+    return tuple(key)
+
+
+def _sixdof_key(scenario: Scenario) -> tuple:
+    """The 6-DOF loop's structure: every field but the run settings and, for a robust
+    controller of fixed gains, K, beta, Lambda, the boundary-layer width and R (its code
+    reads them as inputs p, :func:`~drake_osprey.engine.sixdof_source.controller_parameters`)."""
+    controller = scenario.controller
+    gains_are_inputs = controller.kind in ("robust_optimal", "robust")
+    gains_are_inputs = gains_are_inputs and controller.self_tuning is None
+    key = []
+    for f in dataclasses.fields(scenario):
+        if f.name in RUN_TIME_FIELDS:
+            continue
+        value = getattr(scenario, f.name)
+        if f.name == "controller" and gains_are_inputs:
+            value = dataclasses.replace(value, K=(), beta=(), Lambda=(), boundary_layer_width=1.0)
+        elif f.name == "weights" and gains_are_inputs:
+            value = None
+        key.append((f.name, value))
     return tuple(key)
 
 
