@@ -14,6 +14,7 @@ import math
 from drake_osprey.engine.cache import load
 from drake_osprey.engine.costs import remember
 from drake_osprey.engine.imperfect_source import imperfect_loop_source
+from drake_osprey.engine.sixdof_source import sixdof_loop_source
 from drake_osprey.engine.source import loop_source
 from drake_osprey.loop.imperfect import needs_wiring
 from drake_osprey.scenario import RUN_SETTINGS, Scenario
@@ -99,6 +100,8 @@ def structure_key(scenario: Scenario):
     weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
     initial state is the steady state of y(0) = C x(0), written into the block's default
     state; a sampled delay's buffer of y(0) is set per run)."""
+    if scenario.plant.is_6dof:  # its code keeps every magnitude but the gains as a constant
+        return _sixdof_key(scenario)
     imperfections = scenario.imperfections
     gains_are_inputs = gains_are_run_time_inputs(scenario)
     key = []
@@ -123,6 +126,26 @@ def structure_key(scenario: Scenario):
     return tuple(key)
 
 
+def _sixdof_key(scenario: Scenario) -> tuple:
+    """The 6-DOF loop's structure: every field but the run settings and, for a robust
+    controller of fixed gains, K, beta, Lambda, the boundary-layer width and R (its code
+    reads them as inputs p, :func:`~drake_osprey.engine.sixdof_source.controller_parameters`)."""
+    controller = scenario.controller
+    gains_are_inputs = controller.kind in ("robust_optimal", "robust")
+    gains_are_inputs = gains_are_inputs and controller.self_tuning is None
+    key = []
+    for f in dataclasses.fields(scenario):
+        if f.name in RUN_TIME_FIELDS:
+            continue
+        value = getattr(scenario, f.name)
+        if f.name == "controller" and gains_are_inputs:
+            value = dataclasses.replace(value, K=(), beta=(), Lambda=(), boundary_layer_width=1.0)
+        elif f.name == "weights" and gains_are_inputs:
+            value = None
+        key.append((f.name, value))
+    return tuple(key)
+
+
 _SOURCES: dict = {}
 _SCENARIOS: list = []  # one scenario per loaded structure
 
@@ -144,8 +167,12 @@ def compiled_loop(scenario: Scenario):
         key = key.to_yaml()
     if key not in _SOURCES:
         try:
-            wired = needs_wiring(scenario)
-            source = imperfect_loop_source(scenario) if wired else loop_source(scenario)
+            if scenario.plant.is_6dof:
+                source = sixdof_loop_source(scenario)
+            elif needs_wiring(scenario):
+                source = imperfect_loop_source(scenario)
+            else:
+                source = loop_source(scenario)
             _SOURCES[key] = load(source)
             _SCENARIOS.append(scenario)
             loaded = _SOURCES[key]
