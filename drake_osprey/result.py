@@ -70,8 +70,10 @@ class SimulationResult(ResultAccessMixin):
     rejected_steps: int | None = None  # steps rejected by error control
     python_callbacks: int | None = None  # Python calls from the integration loop, if counted
     #: int s s^T dt over the run for s = [e; u] (2m x 2m; the units of e and u squared,
-    #: times s), integrated by the compiled engine on every step's interpolant; the RMS,
-    #: MSE and J come from it when it is there, else they are trapezoids over the samples
+    #: times s), integrated with the run (the compiled engine on every step's interpolant,
+    #: the Drake path as quadrature states; the lean paper loop's e u^T block is NaN: not
+    #: integrated); the RMS, MSE and J come from it when it is there, else they are
+    #: trapezoids over the samples
     moments: np.ndarray | None = None
 
     @classmethod

@@ -12,6 +12,8 @@ data file cannot pass unseen).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from paper_reference import PaperLoop
@@ -67,7 +69,7 @@ def continuous_results(scenario, final_time, step=1e-3, include_optimal_term=Tru
 
 def package_results(result) -> np.ndarray:
     """The same 9 values from the package's run (RMS of u from its integral of u u^T or,
-    on the lean paper loop, the trapezoid over its steps)."""
+    for a result without ``moments``, the trapezoid over its steps)."""
     if result.moments is not None:
         m = result.scenario.model.m
         u_rms = np.sqrt(np.diag(result.moments)[m:] / result.duration)
@@ -102,6 +104,19 @@ def test_drake_path_results_match_the_independent_rk4_reference(variant):
         scenario, FINAL_TIME, include_optimal_term=scenario.controller.kind != "robust"
     )
     np.testing.assert_allclose(package_results(result), reference, rtol=RTOL)
+
+
+def test_default_paper_run_integrates_its_metrics_closer_than_a_trapezoid():
+    """The default Drake run of the paper's loop (the lean fused loop, no signal ports)
+    carries its integrals of e e^T and u u^T: its RMS errors, RMS of u and J meet the
+    independent RK4 reference to 1e-5, where the trapezoid over the same run's steps is
+    off by more than that."""
+    result = osp.simulate(_short())
+    assert result.moments is not None
+    reference = np.array(PAPER_RESULTS)
+    np.testing.assert_allclose(package_results(result), reference, rtol=1e-5)
+    trapezoid = package_results(dataclasses.replace(result, moments=None))
+    assert np.max(np.abs(trapezoid / reference - 1.0)) > 3e-5
 
 
 #: the 9 results of continuous_results for the paper's data (RMS of e: pitch_rate, velocity,

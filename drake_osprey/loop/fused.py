@@ -23,13 +23,13 @@ algebraic loop through the open connections.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
+from drake_osprey.loop.fused_state import Derive, FusedInternals
+from drake_osprey.loop.lean import add_lean_loop
 from drake_osprey.loop.ports import CONNECTIONS, SIGNALS, ClosedLoop, LoopInternals
 from drake_osprey.loop.python import add_initial_state_source, block_state_slices, python_diagram
 from drake_osprey.scenario import Scenario
@@ -44,41 +44,6 @@ from drake_osprey.systems.witnesses import (
 )
 
 __all__ = ["FusedInternals", "add_fused_loop"]
-
-
-@dataclass
-class FusedInternals:
-    """What the handle needs to read and write the fused state."""
-
-    system: SymbolicVectorSystem  # the core: state z' (kept entries of z)
-    state_slices: dict  # block name -> slice of z'
-    constant_offset: np.ndarray  # z(0) (its x(0) entries come from a latch when drawn)
-    initial_state_latch: InitialValueLatch | None
-    inert_states: int = 0  # the stateless readouts' inert states (always zero)
-
-    def offset(self, root_context) -> np.ndarray:
-        """z(0) for this run: z = z' + offset."""
-        if self.initial_state_latch is None:
-            return self.constant_offset
-        latch = self.initial_state_latch
-        offset = self.constant_offset.copy()
-        offset[self.state_slices["plant"]] = latch.get_value(
-            latch.GetMyContextFromRoot(root_context)
-        )
-        return offset
-
-    def set_initial_conditions(self, root_context, x0, x_m0) -> None:
-        """Writes x(0) and x_m(0) (n entries each, state units) into the fused state of
-        ``root_context`` as z' = z - offset (x(0) left alone when it comes from a latch);
-        what :meth:`ClosedLoop.set_initial_conditions` calls on this backend."""
-        context = self.system.GetMyMutableContextFromRoot(root_context)
-        state = context.get_continuous_state_vector().CopyToVector()
-        base = self.constant_offset
-        plant, reference = self.state_slices["plant"], self.state_slices["reference_model"]
-        if self.initial_state_latch is None:
-            state[plant] = x0 - base[plant]
-        state[reference] = x_m0 - base[reference]
-        context.SetContinuousState(state)
 
 
 def _reads(expressions, variables) -> bool:
@@ -105,7 +70,14 @@ def _stateless(time, inputs, outputs, name):
 
 
 def add_fused_loop(
-    builder, scenario: Scenario, connections, distribution, design=None, prefix="", lean=False
+    builder,
+    scenario: Scenario,
+    connections,
+    distribution,
+    design=None,
+    prefix="",
+    lean=False,
+    lean_moments=True,
 ):
     """Adds the fused loop (see module docstring) and returns its :class:`ClosedLoop`.
 
@@ -113,7 +85,11 @@ def add_fused_loop(
     without ``customize``): just the core, its witnesses and the e(0) latch, so no
     readout is evaluated during the run (the signals come from the logged z' after it).
     Applies to a closed loop with a fixed x(0) whose signals translate; otherwise the
-    full loop is built."""
+    full loop is built. The lean core then also carries the run's integrals
+    M = int s s^T dt, s = [e; u], as states of its own (scaled as in
+    :mod:`~drake_osprey.loop.quadrature`, so they ride on the steps z' chooses), and the
+    RMS, MSE and J come from them; ``lean_moments=False`` leaves them out (the signals'
+    trapezoid over the steps then stands in; for benchmarks/lean_quadrature.py)."""
     diagram, blocks = python_diagram(scenario, connections, design)
     state_slices = block_state_slices(diagram, blocks)
     model = scenario.model
@@ -166,7 +142,7 @@ def add_fused_loop(
         # the lean loop's few systems go straight into the caller's builder: a Diagram
         # around them makes every state access and cache invalidation one level deeper
         # (benchmarks/diagram_depth.py measures the cost)
-        lean_loop = _lean_loop(
+        lean_loop = add_lean_loop(
             builder,
             scenario,
             t,
@@ -178,6 +154,7 @@ def add_fused_loop(
             z0,
             derived,
             prefix,
+            lean_moments,
         )
         if lean_loop is not None:
             return lean_loop(connections)
@@ -267,7 +244,7 @@ def add_fused_loop(
         core, state_slices, np.array(z0, dtype=float), x0_latch, len(systems) - 1
     )
     if derived is not None:
-        log_sources.insert(0, ("signals", _Derive(derived, e0_latch, x0_latch)))
+        log_sources.insert(0, ("signals", Derive(derived, e0_latch, x0_latch)))
     internals = LoopInternals(
         outputs={s: diagram.GetOutputPort(s) for s in SIGNALS},
         inputs={c: diagram.GetInputPort(c) for c in open_vars},
@@ -284,78 +261,6 @@ def add_fused_loop(
         system=diagram,
         initial_state_distribution=distribution,
     )
-
-
-def _lean_loop(
-    builder, scenario, t, z_dev, e0, derivatives, signals, state_slices, z0, derived, prefix=""
-):
-    """The lean fused loop's systems, added to ``builder`` (see :func:`add_fused_loop`;
-    their names start with ``prefix``); returns a function connections -> ClosedLoop
-    (``system`` None: there is no Diagram of its own), or None when e(0) = y(0) - y_m(0)
-    is not affine in z' (then the caller builds the full loop, and nothing was added)."""
-    from pydrake.symbolic import DecomposeAffineExpressions
-    from pydrake.systems.primitives import AffineSystem
-
-    with np.errstate(invalid="ignore"):
-        error = np.asarray(signals["output"]) - np.asarray(signals["reference_output"])
-    try:
-        D, y0 = DecomposeAffineExpressions(error, z_dev)
-    except RuntimeError:
-        return None
-    m = len(e0)
-    dynamics = flatten_affine(derivatives, list(z_dev) + list(e0))
-    core = builder.AddNamedSystem(
-        f"{prefix}closed_loop_cpp",
-        SymbolicVectorSystem(time=t, state=z_dev, input=e0, dynamics=dynamics, output=z_dev),
-    )
-    # e(0) = y(0) - y_m(0) from z' (C++, stateless: evaluated only at Initialize)
-    error_of_state = builder.AddNamedSystem(
-        f"{prefix}initial_error_of_state", AffineSystem(D=D, y0=y0)
-    )
-    e0_latch = builder.AddNamedSystem(f"{prefix}initial_error_latch", InitialValueLatch(m))
-    builder.Connect(core.get_output_port(), error_of_state.get_input_port())
-    builder.Connect(error_of_state.get_output_port(), e0_latch.GetInputPort("plus"))
-    builder.Connect(e0_latch.GetOutputPort("value"), core.get_input_port())
-    builder.AddNamedSystem(
-        f"{prefix}reference_command_witnesses",
-        SwitchingTimeWitnesses(scenario.reference_command.switching_times()),
-    )
-    gust = builder.AddNamedSystem(
-        f"{prefix}gust_witnesses",
-        GustWitnesses(scenario.gust, len(z_dev), state_slices["gust"].start),
-    )
-    builder.Connect(core.get_output_port(), gust.GetInputPort("state"))
-
-    def finish(connections):
-        fused = FusedInternals(core, state_slices, np.array(z0, dtype=float), None, 0)
-        internals = LoopInternals(
-            outputs={},
-            inputs={},
-            log_sources=[(core.get_output_port(), _Derive(derived, e0_latch, None))],
-            fused=fused,
-            initial_error_latch=e0_latch,
-        )
-        return ClosedLoop(
-            scenario=scenario, backend="fused", connections=connections, internals=internals
-        )
-
-    return finish
-
-
-class _Derive:
-    """Log reader: the signals from the logged z' samples, e(0) and x(0) of the run."""
-
-    def __init__(self, readout, e0_latch, x0_latch):
-        self.readout = readout
-        self.latches = [("e0", e0_latch)] + ([("x0", x0_latch)] if x0_latch else [])
-
-    def __call__(self, t, z, root_context) -> dict:
-        """{signal: samples x entries} at the logged times ``t`` (s) and states ``z``."""
-        values = {
-            name: latch.get_value(latch.GetMyContextFromRoot(root_context))
-            for name, latch in self.latches
-        }
-        return self.readout.evaluate(t, z, **values)
 
 
 def _stack(outs):

@@ -155,6 +155,8 @@ class LoopInternals:
     noise_sources: list = field(default_factory=list)  # RandomSources seeded per run
     imperfections: dict | None = None  # what the imperfect loop changed (loop_scenario)
     quadrature: object = None  # int s s^T dt of s = [e; u] (drake_osprey.loop.quadrature)
+    quadrature_start: int = 0  # the quadrature system's first state that holds M
+    quadrature_pairs: list | None = None  # the entries of M it holds (None: all)
 
 
 @dataclass
@@ -345,11 +347,13 @@ class ClosedLoop:
 
     def moments(self, root_context) -> np.ndarray | None:
         """int s s^T dt over the run so far (s = [e; u], 2m x 2m) from the quadrature
-        states, or None when the loop has none (its signals are computed after the run)."""
+        states, or None when the loop has none."""
         from drake_osprey.loop.quadrature import moments
 
-        quadrature = self.internals.quadrature
-        return None if quadrature is None else moments(quadrature, root_context)
+        q = self.internals
+        if q.quadrature is None:
+            return None
+        return moments(q.quadrature, root_context, q.quadrature_start, q.quadrature_pairs)
 
     def collect(self, root_context) -> tuple[np.ndarray, dict]:
         """(t, {signal: time-major array}) from the loggers after a run."""

@@ -7,9 +7,12 @@ a ``SymbolicVectorSystem`` (C++) with input s = [e; u] (2m) and state the upper 
 M = int s s^T dt (scaled by :data:`SCALE`), M(0) = 0, integrated by the error-controlled
 integrator's own stages on the steps the loop's states choose (the compiled engine integrates
 the same products on every step's interpolant).
+The lean fused loop (no signal ports) carries the same integrands as extra states of its
+own C++ core instead (:func:`moment_dynamics`; only the e e^T and u u^T blocks that the
+metrics read, :func:`block_pairs`: every state costs each derivative evaluation there).
 :func:`moments` reads M after a run as the 2m x 2m matrix of
-``SimulationResult.moments``. The divergence monitor ignores these states (they are not the
-loop's).
+``SimulationResult.moments`` (NaN where not integrated). The divergence monitor ignores
+these states (they are not the loop's).
 """
 
 from __future__ import annotations
@@ -18,7 +21,14 @@ import numpy as np
 from pydrake.symbolic import MakeVectorVariable
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
-__all__ = ["MOMENT_SIGNALS", "add_moment_quadrature", "moments", "quadrature_system"]
+__all__ = [
+    "MOMENT_SIGNALS",
+    "add_moment_quadrature",
+    "block_pairs",
+    "moment_dynamics",
+    "moments",
+    "quadrature_system",
+]
 
 #: the signals whose products are integrated, in the order of s
 MOMENT_SIGNALS = ("tracking_error", "control")
@@ -67,28 +77,49 @@ def quadrature_system(inputs, s, name: str, time=None) -> SymbolicVectorSystem:
     """The quadrature ``SymbolicVectorSystem`` named ``name``: input the variables ``inputs``,
     state SCALE x the upper triangle of int s s^T dt for the expressions ``s`` (in
     ``inputs`` and the time variable ``time``)."""
-    k = len(s)
-    rows, cols = np.triu_indices(k)
-    state = MakeVectorVariable(rows.size, f"{name}_M")
+    state, dynamics = moment_dynamics(s, f"{name}_M")
     system = SymbolicVectorSystem(
         time=time,
         state=state,
         input=inputs,
-        dynamics=np.array([SCALE * s[i] * s[j] for i, j in zip(rows, cols)], dtype=object),
+        dynamics=dynamics,
         output=[state[0]],  # unused; pydrake requires an output expression list
     )
     system.set_name(name)
     return system
 
 
-def moments(system, root_context) -> np.ndarray:
+def moment_dynamics(s, name: str, pairs=None):
+    """(state variables named ``name``, their derivatives): SCALE x the entries
+    M[i, j] = int s_i s_j dt for (i, j) in ``pairs`` (default: M's upper triangle, row by
+    row) of the expressions ``s``, in the order :func:`moments` reads them."""
+    rows, cols = np.triu_indices(len(s)) if pairs is None else np.asarray(pairs).T
+    state = MakeVectorVariable(len(rows), name)
+    dynamics = np.array([SCALE * s[i] * s[j] for i, j in zip(rows, cols)], dtype=object)
+    return state, dynamics
+
+
+def block_pairs(m: int) -> list:
+    """The (i, j) of the upper triangles of M's e e^T and u u^T blocks (s = [e; u], m
+    entries each): what the RMS errors, the MSE and both J's read."""
+    return [(i, j) for i, j in zip(*np.triu_indices(2 * m)) if (i < m) == (j < m)]
+
+
+def moments(system, root_context, start: int = 0, pairs=None) -> np.ndarray:
     """M = int s s^T dt (2m x 2m, symmetric; units of e and u squared times s) from the
-    quadrature ``system``'s state in ``root_context``."""
+    state of the quadrature ``system`` in ``root_context``: its entries from ``start`` on
+    (the lean fused core holds z' before them) hold the ``pairs`` of
+    :func:`moment_dynamics`; an entry not integrated (neither (i, j) nor (j, i) listed) is
+    NaN."""
     values = system.GetMyContextFromRoot(root_context).get_continuous_state_vector()
-    values = values.CopyToVector()
-    k = int(round((np.sqrt(8 * values.size + 1) - 1) / 2))
-    M = np.zeros((k, k))
-    rows, cols = np.triu_indices(k)
+    values = values.CopyToVector()[start:]
+    if pairs is None:
+        k = int(round((np.sqrt(8 * values.size + 1) - 1) / 2))
+        rows, cols = np.triu_indices(k)
+    else:
+        rows, cols = np.asarray(pairs).T
+        k = int(max(rows.max(), cols.max())) + 1
+    M = np.full((k, k), np.nan)
     M[rows, cols] = values / SCALE
     M[cols, rows] = values / SCALE
     return M

@@ -57,14 +57,14 @@ def state_entry_names(diagram, loop) -> tuple[list[str], dict]:
     return names, fused_at
 
 
-def _quadrature_slice(diagram, quadrature) -> slice:
-    """The slice of ``diagram``'s continuous state that the quadrature system (or None:
-    an empty slice) owns."""
+def _quadrature_slice(diagram, quadrature, first: int = 0) -> slice:
+    """The slice of ``diagram``'s continuous state that holds the integrals of the
+    quadrature system (or None: an empty slice): its states from ``first`` on."""
     start = 0
     for system in _leaves(diagram):
         size = system.num_continuous_states()
         if system is quadrature:
-            return slice(start, start + size)
+            return slice(start + first, start + size)
         start += size
     return slice(0, 0)
 
@@ -77,7 +77,10 @@ class DivergenceMonitor:
         self.diagram = diagram
         self.bound = float(bound)
         self.names, self._fused_at = state_entry_names(diagram, loop)
-        self._ignored = _quadrature_slice(diagram, loop.internals.quadrature)
+        internals = loop.internals
+        self._ignored = _quadrature_slice(
+            diagram, internals.quadrature, internals.quadrature_start
+        )
         ignored = self._ignored.stop - self._ignored.start
         self._offset = None
         self._offset_peak = 0.0
@@ -87,6 +90,10 @@ class DivergenceMonitor:
             fused = self._fused_at[0][1]
             core = fused.system
             inert = fused.inert_states
+            if internals.quadrature is core:
+                # inside the core: the quick test reads them too, scaled by SCALE to far
+                # below the bound, so it stays a sufficient test
+                ignored = 0
             if diagram.num_continuous_states() == core.num_continuous_states() + inert + ignored:
                 self._quick_core = core
         self.failure: dict = {}

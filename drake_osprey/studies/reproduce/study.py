@@ -150,7 +150,7 @@ def reproduction_metrics(result) -> dict:
 
 
 #: part of the variation hash: bump when reproduction_metrics' output changes
-reproduction_metrics.version = 3
+reproduction_metrics.version = 4  # 4: the lean paper loop integrates its RMS, MSE and J
 
 
 def _integral_to(t, values, end: float) -> float:
