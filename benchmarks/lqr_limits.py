@@ -1,14 +1,15 @@
 """Why the LQR baseline fails the robustness specification at the mildest saturation and
 rate limit swept: its nominal control exceeds those limits.
 
-Run from the project root: ``python docs/robustness/lqr_limits.py`` (prints the nominal
-peak |u| and |du/dt| of each controller on draw 0 of the study's x(0), on the Drake path,
-against the limits at the sweeps' mild ends, and the worst RMS ratio over the committed
-records at those ends). Its output is ``docs/robustness/lqr_limits.txt``.
+``python -m benchmarks.lqr_limits [--runs FOLDER]`` prints the nominal peak |u| and
+|du/dt| of each controller on draw 0 of the study's x(0), on the Drake path, against the
+limits at the sweeps' mild ends, and the worst RMS ratio over a robustness study's run
+records at those ends (``--runs``: default the committed ``docs/robustness/runs``).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -23,10 +24,13 @@ from drake_osprey.studies.robustness.parameters import (
 )
 from drake_osprey.studies.robustness.study import _base, _initial_states, _scenario
 
-RUNS = Path(__file__).resolve().parent / "runs"
+RUNS = Path(__file__).resolve().parent.parent / "docs" / "robustness" / "runs"
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, default=RUNS, help="a robustness study's runs/")
+    runs = parser.parse_args(argv).runs
     p = FULL
     base = _base(p)
     states = _initial_states(base, p)
@@ -44,11 +48,11 @@ def main() -> None:
     for name, value in (("saturation", "2"), ("rate_limit", "10")):
         ratios, tails = [], []
         for k in range(p.draws):
-            run = RUNS / f"lqr__{name}__{value}__d{k}.json"
+            run = runs / f"lqr__{name}__{value}__d{k}.json"
             if not run.exists():
                 continue
             record = json.loads(run.read_text())
-            nominal = json.loads((RUNS / f"nominal__lqr__d{k}.json").read_text())
+            nominal = json.loads((runs / f"nominal__lqr__d{k}.json").read_text())
             rms = np.array(record["metrics"]["rms"]) / np.array(nominal["metrics"]["rms"])
             ratios.append(rms.max())
             tails.append(max(record["metrics"]["max_tail"]))
