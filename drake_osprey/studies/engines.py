@@ -97,9 +97,9 @@ class EngineMismatch(RuntimeError):
 
 
 def _with_signal_ports(builder, loop) -> None:
-    """Wires nothing in; asks for the loop with its signal ports, so the Drake path integrates
-    e e^T and u u^T as states on every loop (the lean paper loop otherwise takes a
-    trapezoid over its steps)."""
+    """Wires nothing in; asks for the loop with its signal ports, whose quadrature system
+    integrates e e^T and u u^T on every loop (the check compares the compiled engine with
+    the loop as a user's Diagram holds it)."""
 
 
 def _rms_or_failure(scenario, engine):
