@@ -20,9 +20,11 @@ DESCRIPTION = """\
 Search the diagonal gains K, beta, Lambda and the boundary-layer width of eq. (23)-(24)
 with CMA-ES (the cma package), minimising an objective over seeded Monte Carlo draws of
 x(0) subject to constraints, then re-check the best gains on held-out draws on the Drake
-LeafSystems. Writes into --out: tuned_gains.yaml (a controller: fragment),
-tuned_scenario.yaml (use with --scenario), tuning.md, objective_history.png, tuning.json,
-and every run under evaluations/ and validation/ (a re-run on the same folder reuses them).
+path (the fused loop, as the search's Drake runs; --validation-backend python: the Python
+LeafSystems, an implementation independent of it). Writes into --out: tuned_gains.yaml
+(a controller: fragment), tuned_scenario.yaml (use with --scenario), tuning.md,
+objective_history.png, tuning.json, and every run under evaluations/ and validation/ (a
+re-run on the same folder reuses them).
 
 Tuning fields (README, "Offline tuning"), from --tuning FILE and --set tuning.FIELD=VALUE:
   K_bounds, beta_bounds, Lambda_bounds, width_bounds   search box [lower, upper] (log scale)
@@ -74,8 +76,9 @@ def add(sub) -> None:
     p.add_argument(
         "--validation-backend",
         choices=BACKENDS,
-        default="python",
-        help="backend of the held-out runs (default python: the Drake LeafSystems)",
+        default="fused",
+        help="backend of the held-out Drake runs (default fused: the loop as one C++ "
+        "system; python: the Python LeafSystems, slower, independent of the search's form)",
     )
     add_parallel_flags(p, dask=False)
     add_scenario_flags(p)

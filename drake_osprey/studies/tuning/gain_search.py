@@ -244,7 +244,7 @@ class TuneResult:
     resumed_runs: int
     wall_time_s: float
     found_feasible: bool
-    validation_backend: str = "python"  # the held-out runs' backend (engine drake)
+    validation_backend: str = "fused"  # the held-out runs' backend (engine drake)
     engines: dict = dataclasses.field(default_factory=dict)  # search/held_out -> {engine: runs}
 
 
@@ -254,7 +254,7 @@ def tune(
     out_dir,
     *,
     backend: str = "fused",
-    validation_backend: str = "python",
+    validation_backend: str = "fused",
     max_workers: int | None = None,
     progress=sys.stderr,
 ) -> TuneResult:
@@ -342,7 +342,7 @@ def _tune(scenario, params, out_dir, backend, validation_backend, max_workers) -
             f"{best_text}"
         )
     tuned = decode(best_z[: len(free)], scenario, params)
-    # held-out validation on the Drake LeafSystems (python backend)
+    # held-out validation on the Drake path (engine drake), on ``validation_backend``
     scores, reused, used, records = _evaluate(
         [tuned, scenario],
         held_out_x0,
