@@ -67,9 +67,12 @@ def test_quick_start_runs_and_prints_the_papers_metrics(capsys):
     assert scenario.controller.sign == "exact" and scenario.final_time == 10.0
     t, e = result.t, result.e
     assert t[-1] == 10.0
-    # RMS_i = sqrt((1/T) int e_i^2 dt), trapezoidal, computed here from the step log
+    # RMS_i = sqrt((1/T) int e_i^2 dt): the run integrates it; a trapezoid over the step
+    # log, computed here, overestimates it by O(h^2) (7e-5 relative on this run)
     rms = np.sqrt(np.trapezoid(e**2, t, axis=0) / t[-1])
-    np.testing.assert_allclose(list(result.rms_error().values()), rms, rtol=1e-9)
+    mine = np.array(list(result.rms_error().values()))
+    np.testing.assert_allclose(mine, rms, rtol=2e-4)
+    assert np.all(mine < rms)
     late = t >= 10.0 - 2.5  # the default window: the last quarter of the run
     np.testing.assert_allclose(
         list(result.max_steady_state_error().values()), np.abs(e[late]).max(axis=0), rtol=1e-12

@@ -84,6 +84,7 @@ FIELD_UNITS: dict[str, tuple[str, str]] = {
     "max_logged_steps": ("-", "a run that logs more steps stops (failed)"),
     "imperfections.measurement_delay": ("s", "delay of y before the controller"),
     "imperfections.input_delay": ("s", "delay of u before the plant"),
+    "imperfections.delay_model": ("-", "continuous delays: transport (true) or pade"),
     "imperfections.noise_std": ("output units", "per output; empty: no noise"),
     "imperfections.noise_rate": ("Hz", "new noise samples per second (held)"),
     "imperfections.noise_seed": ("-", "the noise's seed"),
