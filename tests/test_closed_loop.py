@@ -173,5 +173,8 @@ def test_cli_simulate_writes_everything(tmp_path):
     data = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
     t = data[:, 0]
     e_velocity = data[:, header.index("e_velocity")]
+    # summary.json's RMS is the run's integral; the trapezoid over the logged steps
+    # overestimates it by O(h^2) (2.6e-5 relative for the velocity on the paper run)
     rms = np.sqrt(np.trapezoid(e_velocity**2, t) / t[-1])
-    assert rms == pytest.approx(summary["rms_error"]["velocity"], rel=1e-6)
+    assert rms == pytest.approx(summary["rms_error"]["velocity"], rel=1e-4)
+    assert summary["rms_error"]["velocity"] < rms
