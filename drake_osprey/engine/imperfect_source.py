@@ -160,6 +160,30 @@ def _parameter_values(context, groups: tuple) -> np.ndarray:
     ).astype(float)
 
 
+def state_layout(diagram, default, noise_entries: int = 0):
+    """How the engine's state z = [x_c; x_d; noise] lays out ``diagram``'s state: the
+    number of continuous states, the sizes of the discrete groups, the period (s) of its one
+    periodic discrete update (None without discrete state), and z at the ``default``
+    context, with ``noise_entries`` zeros for the held noise samples."""
+    nc = default.num_continuous_states()
+    groups = [
+        default.get_discrete_state(g).size() for g in range(default.num_discrete_state_groups())
+    ]
+    period = None
+    if sum(groups):
+        attribute = diagram.GetUniquePeriodicDiscreteUpdateAttribute()
+        if attribute is None or attribute.offset_sec() != 0.0:
+            raise Untranslatable("the discrete updates are not one periodic event at offset 0")
+        period = float(attribute.period_sec())
+    z0 = np.zeros(nc + sum(groups) + noise_entries)
+    z0[:nc] = default.get_continuous_state_vector().CopyToVector()
+    start = nc
+    for g, size in enumerate(groups):
+        z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
+        start += size
+    return nc, groups, period, z0
+
+
 def imperfect_loop_source(scenario) -> LoopSource:
     """The generated source of the imperfect loop (:func:`imperfect_diagram`): the time
     derivatives, the periodic discrete update (``EvalUniquePeriodicDiscreteUpdate``: the
@@ -170,25 +194,10 @@ def imperfect_loop_source(scenario) -> LoopSource:
     default = diagram.CreateDefaultContext()
     if default.num_abstract_states():
         raise Untranslatable("the imperfect loop has abstract state")
-    nc = default.num_continuous_states()
-    groups = [
-        default.get_discrete_state(g).size() for g in range(default.num_discrete_state_groups())
-    ]
-    nd = sum(groups)
     nn = scenario.model.m if "sensor_noise" in loop.blocks else 0
-    period = None
-    if nd:
-        attribute = diagram.GetUniquePeriodicDiscreteUpdateAttribute()
-        if attribute is None or attribute.offset_sec() != 0.0:
-            raise Untranslatable("the discrete updates are not one periodic event at offset 0")
-        period = float(attribute.period_sec())
+    nc, groups, period, z0 = state_layout(diagram, default, nn)
+    nd = sum(groups)
     N = nc + nd + nn
-    z0 = np.zeros(N)
-    z0[:nc] = default.get_continuous_state_vector().CopyToVector()
-    start = nc
-    for g, size in enumerate(groups):
-        z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
-        start += size
     parameter_groups = run_parameter_groups(diagram, loop, scenario)
     try:
         z, t, q, derivatives, outputs, updated, init = _evaluate_symbolic(

@@ -151,6 +151,46 @@ def _fill_measurement_buffer(z0, source, scenario) -> None:
         z0[entries] = np.tile(y0, len(entries) // len(y0))
 
 
+def integrate(module, source, scenario, parameters, z0, p, events, bound, gust_guard):
+    """One run of ``module``'s generated integrator from z0 with inputs p, under the
+    scenario's integrator settings, step floor, step-log cap and wall-clock limit, a Ctrl-C
+    stopping it at its next clock read. ``events``: (stop times, their kinds, the noise
+    table); ``bound``: the divergence bound (inf: none); ``gust_guard``: whether the loop
+    has the gust-end guard. Returns (the integrator's outputs, wall time (s), whether a
+    SIGINT stopped it)."""
+    # imported here: the interrupt's flag lives in numba-compiled code, and this module
+    # must import without numba (unsupported_reason says how to install it)
+    from drake_osprey.engine.interrupt import sigint_stops_engine
+
+    config = scenario.simulator
+    stops, kinds, table = events
+    start = time.perf_counter()
+    with sigint_stops_engine() as stop:
+        out = module.integrate_events(
+            z0,
+            p,
+            stops,
+            kinds,
+            table,
+            int(source.integrated),
+            float(config.max_step_size),
+            float(scenario.minimum_step),
+            float(config.accuracy),
+            float(config.accuracy),
+            bound,
+            gust_guard,
+            parameters.event_tolerance * float(config.accuracy),
+            int(min(parameters.max_steps, scenario.max_logged_steps)),
+            parameters.safety,
+            parameters.factor_min,
+            parameters.factor_max,
+            parameters.beta,
+            float(parameters.sample_spacing),
+            start + float(scenario.wall_clock_limit),
+        )
+    return out, time.perf_counter() - start, stop.requested
+
+
 def simulate_compiled(
     scenario: Scenario, parameters: EngineParameters | None = None, *, loop=None
 ):
@@ -160,7 +200,6 @@ def simulate_compiled(
     loop = compiled_loop(scenario) if loop is None else loop
     source = loop.source
     module = loop.module
-    config = scenario.simulator
     z0 = source.z0.copy()
     n = scenario.model.n
     z0[source.state_slices["plant"]] = scenario.initial_state_vector
@@ -191,36 +230,18 @@ def simulate_compiled(
         table = np.zeros((1, 1))
     h_min = scenario.minimum_step
     bound = float(scenario.divergence_bound)
-    start = time.perf_counter()
     limit = float(scenario.wall_clock_limit)
-    # imported here: the interrupt's flag lives in numba-compiled code, and this module
-    # must import without numba (unsupported_reason says how to install it)
-    from drake_osprey.engine.interrupt import sigint_stops_engine
-
-    with sigint_stops_engine() as stop:
-        ts, zs, counters, status, bad, moments = module.integrate_events(
-            z0,
-            p,
-            stops,
-            kinds,
-            table,
-            int(source.integrated),
-            float(config.max_step_size),
-            float(h_min),
-            float(config.accuracy),
-            float(config.accuracy),
-            bound,
-            bool(source.has_gust_guard),
-            parameters.event_tolerance * float(config.accuracy),
-            int(min(parameters.max_steps, scenario.max_logged_steps)),
-            parameters.safety,
-            parameters.factor_min,
-            parameters.factor_max,
-            parameters.beta,
-            float(parameters.sample_spacing),
-            start + limit,
-        )
-    wall = time.perf_counter() - start
+    (ts, zs, counters, status, bad, moments), wall, interrupted = integrate(
+        module,
+        source,
+        scenario,
+        parameters,
+        z0,
+        p,
+        (stops, kinds, table),
+        bound,
+        bool(source.has_gust_guard),
+    )
     stacked = module.signals_at(ts, zs, p)
     # views of the one stacked array (a copy per signal is a large part of a study run)
     data = {s: stacked[:, cut] for s, cut in source.signal_slices.items()}
@@ -255,7 +276,7 @@ def simulate_compiled(
             f"integrator failed at t = {t_end:.6g} s in {signal}: the step budget of "
             f"{parameters.max_steps} steps is used up"
         )
-    elif status == 4 and stop.requested:
+    elif status == 4 and interrupted:
         signal = INTERRUPTED
         message = f"interrupted (SIGINT) at t = {t_end:.6g} s"
     elif status == 4:

@@ -16,8 +16,6 @@ is the Drake path's: the same signals, the same extras, built by ``from_signals`
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from drake_osprey.aircraft.linear import LINEAR_STATES
@@ -94,43 +92,21 @@ def _initial_state(scenario, source, loop) -> np.ndarray:
 
 def simulate_sixdof_compiled(scenario, parameters=None) -> SimulationResult:
     """Runs the 6-DOF loop of ``scenario`` on the compiled engine (module docstring)."""
-    from drake_osprey.engine.interrupt import sigint_stops_engine
-    from drake_osprey.engine.run import EngineParameters
+    from drake_osprey.engine.run import EngineParameters, integrate
 
     parameters = EngineParameters() if parameters is None else parameters
     loop = compiled_loop(scenario)
-    source, module, config = loop.source, loop.module, scenario.simulator
+    source, module = loop.source, loop.module
     before, table = _initial_state(scenario, source, loop)
     p = controller_parameters(scenario)  # the gains: run-time inputs of the code
     z0 = np.empty_like(before)
     module.initialize(0.0, before, p, z0)
     stops, kinds = _stops(scenario, source)
-    start = time.perf_counter()
-    limit = float(scenario.wall_clock_limit)
-    with sigint_stops_engine() as stop:
-        ts, zs, counters, status, bad, moments = module.integrate_events(
-            z0,
-            p,
-            stops,
-            kinds,
-            table,
-            int(source.integrated),
-            float(config.max_step_size),
-            float(scenario.minimum_step),
-            float(config.accuracy),
-            float(config.accuracy),
-            np.inf,  # sixdof_stop checks the domain (the positions grow without bound)
-            False,
-            parameters.event_tolerance * float(config.accuracy),
-            int(min(parameters.max_steps, scenario.max_logged_steps)),
-            parameters.safety,
-            parameters.factor_min,
-            parameters.factor_max,
-            parameters.beta,
-            float(parameters.sample_spacing),
-            start + limit,
-        )
-    wall = time.perf_counter() - start
+    # the template's bound covers every state and the positions grow without bound:
+    # sixdof_stop checks the domain instead
+    (ts, zs, counters, status, bad, moments), wall, interrupted = integrate(
+        module, source, scenario, parameters, z0, p, (stops, kinds, table), np.inf, False
+    )
     stacked = module.signals_at(ts, zs, p)
     signals = {s: stacked[:, cut] for s, cut in source.signal_slices.items()}
     failure = None
@@ -146,7 +122,7 @@ def simulate_sixdof_compiled(scenario, parameters=None) -> SimulationResult:
         what = {
             2: "error control wants a step below the minimum step size",
             3: "the step budget or step log limit is used up",
-            4: "interrupted (SIGINT)" if stop.requested else "the wall-clock limit was reached",
+            4: "interrupted (SIGINT)" if interrupted else "the wall-clock limit was reached",
         }.get(int(status), f"status {int(status)} in {source.entry_names[bad]}")
         failure = (f"the 6-DOF run stopped at t = {ts[-1]:.6g} s: {what}", float(ts[-1]), "engine")
     m, n = scenario.model.m, scenario.model.n

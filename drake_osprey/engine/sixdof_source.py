@@ -32,7 +32,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_osprey.engine.code import MOMENTS, LoopSource, module_text
 from drake_osprey.engine.code import integrands as integrand_source
-from drake_osprey.engine.imperfect_source import parameter_owners
+from drake_osprey.engine.imperfect_source import parameter_owners, state_layout
 from drake_osprey.loop.sixdof import add_sixdof_loop, trim_of
 from drake_osprey.symbolic.codegen import SourceWriter, Untranslatable
 from drake_osprey.symbolic.extract import symbolic_form
@@ -146,27 +146,12 @@ def sixdof_loop_source(scenario) -> LoopSource:
     default = diagram.CreateDefaultContext()
     if default.num_abstract_states():
         raise Untranslatable("the 6-DOF loop has abstract state (a transport delay)")
-    nc = default.num_continuous_states()
-    groups = [
-        default.get_discrete_state(g).size() for g in range(default.num_discrete_state_groups())
-    ]
-    nd = sum(groups)
     nn = replaced.get("turbulence_noise", 0) or (
         replaced.get(loop.noise_source.get_name(), 0) if loop.noise_source else 0
     )
-    period = None
-    if nd:
-        attribute = diagram.GetUniquePeriodicDiscreteUpdateAttribute()
-        if attribute is None or attribute.offset_sec() != 0.0:
-            raise Untranslatable("the discrete updates are not one periodic event at offset 0")
-        period = float(attribute.period_sec())
+    nc, groups, period, z0 = state_layout(diagram, default, nn)
+    nd = sum(groups)
     N = nc + nd + nn
-    z0 = np.zeros(N)
-    z0[:nc] = default.get_continuous_state_vector().CopyToVector()
-    start = nc
-    for g, size in enumerate(groups):
-        z0[start : start + size] = default.get_discrete_state(g).CopyToVector()
-        start += size
     z = MakeVectorVariable(N, "z")
     t = Variable("t")
     discrete, start = [], nc
