@@ -201,15 +201,15 @@ def test_dense_output_is_fourth_order_on_a_closed_form():
 def test_function_addresses_run_like_the_dispatchers(paper, monkeypatch):
     """The generated functions passed by their looked-up addresses (FunctionAddress) give
     the very same run as the numba dispatchers themselves (addressed()'s fall-back)."""
-    from drake_osprey.engine import dopri5_template
+    from drake_osprey.engine import dopri5_template, functions
 
     module = compiled_loop(paper).module
     assert isinstance(module._RHS, dopri5_template.FunctionAddress)
-    monkeypatch.setattr(dopri5_template, "_get_wrapper_address", None)
+    monkeypatch.setattr(functions, "_get_wrapper_address", None)
     assert dopri5_template.addressed(module.rhs, dopri5_template.LOOP_SIGNATURE) is module.rhs
     short = paper.replace(final_time=6.0)
     by_address = simulate_compiled(short)
-    for name in ("_RHS", "_GUARD", "_UPDATE", "_INTEGRANDS", "_SIGNALS"):
+    for name in ("_RHS", "_GUARD", "_UPDATE", "_INTEGRANDS", "_SIGNALS", "_RECORD"):
         monkeypatch.setattr(module, name, getattr(module, name).dispatcher)
     by_dispatcher = simulate_compiled(short)
     np.testing.assert_array_equal(by_address.t, by_dispatcher.t)

@@ -127,7 +127,7 @@ def _check_against_diagram(scenario, seed, generated_from=None):
     they reach the code only through p)."""
     compiled = compiled_loop(scenario if generated_from is None else generated_from)
     source, module = compiled.source, compiled.module
-    diagram, _, _ = imperfect_diagram(scenario)
+    diagram, *_ = imperfect_diagram(scenario)
     context = diagram.CreateDefaultContext()
     rng = np.random.default_rng(seed)
     p = run_parameters(scenario, source)  # the blocks' numeric parameters
@@ -161,7 +161,7 @@ def _check_initialization(scenario):
     on the same Diagram): e(0), and u(0) of eq. (23) for the discrete-time controller."""
     compiled = compiled_loop(scenario)
     source, module = compiled.source, compiled.module
-    diagram, _, _ = imperfect_diagram(scenario)
+    diagram, *_ = imperfect_diagram(scenario)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     z = source.z0.copy()

@@ -1,13 +1,17 @@
 """The true transport delay: output(t) = input(t - T), alone and in the continuous loop.
 
-Alone, against the shifted input in closed form; in the loop, against a method-of-steps
-reference written here: the paper's loop in numpy (``paper_reference.PaperLoop``) with the
-continuous robust optimal controller of eq. (23-24), integrated by fixed-step RK4 on a grid
-of T / N, the delayed u of each stage read from the recorded history (a cubic Hermite
-interpolant of the state between grid points, from its one-sided derivatives there).
+Alone, against the shifted input in closed form; in the loop, on the Drake path and on the
+compiled engine, against a method-of-steps reference written here: the paper's loop in
+numpy (``paper_reference.PaperLoop``) with the continuous robust optimal controller of eq.
+(23-24), integrated by fixed-step RK4 on a grid of T / N, the delayed u of each stage read
+from the recorded history (a cubic Hermite interpolant of the state between grid points,
+from its one-sided derivatives there).
 """
 
 from __future__ import annotations
+
+import dataclasses
+import importlib.util
 
 import numpy as np
 import pytest
@@ -18,7 +22,18 @@ from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, LogVe
 
 import drake_osprey as osp
 from drake_osprey.scenario import load_scenario
-from drake_osprey.systems.transport_delay import TransportDelay
+from drake_osprey.systems.transport_delay import DelayHistory, TransportDelay
+
+#: the backends that run a transport delay: the Drake path and, with numba, the engine
+ENGINES = [
+    "drake",
+    pytest.param(
+        "compiled",
+        marks=pytest.mark.skipif(
+            importlib.util.find_spec("numba") is None, reason="the engine needs numba"
+        ),
+    ),
+]
 
 
 def _delayed_sine(T, before, omega=5.0, final_time=3.0, accuracy=1e-8):
@@ -130,11 +145,12 @@ def _continuous(delay, model="transport", final_time=4.0, accuracy=1e-7):
 ATOL, RTOL = 1e-5, 1e-3
 
 
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("delay", [0.001, 0.0024])
-def test_continuous_loop_with_transport_delay_matches_method_of_steps(delay):
-    """e(t) over 1.5 s at every multiple of T (an integrator step ends at each in both)."""
+def test_continuous_loop_with_transport_delay_matches_method_of_steps(delay, engine):
+    """e(t) over 1.5 s at every multiple of T (an integrator step ends at each in all)."""
     scenario = _continuous(delay, final_time=1.5)
-    result = osp.simulate(scenario)
+    result = osp.simulate(scenario, engine=engine)
     times, errors = method_of_steps(scenario, delay, 1.5)
     multiples = np.arange(1, int(1.5 / delay + 1e-9) + 1) * delay
     drake_index = np.searchsorted(result.t, multiples - 1e-12)
@@ -145,12 +161,13 @@ def test_continuous_loop_with_transport_delay_matches_method_of_steps(delay):
     assert np.max(np.abs(mine - theirs) / (ATOL + RTOL * scale)) < 1.0
 
 
-def test_transport_delay_of_2_4_ms_fails_the_roll_rate_tail_spec_as_the_reference_does():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_transport_delay_of_2_4_ms_fails_the_roll_rate_tail_spec_as_the_reference_does(engine):
     """Roll-rate tail max |e| (last 1 s of 4 s): the transport delay and the method-of-steps
     reference both above the 1e-3 spec and within 2% of each other; the Pade approximation
     of the same delay far below it (it is optimistic near the boundary)."""
     spec = 1e-3
-    transport = osp.simulate(_continuous(0.0024, accuracy=1e-5))  # the CLI's accuracy
+    transport = osp.simulate(_continuous(0.0024, accuracy=1e-5), engine=engine)  # CLI's
     times, errors = method_of_steps(transport.scenario, 0.0024, 4.0)
     reference = np.max(np.abs(errors[times >= 3.0, 2]))
     mine = transport.max_steady_state_error()["roll_rate"]
@@ -168,11 +185,76 @@ def test_an_unknown_delay_model_is_refused_in_one_line():
         load_scenario(overrides=[("imperfections.delay_model", "exact")])
 
 
-def test_the_compiled_engine_sends_a_transport_delay_to_drake():
-    from drake_osprey.engine.run import unsupported_reason
+def test_the_engine_interpolates_the_history_as_the_drake_block_does():
+    """The engine's history lookup (``delay_parts.fill_delayed``) against the Drake block's
+    (``DelayHistory.at``) on an uneven random history: before t = 0, one point, inside,
+    at a node and past the last point (the extrapolation a stage near a step's start uses)."""
+    pytest.importorskip("numba")
+    from drake_osprey.engine.delay_parts import fill_delayed
 
-    transport = _continuous(0.002)
-    assert "transport delay" in unsupported_reason(transport)
-    assert unsupported_reason(_continuous(0.002, "pade")) is None or "numba" in unsupported_reason(
-        _continuous(0.002, "pade")
+    rng = np.random.default_rng(3)
+    times = np.cumsum(rng.uniform(1e-4, 2e-3, 40))
+    values = rng.normal(size=(40, 3))
+    before = np.array([0.5, -1.0, 2.0, 7.0, 8.0])
+    T = np.array([0.01, 0.004])
+    widths = np.array([3, 2], dtype=np.int64)
+    hist = np.hstack([times[:, None], values, values[:, :2] * 10.0])
+    for held in (0, 1, 2, 40):
+        history = DelayHistory(times[:held], values[:held])
+        second = DelayHistory(times[:held], 10.0 * values[:held, :2])
+        for s in (0.002, times[min(held, 39)] + 0.01, times[12] + 0.004, times[-1] + 0.011):
+            x = np.zeros(6)
+            fill_delayed(s, x, hist[:held].copy() if held else hist, held, (T, widths, before, 1))
+            np.testing.assert_allclose(x[1:4], history.at(s - 0.01, before[:3]), rtol=1e-12)
+            np.testing.assert_allclose(x[4:6], second.at(s - 0.004, before[3:]), rtol=1e-12)
+            assert x[0] == 0.0  # nothing before ``start`` is written
+
+
+def _both_delays(accuracy):
+    return load_scenario(
+        overrides=[
+            ("imperfections.input_delay", 0.0015),
+            ("imperfections.measurement_delay", 0.001),
+            ("final_time", 3.0),
+            ("metrics.steady_state_window", 1.0),
+            ("simulator.accuracy", accuracy),
+        ]
     )
+
+
+def test_both_transport_delays_agree_on_the_engine_and_the_drake_path_at_converged_accuracy():
+    """Input (1.5 ms) and measurement (1 ms, y(0) = C x(0) before t = 0) delays together:
+    both paths' e(t) at every multiple of 1.5 ms, and their RMS, within the spread of the
+    Drake path between accuracies 1e-8 and 1e-9."""
+    pytest.importorskip("numba")
+    scenario = _both_delays(1e-9)
+    compiled = osp.simulate(scenario, engine="compiled")
+    drake = osp.simulate(scenario)
+    coarse = osp.simulate(_both_delays(1e-8))
+    times = np.arange(1, 2000) * 0.0015
+    times = times[times < 3.0]
+
+    def at(result):
+        return result.e[np.searchsorted(result.t, times - 1e-12)]
+
+    spread = np.max(np.abs(at(coarse) - at(drake)))
+    assert np.max(np.abs(at(compiled) - at(drake))) <= spread
+    for name, value in drake.rms_error().items():
+        assert compiled.rms_error()[name] == pytest.approx(value, rel=1e-6)
+
+
+def test_a_sweep_of_transport_delays_and_initial_states_compiles_once():
+    """T, the signal before t = 0 and x(0) are run-time inputs of the engine's code."""
+    from drake_osprey.engine.structure import structure_key
+
+    base = _both_delays(1e-7)
+    imperfections = base.imperfections
+    other = base.replace(
+        imperfections=dataclasses.replace(
+            imperfections, input_delay=0.003, measurement_delay=0.002
+        ),
+        initial_state=tuple(0.5 * v for v in base.initial_state),
+    )
+    assert structure_key(other) == structure_key(base)
+    pade = base.replace(imperfections=dataclasses.replace(imperfections, delay_model="pade"))
+    assert structure_key(pade) != structure_key(base)

@@ -152,13 +152,14 @@ def _warm_up(module, source: LoopSource) -> None:
     kinds = np.zeros(2, dtype=np.int64)
     table = np.zeros((1, max(1, module.N_NOISE)))
     module.initialize(0.0, z, p, z.copy())
+    module.record(0.0, z, p, np.empty(max(1, sum(module.DELAY_WIDTHS))))
     module.integrate_events(
         z,
         p,
         stops,
         kinds,
         table,
-        module.N_STATE - module.N_NOISE - module.N_DISCRETE,
+        module.DELAY_START - module.N_NOISE - module.N_DISCRETE,
         0.1,
         1e-14,
         1e-5,
@@ -173,4 +174,6 @@ def _warm_up(module, source: LoopSource) -> None:
         0.04,
         1e-3,
         0.0,
+        delays=np.full(len(module.DELAY_WIDTHS), 1.0),
+        before=np.zeros(sum(module.DELAY_WIDTHS)),
     )

@@ -25,9 +25,10 @@ Divergence is checked on the first ``n_cont`` (continuous) entries, as Drake's m
 import math
 
 import numpy as np
-from numba import njit, types
+from numba import njit
 
 from drake_osprey.engine.clock import CLOCK_EVERY, _clock
+from drake_osprey.engine.delay_parts import fill_delayed, recorded
 
 # the tableau and step helpers, read by the njit functions below as globals
 from drake_osprey.engine.dopri5_parts import (
@@ -72,78 +73,18 @@ from drake_osprey.engine.dopri5_parts import (
     _record,
 )
 
-try:
-    from numba.experimental.function_type import _get_wrapper_address
-except ImportError:  # pragma: no cover - another numba layout (addressed() falls back)
-    _get_wrapper_address = None
-
-#: (t, z, p, out) -> None: rhs, update, initialize and signals of a generated module
-LOOP_SIGNATURE = types.void(
-    types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
-)
-#: (t, z, p) -> the gust-end guard
-GUARD_SIGNATURE = types.float64(types.float64, types.float64[::1], types.float64[::1])
-_LOOP = types.FunctionType(LOOP_SIGNATURE)
-_GUARD = types.FunctionType(GUARD_SIGNATURE)
-
-
-class FunctionAddress:
-    """A compiled function of a generated module as a numba first-class function value
-    whose machine-code address is looked up once (numba's wrapper address protocol,
-    ``numba.experimental.function_type``): passing the dispatcher itself makes numba look
-    its compile result up again at every call."""
-
-    def __init__(self, dispatcher, signature):
-        self.dispatcher = dispatcher  # keeps the machine code alive
-        self._numba_type_ = types.FunctionType(signature)
-        self._address = _get_wrapper_address(dispatcher, signature)
-
-    def __wrapper_address__(self) -> int:
-        """The address of the compiled C wrapper of the function."""
-        return self._address
-
-
-def addressed(dispatcher, signature):
-    """``dispatcher`` as a :class:`FunctionAddress`, or the dispatcher itself where this
-    numba does not provide the address lookup (slower calls, same results)."""
-    try:
-        return FunctionAddress(dispatcher, signature)
-    except Exception:  # another numba layout: the documented, slower path
-        return dispatcher
-
-
-_F, _I = types.float64, types.int64
-_VECTOR, _MATRIX = types.float64[::1], types.float64[:, ::1]
-_INTEGRATE = types.Tuple((_VECTOR, _MATRIX, types.int64[::1], _I, _I, _MATRIX))(
-    _LOOP,
-    _GUARD,
-    _LOOP,
-    _LOOP,
-    _I,
-    _VECTOR,
-    _VECTOR,
-    _VECTOR,
-    types.int64[::1],
-    _MATRIX,
-    types.int64[::1],
-    _F,
-    _F,
-    _F,
-    _F,
-    _F,
-    types.boolean,
-    _F,
-    _I,
-    _F,
-    _F,
-    _F,
-    _F,
-    _F,
-    _F,
+# the generated modules import the signatures and ``addressed`` from here
+from drake_osprey.engine.functions import (  # noqa: F401
+    GUARD_SIGNATURE,
+    INTEGRATE_SIGNATURE,
+    LOOP_SIGNATURE,
+    SIGNALS_AT_SIGNATURE,
+    FunctionAddress,
+    addressed,
 )
 
 
-@njit(_INTEGRATE, cache=True, error_model="numpy")
+@njit(INTEGRATE_SIGNATURE, cache=True, error_model="numpy")
 def integrate_events(
     rhs,
     guard,
@@ -170,6 +111,11 @@ def integrate_events(
     beta,
     spacing,
     deadline,
+    record,
+    delays,
+    widths,
+    before,
+    delay_nodes,
 ):
     """Returns (t samples, z samples, counters [evaluations, accepted, rejected, event
     retries, guard evaluations], status, failing entry, moments). Samples: every step's
@@ -179,8 +125,17 @@ def integrate_events(
     3-point Gauss-Legendre quadrature of every step's dense output (the RMS, MSE and J of
     a run are these integrals, not trapezoids over the step ends, which are biased over a
     smooth loop's long steps). ``deadline``: the time.perf_counter() (s) at which the run
-    stops with status 4 (0: none)."""
+    stops with status 4 (0: none). ``delays`` (s; none: empty), ``widths``, ``before``:
+    the loop's transport delays, their signals in z from ``layout[5]`` on, filled in before
+    every evaluation (``delay_parts``) from the history of ``record``'s signals (the ones
+    fed into the delays), recorded at every step's start, before its events (Drake's
+    per-step update)."""
     n = z0.size
+    delayed = delays.size > 0
+    D = (delays, widths, before, layout[5])
+    hist = np.empty((256, 1 + before.size))  # rows: t, then the recorded signals
+    held = 0  # recorded rows
+    fed = np.empty(max(1, before.size))
     moments = np.zeros((k, k))
     readout = np.empty(k)
     ts = np.empty(4096)
@@ -203,6 +158,10 @@ def integrate_events(
     status = 0
     bad = -1
     row = 1  # table row 0 is the sample held before t = 0 (the caller put it in z0)
+    if delayed:
+        fill_delayed(t, y, hist, held, D)
+        record(t, y, p, fed)
+        hist, held = recorded(hist, held, t, fed)
     if stops.size > 1 and kinds[0] != 0:
         row = _events(update, t, y, p, kinds[0], table, row, tmp, layout)
     rhs(t, y, p, k1)
@@ -252,25 +211,37 @@ def integrate_events(
         # call sites do not compile it six times
         for i in range(n):
             tmp[i] = y[i] + h * (_A21 * k1[i])
+        if delayed:
+            fill_delayed(min(t + _C2 * h, t_cap), tmp, hist, held, D)
         rhs(min(t + _C2 * h, t_cap), tmp, p, k2)
         for i in range(n):
             tmp[i] = y[i] + h * (_A31 * k1[i] + _A32 * k2[i])
+        if delayed:
+            fill_delayed(min(t + _C3 * h, t_cap), tmp, hist, held, D)
         rhs(min(t + _C3 * h, t_cap), tmp, p, k3)
         for i in range(n):
             tmp[i] = y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
+        if delayed:
+            fill_delayed(min(t + _C4 * h, t_cap), tmp, hist, held, D)
         rhs(min(t + _C4 * h, t_cap), tmp, p, k4)
         for i in range(n):
             tmp[i] = y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i] + _A54 * k4[i])
+        if delayed:
+            fill_delayed(min(t + _C5 * h, t_cap), tmp, hist, held, D)
         rhs(min(t + _C5 * h, t_cap), tmp, p, k5)
         for i in range(n):
             tmp[i] = y[i] + h * (
                 _A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i] + _A64 * k4[i] + _A65 * k5[i]
             )
+        if delayed:
+            fill_delayed(min(t + h, t_cap), tmp, hist, held, D)
         rhs(min(t + h, t_cap), tmp, p, k6)
         for i in range(n):
             y1[i] = y[i] + h * (
                 _B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i] + _B6 * k6[i]
             )
+        if delayed:
+            fill_delayed(min(t + h, t_cap), y1, hist, held, D)
         rhs(min(t + h, t_cap), y1, p, k7)  # stage 7: at the new solution (FSAL)
         for i in range(n):
             err[i] = h * (
@@ -306,10 +277,12 @@ def integrate_events(
             accepted += 1
             step = t_new - t
             pieces = int(math.ceil(step / spacing)) if spacing > 0.0 else 1
-            if pieces > 1 or k > 0:
+            if pieces > 1 or k > 0 or delayed:
                 _dense_coefficients(step, y, y1, K, dense)
             for q in range(3 if k > 0 else 0):
                 _dense_at(_GAUSS_NODES[q], dense, probe)
+                if delayed:
+                    fill_delayed(t + _GAUSS_NODES[q] * step, probe, hist, held, D)
                 integrands(t + _GAUSS_NODES[q] * step, probe, p, readout)
                 weight = _GAUSS_WEIGHTS[q] * step
                 for a in range(k):
@@ -319,10 +292,14 @@ def integrate_events(
             for j in range(1, pieces):
                 theta = j / pieces
                 _dense_at(theta, dense, probe)
+                if delayed:
+                    fill_delayed(t + theta * step, probe, hist, held, D)
                 ts, zs, count = _record(ts, zs, count, t + theta * step, probe)
             t = t_new
             for i in range(n):
                 y[i] = y1[i]
+            if delayed:  # at t itself (a stop's last stage was just before it)
+                fill_delayed(t, y, hist, held, D)
             kind = 0
             if at_stop and segment < stops.size - 1:
                 kind = kinds[segment]
@@ -339,6 +316,15 @@ def integrate_events(
             for i in range(n):
                 zs[count, i] = y[i]
             count += 1
+            for j in range(1, delay_nodes if delayed else 0):  # inside the step just taken
+                theta = j / delay_nodes
+                _dense_at(theta, dense, probe)
+                fill_delayed(t - step + theta * step, probe, hist, held, D)
+                record(t - step + theta * step, probe, p, fed)
+                hist, held = recorded(hist, held, t - step + theta * step, fed)
+            if delayed:  # the next step's start
+                record(t, y, p, fed)
+                hist, held = recorded(hist, held, t, fed)
             if kind != 0:
                 row = _events(update, t, y, p, kind, table, row, tmp, layout)
                 rhs(t, y, p, k1)
@@ -378,7 +364,7 @@ def integrate_events(
     return ts[:count].copy(), zs[:count, :].copy(), counters, status, bad, moments
 
 
-@njit(_MATRIX(_LOOP, _I, _VECTOR, _MATRIX, _VECTOR), cache=True, error_model="numpy")
+@njit(SIGNALS_AT_SIGNATURE, cache=True, error_model="numpy")
 def signals_at(signals, n_signals, ts, zs, p):
     """Every signal at every sample (rows of ``zs`` at times ``ts``)."""
     out = np.empty((ts.size, n_signals))

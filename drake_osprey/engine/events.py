@@ -32,15 +32,23 @@ def _periodic(period: float, final_time: float) -> np.ndarray:
 
 
 def event_times(
-    scenario: Scenario, sample_period: float | None, noise_period: float | None
+    scenario: Scenario,
+    sample_period: float | None,
+    noise_period: float | None,
+    delays: tuple = (),
 ) -> tuple[np.ndarray, np.ndarray]:
     """(stops, kinds): :func:`stop_times` plus every time of the periodic discrete update
     (kind bit 1, every ``sample_period`` s: the run's Diagram's, as Drake schedules it) and
     of the held noise (bit 2, every ``noise_period`` s) in [0, T) (``dopri5_template.py``);
-    None: no such event."""
+    None: no such event. ``delays``: the loop's transport delays T (s); every multiple of
+    each is a stop of kind 0 (the Drake path's TransportDelay ends a step there with a
+    periodic publish: no step is longer than T)."""
     T = float(scenario.final_time)
     times = [stop_times(scenario)]
     bits = [np.zeros(times[0].size, dtype=np.int64)]
+    for delay in delays:
+        times.append(_periodic(float(delay), T))
+        bits.append(np.zeros(times[-1].size, dtype=np.int64))
     for period, bit in ((sample_period, 1), (noise_period, 2)):
         if period is not None:
             times.append(_periodic(period, T))

@@ -5,16 +5,22 @@ imperfections or a discrete-time controller (``python`` backend, :func:`imperfec
 in symbolic form: its time derivatives, its periodic discrete update and initialization
 events, every logged signal. The numeric parameters of its blocks (h = 1 / f_s, the Pade
 T, tau and rate limits, saturation limits, U_ds, perturbed A and B) stay inputs p of the
-code (:func:`run_parameters`), so a sweep of magnitudes compiles once.
+code (:func:`run_parameters`), so a sweep of magnitudes compiles once. A true transport
+delay (:class:`~drake_osprey.systems.transport_delay.TransportDelay`, abstract state) is
+cut out of the Diagram: its output becomes entries of z that the integrator fills from a
+recorded history (``delay_parts``), its input the generated ``record``; its T and initial
+value are run-time inputs too (:func:`run_inputs`).
 """
 
 from __future__ import annotations
 
 import hashlib
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import PassThrough
 
 from drake_osprey.engine.code import MOMENTS, LoopSource, module_text
 from drake_osprey.engine.code import integrands as integrand_source
@@ -25,6 +31,7 @@ from drake_osprey.symbolic.codegen import SourceWriter, Untranslatable
 from drake_osprey.symbolic.extract import symbolic_form
 
 __all__ = [
+    "TransportDelays",
     "imperfect_diagram",
     "imperfect_loop_source",
     "parameter_owners",
@@ -34,16 +41,67 @@ __all__ = [
 ]
 
 
+#: the loop's blocks that may be a transport delay, in the order of their z entries
+DELAY_LABELS = ("measurement_delay", "input_delay")
+
+
+@dataclass(frozen=True)
+class TransportDelays:
+    """The transport delays cut out of an :func:`imperfect_diagram`: their labels, T (s),
+    widths (entries) and the signal before t = 0 of each (stacked)."""
+
+    labels: tuple = ()
+    delays: tuple = ()
+    widths: tuple = ()
+    before: tuple = ()
+
+
+def _cut_transport_delays(builder, loop) -> tuple[TransportDelays, dict]:
+    """Replaces every TransportDelay of ``loop`` by a PassThrough fed from an exported
+    input ``delayed_<j>`` and exports the signal it delayed as ``delay_signal_<j>``.
+    Returns (the delays, {the delay's output port: the PassThrough's})."""
+    from drake_osprey.systems.transport_delay import TransportDelay
+
+    found, moved = TransportDelays(), {}
+    for label in DELAY_LABELS:
+        block = loop.blocks.get(label)
+        if not isinstance(block, TransportDelay):
+            continue
+        connections = builder.connection_map()
+        consumers = [key for key, source in connections.items() if source[0] is block]
+        feeder, index = connections[(block, block.get_input_port().get_index())]
+        j, width = len(found.labels), block.get_input_port().size()
+        found = TransportDelays(
+            found.labels + (label,),
+            found.delays + (block.delay,),
+            found.widths + (width,),
+            found.before + tuple(float(v) for v in block.initial_value),
+        )
+        output = block.get_output_port()
+        builder.RemoveSystem(block)
+        stand_in = builder.AddNamedSystem(label, PassThrough(width))
+        loop.blocks[label] = stand_in
+        for system, port in consumers:
+            builder.Connect(stand_in.get_output_port(), system.get_input_port(port))
+        builder.ExportInput(stand_in.get_input_port(), f"delayed_{j}")
+        builder.ExportOutput(feeder.get_output_port(index), f"delay_signal_{j}")
+        moved[output] = stand_in.get_output_port()
+    return found, moved
+
+
 def imperfect_diagram(scenario):
     """The loop that :func:`~drake_osprey.loop.build.add_closed_loop` builds for a scenario
     with imperfections (``python`` backend: the blocks themselves), with the seeded
     ``RandomSource`` and its ``noise_std`` gain replaced by an input port ``noise`` (the
     held sample times noise_std: the engine scales its table at run time, so the noise level
-    is not in the code) and every logged signal exported. Returns (diagram, loop,
-    {signal: (output port name, slice)})."""
+    is not in the code), every transport delay cut out (:func:`_cut_transport_delays`) and
+    every logged signal exported. Returns (diagram, loop, {signal: (output port name,
+    slice)}, :class:`TransportDelays`)."""
     builder = DiagramBuilder()
     loop = add_closed_loop(builder, scenario, backend="python")
     sources = loop.signal_sources()
+    delays, moved = _cut_transport_delays(builder, loop)
+    sources = {s: (moved.get(port, port), cut) for s, (port, cut) in sources.items()}
     if "sensor_noise" in loop.blocks:
         builder.RemoveSystem(loop.blocks["sensor_noise"])
         builder.RemoveSystem(loop.blocks["sensor_noise_std"])
@@ -55,7 +113,7 @@ def imperfect_diagram(scenario):
             ports[key] = f"log_{len(ports)}"
             builder.ExportOutput(port, ports[key])
         readout[signal] = (ports[key], cut)
-    return builder.Build(), loop, readout
+    return builder.Build(), loop, readout, delays
 
 
 def _continuous_names(diagram, loop) -> list[str]:
@@ -75,11 +133,11 @@ def _owner_slices(diagram) -> dict:
     return slices
 
 
-def _evaluate_symbolic(diagram, N, nc, groups, nn, readout, parameter_groups=()):
-    """The Diagram's symbolic form on symbolic t, z = [continuous, discrete groups, noise]
-    and q (the numeric parameter groups ``parameter_groups``, stacked): (z, t, q,
-    derivatives, {exported port: values}, discrete update, z after the initialization
-    events)."""
+def _evaluate_symbolic(diagram, N, nc, groups, nn, readout, parameter_groups=(), widths=()):
+    """The Diagram's symbolic form on symbolic t, z = [continuous, discrete groups, noise,
+    delayed signals (``widths``)] and q (the numeric parameter groups ``parameter_groups``,
+    stacked): (z, t, q, derivatives, {exported port: values}, discrete update, z after the
+    initialization events)."""
     nd = sum(groups)
     default = diagram.CreateDefaultContext()
     parameters, q = {}, []
@@ -92,14 +150,21 @@ def _evaluate_symbolic(diagram, N, nc, groups, nn, readout, parameter_groups=())
     for size in groups:
         discrete.append(z[start : start + size])
         start += size
+    inputs = {"noise": z[nc + nd : nc + nd + nn]} if nn else {}
+    start += nn
+    for j, width in enumerate(widths):
+        inputs[f"delayed_{j}"] = z[start : start + width]
+        start += width
+    outputs = [name for name, _ in readout.values()]
+    outputs += [f"delay_signal_{j}" for j in range(len(widths))]
     form = symbolic_form(
         diagram,
         t,
         z[:nc],
         discrete_state=discrete,
-        inputs={"noise": z[nc + nd :]} if nn else None,
+        inputs=inputs or None,
         parameters=parameters,
-        outputs=tuple(dict.fromkeys(name for name, _ in readout.values())),
+        outputs=tuple(dict.fromkeys(outputs)),
         update=bool(nd),
         initialization=True,
     )
@@ -129,20 +194,26 @@ def run_parameter_groups(diagram, loop, scenario) -> tuple:
     )
 
 
-def run_inputs(scenario, source: LoopSource) -> tuple[np.ndarray, float | None]:
-    """(p, sample period) of a run of ``source``'s code, both read from the scenario's own
-    :func:`imperfect_diagram` (its blocks are the one source of these numbers): p its
-    numeric parameter groups ``source.parameter_groups`` stacked (h = 1 / f_s, Pade T, tau,
-    rate and saturation limits, U_ds x gust factor, perturbed A and B), the period (s) of its
-    periodic discrete update (None when the loop has no discrete state)."""
+def run_inputs(scenario, source: LoopSource) -> tuple[np.ndarray, float | None, TransportDelays]:
+    """(p, sample period, transport delays) of a run of ``source``'s code, all read from
+    the scenario's own :func:`imperfect_diagram` (its blocks are the one source of these
+    numbers): p its numeric parameter groups ``source.parameter_groups`` stacked (h = 1 /
+    f_s, Pade T, tau, rate and saturation limits, U_ds x gust factor, perturbed A and B),
+    the period (s) of its periodic discrete update (None when the loop has no discrete
+    state), its transport delays' T and initial values."""
     groups = source.parameter_groups
-    if not groups and source.sample_period is None:
-        return np.zeros(1), None  # nothing to read: no Diagram needed
-    diagram, _, _ = imperfect_diagram(scenario)
+    if not groups and source.sample_period is None and not source.delay_widths:
+        return np.zeros(1), None, TransportDelays()  # nothing to read: no Diagram needed
+    diagram, _, _, delays = imperfect_diagram(scenario)
+    if delays.widths != source.delay_widths:
+        raise ValueError(
+            f"delays: the code was generated for transport delays of widths "
+            f"{source.delay_widths}, this scenario has {delays.widths}"
+        )
     period = None
     if source.sample_period is not None:
         period = float(diagram.GetUniquePeriodicDiscreteUpdateAttribute().period_sec())
-    return _parameter_values(diagram.CreateDefaultContext(), groups), period
+    return _parameter_values(diagram.CreateDefaultContext(), groups), period, delays
 
 
 def run_parameters(scenario, source: LoopSource) -> np.ndarray:
@@ -190,18 +261,20 @@ def imperfect_loop_source(scenario) -> LoopSource:
     discrete-time controller of eq. 23-24 and the ``SampledDelay`` buffers), the
     initialization events (``ExecuteInitializationEvents``: e(0), u(0)) and every logged
     signal, all evaluated on the converted Diagram's symbolic context."""
-    diagram, loop, readout = imperfect_diagram(scenario)
+    diagram, loop, readout, delays = imperfect_diagram(scenario)
     default = diagram.CreateDefaultContext()
     if default.num_abstract_states():
         raise Untranslatable("the imperfect loop has abstract state")
     nn = scenario.model.m if "sensor_noise" in loop.blocks else 0
     nc, groups, period, z0 = state_layout(diagram, default, nn)
+    z0 = np.concatenate([z0, delays.before])  # the delayed signals before t = 0
     nd = sum(groups)
-    N = nc + nd + nn
+    nq = sum(delays.widths)
+    N = nc + nd + nn + nq
     parameter_groups = run_parameter_groups(diagram, loop, scenario)
     try:
         z, t, q, derivatives, outputs, updated, init = _evaluate_symbolic(
-            diagram, N, nc, groups, nn, readout, parameter_groups
+            diagram, N, nc, groups, nn, readout, parameter_groups, delays.widths
         )
     except (RuntimeError, TypeError, AttributeError) as err:  # a block that does not convert
         raise Untranslatable(" ".join(str(err).split())[:160]) from None
@@ -209,7 +282,7 @@ def imperfect_loop_source(scenario) -> LoopSource:
     names.update({v.get_id(): f"p[{j}]" for j, v in enumerate(q)})
     names[t.get_id()] = "t"
     rhs = SourceWriter(names)
-    rhs_out = [rhs.expression(d) for d in derivatives] + ["0.0"] * (nd + nn)
+    rhs_out = [rhs.expression(d) for d in derivatives] + ["0.0"] * (nd + nn + nq)
     signal_writer = SourceWriter(names)
     signal_out, signal_slices, count = [], {}, 0
     for signal, (name, cut) in readout.items():
@@ -221,6 +294,12 @@ def imperfect_loop_source(scenario) -> LoopSource:
         names,
         [np.asarray(outputs[readout[s][0]], dtype=object)[readout[s][1]] for s in MOMENTS],
     )
+    record = SourceWriter(names)
+    record_out = [
+        record.expression(v)
+        for j in range(len(delays.widths))
+        for v in np.asarray(outputs[f"delay_signal_{j}"], dtype=object)
+    ]
     update = SourceWriter(names)
     update_out = [update.expression(e) for e in updated]
     initialize = SourceWriter(names)
@@ -237,6 +316,8 @@ def imperfect_loop_source(scenario) -> LoopSource:
         N_DISCRETE=nd,
         NOISE_START=nc + nd,
         N_NOISE=nn,
+        DELAY_START=nc + nd + nn,
+        DELAY_WIDTHS=tuple(delays.widths),
     )
     text = module_text(
         sizes,
@@ -246,6 +327,7 @@ def imperfect_loop_source(scenario) -> LoopSource:
         (update, update_out, nc),
         (initialize, initialize_out),
         integrands,
+        (record, record_out),
     )
     entry_names = _continuous_names(diagram, loop)
     discrete_owners = [
@@ -254,6 +336,8 @@ def imperfect_loop_source(scenario) -> LoopSource:
     for system, size in zip(discrete_owners, groups):
         entry_names += [f"{system.get_name()}.discrete[{i}]" for i in range(size)]
     entry_names += [f"sensor_noise[{i}]" for i in range(nn)]
+    for label, width in zip(delays.labels, delays.widths):
+        entry_names += [f"{label}.delayed[{i}]" for i in range(width)]
     state_slices = {
         "plant": continuous[loop.blocks["plant"].get_name()],
         "reference_model": continuous[loop.blocks["reference_model"].get_name()],
@@ -270,10 +354,11 @@ def imperfect_loop_source(scenario) -> LoopSource:
         has_gust_guard=bool(loop.scenario.gust.enabled),
         m=scenario.model.m,
         n_continuous=nc,
-        noise_slice=slice(nc + nd, N) if nn else None,
+        noise_slice=slice(nc + nd, nc + nd + nn) if nn else None,
         sample_period=period,
         noise_period=(1.0 / scenario.imperfections.noise_rate) if nn else None,
         imperfect=True,
         parameter_groups=parameter_groups,
         p0=_parameter_values(default, parameter_groups),  # this Diagram's own values
+        delay_widths=tuple(delays.widths),
     )

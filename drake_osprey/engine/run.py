@@ -56,7 +56,10 @@ class EngineParameters:
     Drake). The RMS, MSE and J do not depend on it: they come from the integrals the
     integrator takes of e and u on every step's interpolant (``SimulationResult.moments``).
     Trapezoids over the step ends would be biased over the long steps Dormand-Prince
-    takes on a smooth loop.
+    takes on a smooth loop. ``delay_nodes``: points of a transport delay's history per
+    step (its start and ``delay_nodes - 1`` points of the step's dense output inside it):
+    the delayed signal is the cubic through the nearest four, so its error falls with the
+    spacing of the points, not only with the steps (benchmarks.engine_transport_delay).
     """
 
     safety: float = 0.9
@@ -66,6 +69,7 @@ class EngineParameters:
     max_steps: int = 10_000_000
     event_tolerance: float = 0.01
     sample_spacing: float = 0.0
+    delay_nodes: int = 8
 
     def __post_init__(self):
         checks = {
@@ -76,6 +80,7 @@ class EngineParameters:
             "max_steps": isinstance(self.max_steps, int) and self.max_steps > 0,
             "event_tolerance": 0 < self.event_tolerance <= 1,
             "sample_spacing": self.sample_spacing >= 0,
+            "delay_nodes": isinstance(self.delay_nodes, int) and 1 <= self.delay_nodes <= 64,
         }
         for name, ok in checks.items():
             value = getattr(self, name)
@@ -118,10 +123,11 @@ def unsupported_reason(scenario):
         return "simulator.use_error_control: false (fixed steps) is Drake-only"
     imp = scenario.imperfections
     delays = imp.input_delay or imp.measurement_delay
-    if delays and scenario.controller.sample_rate is None and imp.delay_model == "transport":
+    continuous = scenario.controller.sample_rate is None
+    if scenario.plant.is_6dof and delays and continuous and imp.delay_model == "transport":
         return (
-            "a transport delay (imperfections.delay_model: transport) keeps a history the "
-            "engine does not translate; delay_model: pade runs on the engine"
+            "a transport delay (imperfections.delay_model: transport) in the 6-DOF loop is "
+            "Drake-only; delay_model: pade runs on the engine"
         )
     if scenario.controller.self_tuning is not None and needs_wiring(scenario):
         return "the self-tuning controller with imperfections is not checked on the engine"
@@ -151,13 +157,14 @@ def _fill_measurement_buffer(z0, source, scenario) -> None:
         z0[entries] = np.tile(y0, len(entries) // len(y0))
 
 
-def integrate(module, source, scenario, parameters, z0, p, events, bound, gust_guard):
+def integrate(module, source, scenario, parameters, z0, p, events, bound, gust_guard, delays=None):
     """One run of ``module``'s generated integrator from z0 with inputs p, under the
     scenario's integrator settings, step floor, step-log cap and wall-clock limit, a Ctrl-C
     stopping it at its next clock read. ``events``: (stop times, their kinds, the noise
     table); ``bound``: the divergence bound (inf: none); ``gust_guard``: whether the loop
-    has the gust-end guard. Returns (the integrator's outputs, wall time (s), whether a
-    SIGINT stopped it)."""
+    has the gust-end guard; ``delays``: the loop's transport delays
+    (:class:`~drake_osprey.engine.imperfect_source.TransportDelays`, None: none). Returns
+    (the integrator's outputs, wall time (s), whether a SIGINT stopped it)."""
     # imported here: the interrupt's flag lives in numba-compiled code, and this module
     # must import without numba (unsupported_reason says how to install it)
     from drake_osprey.engine.interrupt import sigint_stops_engine
@@ -187,6 +194,9 @@ def integrate(module, source, scenario, parameters, z0, p, events, bound, gust_g
             parameters.beta,
             float(parameters.sample_spacing),
             start + float(scenario.wall_clock_limit),
+            delays=None if delays is None else np.array(delays.delays, dtype=float),
+            before=None if delays is None else np.array(delays.before, dtype=float),
+            delay_nodes=parameters.delay_nodes,
         )
     return out, time.perf_counter() - start, stop.requested
 
@@ -208,7 +218,9 @@ def simulate_compiled(
     if source.imperfect:
         # p of the imperfect loop: the run's numeric parameters (the imperfections'
         # magnitudes); e(0) is state there, set at initialization
-        p, sample_period = run_inputs(scenario, source)
+        p, sample_period, delays = run_inputs(scenario, source)
+        if delays.widths:  # the delayed signals before t = 0
+            z0[len(z0) - len(delays.before) :] = delays.before
         table = np.zeros((1, 1))
         if source.noise_period is not None:
             std = np.array(scenario.imperfections.noise_std, dtype=float)
@@ -218,7 +230,7 @@ def simulate_compiled(
         z0 = np.empty_like(before)
         module.initialize(0.0, before, p, z0)
         noise_period = source.noise_period
-        stops, kinds = event_times(scenario, sample_period, noise_period)
+        stops, kinds = event_times(scenario, sample_period, noise_period, delays.delays)
     else:
         # p of the continuous loop is e(0) = y(0) - y_m(0), from the signal expressions (y
         # and y_m do not read e(0))
@@ -228,6 +240,7 @@ def simulate_compiled(
         stops = stop_times(scenario)
         kinds = np.zeros(stops.size, dtype=np.int64)
         table = np.zeros((1, 1))
+        delays = None
     h_min = scenario.minimum_step
     bound = float(scenario.divergence_bound)
     limit = float(scenario.wall_clock_limit)
@@ -241,6 +254,7 @@ def simulate_compiled(
         (stops, kinds, table),
         bound,
         bool(source.has_gust_guard),
+        delays,
     )
     stacked = module.signals_at(ts, zs, p)
     # views of the one stacked array (a copy per signal is a large part of a study run)

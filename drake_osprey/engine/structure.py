@@ -51,10 +51,10 @@ def structural_imperfections(scenario: Scenario):
     """``scenario.imperfections`` with every magnitude that is a run-time parameter of the
     generated code (:func:`run_parameters`) replaced by a placeholder: the noise level (the
     held samples are scaled at run time), the saturation, rate-limit, lag and continuous
-    input-delay magnitudes, the parameter-uncertainty level and its seed, the gust factor. What
-    stays: which imperfections are on, the noise rate, the delay model, the measurement delay
-    (a continuous one's initial state, from x(0), is part of the code) and, with a
-    discrete-time controller, the delays in whole samples."""
+    input-delay magnitudes, a continuous transport measurement delay, the parameter-uncertainty
+    level and its seed, the gust factor. What stays: which imperfections are on, the noise
+    rate, the delay model, a Pade measurement delay (its initial state, from x(0), is part of
+    the code) and, with a discrete-time controller, the delays in whole samples."""
     imp = scenario.imperfections
     rate = scenario.controller.sample_rate
     changes = dict(noise_seed=0, parameter_seed=0)
@@ -72,6 +72,8 @@ def structural_imperfections(scenario: Scenario):
         changes["input_delay"] = float(samples)
     if imp.measurement_delay and rate is not None:
         changes["measurement_delay"] = float(delay_samples(imp.measurement_delay, rate))
+    elif imp.measurement_delay and imp.delay_model == "transport":
+        changes["measurement_delay"] = 1.0  # T and y(0) are run-time inputs
     if imp.parameter_uncertainty:
         changes["parameter_uncertainty"] = 0.5
     if imp.gust_factor not in (0.0, 1.0):
@@ -97,9 +99,9 @@ def structure_key(scenario: Scenario):
     (x(0), final time, simulator settings, divergence bound, ...) and the run-time
     magnitudes of :func:`structural_imperfections` (the sample rate too: only whether the
     controller is discrete) and, when :func:`gains_are_run_time_inputs`, the gains and
-    weights. x(0) is part of it with a continuous measurement delay (a Pade approximation's
-    initial state is the steady state of y(0) = C x(0), written into the block's default
-    state; a sampled delay's buffer of y(0) is set per run)."""
+    weights. x(0) is part of it with a Pade measurement delay (its initial state is the
+    steady state of y(0) = C x(0), written into the block's default state; a sampled
+    delay's buffer of y(0) and a transport delay's y(0) are set per run)."""
     if scenario.plant.is_6dof:  # its code keeps every magnitude but the gains as a constant
         return _sixdof_key(scenario)
     imperfections = scenario.imperfections
@@ -121,7 +123,8 @@ def structure_key(scenario: Scenario):
         elif f.name == "weights" and gains_are_inputs:
             value = None  # R^-1 is a run-time input; Q enters only the metrics
         key.append((f.name, value))
-    if imperfections.measurement_delay and scenario.controller.sample_rate is None:
+    pade = imperfections.delay_model == "pade"
+    if imperfections.measurement_delay and scenario.controller.sample_rate is None and pade:
         key.append(("initial_state", scenario.initial_state))
     return tuple(key)
 

@@ -16,8 +16,9 @@ The delay T (s) is fixed at construction (it sets the publish period). Ports: in
 a sampled loop delays by whole samples
 (:class:`~drake_osprey.systems.sampled_delay.SampledDelay`), and
 :class:`~drake_osprey.systems.pade_delay.PadeDelay` is the first-order approximation
-(``imperfections.delay_model: pade``). The compiled engine does not translate it (abstract
-state): runs with a transport delay run on Drake.
+(``imperfections.delay_model: pade``). The compiled engine runs the same rule on its own
+history (:mod:`drake_osprey.engine.delay_parts`): it cuts the block out of the Diagram it
+translates and records the signal at more points per step (its steps are longer).
 """
 
 from __future__ import annotations
@@ -139,6 +140,11 @@ def TransportDelay_(T):
         def delay(self) -> float:
             """T (s)."""
             return self._T
+
+        @property
+        def initial_value(self) -> np.ndarray:
+            """The signal before t = 0 (the output until t = T), a copy."""
+            return self._before.copy()
 
         def _calc(self, context, output):
             history = context.get_abstract_state(self._history).get_value()

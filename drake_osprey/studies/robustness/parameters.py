@@ -101,8 +101,8 @@ FULL = RobustnessParameters()
 # --quick: the same 20 s horizon as the full run (the specification's window is the last
 # 5 s of the paper's run, after the sinusoid that ends at 10 s; with 16 s the LQR baseline's
 # slowest pole, -0.48 1/s, has not settled and its nominal run fails), fewer magnitudes and
-# draws, a 2 x 2 noise x saturation map; no sample-rate sweep (every sample is a Python
-# event) and no input-delay sweep (a transport delay runs on Drake, its steps at most T)
+# draws, a 2 x 2 noise x saturation map; no sample-rate and no input-delay sweep (their
+# loops are each a structure of their own: one more compilation each)
 QUICK = RobustnessParameters(
     controllers=("robust_optimal", "lqr"),
     imperfections=("noise", "parameter_uncertainty", "gust_factor"),
