@@ -183,6 +183,7 @@ def recorded_checks(monkeypatch):
     list of (scenario, name) it was asked to check."""
 
     checked = []
+    monkeypatch.setattr(engine_study, "_RUNS_SEEN", {})
     monkeypatch.setattr(engine_study, "compiled_loop", lambda scenario: None)
     monkeypatch.setattr(
         engine_study, "cross_check", lambda scenario, name: checked.append((scenario, name))
@@ -290,3 +291,26 @@ def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch,
         payloads = [{"name": "a"}, {"name": "b"}]
         engine_study.assign_engines(payloads, [sampled, sampled], "auto")
         assert [p["engine"] for p in payloads] == [expected, expected]
+
+
+def test_auto_counts_a_structure_over_the_calls_of_a_study(short, monkeypatch, recorded_checks):
+    """A study made of several calls (the bisection levels of a sweep, each with fewer
+    runs than pay back a compilation): its first call runs on Drake, the first one that
+    brings the structure's count to the threshold and every later one on the engine;
+    another structure counts from zero, and forget_checks starts over."""
+
+    monkeypatch.setattr(engine_study, "loaded_structures", lambda: [])
+    other = short.replace(
+        controller=dataclasses.replace(short.controller, boundary_layer_width=2e-3)
+    )
+
+    def engines(scenarios):
+        payloads = [{"name": f"run{i}"} for i in range(len(scenarios))]
+        engine_study.assign_engines(payloads, scenarios, "auto", min_runs=5)
+        return [p["engine"] for p in payloads]
+
+    assert engines([short] * 3) == ["drake"] * 3
+    assert engines([short] * 2 + [other] * 2) == ["compiled"] * 2 + ["drake"] * 2
+    assert engines([short]) == ["compiled"]
+    engine_study.forget_checks()
+    assert engines([short] * 3) == ["drake"] * 3

@@ -5,7 +5,9 @@ dispatches any run. With ``engine="auto"`` (the study default) the runs are grou
 :func:`~drake_osprey.engine.structure.structure_key` (what decides the generated code); a group
 runs on the compiled engine when it is supported and has enough runs to pay back the one-off
 cost (:func:`drake_osprey.engine.costs.min_runs`: 5, 21 or 84 runs as the structure's code,
-numba's cache or nothing is already on this machine), or when its runs have at least
+numba's cache or nothing is already on this machine; the runs of that structure this process
+was given before count too: a study of several calls, as the robustness study's bisection
+levels, is one sweep of a structure), or when its runs have at least
 :data:`SAMPLE_EVENTS_TO_COMPILE` sample events between them (a discrete-time controller's
 samples and sensor-noise samples are Python events on Drake), or when its code is already
 loaded. A structure is everything but the run-time inputs: the magnitudes of a sweep are
@@ -174,14 +176,17 @@ def cross_check_task(scenario_yaml: str, name: str) -> str | None:
 _CHECKED: set = set()
 #: structures whose cross-check failed: they run on Drake for the rest of the process's study
 _MISMATCHED: set = set()
+#: structure key -> the runs of it this process's studies were given (the engine choice)
+_RUNS_SEEN: dict = {}
 #: the failed cross-checks of this process, in order: {"run": name, "message": text}
 _MISMATCHES: list = []
 
 
 def forget_checks() -> None:
-    """Forgets every cross-check of this process and its mismatches: the next study checks
-    again."""
+    """Forgets every cross-check of this process, its mismatches and the runs it counted:
+    the next study checks and counts again."""
     _CHECKED.clear()
+    _RUNS_SEEN.clear()
     _MISMATCHED.clear()
     _MISMATCHES.clear()
 
@@ -249,6 +254,8 @@ def assign_engines(
         groups.setdefault(key, []).append((payload, scenario))
     for key, members in groups.items():
         payload, scenario = members[0]
+        runs = _RUNS_SEEN.get(key, 0) + len(members)  # this call's and the earlier calls'
+        _RUNS_SEEN[key] = runs
         if key in _MISMATCHED:
             continue  # its check failed earlier in this study
         reason = engine_unsupported(scenario)
@@ -261,9 +268,9 @@ def assign_engines(
             from drake_osprey.engine.cache import cache_dir
             from drake_osprey.engine.costs import min_runs as measured_min_runs
 
-            many = len(members) >= measured_min_runs(structure, cache_dir())
+            many = runs >= measured_min_runs(structure, cache_dir())
         else:
-            many = len(members) >= min_runs
+            many = runs >= min_runs
         events = sum(sample_events(s) for _, s in members)
         if engine == "auto" and not (many or events >= SAMPLE_EVENTS_TO_COMPILE or loaded):
             continue
