@@ -34,9 +34,9 @@ def _scenario(accuracy: float, final_time: float = 1.5):
     )
 
 
-def _timed(run):
+def _timed(run, *args):
     start = time.perf_counter()
-    result = run()
+    result = run(*args)
     return result, time.perf_counter() - start
 
 
@@ -46,7 +46,7 @@ def main() -> None:
     def at(result):
         return result.e[np.searchsorted(result.t, multiples - 1e-12)]
 
-    reference, wall = _timed(lambda: simulate(_scenario(1e-10)))
+    reference, wall = _timed(simulate, _scenario(1e-10))
     print(f"reference: Drake path, accuracy 1e-10: {reference.steps} steps, {wall:.1f} s")
     simulate_compiled(_scenario(1e-7))  # compiles (or loads) the structure once
     print(f"{'path':<22} {'accuracy':>8} {'steps':>7} {'wall s':>7} {'max |e - ref|':>14}")
@@ -54,16 +54,16 @@ def main() -> None:
         scenario = _scenario(accuracy)
         for nodes in (1, 4, 8, 16):
             parameters = EngineParameters(delay_nodes=nodes)
-            result, wall = _timed(lambda: simulate_compiled(scenario, parameters))
+            result, wall = _timed(simulate_compiled, scenario, parameters)
             error = np.max(np.abs(at(result) - at(reference)))
             name = f"engine, {nodes} per step"
             print(f"{name:<22} {accuracy:>8.0e} {result.steps:>7} {wall:>7.3f} {error:>14.3g}")
-        result, wall = _timed(lambda: simulate(scenario))
+        result, wall = _timed(simulate, scenario)
         error = np.max(np.abs(at(result) - at(reference)))
         print(f"{'drake':<22} {accuracy:>8.0e} {result.steps:>7} {wall:>7.3f} {error:>14.3g}")
     long = _scenario(1e-5, final_time=20.0)  # the robustness study's run: 20 s, CLI accuracy
-    engine, engine_wall = _timed(lambda: simulate_compiled(long))
-    drake, drake_wall = _timed(lambda: simulate(long))
+    engine, engine_wall = _timed(simulate_compiled, long)
+    drake, drake_wall = _timed(simulate, long)
     print(
         f"one 20 s run at accuracy 1e-5: engine {engine_wall:.3f} s ({engine.steps} steps), "
         f"Drake {drake_wall:.2f} s ({drake.steps} steps): {drake_wall / engine_wall:.0f}x"
