@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from interrupts import popen_interruptible
 
 import drake_osprey
 from drake_osprey.cli import main
@@ -224,7 +225,7 @@ def test_sigint_writes_a_failed_run_and_exits_130(tmp_path):
                        "--final-time", "1e4"]))
         """
     )
-    proc = subprocess.Popen(
+    proc = popen_interruptible(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env()
     )
     try:
@@ -234,7 +235,7 @@ def test_sigint_writes_a_failed_run_and_exits_130(tmp_path):
         _, err = proc.communicate(timeout=120)
     finally:
         proc.kill()
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err.decode()
     assert err.decode().splitlines() == [err.decode().splitlines()[0]]
     assert "interrupted (SIGINT) at t = " in err.decode()
     summary = json.loads((out / "summary.json").read_text())
@@ -289,7 +290,7 @@ def _alive(pid: int) -> bool:
 @pytest.mark.parametrize("how", ["SIGKILL", "SIGINT"])
 def test_workers_die_with_the_study_and_finished_records_stay(how, tmp_path):
     out = tmp_path / "runs"
-    proc = subprocess.Popen(
+    proc = popen_interruptible(
         [sys.executable, "-c", _STUDY, str(out)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

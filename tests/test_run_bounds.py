@@ -7,6 +7,7 @@ from __future__ import annotations
 import time
 
 import pytest
+from interrupts import popen_interruptible
 
 from drake_osprey.scenario import paper_scenario
 from drake_osprey.scenario.simulator import copy_simulator_config
@@ -147,7 +148,7 @@ def test_ctrl_c_stops_a_compiled_run_with_its_partial_result(tmp_path):
         """
     )
     env = dict(os.environ, PYTHONPATH=str(Path(drake_osprey.__file__).resolve().parents[1]))
-    proc = subprocess.Popen(
+    proc = popen_interruptible(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
     )
     try:

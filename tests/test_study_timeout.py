@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 
 import pytest
+from interrupts import popen_interruptible
 
 from drake_osprey.cli import main
 
@@ -77,7 +78,7 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
     )
     root = str(Path(drake_osprey.__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=root)
-    proc = subprocess.Popen(
+    proc = popen_interruptible(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
     )
     try:
