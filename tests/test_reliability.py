@@ -324,7 +324,9 @@ def test_short_repr_of_huge_values_is_bounded():
 # ---------------------------------------------------------------- test hygiene
 def test_every_subprocess_a_test_starts_has_a_timeout():
     """Static check of tests/*.py: subprocess.run/call/check_* pass timeout=; a function
-    that starts a Popen also waits on it with a timeout."""
+    that starts a Popen (``subprocess.Popen`` or the tests' ``popen_interruptible``) also
+    waits on it with a timeout, unless it returns the Popen to its caller (whose call of it
+    is checked the same way)."""
     import ast
 
     missing = []
@@ -334,17 +336,20 @@ def test_every_subprocess_a_test_starts_has_a_timeout():
             if not isinstance(func, (ast.FunctionDef, ast.Module)):
                 continue
             calls = [n for n in ast.walk(func) if isinstance(n, ast.Call)]
+            returned = {id(n.value) for n in ast.walk(func) if isinstance(n, ast.Return)}
             timed = any(any(k.arg == "timeout" for k in c.keywords) for c in calls)
             for call in calls:
                 f = call.func
                 name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
                 owner = getattr(f.value, "id", "") if isinstance(f, ast.Attribute) else ""
-                if owner != "subprocess":
-                    continue
-                if name in ("run", "call", "check_call", "check_output"):
-                    if not any(k.arg == "timeout" for k in call.keywords):
-                        missing.append(f"{path.name}:{call.lineno}")
-                elif name == "Popen" and not timed:
+                starts = (owner == "subprocess" and name == "Popen") or (
+                    name == "popen_interruptible"
+                )
+                waits = owner == "subprocess" and name in ("run", "call", "check_call")
+                waits = waits or (owner == "subprocess" and name == "check_output")
+                if starts and not timed and id(call) not in returned:
+                    missing.append(f"{path.name}:{call.lineno}")
+                elif waits and not any(k.arg == "timeout" for k in call.keywords):
                     missing.append(f"{path.name}:{call.lineno}")
     assert missing == []
 
