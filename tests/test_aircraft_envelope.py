@@ -29,6 +29,7 @@ def test_geometric_bisection_brackets_a_known_boundary(good, bad):
     assert math.log(high / low) == pytest.approx(math.log(bad / good) / 64, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_turbulence_intensity_row_bracket_against_the_tail_error(tmp_path):
     from drake_osprey.loop.sixdof import SHIPPED_SCENARIO
     from drake_osprey.scenario import load_scenario

@@ -39,6 +39,7 @@ def _server(reply: bytes | None):
 
 
 @pytest.mark.parametrize("reply", [None, b"\xff" * 64], ids=["silent", "garbage"])
+@pytest.mark.slow
 def test_a_peer_that_is_not_a_scheduler_is_a_one_line_error_in_time(reply):
     listener, held = _server(reply)
     address = f"tcp://127.0.0.1:{listener.getsockname()[1]}"

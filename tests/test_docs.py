@@ -46,6 +46,7 @@ def test_composition_page_is_the_readme_example():
     importlib.util.find_spec("sphinx") is None or importlib.util.find_spec("myst_parser") is None,
     reason="sphinx or myst-parser is not installed (the docs extra)",
 )
+@pytest.mark.slow
 def test_docs_build_without_warnings(tmp_path):
     html_root = tmp_path / "html"
     out = html_root / "api"

@@ -110,6 +110,7 @@ def test_a_planted_pyc_is_never_run(loop_source, tmp_path):
     assert again.module.__name__ == name and callable(again.module.rhs)
 
 
+@pytest.mark.slow
 def test_a_corrupted_cache_is_rebuilt_once_with_a_note(loop_source, tmp_path, capsys):
     folder = tmp_path / "engine"
     first = _fresh_load(loop_source, folder)

@@ -268,6 +268,7 @@ def test_still_unsupported_says_why(discrete, lqr):
     assert unsupported_reason(rate_limited) is None  # checked at CHECK_ACCURACY in studies
 
 
+@pytest.mark.slow
 def test_study_sends_each_run_its_own_noise_seed(discrete):
     """Runs that differ only in the noise seed share one compiled module in a study, and
     each run gets its own seed (its RMS is Drake's for that seed), not the group's first."""

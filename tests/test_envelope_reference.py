@@ -47,6 +47,7 @@ def _recorded_tail(controller: str, delay: float) -> np.ndarray:
 
 
 @pytest.mark.parametrize("end", ["passing", "failing"])
+@pytest.mark.slow
 def test_the_input_delay_bracket_holds_in_an_independent_method_of_steps_run(end):
     passing, failing = _bracket("robust_optimal", "input_delay")
     delay = passing if end == "passing" else failing

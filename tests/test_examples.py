@@ -53,6 +53,7 @@ def test_noise_parameters_are_validated():
         sensor_noise_saturation.run(bad)
 
 
+@pytest.mark.slow
 def test_noise_example_runs_as_a_module():
     run = subprocess.run(
         [sys.executable, "-m", "drake_osprey.examples.sensor_noise_saturation"],

@@ -97,6 +97,7 @@ def test_sampled_lqr_loop_converges_to_continuous():
     assert gaps[1] < 0.5 * gaps[0]
 
 
+@pytest.mark.slow
 def test_lqr_loop_tracks_on_both_backends():
     # At the default accuracy 1e-5 the LQR loop's RMS errors are not converged (roll rate
     # 0.00644 there, 0.00629 at 1e-9) and the backends' step sequences differ by up to 0.3%;

@@ -20,6 +20,7 @@ def _run(args, tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_margins_command_writes_the_table_and_the_figures(tmp_path):
     out = tmp_path / "margins"
     done = _run(["--out", str(out), "--times", "end", "--controllers", "lqr"], tmp_path)

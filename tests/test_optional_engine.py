@@ -60,6 +60,7 @@ def test_numba_is_absent_when_ci_says_so():
     assert importlib.util.find_spec("numba") is None
 
 
+@pytest.mark.slow
 def test_a_study_runs_on_drake_after_one_line(tmp_path):
     out = tmp_path / "envelope"
     args = ["robustness", "--quick", "--controllers", "robust_optimal"]

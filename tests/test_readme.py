@@ -4,6 +4,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -58,6 +59,7 @@ def test_setup_commands_are_the_two_the_issue_promises():
     assert commands[1] in ci
 
 
+@pytest.mark.slow
 def test_quick_start_runs_and_prints_the_papers_metrics(capsys):
     code = re.search(r"```python\n(.*?)```", _section("Quick start"), re.S).group(1)
     assert len(code.strip().splitlines()) <= 10

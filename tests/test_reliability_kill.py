@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import drake_osprey
 
@@ -49,6 +50,7 @@ def _complete_run(out: Path) -> float:
     return summary["final_time"]
 
 
+@pytest.mark.slow
 def test_kill_9_at_random_moments_leaves_one_complete_run(tmp_path):
     out = tmp_path / "out"
     start = time.perf_counter()

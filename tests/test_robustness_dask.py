@@ -138,6 +138,7 @@ def _records(folder: Path) -> dict:
     return {p.name: p.read_bytes() for p in (folder / "runs").glob("*.json")}
 
 
+@pytest.mark.slow
 def test_dask_cluster_same_envelope_and_worker_killed_mid_sweep(cluster, tmp_path):
     address, workers = cluster
     local, remote, killed = tmp_path / "local", tmp_path / "dask", tmp_path / "killed"

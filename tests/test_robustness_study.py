@@ -25,6 +25,7 @@ def _rows(path):
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_envelope_end_to_end_and_resume(tmp_path):
     first = run_robustness(tmp_path, TINY, max_workers=2, figures=True)
     rows = _rows(tmp_path)

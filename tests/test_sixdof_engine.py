@@ -37,6 +37,7 @@ def _cases():
 
 
 @pytest.mark.parametrize("case", ["still_air", "gust", "moderate_dryden"])
+@pytest.mark.slow
 def test_sixdof_engine_matches_drake_path(case):
     scenario = _cases()[case]
     assert engine_unsupported(scenario) is None

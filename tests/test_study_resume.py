@@ -13,6 +13,7 @@ import signal
 import time
 
 import numpy as np
+import pytest
 
 from drake_osprey.cli import main
 
@@ -127,6 +128,7 @@ def _metrics(folder) -> dict:
     return {p.name: json.loads(p.read_text())["metrics"] for p in sorted(folder.glob("*.json"))}
 
 
+@pytest.mark.slow
 def test_robustness_stopped_by_its_timeout_resumes_to_the_same_envelope(
     tmp_path, capsys, monkeypatch
 ):
@@ -151,6 +153,7 @@ def test_robustness_stopped_by_its_timeout_resumes_to_the_same_envelope(
 TUNE = ["tune", "--quick", "--workers", "1"]
 
 
+@pytest.mark.slow
 def test_tune_stopped_by_its_timeout_resumes_to_the_same_gains(tmp_path, capsys, monkeypatch):
     import drake_osprey.studies.runner as runner
 

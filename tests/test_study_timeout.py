@@ -14,6 +14,7 @@ SMALL = ["--quick", "--controllers", "robust_optimal", "--imperfections", "noise
 SMALL += ["--draws", "1", "--maps", "", "--no-figures", "--workers", "1"]
 
 
+@pytest.mark.slow
 def test_robustness_timeout_keeps_records_and_a_rerun_resumes(tmp_path, capsys):
     out = tmp_path / "r"
     assert main(["robustness", "--out", str(out), *SMALL, "--timeout", "0.3"]) == 1

@@ -222,6 +222,7 @@ def _both_delays(accuracy):
     )
 
 
+@pytest.mark.slow
 def test_both_transport_delays_agree_on_the_engine_and_the_drake_path_at_converged_accuracy():
     """Input (1.5 ms) and measurement (1 ms, y(0) = C x(0) before t = 0) delays together:
     both paths' e(t) at every multiple of 1.5 ms, and their RMS, within the spread of the

@@ -77,6 +77,7 @@ def test_score_feasibility_and_violation():
     assert stopped.failed_runs == 1 and stopped.objective is None
 
 
+@pytest.mark.slow
 def test_tune_quick_end_to_end_and_resume(tmp_path):
     out = tmp_path / "tune"
     cmd = [

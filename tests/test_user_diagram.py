@@ -48,6 +48,7 @@ def _eval(port, root_context):
 
 
 @pytest.mark.parametrize("backend", osp.BACKENDS)
+@pytest.mark.slow
 def test_zero_order_hold_1khz_tracks(backend):
     """A 1 kHz sampled controller still tracks: e(0) = C x(0) - C x_m(0) with x_m(0) = 0,
     and max |e| over the last 5 s of the 20 s run is below 1e-3 (Drake's own logger)."""
