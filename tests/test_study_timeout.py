@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 
 import pytest
+from interrupts import popen_interruptible
 
 from drake_osprey.cli import main
 
@@ -13,6 +14,7 @@ SMALL = ["--quick", "--controllers", "robust_optimal", "--imperfections", "noise
 SMALL += ["--draws", "1", "--maps", "", "--no-figures", "--workers", "1"]
 
 
+@pytest.mark.slow
 def test_robustness_timeout_keeps_records_and_a_rerun_resumes(tmp_path, capsys):
     out = tmp_path / "r"
     assert main(["robustness", "--out", str(out), *SMALL, "--timeout", "0.3"]) == 1
@@ -77,7 +79,7 @@ def test_self_tune_ctrl_c_exits_130(tmp_path):
     )
     root = str(Path(drake_osprey.__file__).resolve().parents[1])
     env = dict(os.environ, PYTHONPATH=root)
-    proc = subprocess.Popen(
+    proc = popen_interruptible(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env
     )
     try:
