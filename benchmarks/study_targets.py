@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import shlex
 import shutil
 import subprocess
 import sys
@@ -26,24 +27,26 @@ import tempfile
 import time
 from pathlib import Path
 
-#: the commands, their arguments after ``drake-osprey`` (``{out}``: a new folder) and their
+
+def help_example(marker: str = "controller.sample_rate=200") -> list[str]:
+    """The ``tune --help`` example that contains ``marker``, as the arguments after
+    ``drake-osprey`` with its ``--out`` folder replaced by ``{out}``: the benchmark times the
+    command the help shows, not a copy of it."""
+    from drake_osprey.cli.tune import DESCRIPTION
+
+    text = DESCRIPTION.replace("\\\n", " ")  # a trailing backslash continues the line
+    line = next(
+        line for line in text.splitlines() if "drake-osprey tune" in line and marker in line
+    )
+    args = shlex.split(line[line.index("drake-osprey tune") :])[1:]
+    args[args.index("--out") + 1] = "{out}"
+    return args
+
+
+#: the commands (their arguments after ``drake-osprey``; ``{out}``: a new folder) and their
 #: wall-time targets (s)
 COMMANDS = (
-    (
-        "tune --help 200 Hz example",
-        [
-            "tune",
-            "--out",
-            "{out}",
-            "--set",
-            "controller.sample_rate=200",
-            "--set",
-            "tuning.max_steady_state=0.005",
-            "--set",
-            "tuning.max_rms=0.2",
-        ],
-        90.0,
-    ),
+    ("tune --help 200 Hz example", help_example(), 90.0),
     ("tune --quick", ["tune", "--quick", "--out", "{out}"], 20.0),
     ("robustness (full)", ["robustness", "--out", "{out}", "--workers", "{workers}"], 120.0),
 )
@@ -85,12 +88,12 @@ def main(argv=None) -> None:
     print(f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.2f} at the start")
     work = Path(tempfile.mkdtemp(prefix="study-targets-"))
     try:
-        for label, args, target in COMMANDS:
+        for k, (label, args, target) in enumerate(COMMANDS):
             if options.skip_robustness and args[0] == "robustness":
                 continue
-            cache = work / f"cache-{args[0]}-{len(args)}"
+            cache = work / f"cache-{k}"
             for state in ("empty cache", "warm cache"):
-                out = work / f"out-{len(list(work.iterdir()))}"
+                out = work / f"out-{k}-{state.split()[0]}"
                 filled = [a.format(out=out, workers=options.workers) for a in args]
                 wall, cpu, status = run_command(filled, cache, options.timeout)
                 verdict = "met" if wall <= target and status == "exit 0" else "missed"
