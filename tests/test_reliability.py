@@ -345,8 +345,12 @@ def test_every_subprocess_a_test_starts_has_a_timeout():
                 starts = (owner == "subprocess" and name == "Popen") or (
                     name == "popen_interruptible"
                 )
-                waits = owner == "subprocess" and name in ("run", "call", "check_call")
-                waits = waits or (owner == "subprocess" and name == "check_output")
+                waits = owner == "subprocess" and name in (
+                    "run",
+                    "call",
+                    "check_call",
+                    "check_output",
+                )
                 if starts and not timed and id(call) not in returned:
                     missing.append(f"{path.name}:{call.lineno}")
                 elif waits and not any(k.arg == "timeout" for k in call.keywords):
