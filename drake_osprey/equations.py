@@ -9,6 +9,7 @@ generated from the very same functions evaluated on symbolic variables. Branches
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -245,6 +246,31 @@ class AnalyticMatrices:
             S=np.asarray(S, dtype=float),
             U=np.asarray(U, dtype=float),
         )
+
+
+#: the AnalyticMatrices fields that follow the plant's A and B (C and R^-1 do not): what
+#: :func:`analytic_parameters` stacks, in this order
+MODEL_DEPENDENT = ("MCA", "MC", "MCA_m", "MCB_m", "D", "N_solve", "N")
+
+
+def analytic_parameters(a: AnalyticMatrices) -> np.ndarray:
+    """The entries of ``a``'s :data:`MODEL_DEPENDENT` matrices, stacked row-major."""
+    return np.concatenate(
+        [np.asarray(getattr(a, f), dtype=float).reshape(-1) for f in MODEL_DEPENDENT]
+    )
+
+
+def with_analytic_parameters(a: AnalyticMatrices, values) -> AnalyticMatrices:
+    """``a`` with its :data:`MODEL_DEPENDENT` matrices read from ``values`` (stacked as by
+    :func:`analytic_parameters`, any scalar type)."""
+    values = np.asarray(values)
+    changes, start = {}, 0
+    for f in MODEL_DEPENDENT:
+        shape = np.shape(getattr(a, f))
+        size = int(np.prod(shape))
+        changes[f] = values[start : start + size].reshape(shape)
+        start += size
+    return dataclasses.replace(a, **changes)
 
 
 def analytic_controller(a: AnalyticMatrices, model: AircraftModel, x, x_m, u_m, d):

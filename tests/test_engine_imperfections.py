@@ -21,6 +21,8 @@ from drake_osprey.engine.events import event_times, noise_table
 from drake_osprey.engine.imperfect_source import imperfect_diagram, run_parameters
 from drake_osprey.engine.run import unsupported_reason
 from drake_osprey.engine.structure import compiled_loop, structure_key
+from drake_osprey.equations import AnalyticMatrices, analytic_controller
+from drake_osprey.loop.imperfect import perturbed_model
 from drake_osprey.scenario.imperfections import Imperfections
 
 pytest.importorskip("numba")
@@ -376,3 +378,39 @@ def test_discrete_code_other_magnitudes_run_agrees_with_drake(discrete):
 def _periods(source):
     """(sample period, noise period) of a generated loop, in s."""
     return source.sample_period, source.noise_period
+
+
+def _drawn(kind: str, seed: int):
+    """The paper's loop, 2 s, ``kind`` controller, A and B drawn with 30% uncertainty."""
+    paper = paper_scenario()
+    return _short(paper).replace(
+        final_time=2.0,
+        controller=dataclasses.replace(paper.controller, kind=kind),
+        imperfections=Imperfections(parameter_uncertainty=0.3, parameter_seed=seed),
+    )
+
+
+@pytest.mark.parametrize("kind", ["analytic", "robust_optimal"])
+def test_second_parameter_draw_on_the_first_draws_code_agrees_with_drake(kind):
+    """Two draws of A and B are one structure (one code): the full-knowledge controller's
+    matrices of eq. (8) follow the drawn model through p, so the second draw's run on the
+    first draw's code is the second draw's loop (w, u* and, with the analytic controller
+    driving the plant, every output)."""
+    first, second = _drawn(kind, 1), _drawn(kind, 2)
+    assert structure_key(first) == structure_key(second)
+    compiled_loop(first)
+    assert compiled_loop(second) is compiled_loop(first)
+    got = simulate(second, engine="compiled")
+    assert got.engine == "compiled"
+    expected = simulate(second, engine="drake")
+    assert_rms_agree(expected.rms_error(), got.rms_error())
+    # w and u* of the run: eq. (8), (9) of the drawn model, in numpy, at the run's own
+    # logged x, x_m, u_m and d
+    model, _ = perturbed_model(second)
+    matrices = AnalyticMatrices.from_parameters(model, second.reference_model, second.weights)
+    for k in range(0, len(got.t), 7):
+        w, u_star = analytic_controller(
+            matrices, model, got.x[k], got.x_m[k], got.u_m[k], got.d[k]
+        )
+        np.testing.assert_allclose(got.w[k], w, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(got.u_star[k], u_star, rtol=1e-9, atol=1e-9)

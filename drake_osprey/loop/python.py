@@ -66,7 +66,13 @@ def add_python_blocks(
         "reference_model": ReferenceModel(scenario.reference_model, model.C_matrix),
         "controller": make_controller(scenario, design, initial_error_input),
         "analytic_controller": AnalyticOptimalController(
-            model, scenario.reference_model, scenario.weights, tuple(factors)
+            model,
+            scenario.reference_model,
+            scenario.weights,
+            tuple(factors),
+            # a drawn plant's A and B are run-time inputs of the generated code: so are
+            # the matrices of eq. (8) that follow them
+            model_parameters=bool(scenario.imperfections.parameter_uncertainty),
         ),
         "reference_command": ReferenceCommand(scenario.reference_command),
         "gust": DiscreteGust(scenario.gust, n),

@@ -7,6 +7,9 @@ u = u* it is solved exactly, since U - I is strictly upper triangular (see
 controller converges to (Theorem 2); it can also drive the plant.
 
 ``lemma1``: Lemma 1's (S, D, U) of C B (``scenario.lemma1``); factorised here when omitted.
+``model_parameters``: the matrices that follow the model's A and B are a numeric parameter
+of the block, not constants (a loop whose plant draws A and B per run: the generated code
+then reads them per run, as it reads the plant's).
 
 Ports: inputs ``state`` (x, n), ``reference_state`` (x_m, n), ``reference_command``
 (u_m, m), ``disturbance`` (d, n); outputs ``w`` (m) and ``optimal_control`` (u*, m).
@@ -14,9 +17,14 @@ Ports: inputs ``state`` (x, n), ``reference_state`` (x_m, n), ``reference_comman
 
 from __future__ import annotations
 
-from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
 
-from drake_osprey.equations import AnalyticMatrices, analytic_controller
+from drake_osprey.equations import (
+    AnalyticMatrices,
+    analytic_controller,
+    analytic_parameters,
+    with_analytic_parameters,
+)
 from drake_osprey.scenario import AircraftModel, ReferenceModelParameters, Weights
 from drake_osprey.systems.template import Port, define_system
 
@@ -50,6 +58,7 @@ def AnalyticOptimalController_(T):
             reference: ReferenceModelParameters,
             weights: Weights,
             lemma1=None,
+            model_parameters: bool = False,
             converter=None,
         ):
             """The full-knowledge optimal controller u* of eq. (9), w of eq. (8) solved exactly.
@@ -59,12 +68,26 @@ def AnalyticOptimalController_(T):
                 reference: the reference model (A_m, B_m of eq. 3).
                 weights: Q and R of eq. (11)-(12).
                 lemma1: Lemma 1's factors (S, D, U) of C B; None: computed from ``model``.
+                model_parameters: the matrices of eq. (8) that depend on A and B
+                    (:data:`~drake_osprey.equations.MODEL_DEPENDENT`) are a numeric
+                    parameter (default False: constants).
             """
             LeafSystem_[T].__init__(self, converter=converter)
             n, m = model.n, model.m
             self._model = model
             self._a = AnalyticMatrices.from_parameters(model, reference, weights, lemma1)
-            self._args = (model, reference, weights, (self._a.S, self._a.D, self._a.U))
+            self._args = (
+                model,
+                reference,
+                weights,
+                (self._a.S, self._a.D, self._a.U),
+                bool(model_parameters),
+            )
+            self._parameter = None
+            if model_parameters:
+                self._parameter = self.DeclareNumericParameter(
+                    BasicVector_[T](analytic_parameters(self._a))
+                )
             self._x = self.DeclareVectorInputPort("state", n)
             self._x_m = self.DeclareVectorInputPort("reference_state", n)
             self._u_m = self.DeclareVectorInputPort("reference_command", m)
@@ -114,8 +137,12 @@ def AnalyticOptimalController_(T):
             return self._u_star
 
         def _evaluate(self, context):
+            a = self._a
+            if self._parameter is not None:
+                values = context.get_numeric_parameter(self._parameter).CopyToVector()
+                a = with_analytic_parameters(a, values)
             return analytic_controller(
-                self._a,
+                a,
                 self._model,
                 self._x.Eval(context),
                 self._x_m.Eval(context),
