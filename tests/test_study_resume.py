@@ -147,7 +147,16 @@ def test_robustness_stopped_by_its_timeout_resumes_to_the_same_envelope(
     monkeypatch.undo()
     assert main([*ROBUSTNESS, "--out", str(out), "--timeout", "600"]) == 0
     assert (out / "envelope.csv").read_text() == (whole / "envelope.csv").read_text()
-    assert _metrics(out / "runs") == _metrics(whole / "runs")
+    # the same runs, each on the engine the study chose for it (which depends on the runs
+    # left to do and on what the engine cache holds): RMS within the cross-check's 0.1%;
+    # max |e| over the tail is a max over each engine's own steps: that, or 1% of the 1e-3 spec
+    resumed, expected = _metrics(out / "runs"), _metrics(whole / "runs")
+    assert resumed.keys() == expected.keys()
+    for name, metrics in expected.items():
+        np.testing.assert_allclose(resumed[name]["rms"], metrics["rms"], rtol=1e-3, atol=1e-9)
+        np.testing.assert_allclose(
+            resumed[name]["max_tail"], metrics["max_tail"], rtol=1e-3, atol=1e-5
+        )
 
 
 TUNE = ["tune", "--quick", "--workers", "1"]
