@@ -143,7 +143,7 @@ def test_monte_carlo_row_engines_agree(short):
     assert row["plain_loop_s"] > 0
 
 
-def _failing_check(scenario_yaml, name):
+def _failing_check(scenario, name):
     """A deferred cross-check that reports a mismatch (runs in a forked worker)."""
     return f"engine: the compiled engine's {name} differs from Drake (test)"
 
@@ -262,21 +262,21 @@ def test_a_structure_is_checked_once_per_process(short, recorded_checks):
     assert len(checked) == 3 and checked[2][0].final_time == short.final_time
 
 
-def test_compact_payloads_carry_every_difference(short):
-    """A run whose controller differs from its group's first run only in the sample rate
-    (a run-time input of the code, so the same structure) gets its own full scenario, not
-    the first run's with x(0) changed; a run that differs in run-time fields only is
-    compact and reads back equal."""
+def test_payload_scenario_pickles_to_an_equal_scenario(short):
+    """A worker gets the run's own Scenario through pickle: equal to the one sent (every
+    field, the SimulatorConfig's too), and the payload's scenario wins over any text."""
+    import pickle
 
     a = short.replace(controller=dataclasses.replace(short.controller, sample_rate=1000.0))
-    b = a.replace(controller=dataclasses.replace(a.controller, sample_rate=100.0))
-    assert engine_study.structure_key(a) == engine_study.structure_key(b)
-    assert engine_study._run_time_changes(a, b) is None
-    c = a.replace(initial_state=tuple(v + 0.01 for v in a.initial_state))
-    changes = engine_study._run_time_changes(a, c)
-    assert set(changes) == {"initial_state"}
-    payload = {"scenario_base_yaml": a.to_yaml(), "scenario_changes": changes}
-    assert engine_study.scenario_from_payload(payload) == c
+    b = a.with_simulator(accuracy=1e-7, integration_scheme="runge_kutta5")
+    for scenario in (short, a, b):
+        back = pickle.loads(pickle.dumps(scenario))
+        assert back == scenario and back.to_yaml() == scenario.to_yaml()
+        assert back.simulator.integration_scheme == scenario.simulator.integration_scheme
+    assert pickle.loads(pickle.dumps(b)) != a  # the simulator settings are compared
+    payload = {"scenario": b, "scenario_yaml": a.to_yaml()}
+    assert engine_study.scenario_from_payload(payload) is b
+    assert engine_study.scenario_from_payload({"scenario_yaml": a.to_yaml()}) == a
 
 
 def test_auto_compiles_sampled_groups_by_their_sample_events(short, monkeypatch, recorded_checks):

@@ -118,8 +118,7 @@ def test_a_sixdof_study_runs_on_the_compiled_engine():
         "backend": "fused",
         "metrics": lambda result: {"engine": result.engine, "rms": result.rms_error()},
     }
-    if "scenario_base_yaml" not in record:
-        record["scenario_yaml"] = other.to_yaml()
+    record["scenario"] = other
     out = run_variation(record)
     assert out["status"] == "ok", out["error"]
     assert out["metrics"]["engine"] == "compiled"

@@ -179,10 +179,21 @@ class Scenario:
             self._check()
 
     def __getstate__(self) -> dict:
-        """Copied without the cached factors (copied arrays would be writeable)."""
+        """Copied without the cached factors (copied arrays would be writeable), the
+        SimulatorConfig as its field values: a Scenario pickles (a study sends its runs to
+        worker processes so), though Drake's config does not."""
         state = dict(self.__dict__)
         state.pop("_lemma1", None)
+        sim = state["simulator"]
+        state["simulator"] = {name: getattr(sim, name) for name in SIMULATOR_CONFIG_FIELDS}
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        """The fields of :meth:`__getstate__` (checked when the original was made)."""
+        state = dict(state)
+        state["simulator"] = SimulatorConfig(**state["simulator"])
+        for name, value in state.items():
+            object.__setattr__(self, name, value)
 
     def validate(self) -> Scenario:
         """Returns self, checked (see README, "Scenarios and validation").

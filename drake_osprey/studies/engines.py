@@ -60,9 +60,6 @@ __all__ = [
     "scenario_from_payload",
 ]
 
-#: top-level Scenario fields a compact payload may change (plain, picklable values)
-COMPACT_FIELDS = ("initial_state", "final_time", "divergence_bound", "seed", "metrics")
-
 #: the engine choices of run_study: "auto" (module docstring) or one of the engines
 STUDY_ENGINES = ("auto", *ENGINES)
 #: the first-run cross-check: relative and absolute RMS tolerance per output
@@ -160,13 +157,16 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
     return pairs
 
 
-def cross_check_task(scenario_yaml: str, name: str) -> str | None:
-    """Worker entry point of a deferred cross-check: None when the engines agree on the
-    scenario, else the :class:`EngineMismatch` message."""
+def cross_check_task(scenario, name: str) -> str | None:
+    """Worker entry point of a deferred cross-check of ``scenario`` (a Scenario, or its
+    YAML text): None when the engines agree on it, else the :class:`EngineMismatch`
+    message."""
     from drake_osprey.scenario import load_scenario
 
+    if isinstance(scenario, str):
+        scenario = load_scenario(data=scenario)
     try:
-        cross_check(load_scenario(data=scenario_yaml), name)
+        cross_check(scenario, name)
     except EngineMismatch as err:
         return str(err)
     return None
@@ -234,7 +234,7 @@ def assign_engines(
     """Sets ``payload["engine"]`` for every run (see module docstring) and cross-checks the
     first compiled run of every group (a group whose check fails stays on Drake,
     :func:`record_mismatch`). With ``defer_checks`` the checks are not run but returned as
-    [(scenario YAML, name, structure key, names of the group's runs)] for
+    [(checked Scenario, name, structure key, names of the group's runs)] for
     :func:`cross_check_task`: the caller runs them next to the compiled runs, publishes no
     compiled record before they pass, and re-runs a failed check's group on Drake.
     ``later_check_horizon`` (s): the horizon of every check after the first."""
@@ -280,7 +280,6 @@ def assign_engines(
         except EngineUnsupported as err:
             note(str(err))
             continue
-        base = scenario.to_yaml()
         if key not in _CHECKED:  # a structure is checked once per process (module docstring)
             checked_scenario, what = scenario, f"first run {payload['name']!r}"
             if _CHECKED and later_check_horizon is not None:  # not the process's first
@@ -290,7 +289,7 @@ def assign_engines(
             _CHECKED.add(key)
             if defer_checks:
                 names = [member["name"] for member, _ in members]
-                checks.append((checked_scenario.to_yaml(), what, key, names))
+                checks.append((checked_scenario, what, key, names))
             else:
                 announce(f"checking the engine against Drake on the {what}")
                 try:
@@ -298,12 +297,8 @@ def assign_engines(
                 except EngineMismatch as err:
                     record_mismatch(key, payload["name"], str(err))
                     continue
-        for member, member_scenario in members:
+        for member, _ in members:
             member["engine"] = "compiled"
-            changes = _run_time_changes(scenario, member_scenario)
-            if changes is not None:
-                member["scenario_base_yaml"] = base
-                member["scenario_changes"] = changes
     return checks
 
 
@@ -324,40 +319,13 @@ def check_scenario(scenario, horizon: float):
     return scenario.shortened(horizon, min(scenario.steady_state_window, 0.5 * horizon))
 
 
-def _run_time_changes(base, scenario) -> dict | None:
-    """The fields of ``scenario`` that differ from ``base`` when all of them are run-time
-    fields (:data:`COMPACT_FIELDS`), else None. Every other field must be equal, not only
-    the structure: a magnitude that is a run-time input of the code (the sample rate, a
-    saturation level) is not a compact field."""
-    import dataclasses
-
-    for f in dataclasses.fields(scenario):
-        if f.name not in COMPACT_FIELDS and getattr(base, f.name) != getattr(scenario, f.name):
-            return None
-    return {
-        name: getattr(scenario, name)
-        for name in COMPACT_FIELDS
-        if getattr(scenario, name) != getattr(base, name)
-    }
-
-
-_BASES: dict = {}
-
-
 def scenario_from_payload(payload: dict):
-    """The run's Scenario: from a compact payload (a base scenario's YAML, parsed once per
-    process, and the run-time fields that differ) or from the full YAML."""
+    """The run's Scenario: the payload's own (``scenario``: a Scenario pickles in a few
+    kB and a tenth of a millisecond, where its YAML text costs tens of milliseconds each
+    way) or, from a caller that sends text, its ``scenario_yaml``."""
+    scenario = payload.get("scenario")
+    if scenario is not None:
+        return scenario
     from drake_osprey.scenario import load_scenario
 
-    base_text = payload.get("scenario_base_yaml")
-    if base_text is None:
-        return load_scenario(data=payload["scenario_yaml"])
-    if base_text not in _BASES:
-        _BASES.clear()
-        _BASES[base_text] = load_scenario(data=base_text)
-    base = _BASES[base_text]
-    changes = payload.get("scenario_changes") or {}
-    if not changes:
-        return base
-    # only run settings differ from the checked base: only they are checked again
-    return base.with_run_settings(**changes)
+    return load_scenario(data=payload["scenario_yaml"])

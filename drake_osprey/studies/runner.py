@@ -8,9 +8,9 @@
   process, no pool); any Executor a user passes works the same, for instance the one a
   Dask client gives (``distributed.Client(...).get_executor()``), so a study moves to a
   cluster unchanged;
-- workers receive plain text (the scenario as YAML, which round-trips floats exactly;
-  Drake's ``SimulatorConfig`` does not pickle) and return a small summary dict, never
-  Drake objects;
+- workers receive the Scenario (a frozen dataclass of plain values: it pickles, its
+  ``SimulatorConfig`` as the config's field values, every float exactly) and return a
+  small summary dict, never Drake objects;
 - the result of run ``i`` depends only on its variation: randomness must be drawn when
   the variations are built, from ``(seed, run index)`` (see :func:`run_rng`), never in a
   worker, so the numbers do not depend on the number of workers or the completion order;
@@ -231,9 +231,8 @@ def run_study(
     checks = assign_engines(
         todo, [by_name[p["name"]] for p in todo], engine, defer_checks=pool_wanted
     )
-    for payload in todo:  # the full YAML only where no compact form was assigned
-        if "scenario_base_yaml" not in payload:
-            payload["scenario_yaml"] = by_name[payload["name"]].to_yaml()
+    for payload in todo:  # the Scenario itself: it pickles (see scenario_from_payload)
+        payload["scenario"] = by_name[payload["name"]]
 
     held: list[dict] = []  # compiled records waiting for the cross-checks
     on_drake: set = set()  # runs of a structure whose deferred check failed
@@ -256,7 +255,7 @@ def run_study(
     def redo(name: str) -> None:
         """Runs ``name`` again on Drake (its structure's cross-check failed)."""
         payload = dict(payloads[name], engine="drake")
-        payload.setdefault("scenario_yaml", by_name[name].to_yaml())
+        payload.setdefault("scenario", by_name[name])
         futures[executor.submit(run_batch, [payload])] = [payload]
 
     own_executor = None
@@ -270,8 +269,8 @@ def run_study(
         else:
             workers = getattr(executor, "_max_workers", None) or max_workers or 0
             futures = {}
-            for base_yaml, check_name, key, names in checks:
-                future = executor.submit(cross_check_task, base_yaml, check_name)
+            for checked, check_name, key, names in checks:
+                future = executor.submit(cross_check_task, checked, check_name)
                 futures[future] = (key, names)
                 pending_checks.add(future)
             futures.update(

@@ -1,9 +1,9 @@
 """What a study's worker process runs: :func:`run_variation` (one run) and
 :func:`run_batch` (several), on plain data, returning plain record dicts.
 
-A payload holds the run's name, hash, backend, labels, engine, the scenario as YAML text
-(or a base and its changes, :func:`~drake_osprey.studies.engines.scenario_from_payload`) and
-the metrics function: text and module-level functions pickle, Drake objects do not. A
+A payload holds the run's name, hash, backend, labels, engine, the Scenario (or its YAML
+text, :func:`~drake_osprey.studies.engines.scenario_from_payload`) and the metrics
+function: scenarios and module-level functions pickle, Drake objects do not. A
 worker never raises for a failing run; the error goes into the record.
 """
 
@@ -22,9 +22,10 @@ __all__ = ["COMPILED_CHUNK", "chunks", "failed_batch", "run_batch", "run_variati
 def run_variation(payload: dict) -> dict:
     """Worker entry point: runs one variation given as plain data, returns a record dict.
 
-    ``payload`` holds name, hash, backend, labels, the scenario as YAML text and the
-    metrics function. Never raises for a failing run: the error goes into the record; a
-    run interrupted by Ctrl-C (in this process) raises ``KeyboardInterrupt`` instead.
+    ``payload`` holds name, hash, backend, labels, the scenario (a Scenario or its YAML
+    text) and the metrics function. Never raises for a failing run: the error goes into
+    the record; a run interrupted by Ctrl-C (in this process) raises
+    ``KeyboardInterrupt`` instead.
     """
     from drake_osprey.loop.limits import INTERRUPTED
     from drake_osprey.simulation import SimulationError, simulate
@@ -40,7 +41,7 @@ def run_variation(payload: dict) -> dict:
     }
     metrics = payload["metrics"]
     try:
-        scenario = scenario_from_payload(payload)  # the full YAML, or a base and changes
+        scenario = scenario_from_payload(payload)
         try:
             result = simulate(
                 scenario, backend=payload["backend"], engine=payload.get("engine", "drake")
