@@ -229,6 +229,34 @@ def test_cross_check_runs_drake_at_the_check_accuracy(short, monkeypatch):
     assert seen == {"drake": 1e-9, "compiled": 1e-9}
 
 
+def test_a_gap_that_closes_at_the_recheck_accuracy_passes(short, monkeypatch):
+    """A check that fails at CHECK_ACCURACY is run again at RECHECK_ACCURACY: a gap that
+    closes there (the integrators', on a non-smooth loop) passes, one that stays (the
+    equations') fails, naming both accuracies."""
+
+    seen = []
+
+    def fake(scenario, engine):
+        accuracy = scenario.simulator.accuracy
+        seen.append((engine, accuracy))
+        gap = {"closing": 1e3 * accuracy, "staying": 0.01}[kind]  # relative
+        return {"pitch_rate": 0.31 * (1.0 + (gap if engine == "compiled" else 0.0))}, None
+
+    monkeypatch.setattr(engine_study, "_rms_or_failure", fake)
+    kind = "closing"  # 1% at 1e-5, 0.01% at 1e-7
+    engine_study.cross_check(short.with_simulator(accuracy=1e-4))
+    check, recheck = engine_study.CHECK_ACCURACY, engine_study.RECHECK_ACCURACY
+    assert seen == [
+        ("drake", check),
+        ("compiled", check),
+        ("drake", recheck),
+        ("compiled", recheck),
+    ]
+    kind = "staying"
+    with pytest.raises(EngineMismatch, match=rf"at accuracy {recheck:g} \(at {check:g}: "):
+        engine_study.cross_check(short.with_simulator(accuracy=1e-4))
+
+
 def test_cross_check_of_two_unstable_runs_is_inconclusive(short, monkeypatch):
     """Two runs far outside any specification (RMS above INCONCLUSIVE_RMS on both engines)
     are not compared; one stable and one unstable run still stop the study."""

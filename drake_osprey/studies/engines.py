@@ -42,6 +42,7 @@ from drake_osprey.studies.progress import announce
 __all__ = [
     "ABSOLUTE_TOLERANCE",
     "CHECK_ACCURACY",
+    "RECHECK_ACCURACY",
     "INCONCLUSIVE_RMS",
     "MIN_RUNS_TO_COMPILE",
     "SAMPLE_EVENTS_TO_COMPILE",
@@ -73,6 +74,11 @@ ABSOLUTE_TOLERANCE = 1e-6
 #: accuracy (docs/delays/metrics.md, ``python -m benchmarks.metric_convergence``), which is
 #: far below it. Near a stability boundary both engines' accuracy shows more in the RMS.
 CHECK_ACCURACY = 1e-5
+#: accuracy of the second comparison of a check that failed at CHECK_ACCURACY: on a
+#: non-smooth loop (a rate limit's clipped derivative) an integrator's RMS at 1e-5 can be
+#: 0.2% from its converged value while both engines agree within 0.01% at this accuracy
+#: (the LQR rate-limit sweep's first run); the check costs a few seconds more only then
+RECHECK_ACCURACY = 1e-7
 #: a check whose runs both have an RMS error above this (output units: rad/s, m/s) on some
 #: output is inconclusive and passes: such a run is unstable (far outside any tracking
 #: specification), and differences at the integrators' accuracy grow exponentially there
@@ -116,13 +122,33 @@ def cross_check(scenario, name: str = "first run", simulate_compiled=None) -> di
     """Runs ``scenario`` on both engines, both at accuracy ``CHECK_ACCURACY`` when the
     scenario's is coarser (the check is of the equations, not of the study's accuracy);
     raises :class:`EngineMismatch` when an output's RMS
-    error differs by more than the tolerances (or one engine fails and the other not).
-    Returns {output: (drake, compiled)}. ``simulate_compiled`` replaces the engine (tests)."""
+    error differs by more than the tolerances (or one engine fails and the other not),
+    also at ``RECHECK_ACCURACY`` (a gap that closes as both integrators tighten is theirs,
+    not the equations'). Returns {output: (drake, compiled)}. ``simulate_compiled``
+    replaces the engine (tests)."""
+    error_control = scenario.simulator.use_error_control
+    reference = scenario
+    if error_control and scenario.simulator.accuracy > CHECK_ACCURACY:
+        reference = scenario.with_simulator(accuracy=CHECK_ACCURACY)
+    try:
+        return _compare(reference, name, simulate_compiled)
+    except EngineMismatch as first:
+        if not (error_control and reference.simulator.accuracy > RECHECK_ACCURACY):
+            raise
+        tighter = reference.with_simulator(accuracy=RECHECK_ACCURACY)
+        try:
+            return _compare(tighter, name, simulate_compiled)
+        except EngineMismatch as again:
+            raise EngineMismatch(
+                f"{again} at accuracy {RECHECK_ACCURACY:g} (at {reference.simulator.accuracy:g}: "
+                f"{str(first).split(': ', 2)[-1]})"
+            ) from None
+
+
+def _compare(reference, name, simulate_compiled) -> dict:
+    """One comparison of :func:`cross_check`, at ``reference``'s own accuracy."""
     from drake_osprey.result import SimulationError
 
-    reference = scenario
-    if scenario.simulator.use_error_control and scenario.simulator.accuracy > CHECK_ACCURACY:
-        reference = scenario.with_simulator(accuracy=CHECK_ACCURACY)
     drake, drake_failure = _rms_or_failure(reference, "drake")
     if simulate_compiled is None:
         compiled, compiled_failure = _rms_or_failure(reference, "compiled")
