@@ -6,6 +6,7 @@ import csv
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 from drake_osprey.cli import main
@@ -37,7 +38,8 @@ def test_envelope_end_to_end_and_resume(tmp_path):
         assert (tmp_path / name).stat().st_size > 0
     assert "robust_optimal" in (tmp_path / "report.md").read_text()
     # the map's cells: gust x1 passes, x100 fails; a cell's run is the sweep's draw-0 run
-    # of the same scenario, so its metrics are the same numbers
+    # of the same scenario, so its metrics are the same numbers (within the engines'
+    # agreement: each batch picks its engine from its own runs and the engine cache)
     with open(tmp_path / "maps.csv", encoding="utf-8") as f:
         cells = {float(c["x"]): c["passed"] for c in csv.DictReader(f)}
     assert cells == {1.0: "True", 100.0: "False"}
@@ -45,7 +47,11 @@ def test_envelope_end_to_end_and_resume(tmp_path):
     for v in ("1", "100"):
         cell = json.loads((runs / f"map__gust__robust_optimal__{v}__0__d0.json").read_text())
         sweep = json.loads((runs / f"robust_optimal__gust_factor__{v}__d0.json").read_text())
-        assert cell["metrics"] == sweep["metrics"]
+        assert cell["metrics"].keys() == sweep["metrics"].keys()
+        np.testing.assert_allclose(cell["metrics"]["rms"], sweep["metrics"]["rms"], rtol=1e-3)
+        np.testing.assert_allclose(
+            cell["metrics"]["max_tail"], sweep["metrics"]["max_tail"], rtol=1e-3, atol=1e-5
+        )
     # interrupted sweep: drop one record, rerun: only it runs again, same envelope
     victim = next((tmp_path / "runs").glob("robust_optimal__gust_factor__*__d1.json"))
     victim.unlink()

@@ -8,16 +8,18 @@ import csv
 import importlib.resources
 import io
 import string
+from pathlib import Path
 
 from drake_osprey.io.atomic import write_text
 from drake_osprey.studies.progress import announce
 from drake_osprey.studies.robustness.parameters import IMPERFECTIONS, NOT_APPLICABLE
 
-__all__ = ["VERBS", "write_envelope", "write_maps"]
+__all__ = ["FIGURE_DPI", "VERBS", "draw_figure", "draw_figures", "write_envelope", "write_maps"]
 
 
 def write_maps(out, p, cells, figures) -> None:
-    """maps.csv (one row per map cell and controller) and map_<name>.png."""
+    """maps.csv (one row per map cell and controller); returns the :func:`draw_figures`
+    jobs of map_<name>.png (none without ``figures``)."""
     fields = ["map", "controller", "x", "y", "passed", "worst_max_tail", "failed_runs", "runs"]
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=fields, lineterminator="\n")
@@ -25,14 +27,54 @@ def write_maps(out, p, cells, figures) -> None:
     for cell in cells:
         writer.writerow({k: (_g(v) if isinstance(v, float) else v) for k, v in cell.items()})
     write_text(out / "maps.csv", buffer.getvalue())
-    if figures:
-        from drake_osprey.studies.robustness.figures import map_figure
+    if not figures:
+        return []
+    jobs = []
+    for name in p.maps:
+        mine = [c for c in cells if c["map"] == name]
+        if mine:
+            jobs.append((out / f"map_{name}.png", "map_figure", (name, p.grid(name), mine, p)))
+    return jobs
 
-        for name in p.maps:
-            mine = [c for c in cells if c["map"] == name]
-            if mine:
-                announce(f"drawing map_{name}.png")
-                map_figure(name, p.grid(name), mine, p).savefig(out / f"map_{name}.png", dpi=90)
+
+#: the resolution of the study's PNG figures (dots per inch)
+FIGURE_DPI = 90
+
+
+def draw_figure(path, function: str, args) -> str:
+    """Draws ``function`` (a name in :mod:`.figures`) of ``args`` into the PNG ``path``
+    (written atomically); returns the file's name. Runs in a worker process too."""
+    from drake_osprey.io.atomic import atomic_write
+    from drake_osprey.studies.robustness import figures
+
+    figure = getattr(figures, function)(*args)
+    atomic_write(path, lambda f: figure.savefig(f, format="png", dpi=FIGURE_DPI))
+    return Path(path).name
+
+
+def draw_figures(jobs, workers: int = 1) -> None:
+    """Draws every (path, function, args) of ``jobs``: in ``workers`` local processes
+    when more than one (matplotlib's layout of a figure takes seconds, and the figures
+    are independent), else here; a line per figure as it is written."""
+    if workers <= 1 or len(jobs) <= 1:
+        for job in jobs:
+            announce(f"drawing {Path(job[0]).name}")
+            draw_figure(*job)
+        return
+    import concurrent.futures
+
+    from drake_osprey.studies.pool import default_executor, terminate
+
+    announce(f"drawing {len(jobs)} figures in {workers} processes")
+    executor = default_executor(workers)
+    try:
+        futures = [executor.submit(draw_figure, *job) for job in jobs]
+        for future in concurrent.futures.as_completed(futures):
+            announce(f"drew {future.result()}")
+    except BaseException:
+        terminate(executor)
+        raise
+    executor.shutdown(wait=True)
 
 
 def _g(value) -> str:
@@ -41,7 +83,8 @@ def _g(value) -> str:
 
 def write_envelope(out, p, rows, point_runs, nominal_ok, total_runs, figures, nominal, cells):
     """envelope.csv, envelope.md and report.md (the sweeps' boundaries as a table and in
-    sentences, the maps' sentences) and curves_<imperfection>.png."""
+    sentences, the maps' sentences); returns the jobs of :func:`draw_figures` that draw
+    curves_<imperfection>.png (none without ``figures``)."""
     fields = ["controller", "imperfection", "unit", "status", "boundary", "passing",
               "failing", "runs", "sign_pattern_changes"]  # fmt: skip
     buffer = io.StringIO()
@@ -101,13 +144,15 @@ def write_envelope(out, p, rows, point_runs, nominal_ok, total_runs, figures, no
     if mismatches:
         report += f"\nEngines: the study ran on the compiled engine and Drake{mismatches}.\n"
     write_text(out / "report.md", report)
-    if figures:
-        from drake_osprey.studies.robustness.figures import curves_figure
-
-        for name in dict.fromkeys(r["imperfection"] for r in rows):
-            announce(f"drawing curves_{name}.png")
-            figure = curves_figure(name, rows, point_runs, nominal, p)
-            figure.savefig(out / f"curves_{name}.png", dpi=90)
+    if not figures:
+        return []
+    jobs = []
+    for name in dict.fromkeys(r["imperfection"] for r in rows):
+        mine = [r for r in rows if r["imperfection"] == name]
+        runs = {key: value for key, value in point_runs.items() if key[0][1] == name}
+        args = (name, mine, runs, nominal, p)
+        jobs.append((out / f"curves_{name}.png", "curves_figure", args))
+    return jobs
 
 
 #: what the boundary of each sweep is, in a sentence

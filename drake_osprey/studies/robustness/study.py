@@ -12,6 +12,7 @@ import numpy as np
 
 from drake_osprey.scenario import Scenario, paper_scenario
 from drake_osprey.scenario.controllers import discrete_time_kinds
+from drake_osprey.studies.pool import worker_count
 from drake_osprey.studies.progress import announce, command_progress
 from drake_osprey.studies.robustness.parameters import (
     IMPERFECTIONS,
@@ -21,7 +22,7 @@ from drake_osprey.studies.robustness.parameters import (
     SATURATION_BASE,
     RobustnessParameters,
 )
-from drake_osprey.studies.robustness.report import write_envelope, write_maps
+from drake_osprey.studies.robustness.report import draw_figures, write_envelope, write_maps
 from drake_osprey.studies.robustness.search import Sweep, find_boundaries
 from drake_osprey.studies.runner import Variation, run_rng, run_study
 
@@ -320,8 +321,11 @@ def _run(out_dir, p, executor, max_workers, progress, figures) -> dict:
         )
     nominal_ok = all(r.ok for r in nominal.values())
     announce("writing the envelope, the report and the figures")
-    write_envelope(out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells)
-    write_maps(out, p, cells, figures)
+    jobs = write_envelope(
+        out, p, rows, point_runs, nominal_ok, len(records), figures, nominal, cells
+    )
+    jobs += write_maps(out, p, cells, figures)
+    draw_figures(jobs, worker_count(max_workers, len(jobs)))
     return {"rows": rows, "records": records, "cells": cells}
 
 
