@@ -179,9 +179,8 @@ class Scenario:
             self._check()
 
     def __getstate__(self) -> dict:
-        """Copied without the cached factors (copied arrays would be writeable), the
-        SimulatorConfig as its field values: a Scenario pickles (a study sends its runs to
-        worker processes so), though Drake's config does not."""
+        """Without the cached factors (copied arrays would be writeable), the unpicklable
+        SimulatorConfig as its field values: a study's workers get pickled Scenarios."""
         state = dict(self.__dict__)
         state.pop("_lemma1", None)
         sim = state["simulator"]
@@ -190,8 +189,7 @@ class Scenario:
 
     def __setstate__(self, state: dict) -> None:
         """The fields of :meth:`__getstate__` (checked when the original was made)."""
-        state = dict(state)
-        state["simulator"] = SimulatorConfig(**state["simulator"])
+        state = {**state, "simulator": SimulatorConfig(**state["simulator"])}
         for name, value in state.items():
             object.__setattr__(self, name, value)
 

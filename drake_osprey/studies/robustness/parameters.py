@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "SIXDOF_REFUSED",
+    "check_sixdof",
     "FULL",
     "QUICK",
     "IMPERFECTIONS",
@@ -114,3 +116,30 @@ QUICK = RobustnessParameters(
     map_draws=1,
     map_grids=(("noise_saturation", MapGrid("noise", (1e-5, 1e-4), "saturation", (2.0, 0.5))),),
 )
+
+
+#: the sweeps a fixed_wing_6dof scenario refuses (its aircraft file has the actuator limits)
+SIXDOF_REFUSED = ("saturation", "rate_limit", "actuator_lag", "parameter_uncertainty")
+
+
+def check_sixdof(p: RobustnessParameters) -> None:
+    """A fixed_wing_6dof scenario sweeps only what its loop models."""
+    if not p.scenario:
+        return
+    from drake_osprey.scenario import load_scenario
+
+    base = load_scenario(p.scenario)
+    if not base.plant.is_6dof:
+        return
+    if "gust_factor" in p.imperfections and not base.gust.enabled:
+        raise ValueError(
+            "robustness.imperfections: gust_factor scales a gust the scenario turns off "
+            "(gust.enabled: false; --set is not available here: use a scenario file with it on)"
+        )
+    for name in (*p.imperfections, *(a for m in p.maps for a in (p.grid(m).x, p.grid(m).y))):
+        if name in SIXDOF_REFUSED:
+            raise ValueError(
+                f"robustness.imperfections: {name} is not modelled on the fixed_wing_6dof "
+                "plant (sweep sample_rate, input_delay, noise, gust_factor; maps: "
+                "sample_rate_delay)"
+            )

@@ -42,7 +42,8 @@ FIGURE_DPI = 90
 
 
 def draw_figure(path, function: str, args) -> str:
-    """Draws ``function`` (a name in :mod:`.figures`) of ``args`` into the PNG ``path``
+    """Draws ``function`` (a name in :mod:`drake_osprey.studies.robustness.figures`) of
+    ``args`` into the PNG ``path``
     (written atomically); returns the file's name. Runs in a worker process too."""
     from drake_osprey.io.atomic import atomic_write
     from drake_osprey.studies.robustness import figures

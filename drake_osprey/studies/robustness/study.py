@@ -21,6 +21,7 @@ from drake_osprey.studies.robustness.parameters import (
     RATE_BASE,
     SATURATION_BASE,
     RobustnessParameters,
+    check_sixdof,
 )
 from drake_osprey.studies.robustness.report import draw_figures, write_envelope, write_maps
 from drake_osprey.studies.robustness.search import Sweep, find_boundaries
@@ -72,7 +73,7 @@ def check_parameters(p: RobustnessParameters, labels: dict | None = None) -> Rob
     for name in p.maps:
         if p.grid(name) is None:
             raise ValueError(f"{label('maps')}: unknown map {name!r}; known: {', '.join(MAPS)}")
-    _check_sixdof(p)
+    check_sixdof(p)
     if not (isinstance(p.map_draws, int) and 1 <= p.map_draws <= p.draws):
         raise ValueError(
             f"robustness.map_draws: must be an integer in [1, draws = {p.draws}], "
@@ -86,33 +87,6 @@ def _base(p: RobustnessParameters) -> Scenario:
 
     base = load_scenario(p.scenario) if p.scenario else paper_scenario()
     return base.shortened(p.final_time, p.specification.window)
-
-
-#: the sweeps a fixed_wing_6dof scenario refuses (its aircraft file has the actuator limits)
-SIXDOF_REFUSED = ("saturation", "rate_limit", "actuator_lag", "parameter_uncertainty")
-
-
-def _check_sixdof(p: RobustnessParameters) -> None:
-    """A fixed_wing_6dof scenario sweeps only what its loop models."""
-    if not p.scenario:
-        return
-    from drake_osprey.scenario import load_scenario
-
-    base = load_scenario(p.scenario)
-    if not base.plant.is_6dof:
-        return
-    if "gust_factor" in p.imperfections and not base.gust.enabled:
-        raise ValueError(
-            "robustness.imperfections: gust_factor scales a gust the scenario turns off "
-            "(gust.enabled: false; --set is not available here: use a scenario file with it on)"
-        )
-    for name in (*p.imperfections, *(a for m in p.maps for a in (p.grid(m).x, p.grid(m).y))):
-        if name in SIXDOF_REFUSED:
-            raise ValueError(
-                f"robustness.imperfections: {name} is not modelled on the fixed_wing_6dof "
-                "plant (sweep sample_rate, input_delay, noise, gust_factor; maps: "
-                "sample_rate_delay)"
-            )
 
 
 def _initial_states(base: Scenario, p: RobustnessParameters) -> list[tuple[float, ...]]:
@@ -231,6 +205,11 @@ def _run(out_dir, p, executor, max_workers, progress, figures) -> dict:
         records.extend(result.records)
         return {r.name: r for r in result.records}
 
+    if executor is None:  # a local pool: its processes can share the engine cache
+        from drake_osprey.studies.precompile import precompile
+
+        representatives = _representatives(base, states, p)
+        precompile(representatives, worker_count(max_workers, len(representatives)))
     nominal = study(
         [
             Variation(f"nominal__{c}__d{k}", _scenario(base, c, (), x0, k, p))
@@ -327,6 +306,28 @@ def _run(out_dir, p, executor, max_workers, progress, figures) -> dict:
     jobs += write_maps(out, p, cells, figures)
     draw_figures(jobs, worker_count(max_workers, len(jobs)))
     return {"rows": rows, "records": records, "cells": cells}
+
+
+def _representatives(base, states, p) -> list[Scenario]:
+    """A scenario of every structure the study can run: each controller's nominal run,
+    both ends of each of its sweeps and every map cell (draw 0; the magnitudes between the
+    ends are run-time inputs of the same code)."""
+    scenarios = []
+    for c in p.controllers:
+        scenarios.append(_scenario(base, c, (), states[0], 0, p))
+        for name in p.imperfections:
+            if (c, name) in NOT_APPLICABLE:
+                continue
+            good, bad, _, _, _ = IMPERFECTIONS[name]
+            for value in (good, bad):
+                scenarios.append(_scenario(base, c, ((name, value),), states[0], 0, p))
+        for map_name in p.maps:
+            grid = p.grid(map_name)
+            for xv in grid.x_values:
+                for yv in grid.y_values:
+                    changes = ((grid.x, xv), (grid.y, yv))
+                    scenarios.append(_scenario(base, c, changes, states[0], 0, p))
+    return scenarios
 
 
 def _maps(base, states, p, study, nominal) -> list[dict]:

@@ -1,0 +1,47 @@
+"""A study's missing loop modules compiled side by side in worker processes before its runs."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from drake_osprey import paper_scenario
+from drake_osprey.engine.costs import compile_state
+from drake_osprey.engine.structure import compiled_loop, structure_key
+from drake_osprey.studies.pool import available_cpus
+from drake_osprey.studies.precompile import missing_structures, precompile
+
+pytest.importorskip("numba")
+
+
+def _two_structures():
+    """Two structures no other test compiles (a gust length of their own), each twice."""
+    paper = paper_scenario()
+    base = paper.replace(
+        final_time=1.0, gust=dataclasses.replace(paper.gust, gust_length=15.2401)
+    ).shortened(1.0, 0.25)
+    imp = base.imperfections
+    saturated = base.replace(
+        imperfections=dataclasses.replace(imp, saturation=(1.0, 100.0, 1.0, 14.0))
+    )
+    gusty = base.replace(imperfections=dataclasses.replace(imp, gust_factor=3.0))
+    other_x0 = tuple(v + 0.01 for v in base.initial_state)
+    return [saturated, gusty, saturated.replace(initial_state=other_x0), gusty]
+
+
+@pytest.mark.slow
+def test_precompile_leaves_every_missing_module_on_disk(tmp_path, monkeypatch):
+    if available_cpus() < 2:
+        pytest.skip("needs two CPUs for side-by-side compilation")
+    monkeypatch.setenv("DRAKE_OSPREY_CACHE", str(tmp_path))
+    scenarios = _two_structures()
+    assert len(missing_structures(scenarios)) == 2  # one per structure
+    assert precompile(scenarios, 1) == 0  # one process: nothing to run side by side
+    assert precompile(scenarios, 2) == 2
+    for scenario in scenarios:
+        assert compile_state(structure_key(scenario), tmp_path) == "on_disk"
+    assert missing_structures(scenarios) == []
+    assert precompile(scenarios, 2) == 0  # nothing missing any more
+    # this process finds the workers' module (and numba's code of it: on_disk above)
+    assert compiled_loop(scenarios[0]).path.parent == tmp_path
