@@ -32,9 +32,28 @@ def _two_structures():
 
 @pytest.mark.slow
 def test_precompile_leaves_every_missing_module_on_disk(tmp_path, monkeypatch):
+    """Also when the workers come from a fork server started before this process set its
+    engine cache (a thread is running: the pool does not fork), as in a long test session."""
+    import threading
+
+    from drake_osprey.studies.pool import default_executor
+
     if available_cpus() < 2:
         pytest.skip("needs two CPUs for side-by-side compilation")
-    monkeypatch.setenv("DRAKE_OSPREY_CACHE", str(tmp_path))
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait, daemon=True)
+    thread.start()  # from here on the pool's workers come from a fork server
+    try:
+        with default_executor(1) as pool:  # starts the server with the old environment
+            pool.submit(abs, -1).result(timeout=120)
+        monkeypatch.setenv("DRAKE_OSPREY_CACHE", str(tmp_path))
+        _check_precompile(tmp_path)
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+
+
+def _check_precompile(tmp_path) -> None:
     scenarios = _two_structures()
     assert len(missing_structures(scenarios)) == 2  # one per structure
     assert precompile(scenarios, 1) == 0  # one process: nothing to run side by side

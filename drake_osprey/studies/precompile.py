@@ -15,9 +15,16 @@ from __future__ import annotations
 __all__ = ["precompile"]
 
 
-def _compile(scenario) -> str | None:
-    """Worker task: compiles ``scenario``'s module into the engine cache; None when the
-    engine cannot run it (the study's own engine choice says why)."""
+def _compile(scenario, directory: str, numba_cache: str | None) -> str | None:
+    """Worker task: compiles ``scenario``'s module into the engine cache ``directory`` (the
+    study's: a worker started from a fork server has the server's environment, not the
+    study's); None when the engine cannot run it (the study's own engine choice says why)
+    or when numba would keep its code elsewhere than the study's numba cache."""
+    import os
+
+    if os.environ.get("NUMBA_CACHE_DIR") != numba_cache:
+        return None  # numba read its cache folder when this process imported it
+    os.environ["DRAKE_OSPREY_CACHE"] = directory  # this worker's own setting
     from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
 
     try:
@@ -54,12 +61,17 @@ def missing_structures(scenarios) -> list:
 def precompile(scenarios, workers: int) -> int:
     """Compiles the module of every structure among ``scenarios`` that is not on this
     machine yet (:func:`missing_structures`) in ``workers`` local processes at once;
-    returns how many it compiled. A compilation that fails is left to the study (its
-    ``compiled_loop`` meets the failure again and reports it)."""
+    returns how many are now on disk for this process. A compilation that fails is left
+    to the study (its ``compiled_loop`` meets the failure again and reports it)."""
+    import os
+
     from drake_osprey.engine.cache import cache_dir, configured_cache_dir
+    from drake_osprey.engine.costs import compile_state
+    from drake_osprey.engine.structure import structure_key
     from drake_osprey.engine.trust import numba_cache_reason
 
-    if workers <= 1 or cache_dir() != configured_cache_dir() or numba_cache_reason():
+    directory = cache_dir()
+    if workers <= 1 or directory != configured_cache_dir() or numba_cache_reason():
         return 0  # nothing to run side by side, or nothing another process could reuse
     missing = missing_structures(scenarios)
     if len(missing) <= 1:
@@ -72,16 +84,19 @@ def precompile(scenarios, workers: int) -> int:
     workers = min(workers, len(missing))
     announce(f"compiling the engine for {len(missing)} structures in {workers} processes")
     executor = default_executor(workers)
-    done = 0
+    numba_cache = os.environ.get("NUMBA_CACHE_DIR")
     try:
-        futures = [executor.submit(_compile, scenario) for scenario in missing]
+        futures = [
+            executor.submit(_compile, scenario, str(directory), numba_cache)
+            for scenario in missing
+        ]
         for future in concurrent.futures.as_completed(futures):
             try:
-                done += future.result() is not None
+                future.result()
             except Exception:  # noqa: BLE001 - the study's own compilation reports it
                 pass
     except BaseException:
         terminate(executor)
         raise
     executor.shutdown(wait=True)
-    return done
+    return sum(compile_state(structure_key(s), directory) == "on_disk" for s in missing)
