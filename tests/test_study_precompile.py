@@ -64,3 +64,14 @@ def _check_precompile(tmp_path) -> None:
     assert precompile(scenarios, 2) == 0  # nothing missing any more
     # this process finds the workers' module (and numba's code of it: on_disk above)
     assert compiled_loop(scenarios[0]).path.parent == tmp_path
+
+
+def test_completed_yields_every_call_and_keeps_each_failure_in_its_future():
+    """A builtin as the task: workers from a fork server need not import this file."""
+    from drake_osprey.studies.pool import completed
+
+    futures = list(completed(int, [("1",), ("x",), ("3",)], 2))
+    assert len(futures) == 3
+    assert sorted(f.result() for f in futures if f.exception() is None) == [1, 3]
+    failures = [f.exception() for f in futures if f.exception() is not None]
+    assert len(failures) == 1 and isinstance(failures[0], ValueError)

@@ -184,13 +184,8 @@ def _compare(reference, name, simulate_compiled) -> dict:
 
 
 def cross_check_task(scenario, name: str) -> str | None:
-    """Worker entry point of a deferred cross-check of ``scenario`` (a Scenario, or its
-    YAML text): None when the engines agree on it, else the :class:`EngineMismatch`
-    message."""
-    from drake_osprey.scenario import load_scenario
-
-    if isinstance(scenario, str):
-        scenario = load_scenario(data=scenario)
+    """Worker entry point of a deferred cross-check of ``scenario``: None when the engines
+    agree on it, else the :class:`EngineMismatch` message."""
     try:
         cross_check(scenario, name)
     except EngineMismatch as err:

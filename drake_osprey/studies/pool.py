@@ -12,7 +12,7 @@ import multiprocessing
 import os
 import threading
 
-__all__ = ["available_cpus", "default_executor", "terminate", "worker_count"]
+__all__ = ["available_cpus", "completed", "default_executor", "terminate", "worker_count"]
 
 
 def available_cpus() -> int:
@@ -85,3 +85,20 @@ def terminate(executor) -> None:
             pass
     for process in processes:
         process.join(timeout=5)
+
+
+def completed(function, calls, workers: int):
+    """Runs ``function(*args)`` for every ``args`` of ``calls`` in a
+    :func:`default_executor` of ``workers`` processes and yields each call's future as it
+    completes; the pool is killed when the caller stops early (an error, Ctrl-C) and shut
+    down when every call has completed."""
+    import concurrent.futures
+
+    executor = default_executor(workers)
+    try:
+        futures = [executor.submit(function, *args) for args in calls]
+        yield from concurrent.futures.as_completed(futures)
+    except BaseException:
+        terminate(executor)
+        raise
+    executor.shutdown(wait=True)

@@ -15,22 +15,22 @@ from __future__ import annotations
 __all__ = ["precompile"]
 
 
-def _compile(scenario, directory: str, numba_cache: str | None) -> str | None:
+def _compile(scenario, directory: str, numba_cache: str | None) -> None:
     """Worker task: compiles ``scenario``'s module into the engine cache ``directory`` (the
     study's: a worker started from a fork server has the server's environment, not the
-    study's); None when the engine cannot run it (the study's own engine choice says why)
-    or when numba would keep its code elsewhere than the study's numba cache."""
+    study's). Nothing when numba would keep its code elsewhere than the study's numba
+    cache, or when the engine cannot run it (the study's own engine choice says why)."""
     import os
 
     if os.environ.get("NUMBA_CACHE_DIR") != numba_cache:
-        return None  # numba read its cache folder when this process imported it
+        return  # numba read its cache folder when this process imported it
     os.environ["DRAKE_OSPREY_CACHE"] = directory  # this worker's own setting
     from drake_osprey.engine.structure import EngineUnsupported, compiled_loop
 
     try:
-        return compiled_loop(scenario).path.name
+        compiled_loop(scenario)
     except EngineUnsupported:
-        return None
+        pass
 
 
 def missing_structures(scenarios) -> list:
@@ -76,27 +76,13 @@ def precompile(scenarios, workers: int) -> int:
     missing = missing_structures(scenarios)
     if len(missing) <= 1:
         return 0
-    import concurrent.futures
-
-    from drake_osprey.studies.pool import default_executor, terminate
+    from drake_osprey.studies.pool import completed
     from drake_osprey.studies.progress import announce
 
     workers = min(workers, len(missing))
     announce(f"compiling the engine for {len(missing)} structures in {workers} processes")
-    executor = default_executor(workers)
     numba_cache = os.environ.get("NUMBA_CACHE_DIR")
-    try:
-        futures = [
-            executor.submit(_compile, scenario, str(directory), numba_cache)
-            for scenario in missing
-        ]
-        for future in concurrent.futures.as_completed(futures):
-            try:
-                future.result()
-            except Exception:  # noqa: BLE001 - the study's own compilation reports it
-                pass
-    except BaseException:
-        terminate(executor)
-        raise
-    executor.shutdown(wait=True)
+    calls = [(scenario, str(directory), numba_cache) for scenario in missing]
+    for _ in completed(_compile, calls, workers):
+        pass  # a failure is not raised here: the study's own compilation meets it and says so
     return sum(compile_state(structure_key(s), directory) == "on_disk" for s in missing)

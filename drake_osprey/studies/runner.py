@@ -255,7 +255,6 @@ def run_study(
     def redo(name: str) -> None:
         """Runs ``name`` again on Drake (its structure's cross-check failed)."""
         payload = dict(payloads[name], engine="drake")
-        payload.setdefault("scenario", by_name[name])
         futures[executor.submit(run_batch, [payload])] = [payload]
 
     own_executor = None

@@ -43,8 +43,8 @@ FIGURE_DPI = 90
 
 def draw_figure(path, function: str, args) -> str:
     """Draws ``function`` (a name in :mod:`drake_osprey.studies.robustness.figures`) of
-    ``args`` into the PNG ``path``
-    (written atomically); returns the file's name. Runs in a worker process too."""
+    ``args`` into the PNG ``path`` (written atomically); returns the file's name. Runs in
+    a worker process too."""
     from drake_osprey.io.atomic import atomic_write
     from drake_osprey.studies.robustness import figures
 
@@ -62,20 +62,11 @@ def draw_figures(jobs, workers: int = 1) -> None:
             announce(f"drawing {Path(job[0]).name}")
             draw_figure(*job)
         return
-    import concurrent.futures
-
-    from drake_osprey.studies.pool import default_executor, terminate
+    from drake_osprey.studies.pool import completed
 
     announce(f"drawing {len(jobs)} figures in {workers} processes")
-    executor = default_executor(workers)
-    try:
-        futures = [executor.submit(draw_figure, *job) for job in jobs]
-        for future in concurrent.futures.as_completed(futures):
-            announce(f"drew {future.result()}")
-    except BaseException:
-        terminate(executor)
-        raise
-    executor.shutdown(wait=True)
+    for future in completed(draw_figure, jobs, workers):
+        announce(f"drew {future.result()}")
 
 
 def _g(value) -> str:
